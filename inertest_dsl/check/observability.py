@@ -1,0 +1,85 @@
+"""Static observability: each estimator's design matrix on the nominal plan (E280, W281)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import plan as P
+from ..estimates import estimator
+
+
+def rows_by_call(steps: list) -> dict[int, list[dict]]:
+    """Nominal rows (tags + nominal kinematics) of the record steps inside each call."""
+    stack: list[int] = []
+    rows: dict[int, list[dict]] = {}
+    for s in steps:
+        if isinstance(s, P.BeginCall):
+            stack.append(s.id)
+            rows.setdefault(s.id, [])
+        elif isinstance(s, P.EndCall):
+            if stack:
+                stack.pop()
+        elif isinstance(s, P.Record) and stack and not s.series:
+            rows[stack[-1]].append({**s.tags, **s.nominal})
+    return rows
+
+
+def analyse(A: np.ndarray, names) -> tuple[int, float, list[str]]:
+    """Rank, condition number of the column-normalised matrix and unobservable names."""
+    A = np.asarray(A, dtype=float)
+    norms = np.linalg.norm(A, axis=0)
+    zero = norms == 0
+    An = A / np.where(zero, 1.0, norms)
+    _, s, vt = np.linalg.svd(An, full_matrices=True)
+    tol = max(An.shape) * np.finfo(float).eps * (s[0] if s.size else 0.0) * 1e3
+    rank = int(np.sum(s > tol))
+    cond = float(s[0] / s[rank - 1]) if rank else float("inf")
+    null = vt[rank:]
+    bad = [n for j, n in enumerate(names) if zero[j] or (null.size and np.max(np.abs(null[:, j])) > 1e-6)]
+    return rank, cond, bad
+
+
+def check_observability(steps: list, plan_params: dict, site: dict, elab, sink_for) -> dict:
+    """Run every call's estimator design on its nominal rows; report rank deficiencies.
+
+    Returns call id -> {"rank", "columns", "condition", "unobservable"} for ``inertest check``.
+    """
+    report: dict = {}
+    rows = rows_by_call(steps)
+    for s in steps:
+        if not isinstance(s, P.BeginCall) or not s.estimator:
+            continue
+        try:
+            spec = estimator(s.estimator)
+        except KeyError:
+            sink_for(s).warning("W216", f"estimator '{s.estimator}' is not registered; its "
+                                        "observability is not checked", _span(s))
+            continue
+        if spec.design is None or not rows.get(s.id):
+            continue
+        kwargs = {k: v for k, v in {**s.params, "gravity": site.get("gravity"),
+                                    "latitude": site.get("latitude")}.items()
+                  if k in spec.params and v is not None}
+        try:
+            A, names = spec.design(rows[s.id], **kwargs)
+        except Exception as e:  # a design that cannot be built is a plan error, not a crash
+            sink_for(s).error("E280", f"{s.procedure}: cannot build the design matrix from the "
+                                      f"planned positions: {e}", _span(s))
+            continue
+        rank, cond, bad = analyse(A, list(names))
+        report[s.id] = {"procedure": s.procedure, "rank": rank, "columns": len(names),
+                        "condition": cond, "unobservable": bad}
+        if rank < len(names):
+            sink_for(s).error("E280", f"{s.procedure}: the planned positions do not determine "
+                                      f"every parameter: rank {rank} of {len(names)}; "
+                                      f"unobservable: {', '.join(bad)}", _span(s))
+        elif cond > 1e8:
+            sink_for(s).warning("W281", f"{s.procedure}: design condition number {cond:.3g} "
+                                        "exceeds 1e8", _span(s))
+    return report
+
+
+def _span(s):
+    from ..source import Span
+
+    return Span(s.where.line, s.where.column, s.where.line, s.where.column + 1)

@@ -1,0 +1,105 @@
+"""Frames and kinematics of conventions §4–§7: rotations, TRIAD, positioner chains, f^b, ω^b.
+
+ENU level frame, active right-handed rotations, C_b^l maps body to level.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+EARTH_RATE = 7.2921150e-5  # rad/s
+
+DIRECTIONS = {
+    "up": (0.0, 0.0, 1.0), "down": (0.0, 0.0, -1.0),
+    "north": (0.0, 1.0, 0.0), "south": (0.0, -1.0, 0.0),
+    "east": (1.0, 0.0, 0.0), "west": (-1.0, 0.0, 0.0),
+}
+BODY_AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
+
+
+def rot(axis: np.ndarray | tuple[float, float, float], angle: float) -> np.ndarray:
+    """Rodrigues: active rotation by ``angle`` about unit vector ``axis`` (conventions §5.3)."""
+    n = np.asarray(axis, dtype=float)
+    n = n / np.linalg.norm(n)
+    c, s = math.cos(angle), math.sin(angle)
+    k = np.array([[0.0, -n[2], n[1]], [n[2], 0.0, -n[0]], [-n[1], n[0], 0.0]])
+    return np.eye(3) * c + (1.0 - c) * np.outer(n, n) + s * k
+
+
+def direction(name: str, latitude: float | None = None) -> np.ndarray | None:
+    """ENU unit vector of a direction token (§5.4), or None if unknown."""
+    if name in DIRECTIONS:
+        return np.array(DIRECTIONS[name])
+    if latitude is None:
+        latitude = 0.0
+    c, s = math.cos(latitude), math.sin(latitude)
+    return {"polar_north": np.array([0.0, c, s]), "polar_south": np.array([0.0, -c, -s]),
+            "equatorial_up": np.array([0.0, -s, c])}.get(name)
+
+
+def body_axis(name: str, negative: bool = False) -> np.ndarray | None:
+    v = BODY_AXES.get(name)
+    if v is None:
+        return None
+    return -np.array(v) if negative else np.array(v)
+
+
+def triad(b1: np.ndarray, b2: np.ndarray, l1: np.ndarray, l2: np.ndarray) -> np.ndarray:
+    """C mapping body vectors b1, b2 onto l1, l2 (both pairs orthogonal), conventions §5.4."""
+    B = np.column_stack([b1, b2, np.cross(b1, b2)])
+    L = np.column_stack([l1, l2, np.cross(l1, l2)])
+    return L @ B.T
+
+
+def orthogonal(a: np.ndarray, b: np.ndarray, tol: float = 1e-9) -> bool:
+    return abs(float(np.dot(a, b))) <= tol * np.linalg.norm(a) * np.linalg.norm(b)
+
+
+def chain(axes: list[np.ndarray], angles: list[float], C_b_p: np.ndarray,
+          C_t_l: np.ndarray | None = None) -> np.ndarray:
+    """C_b^l = C_t^l R(e1, φ1) ... R(en, φn) C_b^p (conventions §5.6)."""
+    C = np.eye(3) if C_t_l is None else np.array(C_t_l)
+    for e, phi in zip(axes, angles):
+        C = C @ rot(e, phi)
+    return C @ C_b_p
+
+
+def specific_force_body(C_b_l: np.ndarray, gravity: float) -> np.ndarray:
+    """Static specific force in body axes: f^b = g u^b, u^b = third row of C_b^l."""
+    return gravity * np.asarray(C_b_l)[2, :]
+
+
+def earth_rate_level(latitude: float) -> np.ndarray:
+    return EARTH_RATE * np.array([0.0, math.cos(latitude), math.sin(latitude)])
+
+
+def body_rate(C_b_l: np.ndarray, C_b_p: np.ndarray, axes: list[np.ndarray], angles: list[float],
+              rates: list[float], latitude: float) -> np.ndarray:
+    """ω_ib^b = C_l^b ω_ie^l + table-induced rate (conventions §5.6, §7)."""
+    w = C_b_l.T @ earth_rate_level(latitude)
+    n = len(axes)
+    table = np.zeros(3)
+    for k in range(n):
+        R_after = np.eye(3)
+        for j in range(k + 1, n):
+            R_after = R_after @ rot(axes[j], angles[j])
+        table += rates[k] * (R_after.T @ np.asarray(axes[k], dtype=float))
+    return w + C_b_p.T @ table
+
+
+def solve_single_axis_up(e: np.ndarray, C_b_p: np.ndarray, up_body: np.ndarray,
+                         C_t_l: np.ndarray | None = None, eps: float = 1e-6) -> float | None:
+    """Head angle that puts body vector ``up_body`` up (conventions §5.9 item 2), or None."""
+    Ct = np.eye(3) if C_t_l is None else C_t_l
+    w = Ct.T @ np.array([0.0, 0.0, 1.0])
+    v = C_b_p @ (up_body / np.linalg.norm(up_body))
+    e = e / np.linalg.norm(e)
+    if abs(float(e @ v) - float(e @ w)) > eps:
+        return None
+    vp = v - (e @ v) * e
+    wp = w - (e @ w) * e
+    if np.linalg.norm(vp) < eps:  # along the axis: any angle works
+        return 0.0
+    return math.atan2(float(e @ np.cross(vp, wp)), float(vp @ wp))

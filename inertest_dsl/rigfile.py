@@ -1,0 +1,254 @@
+"""Rig files (TOML): site, devices with envelopes and bindings, role bindings.
+
+Validated with pydantic; every problem becomes a one-line ``ConfigError`` naming the file, the
+key and, where it can be found, the line.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import re
+import tomllib
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+
+from .errors import ConfigError
+from .units import UnitError, dims_of_dimension, unit_info
+
+DEVICE_KINDS = ("dividing_head", "rotary_table", "table_1axis", "table_2axis", "table_3axis",
+                "rate_table", "centrifuge", "shaker", "vibro_centrifuge", "shock_machine",
+                "helmholtz", "rocking_stand", "acoustic", "climatic_chamber", "power_supply",
+                "daq", "voltmeter", "ambient_monitor", "accelerometer", "imu", "gyro")
+
+POSITIONER_KINDS = {"dividing_head", "rotary_table", "table_1axis", "table_2axis", "table_3axis",
+                    "rate_table"}
+
+# envelope key -> (dimension, "range" | "max")
+ENVELOPE_KEYS: dict[str, tuple[str, str]] = {
+    "angle": ("angle", "range"),
+    "rate": ("angular_rate", "max"),
+    "accel": ("angular_acceleration", "max"),
+    "angle_accuracy": ("angle", "max"),
+    "temperature": ("temperature", "range"),
+    "ramp": ("temperature_rate", "max"),
+    "stability": ("temperature", "max"),
+    "acceleration": ("acceleration", "max"),
+    "radius": ("length", "max"),
+    "frequency": ("frequency", "range"),
+    "force": ("force", "max"),
+    "displacement": ("length", "max"),
+    "field": ("magnetic_field", "max"),
+    "level": ("sound_level", "max"),
+    "sample_rate": ("frequency", "max"),
+    "input_range": ("acceleration", "max"),
+    "rate_range": ("angular_rate", "max"),
+}
+
+
+def _si(text: Any, dimension: str, where: str) -> float:
+    if not isinstance(text, str):
+        raise ValueError(f"{where}: expected a quantity string such as \"10 deg/s\", got {text!r}")
+    m = re.fullmatch(r"\s*([-+]?(\d+(\.\d*)?|\.\d+)([eE][-+]?\d+)?)\s*(.*?)\s*", text)
+    if not m:
+        raise ValueError(f"{where}: {text!r} is not a number with a unit")
+    value, unit = float(m.group(1)), m.group(5)
+    try:
+        info = unit_info(unit) if unit else None
+    except UnitError:
+        raise ValueError(f"{where}: unknown unit {unit!r} in {text!r}") from None
+    if info is None:
+        if dimension == "dimensionless":
+            return value
+        raise ValueError(f"{where}: {text!r} has no unit; expected a {dimension}")
+    if info.dims != dims_of_dimension(dimension):
+        raise ValueError(f"{where}: {text!r} is a {info.dimension}, expected a {dimension}")
+    return value * info.factor + info.offset
+
+
+class Site(BaseModel):
+    """Site parameters, SI: latitude and azimuth in rad, gravity in m/s^2."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    latitude: float | None = None
+    longitude: float | None = None
+    height: float = 0.0
+    gravity: float = 9.80665
+    gravity_u: float = 1e-2
+    azimuth: float = 0.0
+
+    @field_validator("latitude", "longitude", "azimuth", mode="before")
+    @classmethod
+    def _angle(cls, v: Any, info) -> float:
+        return _si(v, "angle", f"site.{info.field_name}")
+
+    @field_validator("gravity", "gravity_u", mode="before")
+    @classmethod
+    def _g(cls, v: Any, info) -> float:
+        return _si(v, "acceleration", f"site.{info.field_name}")
+
+    @field_validator("height", mode="before")
+    @classmethod
+    def _h(cls, v: Any, info) -> float:
+        return _si(v, "length", "site.height")
+
+
+class DriverBinding(BaseModel):
+    model_config = ConfigDict(extra="allow", frozen=True)
+    kind: str
+    resource: str | None = None
+    dialect: str | None = None
+
+
+class Device(BaseModel):
+    """One device: kind, envelope (SI floats), binding and model/driver options."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    kind: Literal[DEVICE_KINDS]  # type: ignore[valid-type]
+    axes: int = 1
+    spindle: Literal["horizontal", "vertical"] | None = None
+    axis: tuple[float, float, float] | None = None
+    fmu: str | None = None
+    driver: DriverBinding | None = None
+    truth: str | None = None
+    channels: tuple[str, ...] = ()
+    envelope: dict[str, float | tuple[float, float]] = Field(default_factory=dict)
+    settle: float | None = None
+    parameters: dict[str, float | int | bool | str] = Field(default_factory=dict)
+    identity: dict[str, str] = Field(default_factory=dict)
+    safe_temperature: float | None = None
+
+    @field_validator("envelope", mode="before")
+    @classmethod
+    def _envelope(cls, v: Any) -> dict:
+        if not isinstance(v, dict):
+            raise ValueError("envelope must be a table")
+        out: dict[str, Any] = {}
+        for key, val in v.items():
+            if key not in ENVELOPE_KEYS:
+                raise ValueError(f"envelope.{key}: unknown envelope key (known: "
+                                 f"{', '.join(sorted(ENVELOPE_KEYS))})")
+            dim, shape = ENVELOPE_KEYS[key]
+            if shape == "range":
+                if not (isinstance(val, list) and len(val) == 2):
+                    raise ValueError(f"envelope.{key}: expected [min, max], got {val!r}")
+                lo, hi = (_si(x, dim, f"envelope.{key}") for x in val)
+                if lo > hi:
+                    raise ValueError(f"envelope.{key}: min {val[0]!r} is above max {val[1]!r}")
+                out[key] = (lo, hi)
+            else:
+                out[key] = _si(val, dim, f"envelope.{key}")
+        return out
+
+    @field_validator("settle", mode="before")
+    @classmethod
+    def _settle(cls, v: Any) -> float:
+        return _si(v, "time", "settle")
+
+    @field_validator("safe_temperature", mode="before")
+    @classmethod
+    def _safe_t(cls, v: Any) -> float:
+        return _si(v, "temperature", "safe_temperature")
+
+    def axis_vector(self) -> tuple[float, float, float]:
+        """Positioner axis in the base frame at zero (conventions §5.6 defaults)."""
+        if self.axis is not None:
+            return self.axis
+        if self.kind == "dividing_head" or self.spindle == "horizontal":
+            return (0.0, 1.0, 0.0)
+        return (0.0, 0.0, 1.0)
+
+
+class RigFile(BaseModel):
+    """A validated rig file."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    name: str = ""
+    site: Site = Field(default_factory=Site)
+    devices: dict[str, Device] = Field(default_factory=dict)
+    roles: dict[str, str] = Field(default_factory=dict)
+    path: str = ""
+    sha256: str = ""
+    text: str = Field(default="", exclude=True, repr=False)
+
+    def line_of(self, *keys: str) -> int:
+        """Best-effort line number of ``[devices.<id>]`` or a key inside it."""
+        return locate(self.text, keys)
+
+    def where(self, *keys: str) -> str:
+        line = self.line_of(*keys)
+        return f"{self.path}:{line}" if line else self.path
+
+    def bound(self, role: str) -> tuple[str, Device] | None:
+        target = self.roles.get(role)
+        if target is None:
+            return None
+        dev_id = target.split(".", 1)[0]
+        dev = self.devices.get(dev_id)
+        return (dev_id, dev) if dev is not None else None
+
+
+def locate(text: str, keys: tuple[str, ...]) -> int:
+    if not text or not keys:
+        return 0
+    lines = text.splitlines()
+    table = ".".join(keys[:2]) if keys[0] == "devices" and len(keys) >= 2 else keys[0]
+    rest = keys[2:] if keys[0] == "devices" else keys[1:]
+    header = re.compile(r"^\s*\[\s*" + re.escape(table).replace(r"\.", r"\s*\.\s*") + r"\s*\]")
+    start = next((i for i, ln in enumerate(lines) if header.match(ln)), None)
+    if start is None:
+        return 0
+    if not rest:
+        return start + 1
+    key = rest[-1]
+    for i in range(start + 1, len(lines)):
+        ln = lines[i]
+        if re.match(r"^\s*\[", ln) and not re.match(r"^\s*\[\s*" + re.escape(table), ln):
+            break
+        if re.match(r"^\s*" + re.escape(key) + r"\s*=", ln):
+            return i + 1
+    return start + 1
+
+
+def load_rig(path: str | Path) -> RigFile:
+    """Read and validate a rig file; raise ``ConfigError`` with one line on any problem."""
+    p = Path(path)
+    try:
+        raw = p.read_bytes()
+    except OSError as e:
+        raise ConfigError(f"{path}: cannot read rig file ({e.strerror})") from None
+    text = raw.decode("utf-8", errors="replace")
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise ConfigError(f"{path}: not valid TOML: {e}") from None
+    data = dict(data)
+    rig_name = data.pop("name", p.stem)
+    try:
+        rig = RigFile(name=rig_name, path=str(path), sha256=hashlib.sha256(raw).hexdigest(),
+                      text=text, **data)
+    except ValidationError as e:
+        err = e.errors()[0]
+        loc = ".".join(str(x) for x in err["loc"] if not str(x).startswith("function-"))
+        msg = err["msg"].removeprefix("Value error, ")
+        keys = tuple(str(x) for x in err["loc"])
+        line = locate(text, keys)
+        where = f"{path}:{line}" if line else str(path)
+        raise ConfigError(f"{where}: {loc}: {msg}") from None
+    for role, target in rig.roles.items():
+        dev_id = target.split(".", 1)[0]
+        if dev_id not in rig.devices:
+            line = locate(text, ("roles", role))
+            raise ConfigError(f"{path}:{line}: roles.{role}: device '{dev_id}' is not defined "
+                              f"(devices: {', '.join(sorted(rig.devices)) or 'none'})")
+    return rig
+
+
+def rig_schema() -> dict:
+    """JSON Schema of the rig file (``inertest schema rig``)."""
+    schema = RigFile.model_json_schema()
+    schema["properties"].pop("path", None)
+    schema["properties"].pop("sha256", None)
+    schema["title"] = "inertest rig file"
+    return schema

@@ -58,6 +58,11 @@ def _describe(step) -> str:
     for k, v in d.items():
         if v is None or v == {} or v == []:
             continue
+        if isinstance(v, float) and k in ("angle", "rate", "setpoint", "target", "ramp"):
+            pass
+        elif k in ("angle", "rate", "setpoint", "target", "ramp"):
+            parts.append(f"{k}={v}")
+            continue
         if k in ("angle",):
             v = display(v, "angle")
         elif k in ("rate",) and step.op != "spin":

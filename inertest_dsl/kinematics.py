@@ -103,3 +103,36 @@ def solve_single_axis_up(e: np.ndarray, C_b_p: np.ndarray, up_body: np.ndarray,
     if np.linalg.norm(vp) < eps:  # along the axis: any angle works
         return 0.0
     return math.atan2(float(e @ np.cross(vp, wp)), float(vp @ wp))
+
+
+def rot_batch(axis, angles: np.ndarray) -> np.ndarray:
+    """Rodrigues for many angles about one axis: shape (n, 3, 3)."""
+    e = np.asarray(axis, dtype=float)
+    e = e / np.linalg.norm(e)
+    c, s = np.cos(angles), np.sin(angles)
+    k = np.array([[0.0, -e[2], e[1]], [e[2], 0.0, -e[0]], [-e[1], e[0], 0.0]])
+    return (c[:, None, None] * np.eye(3) + (1.0 - c)[:, None, None] * np.outer(e, e)
+            + s[:, None, None] * k)
+
+
+def mean_kinematics(axes: list[np.ndarray], angles: np.ndarray, rates: np.ndarray,
+                    C_b_p: np.ndarray, gravity: float, latitude: float,
+                    C_t_l: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Time means of f^b and ω_ib^b over samples of the axis angles and rates (n, n_axes)."""
+    angles = np.atleast_2d(angles)
+    rates = np.atleast_2d(rates)
+    n = angles.shape[0]
+    C = np.broadcast_to(np.eye(3) if C_t_l is None else C_t_l, (n, 3, 3)).copy()
+    for k, e in enumerate(axes):
+        C = C @ rot_batch(e, angles[:, k])
+    C = C @ C_b_p
+    f = gravity * C[:, 2, :].mean(axis=0)
+    w = np.einsum("nji,j->ni", C, earth_rate_level(latitude)).mean(axis=0)
+    table = np.zeros((n, 3))
+    for k, e in enumerate(axes):
+        R_after = np.broadcast_to(np.eye(3), (n, 3, 3)).copy()
+        for j in range(k + 1, len(axes)):
+            R_after = R_after @ rot_batch(axes[j], angles[:, j])
+        table += rates[:, k:k + 1] * np.einsum("nji,j->ni", R_after, np.asarray(e, float))
+    w = w + (table @ C_b_p).mean(axis=0)
+    return f, w

@@ -177,6 +177,7 @@ class RoleBinding(BaseModel):
     device: str
     device_kind: str
     channel: str | None = None
+    chain: list[list[float]] = Field(default_factory=list)  # positioner axes at zero, outer first
 
 
 class ConditionSpec(BaseModel):

@@ -180,40 +180,34 @@ def _globals(method: A.Method, roles: tuple[A.Role, ...], sink: DiagnosticSink) 
 
 def _check_library(method: A.Method, src: SourceText, sink: DiagnosticSink, rig: RigFile | None,
                    procedures: dict[str, ProcedureDef]) -> CheckResult:
-    """A file of procedures: elaborate each with its defaults and roles of the right kind."""
-    plans = []
+    """A file of procedures: call each in turn with its defaults and roles of the right kind."""
+    roles: dict[str, A.Role] = {}
     for proc in method.procedures:
-        roles = []
         for prm in proc.params:
-            if prm.type.name in ROLE_TYPES:
-                kind = _role_kind_for(prm.type.name, rig)
-                roles.append(A.Role(prm.span, prm.name, kind, ()))
-        lib_rig = rig if rig is not None else _synthetic_rig(tuple(roles))
-        if rig is not None:
-            lib_rig = _bind_by_kind(tuple(roles), rig)
-        bindings = bind_roles(tuple(roles), lib_rig, sink)
-        elab = Elaborator(method, src, sink, lib_rig, bindings, procedures)
-        env = {r.name: RoleRef(r.name, r.kind) for r in roles}
-        elab._globals = {}
+            if prm.type.name in ROLE_TYPES and prm.name not in roles:
+                roles[prm.name] = A.Role(prm.span, prm.name, _role_kind_for(prm.type.name, rig), ())
+    role_tuple = tuple(roles.values())
+    lib_rig = _bind_by_kind(role_tuple, rig) if rig is not None else _synthetic_rig(role_tuple)
+    bindings = bind_roles(role_tuple, lib_rig, sink)
+    elab = Elaborator(method, src, sink, lib_rig, bindings, procedures)
+    elab._globals = {}
+    env = {r.name: RoleRef(r.name, r.kind) for r in role_tuple}
+    scope = Scope(env=env, source=src, sink=ScopedSink(sink, src), section="sequence")
+    for proc in method.procedures:
         args = [A.Arg(p.span, p.name, A.Var(p.span, p.name)) for p in proc.params
                 if p.type.name in ROLE_TYPES]
         for p in proc.params:
             if p.default is None and p.type.name not in ROLE_TYPES:
-                env[p.name] = _placeholder(p.type.name)
-                args.append(A.Arg(p.span, p.name, A.Var(p.span, p.name)))
-        scope = Scope(env=env, source=src, sink=ScopedSink(sink, src), section="sequence")
-        elab.call(A.Call(proc.span, proc.id, tuple(args), proc.id_span), scope, target="result",
-                  index=None)
-        plans.append((proc, elab))
-        site = lib_rig.site.model_dump()
-        check_observability(elab.steps["sequence"], {}, site, elab,
-                            lambda s: ScopedSink(sink, src))
-    result = CheckResult(sink, method, None, is_library=True)
-    if sink.ok() and plans:
-        proc, elab = plans[0] if len(plans) == 1 else plans[0]
-        if len(plans) == 1:
-            result.plan = _build_plan(method, src, elab.rig, elab.bindings, {}, elab, [],
-                                      title=f"procedure {proc.id}")
+                env[f"_{proc.id}.{p.name}"] = _placeholder(p.type.name)
+                args.append(A.Arg(p.span, p.name, A.Var(p.span, f"_{proc.id}.{p.name}")))
+        elab.call(A.Call(proc.span, proc.id, tuple(args), proc.id_span), scope,
+                  target=proc.id.replace(".", "_"), index=None)
+    obs = check_observability(elab.steps["sequence"], {}, lib_rig.site.model_dump(), elab,
+                              lambda s: ScopedSink(sink, _src_of(s, src)))
+    result = CheckResult(sink, method, None, obs, is_library=True)
+    if sink.ok() and method.procedures:
+        result.plan = _build_plan(method, src, lib_rig, bindings, {}, elab, [],
+                                  title=f"procedures of {Path(src.name).name}")
     return result
 
 
@@ -291,7 +285,12 @@ def _build_plan(method: A.Method, src: SourceText, rig: RigFile, bindings: dict,
             params[k] = [x.si for x in v]
         elif isinstance(v, (str, bool)):
             params[k] = v
-    roles = [P.RoleBinding(role=r, kind=b[0], device=b[1], device_kind=b[2], channel=b[3])
+    from .roles import POSITIONERS
+    from .statements import _chain_axes
+
+    roles = [P.RoleBinding(role=r, kind=b[0], device=b[1], device_kind=b[2], channel=b[3],
+                           chain=[[float(x) for x in a] for a in _chain_axes(rig.devices[b[1]])]
+                           if b[2] in POSITIONERS else [])
              for r, b in bindings.items()]
     decision = method.decision
     steps = elab.steps

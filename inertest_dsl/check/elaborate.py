@@ -81,7 +81,8 @@ class Elaborator:
     def where(self, scope: Scope, span: Span) -> P.Where:
         return P.Where(file=scope.source.name, line=span.line, column=span.column)
 
-    def emit(self, scope: Scope, span: Span, step_cls, **kw) -> P._Step | None:
+    def emit(self, scope: Scope, span: Span, step_cls, spans: dict | None = None,
+             **kw) -> P._Step | None:
         if self.count >= MAX_STEPS:
             if not self.too_many:
                 scope.sink.error("E254", f"the method expands to more than {MAX_STEPS} steps",
@@ -90,7 +91,7 @@ class Elaborator:
             return None
         step = step_cls(where=self.where(scope, span), section=scope.section, call=scope.call,
                         **kw)
-        self.envelope.check(step, span, scope.sink)
+        self.envelope.check(step, span, scope.sink, spans or {})
         step = self.timing.place(step)
         self.steps[scope.section].append(step)
         self.count += 1

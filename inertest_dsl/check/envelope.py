@@ -38,7 +38,9 @@ class EnvelopeChecker:
                              f"[{display(lo, dim)}, {display(hi, dim)}] of role '{role}' "
                              f"(device '{dev_id}' in {where})", span)
 
-    def check(self, step: P._Step, span: Span, sink) -> None:
+    def check(self, step: P._Step, whole: Span, sink, spans: dict | None = None) -> None:
+        """Check one step; ``spans`` maps operand names to their spans for the caret."""
+        spans = spans or {}
         role = getattr(step, "role", None)
         if role is None:
             return
@@ -50,15 +52,16 @@ class EnvelopeChecker:
         if isinstance(step, P.MoveAxis):
             if "angle" in env:
                 self._range(sink, "E205", "angle", step.angle, "angle", env["angle"], "angle",
-                            role, dev_id, span)
+                            role, dev_id, spans.get("angle", whole))
             if step.rate is not None and "rate" in env and abs(step.rate) > env["rate"] + 1e-15:
                 self._limit(sink, "E204", "rate", abs(step.rate), "angular_rate", env["rate"],
-                            "rate", role, dev_id, span, "rate limit")
+                            "rate", role, dev_id, spans.get("rate", whole), "rate limit")
         elif isinstance(step, P.SetRate):
             if "rate" in env and abs(step.rate) > env["rate"] + 1e-15:
                 self._limit(sink, "E204", "rate", abs(step.rate), "angular_rate", env["rate"],
-                            "rate", role, dev_id, span, "rate limit")
+                            "rate", role, dev_id, spans.get("rate", whole), "rate limit")
         elif isinstance(step, P.Spin):
+            span = whole
             if "acceleration" in env and "radius" in env:
                 a = step.rate ** 2 * env["radius"]
                 if a > env["acceleration"] + 1e-9:
@@ -70,12 +73,13 @@ class EnvelopeChecker:
         elif isinstance(step, P.SetTemperature):
             if "temperature" in env:
                 self._range(sink, "E207", "temperature", step.setpoint, "temperature",
-                            env["temperature"], "temperature", role, dev_id, span)
+                            env["temperature"], "temperature", role, dev_id,
+                            spans.get("setpoint", whole))
             if step.ramp is not None and "ramp" in env and step.ramp > env["ramp"] + 1e-15:
                 self._limit(sink, "E208", "ramp", step.ramp, "temperature_rate", env["ramp"],
-                            "ramp", role, dev_id, span, "ramp limit")
+                            "ramp", role, dev_id, spans.get("ramp", whole), "ramp limit")
         elif isinstance(step, P.Excite):
-            self._excite(step, env, role, dev_id, span, sink)
+            self._excite(step, env, role, dev_id, whole, sink)
 
     def _excite(self, step: P.Excite, env, role: str, dev_id: str, span: Span, sink) -> None:
         p = step.params

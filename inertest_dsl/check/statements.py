@@ -10,7 +10,7 @@ from .. import ast as A
 from .. import kinematics as K
 from .. import plan as P
 from .roles import COMMAND_KINDS, POSITIONERS
-from .values import Q, RoleRef
+from .values import Q, RoleRef, dims_of_dimension
 
 _OPERANDS = {  # command -> operand name -> (expected type, what)
     "move": {"angle": ("angle", "the angle"), "rate": ("angular_rate", "the rate")},
@@ -47,6 +47,7 @@ def _devicecmd(self, s: A.DeviceCmd, scope) -> None:
         return
     ev = self.ev(scope)
     vals: dict = {}
+    spans = {k: n.span for k, n in s.args.items() if hasattr(n, "span")}
     ok = True
     for name, node in s.args.items():
         if node is None or isinstance(node, (str, A.SignedAxis)):
@@ -68,6 +69,15 @@ def _devicecmd(self, s: A.DeviceCmd, scope) -> None:
             v = ev.eval(node, scope.env)
             vals[name] = v
             continue
+        if s.op == "level" and name == "level":
+            # on an acoustic source a plain dB level is a sound pressure level (language.md §3)
+            v = ev.eval(node, scope.env)
+            if isinstance(v, Q) and v.dim == "level":
+                v = Q(v.si, dims_of_dimension("sound_level"), "sound_level", v.unit)
+            v = ev.conform(v, "sound_level", node.span, "the level") if v is not None else None
+            ok = ok and v is not None
+            vals[name] = v
+            continue
         exp = _OPERANDS.get(s.op, {}).get(name)
         v = ev.expect(node, scope.env, exp[0], exp[1]) if exp else ev.eval(node, scope.env)
         if v is None:
@@ -83,11 +93,11 @@ def _devicecmd(self, s: A.DeviceCmd, scope) -> None:
     emit = self.emit
     if s.op == "move":
         rate = vals["rate"]
-        emit(scope, s.span, P.MoveAxis, role=role.role, axis=axis, angle=vals["angle"].si,
+        emit(scope, s.span, P.MoveAxis, spans=spans, role=role.role, axis=axis, angle=vals["angle"].si,
              rate=abs(rate.si) if rate is not None else None)
     elif s.op == "rate":
         d = vals["duration"]
-        emit(scope, s.span, P.SetRate, role=role.role, axis=axis, rate=vals["rate"].si,
+        emit(scope, s.span, P.SetRate, spans=spans, role=role.role, axis=axis, rate=vals["rate"].si,
              hold=d.si if d is not None else None)
     elif s.op == "stop":
         emit(scope, s.span, P.StopAxis, role=role.role, axis=axis if s.axis else None)
@@ -95,7 +105,7 @@ def _devicecmd(self, s: A.DeviceCmd, scope) -> None:
         self._spin(s, role, vals, scope)
     elif s.op == "temperature":
         ramp = vals["ramp"]
-        emit(scope, s.span, P.SetTemperature, role=role.role, setpoint=vals["setpoint"].si,
+        emit(scope, s.span, P.SetTemperature, spans=spans, role=role.role, setpoint=vals["setpoint"].si,
              ramp=ramp.si if ramp is not None else None)
     elif s.op == "soak":
         timeout = vals["timeout"]

@@ -92,6 +92,12 @@ def dim_word(d: str) -> str:
     return _DIM_WORD.get(d, d.replace("_", " ") if "[" not in d else d)
 
 
+def a_dim(d: str) -> str:
+    """``a time``, ``an angular rate``."""
+    w = dim_word(d)
+    return ("an " if w[:1] in "aeiou" else "a ") + w
+
+
 def _mul_dims(a: tuple, b: tuple, sign: int) -> tuple:
     out = dict(a)
     for k, v in b:
@@ -208,8 +214,8 @@ class Evaluator:
             return self._bad(node, op, a, b)
         if op in ("+", "-", "<", ">", "<=", ">=", "==", "!="):
             if a.dims != b.dims:
-                self.sink.error("E201", f"cannot combine a {dim_word(a.dim)} ({a.show()}) with a "
-                                        f"{dim_word(b.dim)} ({b.show()}) by '{op}'", node.span)
+                self.sink.error("E201", f"cannot combine {a_dim(a.dim)} ({a.show()}) with "
+                                        f"{a_dim(b.dim)} ({b.show()}) by '{op}'", node.span)
                 return None
             if op == "+":
                 return Q(a.si + b.si, a.dims, a.dim, a.unit or b.unit, a.is_int and b.is_int)
@@ -249,13 +255,13 @@ class Evaluator:
                 if v.dims == dims_of_dimension(type_):
                     return v
                 if not v.dims:
-                    self.sink.error("E202", f"missing unit: {what} is a {dim_word(type_)}, but "
+                    self.sink.error("E202", f"missing unit: {what} is {a_dim(type_)}, but "
                                             f"{v.show()} has no unit", span)
                     return None
-                self.sink.error("E201", f"{what} must be a {dim_word(type_)}, got a "
-                                        f"{dim_word(v.dim)} ({v.show()})", span)
+                self.sink.error("E201", f"{what} must be {a_dim(type_)}, got "
+                                        f"{a_dim(v.dim)} ({v.show()})", span)
                 return None
-            self.sink.error("E201", f"{what} must be a {dim_word(type_)}, got {type_name(v)}", span)
+            self.sink.error("E201", f"{what} must be {a_dim(type_)}, got {type_name(v)}", span)
             return None
         if type_ == "int":
             if isinstance(v, Q) and not v.dims and float(v.si).is_integer():

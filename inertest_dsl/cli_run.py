@@ -1,0 +1,360 @@
+"""CLI commands of the execution spine: run, estimate, fmu build, demo.
+
+Rig implementations are found by name at run time (``rigs.fmu.rig``), as pyvisa finds its
+backends, so the core has no import of a rig package.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import importlib
+import json
+import math
+import re
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from .errors import ConfigError, InertestError, ProcedureError
+from .units import UnitError, unit_info
+
+EXIT_OK, EXIT_ERRORS, EXIT_USAGE = 0, 1, 2
+REPO = Path(__file__).resolve().parent.parent
+
+# SI unit -> report unit (conventions §12 report units)
+REPORT_UNITS = {"V/(m/s^2)": "V/g", "m/s^2": "mg", "V/(m/s^2)^2": "V/g^2", "rad": "arcsec",
+                "V/(rad/s)": "mV/(deg/s)", "1/K": "ppm/K", "V/K": "mV/K",
+                "V/(m/s^2)/K": "V/g/K", "rad/s": "deg/h", "V": "V"}
+
+
+def report(value: float, u: float, si_unit: str) -> tuple[str, str, str]:
+    """(value, u, unit) strings in the customary report unit, rounded per conventions §11.4."""
+    unit = REPORT_UNITS.get(si_unit.replace(" ", ""), si_unit)
+    try:
+        f = unit_info(unit).factor if unit else 1.0
+    except UnitError:
+        unit, f = si_unit, 1.0
+    v, uu = value / f, u / f
+    if uu > 0 and math.isfinite(uu):
+        digits = max(0, 1 - int(math.floor(math.log10(uu))))
+        return f"{v:.{digits}f}", f"{uu:.2g}", unit
+    return f"{v:.6g}", f"{uu:.2g}", unit
+
+
+def _rig_module(name: str):
+    return importlib.import_module(name)
+
+
+def _parse_dut(items: list[str]) -> dict[str, str]:
+    out = {}
+    for it in items or []:
+        k, sep, v = it.partition("=")
+        if not sep or not k:
+            raise ConfigError(f"--dut {it!r}: expected name=value, e.g. --dut serial=123")
+        out[k.strip()] = v.strip()
+    return out
+
+
+def cmd_run(args) -> int:
+    from .check import check_file
+    from .executor import Executor, Operator
+    from .records import write_run
+
+    res = check_file(args.method, args.rig)
+    if res.sink.items:
+        print(res.sink.render(), file=sys.stderr)
+    if not res.ok or res.plan is None:
+        print(f"{args.method}: not run: the method has errors (nothing was sent to the rig)",
+              file=sys.stderr)
+        return EXIT_ERRORS
+    plan = res.plan
+    dut = _parse_dut(args.dut)
+    missing = [f for f in plan.dut_required if f not in dut]
+    if missing:
+        print(f"error: the method requires DUT field(s) {', '.join(missing)}: pass "
+              + " ".join(f"--dut {m}=..." for m in missing), file=sys.stderr)
+        return EXIT_USAGE
+    from .rigfile import load_rig
+
+    rigfile = load_rig(args.rig)
+    if any(d.driver is not None and d.fmu is None for d in rigfile.devices.values()):
+        raise ConfigError(f"{args.rig}: this rig binds real drivers; the driver rig is not part "
+                          "of this build (use an FMU-bound rig for dry runs)")
+    if getattr(args, "build", True):
+        _rig_module("rigs.fmu.build").build_all()
+    fmu_rig = _rig_module("rigs.fmu.rig").FmuRig(rigfile, seed=args.seed, truth_file=args.truth)
+    quiet = getattr(args, "quiet", False)
+    try:
+        result = _execute(plan, fmu_rig, Executor, Operator, quiet)
+    finally:
+        fmu_rig.close()
+    folder = write_run(result, args.out, simulated=True, dut=dut, operator=args.operator,
+                       seed=args.seed, truth=fmu_rig.truth)
+    _print_summary(result, fmu_rig.truth, quiet)
+    print(f"run record: {folder}")
+    if result.status != "completed":
+        print(f"run {result.status}: {result.fault}", file=sys.stderr)
+        return EXIT_ERRORS
+    return EXIT_OK if result.outcome in ("PASS", "NONE", "MARGINAL") else EXIT_ERRORS
+
+
+def _execute(plan, rig, Executor, Operator, quiet: bool):
+    if quiet or not sys.stdout.isatty():
+        t0 = time.perf_counter()
+        r = Executor(plan, rig, Operator()).run()
+        if not quiet:
+            rtf = r.t_virtual / max(time.perf_counter() - t0, 1e-9)
+            print(f"{len(r.steps)} steps, virtual {r.t_virtual:.0f} s, wall {r.wall:.2f} s, "
+                  f"real-time factor {rtf:,.0f}×")
+        return r
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
+
+    cols = (TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+            TextColumn("{task.fields[info]}"))
+    wall0 = time.perf_counter()
+    with Progress(*cols, transient=False) as prog:
+        total = len(plan.setup) + len(plan.sequence) + len(plan.teardown)
+        task = prog.add_task("dry run", total=total, info="")
+
+        def progress(n, total_, step, ex):
+            tv = ex.rig.clock.now()
+            wall = time.perf_counter() - wall0
+            prog.update(task, completed=n, description=f"{step.section} {step.op:<10}",
+                        info=f"virtual {tv / 3600:6.2f} h  wall {wall:6.2f} s  "
+                             f"×{tv / max(wall, 1e-9):,.0f}")
+
+        return Executor(plan, rig, Operator(), progress=progress).run()
+
+
+def _truth_value(proc: str, name: str, truth: dict[str, dict]) -> float | None:
+    """The injected value a parameter estimates, where the mapping is direct."""
+    m = re.fullmatch(r"(bias|scale_factor|cross_coupling)_([xyz])([xyz])?", name)
+    if not m:
+        return None
+    kind, i, j = m.group(1), "xyz".index(m.group(2)) + 1, m.group(3)
+    for t in truth.values():
+        triad = any(k in t for k in ("K_11", "B_a_1", "S_11", "B_w_1", "accel_sigma"))
+        if triad != proc.startswith("imu."):
+            continue
+        if triad:
+            accel = not proc.startswith("imu.gyro")
+            if kind == "bias":
+                return t.get(f"B_a_{i}" if accel else f"B_w_{i}", 0.0)
+            jj = i if kind == "scale_factor" else "xyz".index(j) + 1
+            return t.get(f"K_{i}{jj}" if accel else f"S_{i}{jj}", 1.0 if i == jj else 0.0)
+        if "k1" in t and name == "scale_factor_x":
+            return t["k1"]
+        if "k1" in t and name == "bias_x":
+            return t["k1"] * t.get("K0", 0.0)
+    return None
+
+
+def _print_summary(result, truth: dict, quiet: bool) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    console = Console(width=150)
+    est_table = Table(title="estimates (k = 2 uncertainties are 2u)")
+    for col in ("result", "parameter", "value", "u", "unit", "injected truth", "|Δ|/u"):
+        est_table.add_column(col, justify="left" if col in ("result", "parameter") else "right")
+    for target, index, est in result.estimate_log:
+        label = target if index is None else f"{target}[{_index(index)}]"
+        for p in est.parameters.values():
+            v, u, unit = report(p.value, p.u, p.unit)
+            tv = _truth_value(est.procedure, p.name, truth)
+            if tv is not None:
+                tvs = report(tv, p.u, p.unit)[0]
+                dz = f"{abs(p.value - tv) / p.u:.2f}" if p.u > 0 else "-"
+            else:
+                tvs, dz = "", ""
+            est_table.add_row(label, p.name, v, u, unit, tvs, dz)
+    if not quiet:
+        console.print(est_table)
+    if result.verdicts:
+        vt = Table(title=f"criteria — overall {result.outcome}")
+        for col in ("criterion", "value", "U", "outcome"):
+            vt.add_column(col)
+        for v in result.verdicts:
+            if v.value is None:
+                vt.add_row(v.text, "-", "-", v.outcome)
+                continue
+            unit_si = ""
+            for t, i, e in result.estimate_log:
+                if t == v.target and v.parameter in e.parameters:
+                    unit_si = e.parameters[v.parameter].unit
+            val, uu, unit = report(v.value, (v.u or 0.0), unit_si)
+            vt.add_row(v.text, f"{val} {unit}", f"{2 * float(uu):.2g}" if uu else "-",
+                       v.outcome)
+        console.print(vt)
+
+
+def _index(i) -> str:
+    return f"{i - 273.15:g} degC" if isinstance(i, float) and 150 < i < 500 else str(i)
+
+
+def cmd_estimate(args, rest: list[str]) -> int:
+    from .estimates import estimator, estimator_ids
+
+    try:
+        spec = estimator(args.procedure)
+    except KeyError:
+        print(f"error: unknown estimator '{args.procedure}' (known: {', '.join(estimator_ids())})",
+              file=sys.stderr)
+        return EXIT_USAGE
+    if args.help:
+        print(f"inertest estimate {spec.id} --data FILE.csv [--set name=value ...] [--json]\n")
+        print(spec.doc + "\n")
+        print("CSV columns (header 'name [unit]'; values converted to SI):")
+        for k, v in spec.columns.items():
+            print(f"  {k:<18} {v}")
+        print("\nparameters (--set name=value, with a unit where it has one):")
+        for k, v in spec.params.items():
+            print(f"  {k:<18} {v}")
+        print("\noutputs:")
+        for k, v in spec.outputs.items():
+            print(f"  {k:<28} {v}")
+        return EXIT_OK
+    if not args.data:
+        print("error: --data FILE.csv is required", file=sys.stderr)
+        return EXIT_USAGE
+    if spec.kind == "derived":
+        print(f"error: {spec.id} works on earlier results, not on readings; run it from a "
+              "method", file=sys.stderr)
+        return EXIT_USAGE
+    rows = read_csv(args.data)
+    kwargs = {}
+    for item in args.set or []:
+        k, sep, v = item.partition("=")
+        if not sep:
+            raise ConfigError(f"--set {item!r}: expected name=value")
+        if k not in spec.params:
+            raise ConfigError(f"--set {k}: {spec.id} has no parameter '{k}' "
+                              f"(has: {', '.join(spec.params)})")
+        kwargs[k] = _value(v, f"--set {k}")
+    est = spec.func(rows, **kwargs)
+    if args.json:
+        print(json.dumps({"procedure": est.procedure,
+                          "parameters": {p.name: {"value": p.value, "unit": p.unit, "u": p.u}
+                                         for p in est.parameters.values()},
+                          "flags": list(est.flags), "residual_rms": est.residual_rms}, indent=2))
+    else:
+        for p in est.parameters.values():
+            v, u, unit = report(p.value, p.u, p.unit)
+            print(f"{p.name:<28} {v:>14} ± {u:<8} {unit}  {' '.join(p.flags)}")
+        if est.flags:
+            print("flags:", ", ".join(est.flags))
+    return EXIT_OK
+
+
+def _value(text: str, where: str) -> Any:
+    t = text.strip()
+    if t.lower() in ("true", "false"):
+        return t.lower() == "true"
+    m = re.fullmatch(r"([-+]?(\d+(\.\d*)?|\.\d+)([eE][-+]?\d+)?)\s*(.*)", t)
+    if not m:
+        return t
+    if not m.group(5):
+        return float(m.group(1))
+    try:
+        info = unit_info(m.group(5))
+    except UnitError:
+        raise ConfigError(f"{where}: unknown unit '{m.group(5)}'") from None
+    return float(m.group(1)) * info.factor + info.offset
+
+
+def read_csv(path: str) -> list[dict[str, Any]]:
+    """One row per reading; header ``name [unit]``; one-line ConfigError on bad input."""
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except OSError as e:
+        raise ConfigError(f"{path}: cannot read ({e.strerror})") from None
+    reader = csv.reader(line for line in text.splitlines() if line.strip()
+                        and not line.lstrip().startswith("#"))
+    try:
+        header = next(reader)
+    except StopIteration:
+        raise ConfigError(f"{path}: empty file") from None
+    cols = []
+    for h in header:
+        m = re.fullmatch(r"\s*([A-Za-z_][A-Za-z_0-9]*)\s*(?:\[(.*)\])?\s*", h)
+        if not m:
+            raise ConfigError(f"{path}:1: column {h!r}: expected 'name' or 'name [unit]'")
+        unit = (m.group(2) or "").strip()
+        if unit:
+            try:
+                info = unit_info(unit)
+            except UnitError:
+                raise ConfigError(f"{path}:1: column {h!r}: unknown unit '{unit}'") from None
+            cols.append((m.group(1), info.factor, info.offset))
+        else:
+            cols.append((m.group(1), None, 0.0))
+    rows = []
+    for n, rec in enumerate(reader, start=2):
+        if len(rec) != len(cols):
+            raise ConfigError(f"{path}:{n}: {len(rec)} values for {len(cols)} columns")
+        row: dict[str, Any] = {}
+        for (name, f, off), cell in zip(cols, rec):
+            cell = cell.strip()
+            try:
+                x = float(cell)
+                row[name] = x * f + off if f is not None else x
+            except ValueError:
+                if f is not None:
+                    raise ConfigError(f"{path}:{n}: column '{name}': {cell!r} is not a number") from None
+                row[name] = cell
+        rows.append(row)
+    return rows
+
+
+def cmd_fmu(args) -> int:
+    build = _rig_module("rigs.fmu.build")
+    models = args.models or None
+    paths = [build.build_fmu(m, force=args.force) for m in models] if models else build.build_all()
+    for p in (paths.values() if isinstance(paths, dict) else paths):
+        print(p)
+    return EXIT_OK
+
+
+def cmd_demo(args) -> int:
+    ns = argparse.Namespace(method=str(REPO / "examples/methods/imu_accel_8pos.itm"),
+                            rig=str(REPO / "examples/rigs/virtual.toml"), dut=["serial=DEMO-001"],
+                            truth=None, seed=args.seed, out=args.out, operator="demo",
+                            build=True, quiet=False)
+    print("inertest demo: dry run of imu.accel_triad_8pos on the bundled virtual rig\n")
+    return cmd_run(ns)
+
+
+def add_commands(sub) -> None:
+    r = sub.add_parser("run", help="run a method (dry run on an FMU rig)")
+    r.add_argument("method")
+    r.add_argument("--rig", required=True)
+    r.add_argument("--dut", action="append", default=[], metavar="NAME=VALUE")
+    r.add_argument("--truth", help="truth file (TOML) overriding the rig file's")
+    r.add_argument("--seed", type=int, default=1)
+    r.add_argument("--out", default="runs")
+    r.add_argument("--operator")
+    r.add_argument("--quiet", action="store_true")
+    r.set_defaults(func=cmd_run)
+    e = sub.add_parser("estimate", add_help=False,
+                       help="estimate a procedure's parameters from a CSV of readings")
+    e.add_argument("procedure")
+    e.add_argument("--data")
+    e.add_argument("--set", action="append", metavar="NAME=VALUE")
+    e.add_argument("--json", action="store_true")
+    e.add_argument("-h", "--help", action="store_true")
+    e.set_defaults(func=lambda a: cmd_estimate(a, []))
+    f = sub.add_parser("fmu", help="FMU models")
+    fsub = f.add_subparsers(dest="fmu_command", required=True)
+    b = fsub.add_parser("build", help="build the FMUs from their C sources")
+    b.add_argument("models", nargs="*")
+    b.add_argument("--force", action="store_true")
+    b.set_defaults(func=cmd_fmu)
+    d = sub.add_parser("demo", help="the main job: dry-run the 8-position IMU calibration")
+    d.add_argument("--seed", type=int, default=1)
+    d.add_argument("--out", default="runs")
+    d.set_defaults(func=cmd_demo)
+
+
+__all__ = ["add_commands", "read_csv", "report", "ProcedureError", "InertestError"]

@@ -1,0 +1,459 @@
+"""FmuRig: the rig file's devices as FMU co-simulation models on a virtual clock.
+
+The rig-kinematics module here computes the DUT's true specific force and angular rate from the
+positioner truth, the mount, site gravity, latitude and Earth rate (conventions §5–§7) and feeds
+them to the instrument FMU. Long waits are stepped coarsely; record windows step the DUT at its
+sample period in blocks, the equipment FMUs once per block.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from inertest_dsl import kinematics as K
+from inertest_dsl.errors import ConfigError, RigError
+from inertest_dsl.rig import SampleBlock
+from inertest_dsl.rigfile import POSITIONER_KINDS, Device, RigFile
+
+from .slave import FmuInstance, check_names
+
+COARSE_STEP = 10.0  # s, equipment FMUs during waits (positioner profiles are analytic)
+POLL_STEP = 0.05  # s, while waiting for in-position / rate-stable
+BLOCK = 1.0  # s of samples between equipment steps inside a record window
+DUT_MODELS = {"accel_single_axis", "imu_triads"}
+
+
+def _model_name(binding: str) -> str:
+    return Path(binding).name.removesuffix(".fmu")
+
+
+def load_truth(path: str | Path, base: Path | None = None) -> dict[str, Any]:
+    """Read a truth TOML (FMU parameter names -> values); one-line ConfigError on problems."""
+    p = Path(path)
+    if not p.is_absolute() and base is not None and not p.exists():
+        p = base / p
+    try:
+        data = tomllib.loads(p.read_text(encoding="utf-8"))
+    except OSError as e:
+        raise ConfigError(f"{path}: cannot read truth file ({e.strerror})") from None
+    except tomllib.TOMLDecodeError as e:
+        raise ConfigError(f"{path}: not valid TOML: {e}") from None
+    for k, v in data.items():
+        if not isinstance(v, (int, float, bool)):
+            raise ConfigError(f"{path}: {k}: expected a number, got {v!r}")
+    return data
+
+
+class VirtualClock:
+    """Virtual time of the FMU rig."""
+
+    def __init__(self, rig: "FmuRig") -> None:
+        self._rig = rig
+
+    def now(self) -> float:
+        return self._rig.t
+
+    def wait(self, dt: float) -> None:
+        self._rig.advance(dt)
+
+
+class FmuPositioner:
+    """RotaryAxis + RateAxis over the ``positioner`` FMU."""
+
+    def __init__(self, rig: "FmuRig", dev_id: str, device: Device, fmu: FmuInstance) -> None:
+        self.rig, self.id, self.device, self.fmu = rig, dev_id, device, fmu
+        self.n = max(device.axes, 1)
+        self.axes = _chain_axes(device)
+        names = [f"{p}_{k}" for k in range(1, self.n + 1)
+                 for p in ("true_angle", "true_rate", "meas_angle", "meas_rate")]
+        self._read = fmu.getter(*names)
+        self._status = fmu.getter(*[f"sts_in_position_{k}" for k in range(1, self.n + 1)]
+                                  + [f"sts_rate_stable_{k}" for k in range(1, self.n + 1)])
+        self.state = np.zeros((self.n, 4))
+        self.refresh()
+
+    def refresh(self) -> None:
+        self.state = np.asarray(self._read(), dtype=float).reshape(self.n, 4)
+
+    def moving(self) -> bool:
+        return bool(np.any(np.abs(self.state[:, 1]) > 1e-12))
+
+    def move_to(self, angle: float, rate: float | None = None, axis: int = 0) -> None:
+        k = axis + 1
+        self.fmu.set(**{f"cmd_mode_{k}": 0, f"cmd_angle_{k}": float(angle),
+                        f"cmd_rate_{k}": float(rate or 0.0)})
+        self.rig.advance_until(lambda: bool(self._status()[axis]), timeout=3600.0,
+                               what=f"{self.id} move to {math.degrees(angle):.4g} deg")
+
+    def set_rate(self, rate: float, axis: int = 0) -> None:
+        k = axis + 1
+        self.fmu.set(**{f"cmd_mode_{k}": 1, f"cmd_rate_{k}": float(rate)})
+        self.rig.advance_until(lambda: bool(self._status()[self.n + axis]), timeout=600.0,
+                               what=f"{self.id} rate {math.degrees(rate):.4g} deg/s")
+
+    def stop(self, axis: int | None = None) -> None:
+        for a in ([axis] if axis is not None else range(self.n)):
+            self.fmu.set(**{f"cmd_mode_{a + 1}": 2})
+        self.rig.advance_until(lambda: not self.moving(), timeout=600.0, what=f"{self.id} stop")
+
+    def angle(self, axis: int = 0) -> float:
+        return float(self.state[axis, 2])
+
+    def rate(self, axis: int = 0) -> float:
+        return float(self.state[axis, 3])
+
+    def settled(self) -> bool:
+        return bool(all(self._status()[: self.n]))
+
+    in_position = settled
+
+    def rate_stable(self) -> bool:
+        return bool(all(self._status()[self.n:]))
+
+    def safe_state(self) -> None:
+        if self.moving():
+            self.stop()
+
+
+class FmuChamber:
+    """ThermalChamber over the ``climatic_chamber`` FMU."""
+
+    def __init__(self, rig: "FmuRig", dev_id: str, device: Device, fmu: FmuInstance) -> None:
+        self.rig, self.id, self.device, self.fmu = rig, dev_id, device, fmu
+        self._read = fmu.getter("true_T_out", "meas_T_air", "meas_T_out", "sts_ramp_done")
+        self.values = list(self._read())
+
+    def refresh(self) -> None:
+        self.values = list(self._read())
+
+    def set_temperature(self, setpoint: float, ramp: float | None = None) -> None:
+        ramp = ramp or self.device.envelope.get("ramp") or 1.0 / 60.0
+        self.fmu.set(cmd_T_set=float(setpoint), cmd_ramp=float(ramp))
+
+    def air_temperature(self) -> float:
+        return float(self.values[1])
+
+    def out_temperature(self) -> float | None:
+        return float(self.values[2])
+
+    def true_out(self) -> float:
+        return float(self.values[0])
+
+    def safe_state(self) -> None:
+        self.set_temperature(self.device.safe_temperature or 298.15)
+
+
+class FmuInstrument:
+    """Acquirer over an instrument FMU; ``channels`` may be narrowed by the role binding."""
+
+    def __init__(self, rig: "FmuRig", dev_id: str, device: Device, model: str,
+                 fmu: FmuInstance, fs: float) -> None:
+        self.rig, self.id, self.device, self.model, self.fmu, self.fs = rig, dev_id, device, model, fmu, fs
+        if model == "accel_single_axis":
+            self._names = ["u"]
+            self.set_inputs = fmu.setter("f_ref_b_x", "f_ref_b_y", "f_ref_b_z", "omega_b_x",
+                                         "omega_b_y", "omega_b_z")
+            self.set_temp = fmu.setter("T_case")
+        else:
+            self._names = ["accel_x", "accel_y", "accel_z", "gyro_x", "gyro_y", "gyro_z"]
+            self.set_inputs = fmu.setter("f_x", "f_y", "f_z", "w_x", "w_y", "w_z")
+            self.set_temp = fmu.setter("T")
+        self.read = fmu.getter(*self._names)
+
+    def channels(self) -> Sequence[str]:
+        return list(self._names)
+
+    def acquire(self, duration: float, interval: float | None = None,
+                channels: Sequence[str] | None = None) -> SampleBlock:
+        return self.rig.acquire(self, duration, interval, channels)
+
+
+class RoleChannel:
+    """A role bound to ``device.channel`` (``meter = "ak10.u"``) or a channel group."""
+
+    def __init__(self, inst: FmuInstrument, select: str | None) -> None:
+        self.inst, self.select = inst, select
+
+    def channels(self) -> Sequence[str]:
+        if self.select is None:
+            return self.inst.channels()
+        return [c for c in self.inst.channels() if c == self.select or c.startswith(self.select + "_")]
+
+    def acquire(self, duration: float, interval: float | None = None,
+                channels: Sequence[str] | None = None) -> SampleBlock:
+        chans = list(channels) if channels else self.channels()
+        return self.inst.acquire(duration, interval, chans)
+
+
+class FmuRig:
+    """All FMU-bound devices of a rig file, co-simulated on one virtual clock."""
+
+    def __init__(self, rig: RigFile, truth: Mapping[str, Mapping[str, Any]] | None = None,
+                 seed: int = 1, truth_file: str | None = None) -> None:
+        self.rigfile, self.seed = rig, seed
+        self.t = 0.0
+        self.clock = VirtualClock(self)
+        self.positioners: dict[str, FmuPositioner] = {}
+        self.chambers: dict[str, FmuChamber] = {}
+        self.instruments: dict[str, FmuInstrument] = {}
+        self.instances: list[FmuInstance] = []
+        self.truth: dict[str, dict[str, Any]] = {}
+        self.mount_role: str | None = None
+        self.C_b_p = np.eye(3)
+        self.steps = 0
+        base = Path(rig.path).parent if rig.path else Path(".")
+        try:
+            for i, (dev_id, dev) in enumerate(rig.devices.items()):
+                if dev.fmu is None:
+                    continue
+                self._add(dev_id, dev, i, truth, truth_file, base)
+        except Exception:
+            self.close()
+            raise
+        self.role_to_device = {r: t.split(".", 1) for r, t in rig.roles.items()}
+        self._temperature = 298.15
+
+    def _add(self, dev_id: str, dev: Device, i: int, truth, truth_file, base: Path) -> None:
+        model = _model_name(dev.fmu or "")
+        start: dict[str, Any] = dict(dev.parameters)
+        if model == "positioner":
+            start.setdefault("par_n_axes", max(dev.axes, 1))
+            start.setdefault("par_rng_seed", self.seed * 1000 + i)
+            for k in range(1, max(dev.axes, 1) + 1):
+                if "rate" in dev.envelope:
+                    start.setdefault(f"par_rate_max_{k}", dev.envelope["rate"])
+                if "accel" in dev.envelope:
+                    start.setdefault(f"par_accel_max_{k}", dev.envelope["accel"])
+        elif model == "climatic_chamber":
+            start.setdefault("par_rng_seed", self.seed * 1000 + i)
+        elif model in DUT_MODELS:
+            tr: dict[str, Any] = {}
+            path = truth_file or dev.truth
+            if path:
+                tr.update(load_truth(path, base))
+            if truth and dev_id in truth:
+                tr.update(truth[dev_id])
+            check_names(model, tr.keys(), source=str(path or "truth"))
+            self.truth[dev_id] = dict(tr)
+            start.update(tr)
+            start.setdefault("rng_seed", self.seed * 1000 + i)
+        else:
+            raise ConfigError(f"{self.rigfile.path}: devices.{dev_id}.fmu: unknown model "
+                              f"'{model}' (models: positioner, climatic_chamber, "
+                              f"accel_single_axis, imu_triads)")
+        fmu = FmuInstance(model, start, dev_id)
+        self.instances.append(fmu)
+        if model == "positioner":
+            self.positioners[dev_id] = FmuPositioner(self, dev_id, dev, fmu)
+        elif model == "climatic_chamber":
+            self.chambers[dev_id] = FmuChamber(self, dev_id, dev, fmu)
+        else:
+            fs = float(start.get("fs", dev.envelope.get("sample_rate", 100.0)))
+            self.instruments[dev_id] = FmuInstrument(self, dev_id, dev, model, fmu, fs)
+
+    # ------------------------------------------------------------ Rig protocol
+    def device(self, role: str) -> Any:
+        target = self.role_to_device.get(role)
+        if target is None:
+            raise RigError(f"role '{role}' is not bound in {self.rigfile.path}", rig="fmu",
+                           command="device")
+        dev_id = target[0]
+        sel = target[1] if len(target) > 1 else None
+        for table in (self.positioners, self.chambers):
+            if dev_id in table:
+                return table[dev_id]
+        if dev_id in self.instruments:
+            return RoleChannel(self.instruments[dev_id], sel)
+        raise RigError(f"device '{dev_id}' of role '{role}' has no FMU binding", rig="fmu",
+                       command="device")
+
+    def mount(self, fixture_role: str, C_b_p: np.ndarray) -> None:
+        target = self.role_to_device.get(fixture_role)
+        self.mount_role = target[0] if target else None
+        self.C_b_p = np.asarray(C_b_p, dtype=float).reshape(3, 3)
+        self._update_dut_inputs()
+
+    def safe_state(self) -> None:
+        for p in self.positioners.values():
+            p.safe_state()
+        for c in self.chambers.values():
+            c.safe_state()
+
+    def close(self) -> None:
+        for inst in self.instances:
+            try:
+                inst.terminate()
+            except Exception:  # closing must never hide the original error
+                pass
+        self.instances = []
+
+    # ------------------------------------------------------------ kinematics
+    def _pose(self, angles_offset: np.ndarray | None = None):
+        """True (C_b^l, ω^b) of the DUT now, or for per-sample angle offsets (vectorised)."""
+        lat = self.rigfile.site.latitude or 0.0
+        g = self.rigfile.site.gravity
+        pos = self.positioners.get(self.mount_role or "")
+        if pos is None:
+            C = self.C_b_p[None, :, :]
+            f = g * C[:, 2, :]
+            w = np.einsum("nji,j->ni", C, K.earth_rate_level(lat))
+            return f, w
+        ang = pos.state[:, 0]
+        rates = pos.state[:, 1]
+        if angles_offset is None:
+            angs = ang[None, :]
+        else:
+            angs = ang[None, :] + angles_offset
+        m = angs.shape[0]
+        C = np.broadcast_to(self._tilt(pos), (m, 3, 3)).copy()
+        for k, e in enumerate(pos.axes):
+            C = C @ _rot_batch(e, angs[:, k])
+        C = C @ self.C_b_p
+        f = g * C[:, 2, :]
+        w = np.einsum("nji,j->ni", C, K.earth_rate_level(lat))
+        table = np.zeros((m, 3))
+        for k, e in enumerate(pos.axes):
+            R_after = np.broadcast_to(np.eye(3), (m, 3, 3)).copy()
+            for j in range(k + 1, len(pos.axes)):
+                R_after = R_after @ _rot_batch(pos.axes[j], angs[:, j])
+            table += rates[k] * np.einsum("nji,j->ni", R_after, e)
+        w += table @ self.C_b_p  # (C_b^p)^T t for each row t
+        return f, w
+
+    def _tilt(self, pos: FmuPositioner) -> np.ndarray:
+        p = pos.device.parameters
+        tx, ty = float(p.get("par_tilt_x", 0.0)), float(p.get("par_tilt_y", 0.0))
+        if tx == 0.0 and ty == 0.0:
+            return np.eye(3)
+        return K.rot((1, 0, 0), tx) @ K.rot((0, 1, 0), ty)
+
+    def _dut_temperature(self) -> float:
+        for c in self.chambers.values():
+            return c.true_out()
+        return self._temperature
+
+    def _update_dut_inputs(self) -> None:
+        if not self.instruments:
+            return
+        f, w = self._pose()
+        T = self._dut_temperature()
+        for inst in self.instruments.values():
+            inst.set_inputs(*f[0], *w[0])
+            inst.set_temp(T)
+
+    # ------------------------------------------------------------ time
+    def _step_equipment(self, h: float) -> None:
+        for p in self.positioners.values():
+            p.fmu.do_step(self.t, h)
+            p.refresh()
+        for c in self.chambers.values():
+            c.fmu.do_step(self.t, h)
+            c.refresh()
+        self.steps += len(self.positioners) + len(self.chambers)
+
+    def advance(self, dt: float, h_max: float = COARSE_STEP) -> None:
+        end = self.t + dt
+        while self.t < end - 1e-9:
+            h = min(h_max, end - self.t)
+            self._update_dut_inputs()
+            for inst in self.instruments.values():
+                inst.fmu.do_step(self.t, h)
+            self._step_equipment(h)
+            self.t += h
+            self.steps += len(self.instruments)
+
+    def advance_until(self, done, timeout: float, what: str) -> None:
+        t0 = self.t
+        while not done():
+            if self.t - t0 > timeout:
+                raise RigError(f"{what}: not done after {timeout:g} s of virtual time",
+                               rig="fmu", command=what, function="doStep", status="timeout")
+            self.advance(POLL_STEP, POLL_STEP)
+
+    def acquire(self, inst: FmuInstrument, duration: float, interval: float | None,
+                channels: Sequence[str] | None) -> SampleBlock:
+        """Step the DUT at its sample period; equipment once per block (zero-order hold)."""
+        h = interval or 1.0 / inst.fs
+        n = max(int(round(duration / h)), 1)
+        names = inst.channels()
+        idx = [names.index(c) for c in (channels or names)]
+        out = np.empty((n, len(names)))
+        t = np.empty(n)
+        meas_angle: dict[str, np.ndarray] = {}
+        meas_rate: dict[str, np.ndarray] = {}
+        for pid in self.positioners:
+            for k in range(self.positioners[pid].n):
+                meas_angle[f"angle:{pid}:{k}"] = np.empty(n)
+                meas_rate[f"rate:{pid}:{k}"] = np.empty(n)
+        T_meas = np.empty(n)
+        per_block = max(int(round(BLOCK / h)), 1)
+        pos = self.positioners.get(self.mount_role or "")
+        i = 0
+        others = [x for x in self.instruments.values() if x is not inst]
+        while i < n:
+            m = min(per_block, n - i)
+            tt = np.arange(m) * h
+            T = self._dut_temperature()
+            inst.set_temp(T)
+            rotating = pos is not None and pos.moving()
+            if rotating:
+                offs = np.outer(tt + h, pos.state[:, 1])
+                f, w = self._pose(offs)
+            else:
+                f, w = self._pose()
+            fmu_step, read, set_in = inst.fmu.do_step, inst.read, inst.set_inputs
+            t0 = self.t
+            if rotating:
+                vals = []
+                for j in range(m):
+                    set_in(*f[j], *w[j])
+                    fmu_step(t0 + j * h, h)
+                    vals.append(read())
+            else:
+                set_in(*f[0], *w[0])
+                vals = []
+                for j in range(m):
+                    fmu_step(t0 + j * h, h)
+                    vals.append(read())
+            out[i:i + m] = vals
+            self.steps += m
+            t[i:i + m] = t0 + tt + h
+            for pid, p in self.positioners.items():
+                for k in range(p.n):
+                    meas_angle[f"angle:{pid}:{k}"][i:i + m] = p.state[k, 2] + p.state[k, 3] * (tt + h)
+                    meas_rate[f"rate:{pid}:{k}"][i:i + m] = p.state[k, 3]
+            T_meas[i:i + m] = next((c.out_temperature() for c in self.chambers.values()), T)
+            for o in others:
+                o.fmu.do_step(t0, m * h)
+            self._step_equipment(m * h)
+            self.t = t0 + m * h
+            i += m
+        chans = {names[j]: out[:, j] for j in idx}
+        context = {**meas_angle, **meas_rate, "T_dut": T_meas}
+        return SampleBlock(t=t, channels=chans, context=context)
+
+
+def _rot_batch(e: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """Rodrigues for a batch of angles about one axis: shape (n, 3, 3)."""
+    e = np.asarray(e, dtype=float) / np.linalg.norm(e)
+    c, s = np.cos(angles), np.sin(angles)
+    kx = np.array([[0.0, -e[2], e[1]], [e[2], 0.0, -e[0]], [-e[1], e[0], 0.0]])
+    return (c[:, None, None] * np.eye(3) + (1 - c)[:, None, None] * np.outer(e, e)
+            + s[:, None, None] * kx)
+
+
+def _chain_axes(dev: Device) -> list[np.ndarray]:
+    if dev.axes == 2:
+        return [np.array([1.0, 0, 0]), np.array([0, 0, 1.0])]
+    if dev.axes == 3:
+        return [np.array([0, 0, 1.0]), np.array([0, 1.0, 0]), np.array([1.0, 0, 0])]
+    return [np.array(dev.axis_vector(), dtype=float)]
+
+
+def positioner_kinds() -> set[str]:
+    return set(POSITIONER_KINDS)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import re
 from importlib import resources
 from pathlib import Path
 
@@ -66,13 +67,25 @@ def _classify(err: UnexpectedInput, src: SourceText, prev: Token | None) -> tupl
         if "RBRACE" in expected:
             return "E103", "unclosed block: the file ends before a '}'", span
         return "E108", "unexpected end of file: the last statement is incomplete", span
-    unit = _unknown_unit_before(src, tok)
+    unit = _unknown_unit_before(src, tok, prev)
     if unit is not None:
         num, name = unit
         return ("E102", f"unknown unit '{name.value}' after {num.value}; see language.md §3 for "
                         "the units inertest knows", _tok_span(name))
-    if prev is not None and prev.type == "VERSION" or "VERSION" in expected:
+    if (prev is not None and prev.type == "VERSION") or "VERSION" in expected:
         return "E106", f"bad version {_describe(tok)}: expected a semantic version such as 1.2.0", span
+    if tok.type == "LBRACE" and prev is not None and prev.type == "NAME" \
+            and prev.value.upper() in SECTION_KEYWORDS:
+        return ("E103", f"unclosed block: '{prev.value}' starts a section before the '}}' of the "
+                        "previous one", _tok_span(prev))
+    if prev is not None and prev.type == "NAME" and prev.value in _FOLLOWS_NUMBER \
+            and tok.type in ("QUANTITY", "NUMBER", "NAME", "MINUS"):
+        # a keyword read as a name where a value stood: `head.move at 10 deg/s`
+        return ("E108", f"missing value: expected a number with its unit before '{prev.value}'",
+                _tok_span(prev))
+    if prev is not None and tok.line > (getattr(prev, "end_line", None) or prev.line or 0) \
+            and ("PM" in expected or expected & {"QUANTITY", "NUMBER"}):
+        span = _after(prev)  # the statement ends early: point just after its last token
     if expected & SECTION_KEYWORDS and not expected & {"RBRACE"} and (
             tok.type in STATEMENT_STARTS or tok.type == "NAME"):
         return ("E104", f"statement outside a section: {_describe(tok)} must be inside setup, "
@@ -93,16 +106,29 @@ _FOLLOWS_NUMBER = {"to", "step", "at", "for", "ramp", "every", "as", "marginal",
                    "from", "then", "else", "in"}
 
 
-def _unknown_unit_before(src: SourceText, tok: Token) -> tuple[Token, Token] | None:
-    """A ``NUMBER NAME`` pair on the error line, before the error: the name is a unit we lack."""
-    line = getattr(tok, "line", 0) or 0
+def _unknown_unit_before(src: SourceText, tok: Token,
+                         prev: Token | None = None) -> tuple[Token, Token] | None:
+    """A ``NUMBER NAME`` pair before the error, on its line or on the line of the token before
+    it (``wait 10 sec`` ends a statement, the error comes at the next line): the name is a unit
+    we lack."""
+    places = [(getattr(tok, "line", 0) or 0, tok.column or 10**9)]
+    if prev is not None and (prev.line or 0) and prev.line != places[0][0]:
+        places.append((prev.line, (prev.column or 0) + 1))
+    for line, limit in places:
+        found = _number_name_pair(src, line, limit)
+        if found:
+            return found
+    return None
+
+
+def _number_name_pair(src: SourceText, line: int, limit: int) -> tuple[Token, Token] | None:
     found = None
     try:
         toks = list(parser().lex(src.line_text(line) if line else "", dont_ignore=False))
     except UnexpectedInput:
         return None
     for a, b in zip(toks, toks[1:]):
-        if b.column > (tok.column or 10**9):
+        if b.column > limit:
             break
         if a.type == "NUMBER" and b.type == "NAME" and b.value not in _FOLLOWS_NUMBER:
             found = (a, b)
@@ -112,6 +138,12 @@ def _unknown_unit_before(src: SourceText, tok: Token) -> tuple[Token, Token] | N
         b.end_line = line
         b.end_column = b.column + len(b.value)
     return found
+
+
+def _after(tok: Token) -> Span:
+    line = getattr(tok, "end_line", None) or tok.line
+    col = getattr(tok, "end_column", None) or (tok.column + len(str(tok)))
+    return Span(line, col, line, col + 1)
 
 
 def _pretty(term: str) -> str:
@@ -127,42 +159,104 @@ def _eof_span(src: SourceText) -> Span:
     return Span(n, max(len(lines[-1]), 1), n, max(len(lines[-1]), 1) + 1)
 
 
+_BLANK = re.compile(r"(?:\s|#[^\n]*)*")
+
+
 def parse_tree(src: SourceText, sink: DiagnosticSink) -> Tree | None:
-    """Parse; on errors report at most one per line (up to 20) and try to continue."""
+    """Parse; on errors report at most one per line (up to 20) and try to continue.
+
+    After an error the parser drops unfinished constructs until the next token fits (panic
+    mode); an error at the token right after the previous error is its consequence, not a new
+    mistake, and is not reported.
+    """
     reported: set[int] = set()
-    last: dict[str, Token | None] = {"tok": None}
+    last_end = [-1]  # stream position just after the last erroneous token
     lark = parser()
 
     def on_error(e: UnexpectedInput) -> bool:
-        prev = _prev_token(e)
-        code, msg, span = _classify(e, src, prev)
-        if span.line not in reported and len(reported) < 20:
-            reported.add(span.line)
-            sink.error(code, msg, span, source=src)
-        if isinstance(e, UnexpectedToken) and e.token.type == "$END":
-            return False
+        if isinstance(e, UnexpectedToken):
+            start = getattr(e.token, "start_pos", None)
+            end = getattr(e.token, "end_pos", None)
+        else:
+            start = e.pos_in_stream
+            end = start + 1
+        follow_on = (last_end[0] >= 0 and start is not None and start >= last_end[0]
+                     and _BLANK.fullmatch(src.text, last_end[0], start) is not None)
+        if not follow_on:
+            code, msg, span = _classify(e, src, _prev_token(e))
+            if span.line not in reported and len(reported) < 20:
+                reported.add(span.line)
+                sink.error(code, msg, span, source=src)
+        if end is not None:
+            last_end[0] = end
+        if isinstance(e, UnexpectedToken):
+            if e.token.type == "$END":
+                return False
+            _recover(e)
         return True
 
     try:
         return lark.parse(src.text, on_error=on_error)
     except UnexpectedInput as e:  # unrecoverable (characters, EOF)
-        code, msg, span = _classify(e, src, _prev_token(e))
-        if span.line not in reported:
+        if not reported:
+            code, msg, span = _classify(e, src, _prev_token(e))
             sink.error(code, msg, span, source=src)
         return None
-    finally:
-        del last
+
+
+def _recover(e: UnexpectedToken) -> None:
+    """Pop unfinished constructs until the offending token fits, then feed it; else drop it."""
+    ip = e.interactive_parser
+    if ip is None:
+        return
+    ps = ip.parser_state
+    states = ps.parse_conf.states
+    tok = e.token
+    cands = [tok]
+    if tok.type == "NAME" and tok.value.upper() in SECTION_KEYWORDS | STATEMENT_STARTS:
+        cands.append(Token.new_borrow_pos(tok.value.upper(), tok.value, tok))
+    for k in range(len(ps.state_stack) - 1, 0, -1):
+        for t in cands:
+            if t.type not in states[ps.state_stack[k - 1]]:
+                continue
+            trial = ps.copy(deepcopy_values=False)
+            del trial.state_stack[k:]
+            del trial.value_stack[k - 1:]
+            try:
+                trial.feed_token(t)
+            except UnexpectedInput:
+                continue
+            ps.state_stack[:] = trial.state_stack
+            ps.value_stack[:] = trial.value_stack
+            return
 
 
 def _prev_token(e: UnexpectedInput) -> Token | None:
+    """The last token the parser accepted before the error (the last leaf of its stack)."""
     hist = getattr(e, "token_history", None)
     if hist:
         return hist[-1]
     state = getattr(e, "state", None)
     try:
-        return state.value_stack[-1] if state and isinstance(state.value_stack[-1], Token) else None
-    except (AttributeError, IndexError):
+        stack = state.value_stack if state is not None else []
+    except AttributeError:
         return None
+    for v in reversed(stack):
+        t = _last_leaf(v)
+        if t is not None:
+            return t
+    return None
+
+
+def _last_leaf(v) -> Token | None:
+    if isinstance(v, Token):
+        return v
+    if isinstance(v, Tree):
+        for c in reversed(v.children):
+            t = _last_leaf(c)
+            if t is not None:
+                return t
+    return None
 
 
 def parse_method(src: SourceText, sink: DiagnosticSink) -> A.Method | None:

@@ -124,7 +124,10 @@ def _structure(method: A.Method, sink: DiagnosticSink, is_library: bool) -> None
             seen[name] = span
     if is_library:
         return
-    head = Span(1, 1, 1, 2)
+    # missing-section errors point at the first header or section, not at a leading comment
+    first = method.sections[0][1] if method.sections else Span.none()
+    head = Span(first.line, first.column, first.line, first.column + 1) if first.line \
+        else Span(1, 1, 1, 2)
     for name, what in (("method", "a title: method \"...\""), ("version", "a version: version 1.0.0")):
         if name not in seen:
             sink.error("E260", f"a method needs {what}", head)

@@ -23,7 +23,7 @@ from inertest_dsl.rigfile import POSITIONER_KINDS, Device, RigFile
 from .slave import FmuInstance, check_names
 
 COARSE_STEP = 10.0  # s, equipment FMUs during waits (positioner profiles are analytic)
-POLL_STEP = 0.05  # s, while waiting for in-position / rate-stable
+POLL_STEP = 0.1  # s, while waiting for in-position / rate-stable
 BLOCK = 1.0  # s of samples between equipment steps inside a record window
 DUT_MODELS = {"accel_single_axis", "imu_triads"}
 
@@ -139,7 +139,9 @@ class FmuChamber:
         return float(self.values[1])
 
     def out_temperature(self) -> float | None:
-        return float(self.values[2])
+        """The DUT's own temperature sensor when it has one (spec 10 §3B), else the fixture."""
+        t = self.rig.dut_sensor_temperature()
+        return float(self.values[2]) if t is None else t
 
     def true_out(self) -> float:
         return float(self.values[0])
@@ -164,6 +166,7 @@ class FmuInstrument:
             self.set_inputs = fmu.setter("f_x", "f_y", "f_z", "w_x", "w_y", "w_z")
             self.set_temp = fmu.setter("T")
         self.read = fmu.getter(*self._names)
+        self.read_T = fmu.getter("T_sensor") if model == "accel_single_axis" else None
 
     def channels(self) -> Sequence[str]:
         return list(self._names)
@@ -332,6 +335,12 @@ class FmuRig:
             return np.eye(3)
         return K.rot((1, 0, 0), tx) @ K.rot((0, 1, 0), ty)
 
+    def dut_sensor_temperature(self) -> float | None:
+        for inst in self.instruments.values():
+            if inst.read_T is not None:
+                return float(inst.read_T()[0])
+        return None
+
     def _dut_temperature(self) -> float:
         for c in self.chambers.values():
             return c.true_out()
@@ -368,7 +377,10 @@ class FmuRig:
             self.steps += len(self.instruments)
 
     def advance_until(self, done, timeout: float, what: str) -> None:
+        """Step until ``done()``; the first step comes before the first test, because the
+        status outputs only reflect a new command after a doStep."""
         t0 = self.t
+        self.advance(POLL_STEP, POLL_STEP)
         while not done():
             if self.t - t0 > timeout:
                 raise RigError(f"{what}: not done after {timeout:g} s of virtual time",
@@ -427,7 +439,9 @@ class FmuRig:
                 for k in range(p.n):
                     meas_angle[f"angle:{pid}:{k}"][i:i + m] = p.state[k, 2] + p.state[k, 3] * (tt + h)
                     meas_rate[f"rate:{pid}:{k}"][i:i + m] = p.state[k, 3]
-            T_meas[i:i + m] = next((c.out_temperature() for c in self.chambers.values()), T)
+            Ts = inst.read_T()[0] if inst.read_T is not None else None
+            T_meas[i:i + m] = Ts if Ts is not None else next(
+                (c.out_temperature() for c in self.chambers.values()), T)
             for o in others:
                 o.fmu.do_step(t0, m * h)
             self._step_equipment(m * h)

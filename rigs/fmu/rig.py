@@ -209,6 +209,10 @@ class FmuRig:
         self.mount_role: str | None = None
         self.C_b_p = np.eye(3)
         self.steps = 0
+        self._mount_version = 0
+        self._pose_key: tuple | None = None
+        self._pose_val = None
+        self._inputs_key: tuple | None = None
         base = Path(rig.path).parent if rig.path else Path(".")
         try:
             for i, (dev_id, dev) in enumerate(rig.devices.items()):
@@ -279,6 +283,7 @@ class FmuRig:
         target = self.role_to_device.get(fixture_role)
         self.mount_role = target[0] if target else None
         self.C_b_p = np.asarray(C_b_p, dtype=float).reshape(3, 3)
+        self._mount_version += 1
         self._update_dut_inputs()
 
     def safe_state(self) -> None:
@@ -297,7 +302,22 @@ class FmuRig:
 
     # ------------------------------------------------------------ kinematics
     def _pose(self, angles_offset: np.ndarray | None = None):
-        """True (C_b^l, ω^b) of the DUT now, or for per-sample angle offsets (vectorised)."""
+        """True (f^b, ω^b) of the DUT now, or for per-sample angle offsets (vectorised).
+
+        The static pose is cached on (angles, rates, mount): long waits and static records
+        reuse it instead of recomputing the chain.
+        """
+        if angles_offset is None:
+            pos = self.positioners.get(self.mount_role or "")
+            key = (pos.state[:, :2].tobytes() if pos is not None else b"", self._mount_version)
+            if key == self._pose_key:
+                return self._pose_val
+            val = self._pose_compute(None)
+            self._pose_key, self._pose_val = key, val
+            return val
+        return self._pose_compute(angles_offset)
+
+    def _pose_compute(self, angles_offset: np.ndarray | None):
         lat = self.rigfile.site.latitude or 0.0
         g = self.rigfile.site.gravity
         pos = self.positioners.get(self.mount_role or "")
@@ -351,6 +371,10 @@ class FmuRig:
             return
         f, w = self._pose()
         T = self._dut_temperature()
+        key = (id(f), T)
+        if key == self._inputs_key:
+            return
+        self._inputs_key = key
         for inst in self.instruments.values():
             inst.set_inputs(*f[0], *w[0])
             inst.set_temp(T)

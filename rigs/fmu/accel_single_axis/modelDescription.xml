@@ -1,0 +1,428 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="accel_single_axis" guid="{8f0c6a52-4a55-4c3e-9a51-0a7d1e2b6c03}"
+  description="Single-axis accelerometer (10-accelerometers Part 1)"
+  generationTool="inertest" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="accel_single_axis" canHandleVariableCommunicationStepSize="true"
+    canGetAndSetFMUstate="true" canSerializeFMUstate="false" canInterpolateInputs="false"
+    canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true"/>
+  <UnitDefinitions>
+    <Unit name="1/(m/s2)"><BaseUnit m="-1" s="2"/></Unit>
+    <Unit name="1/K"><BaseUnit K="-1"/></Unit>
+    <Unit name="1/T"><BaseUnit kg="-1" s="2" A="1"/></Unit>
+    <Unit name="1/V"><BaseUnit kg="-1" m="-2" s="3" A="1"/></Unit>
+    <Unit name="Hz"><BaseUnit s="-1"/></Unit>
+    <Unit name="K"><BaseUnit K="1"/></Unit>
+    <Unit name="T"><BaseUnit kg="1" s="-2" A="-1"/></Unit>
+    <Unit name="V"><BaseUnit kg="1" m="2" s="-3" A="-1"/></Unit>
+    <Unit name="V/(m/s2)"><BaseUnit kg="1" m="1" s="-1" A="-1"/></Unit>
+    <Unit name="V/K"><BaseUnit kg="1" m="2" s="-3" A="-1" K="-1"/></Unit>
+    <Unit name="m"><BaseUnit m="1"/></Unit>
+    <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+    <Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>
+    <Unit name="rad"><BaseUnit rad="1"/></Unit>
+    <Unit name="rad/s"><BaseUnit rad="1" s="-1"/></Unit>
+    <Unit name="rad/s2"><BaseUnit rad="1" s="-2"/></Unit>
+    <Unit name="s"><BaseUnit s="1"/></Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logStatusError"/>
+    <Category name="logEvents"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stepSize="0.01"/>
+  <ModelVariables>
+    <!-- index 1 -->
+    <ScalarVariable name="f_ref_b_x" valueReference="0" causality="input" variability="continuous" description="specific force at the body reference point, x">
+      <Real unit="m/s2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 2 -->
+    <ScalarVariable name="f_ref_b_y" valueReference="1" causality="input" variability="continuous" description="specific force at the body reference point, y">
+      <Real unit="m/s2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 3 -->
+    <ScalarVariable name="f_ref_b_z" valueReference="2" causality="input" variability="continuous" description="specific force at the body reference point, z">
+      <Real unit="m/s2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 4 -->
+    <ScalarVariable name="omega_b_x" valueReference="3" causality="input" variability="continuous" description="body angular rate, x">
+      <Real unit="rad/s" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 5 -->
+    <ScalarVariable name="omega_b_y" valueReference="4" causality="input" variability="continuous" description="body angular rate, y">
+      <Real unit="rad/s" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 6 -->
+    <ScalarVariable name="omega_b_z" valueReference="5" causality="input" variability="continuous" description="body angular rate, z">
+      <Real unit="rad/s" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 7 -->
+    <ScalarVariable name="omega_dot_b_x" valueReference="6" causality="input" variability="continuous" description="body angular acceleration, x">
+      <Real unit="rad/s2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 8 -->
+    <ScalarVariable name="omega_dot_b_y" valueReference="7" causality="input" variability="continuous" description="body angular acceleration, y">
+      <Real unit="rad/s2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 9 -->
+    <ScalarVariable name="omega_dot_b_z" valueReference="8" causality="input" variability="continuous" description="body angular acceleration, z">
+      <Real unit="rad/s2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 10 -->
+    <ScalarVariable name="B_b_x" valueReference="9" causality="input" variability="continuous" description="magnetic field in body axes, x">
+      <Real unit="T" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 11 -->
+    <ScalarVariable name="B_b_y" valueReference="10" causality="input" variability="continuous" description="magnetic field in body axes, y">
+      <Real unit="T" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 12 -->
+    <ScalarVariable name="B_b_z" valueReference="11" causality="input" variability="continuous" description="magnetic field in body axes, z">
+      <Real unit="T" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 13 -->
+    <ScalarVariable name="a_extra_b_x" valueReference="12" causality="input" variability="continuous" description="extra equivalent acceleration (acoustic), x">
+      <Real unit="m/s2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 14 -->
+    <ScalarVariable name="a_extra_b_y" valueReference="13" causality="input" variability="continuous" description="extra equivalent acceleration (acoustic), y">
+      <Real unit="m/s2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 15 -->
+    <ScalarVariable name="a_extra_b_z" valueReference="14" causality="input" variability="continuous" description="extra equivalent acceleration (acoustic), z">
+      <Real unit="m/s2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 16 -->
+    <ScalarVariable name="T_case" valueReference="15" causality="input" variability="continuous" description="case / chamber temperature">
+      <Real unit="K" start="298.15"/>
+    </ScalarVariable>
+    <!-- index 17 -->
+    <ScalarVariable name="V_supply" valueReference="16" causality="input" variability="continuous" description="supply voltage (&lt;= 0: V_nom)">
+      <Real unit="V" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 18 -->
+    <ScalarVariable name="power_on" valueReference="17" causality="input" variability="discrete" description="off: u = 0; each rising edge draws a new turn-on bias">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <!-- index 19 -->
+    <ScalarVariable name="ia_b_x" valueReference="18" causality="parameter" variability="fixed" initial="exact" description="nominal IA unit vector, x">
+      <Real start="1.0"/>
+    </ScalarVariable>
+    <!-- index 20 -->
+    <ScalarVariable name="ia_b_y" valueReference="19" causality="parameter" variability="fixed" initial="exact" description="nominal IA unit vector, y">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 21 -->
+    <ScalarVariable name="ia_b_z" valueReference="20" causality="parameter" variability="fixed" initial="exact" description="nominal IA unit vector, z">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 22 -->
+    <ScalarVariable name="pa_b_x" valueReference="21" causality="parameter" variability="fixed" initial="exact" description="nominal PA unit vector, x">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 23 -->
+    <ScalarVariable name="pa_b_y" valueReference="22" causality="parameter" variability="fixed" initial="exact" description="nominal PA unit vector, y">
+      <Real start="1.0"/>
+    </ScalarVariable>
+    <!-- index 24 -->
+    <ScalarVariable name="pa_b_z" valueReference="23" causality="parameter" variability="fixed" initial="exact" description="nominal PA unit vector, z">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 25 -->
+    <ScalarVariable name="oa_b_x" valueReference="24" causality="parameter" variability="fixed" initial="exact" description="nominal OA unit vector, x">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 26 -->
+    <ScalarVariable name="oa_b_y" valueReference="25" causality="parameter" variability="fixed" initial="exact" description="nominal OA unit vector, y">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 27 -->
+    <ScalarVariable name="oa_b_z" valueReference="26" causality="parameter" variability="fixed" initial="exact" description="nominal OA unit vector, z">
+      <Real start="1.0"/>
+    </ScalarVariable>
+    <!-- index 28 -->
+    <ScalarVariable name="lever_arm_b_x" valueReference="27" causality="parameter" variability="fixed" initial="exact" description="proof-mass position, x">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 29 -->
+    <ScalarVariable name="lever_arm_b_y" valueReference="28" causality="parameter" variability="fixed" initial="exact" description="proof-mass position, y">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 30 -->
+    <ScalarVariable name="lever_arm_b_z" valueReference="29" causality="parameter" variability="fixed" initial="exact" description="proof-mass position, z">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 31 -->
+    <ScalarVariable name="K0" valueReference="30" causality="parameter" variability="fixed" initial="exact" description="bias">
+      <Real unit="m/s2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 32 -->
+    <ScalarVariable name="k1" valueReference="31" causality="parameter" variability="fixed" initial="exact" description="scale factor (V, Hz or counts per m/s2)">
+      <Real unit="V/(m/s2)" start="0.1"/>
+    </ScalarVariable>
+    <!-- index 33 -->
+    <ScalarVariable name="K2" valueReference="32" causality="parameter" variability="fixed" initial="exact" description="second-order nonlinearity">
+      <Real unit="1/(m/s2)" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 34 -->
+    <ScalarVariable name="K3" valueReference="33" causality="parameter" variability="fixed" initial="exact" description="third-order nonlinearity, (m/s2)^-2">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 35 -->
+    <ScalarVariable name="K4" valueReference="34" causality="parameter" variability="fixed" initial="exact" description="fourth-order nonlinearity, (m/s2)^-3">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 36 -->
+    <ScalarVariable name="delta_o" valueReference="35" causality="parameter" variability="fixed" initial="exact" description="IA misalignment toward PA (about OA)">
+      <Real unit="rad" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 37 -->
+    <ScalarVariable name="delta_p" valueReference="36" causality="parameter" variability="fixed" initial="exact" description="IA misalignment away from OA (about PA)">
+      <Real unit="rad" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 38 -->
+    <ScalarVariable name="K_ip" valueReference="37" causality="parameter" variability="fixed" initial="exact" description="cross-axis product IA*PA (vibropendulous)">
+      <Real unit="1/(m/s2)" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 39 -->
+    <ScalarVariable name="K_io" valueReference="38" causality="parameter" variability="fixed" initial="exact" description="cross-axis product IA*OA">
+      <Real unit="1/(m/s2)" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 40 -->
+    <ScalarVariable name="K_po" valueReference="39" causality="parameter" variability="fixed" initial="exact" description="cross-axis product PA*OA">
+      <Real unit="1/(m/s2)" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 41 -->
+    <ScalarVariable name="K_pp" valueReference="40" causality="parameter" variability="fixed" initial="exact" description="cross-axis square PA^2">
+      <Real unit="1/(m/s2)" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 42 -->
+    <ScalarVariable name="K_oo" valueReference="41" causality="parameter" variability="fixed" initial="exact" description="cross-axis square OA^2">
+      <Real unit="1/(m/s2)" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 43 -->
+    <ScalarVariable name="f0" valueReference="42" causality="parameter" variability="fixed" initial="exact" description="natural frequency">
+      <Real unit="Hz" start="300.0"/>
+    </ScalarVariable>
+    <!-- index 44 -->
+    <ScalarVariable name="xi" valueReference="43" causality="parameter" variability="fixed" initial="exact" description="damping ratio">
+      <Real start="0.7"/>
+    </ScalarVariable>
+    <!-- index 45 -->
+    <ScalarVariable name="dyn_model" valueReference="44" causality="parameter" variability="fixed" initial="exact" description="0 = none (q = d), 1 = second order (exact ZOH)">
+      <Integer start="1"/>
+    </ScalarVariable>
+    <!-- index 46 -->
+    <ScalarVariable name="nl_placement" valueReference="45" causality="parameter" variability="fixed" initial="exact" description="0 = before dynamics, 1 = after dynamics">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <!-- index 47 -->
+    <ScalarVariable name="ang_acc_sens" valueReference="46" causality="parameter" variability="fixed" initial="exact" description="m/s2 per rad/s2 about OA">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 48 -->
+    <ScalarVariable name="anisoinertia" valueReference="47" causality="parameter" variability="fixed" initial="exact" description="m/s2 per (rad/s)^2, times w_i*w_p">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 49 -->
+    <ScalarVariable name="T_H" valueReference="48" causality="parameter" variability="fixed" initial="exact" description="nominal temperature">
+      <Real unit="K" start="298.15"/>
+    </ScalarVariable>
+    <!-- index 50 -->
+    <ScalarVariable name="bias_tempco" valueReference="49" causality="parameter" variability="fixed" initial="exact" description="bias temperature coefficient c1">
+      <Real unit="V/K" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 51 -->
+    <ScalarVariable name="bias_tempco_2" valueReference="50" causality="parameter" variability="fixed" initial="exact" description="bias cubic-model coefficient c2, V/K^2">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 52 -->
+    <ScalarVariable name="bias_tempco_3" valueReference="51" causality="parameter" variability="fixed" initial="exact" description="bias cubic-model coefficient c3, V/K^3">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 53 -->
+    <ScalarVariable name="scale_factor_tempco_rel" valueReference="52" causality="parameter" variability="fixed" initial="exact" description="relative scale-factor temperature coefficient">
+      <Real unit="1/K" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 54 -->
+    <ScalarVariable name="scale_factor_tempco_rel_2" valueReference="53" causality="parameter" variability="fixed" initial="exact" description="relative scale-factor coefficient, 1/K^2">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 55 -->
+    <ScalarVariable name="scale_factor_tempco_rel_3" valueReference="54" causality="parameter" variability="fixed" initial="exact" description="relative scale-factor coefficient, 1/K^3">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 56 -->
+    <ScalarVariable name="bias_tempco_below" valueReference="55" causality="parameter" variability="fixed" initial="exact" description="piecewise bias slope below T_H">
+      <Real unit="V/K" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 57 -->
+    <ScalarVariable name="bias_tempco_above" valueReference="56" causality="parameter" variability="fixed" initial="exact" description="piecewise bias slope above T_H">
+      <Real unit="V/K" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 58 -->
+    <ScalarVariable name="scale_factor_tempco_rel_below" valueReference="57" causality="parameter" variability="fixed" initial="exact" description="piecewise relative SF slope below T_H">
+      <Real unit="1/K" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 59 -->
+    <ScalarVariable name="scale_factor_tempco_rel_above" valueReference="58" causality="parameter" variability="fixed" initial="exact" description="piecewise relative SF slope above T_H">
+      <Real unit="1/K" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 60 -->
+    <ScalarVariable name="tau_th" valueReference="59" causality="parameter" variability="fixed" initial="exact" description="thermal lag case -&gt; instrument (0 = none)">
+      <Real unit="s" start="600.0"/>
+    </ScalarVariable>
+    <!-- index 61 -->
+    <ScalarVariable name="T_sensor_noise" valueReference="60" causality="parameter" variability="fixed" initial="exact" description="on-board temperature sensor noise sigma">
+      <Real unit="K" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 62 -->
+    <ScalarVariable name="V_nom" valueReference="61" causality="parameter" variability="fixed" initial="exact" description="nominal supply">
+      <Real unit="V" start="15.0"/>
+    </ScalarVariable>
+    <!-- index 63 -->
+    <ScalarVariable name="supply_sens_bias" valueReference="62" causality="parameter" variability="fixed" initial="exact" description="bias change per supply volt, V/V">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 64 -->
+    <ScalarVariable name="supply_sens_sf_rel" valueReference="63" causality="parameter" variability="fixed" initial="exact" description="relative SF change per supply volt">
+      <Real unit="1/V" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 65 -->
+    <ScalarVariable name="ratiometric" valueReference="64" causality="parameter" variability="fixed" initial="exact" description="u0 and k1 proportional to V_supply">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <!-- index 66 -->
+    <ScalarVariable name="mag_sens_bias_x" valueReference="65" causality="parameter" variability="fixed" initial="exact" description="bias shift per tesla of B_x, m/s2 per T">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 67 -->
+    <ScalarVariable name="mag_sens_bias_y" valueReference="66" causality="parameter" variability="fixed" initial="exact" description="bias shift per tesla of B_y, m/s2 per T">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 68 -->
+    <ScalarVariable name="mag_sens_bias_z" valueReference="67" causality="parameter" variability="fixed" initial="exact" description="bias shift per tesla of B_z, m/s2 per T">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 69 -->
+    <ScalarVariable name="mag_sens_sf_x" valueReference="68" causality="parameter" variability="fixed" initial="exact" description="relative SF change per tesla of B_x">
+      <Real unit="1/T" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 70 -->
+    <ScalarVariable name="mag_sens_sf_y" valueReference="69" causality="parameter" variability="fixed" initial="exact" description="relative SF change per tesla of B_y">
+      <Real unit="1/T" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 71 -->
+    <ScalarVariable name="mag_sens_sf_z" valueReference="70" causality="parameter" variability="fixed" initial="exact" description="relative SF change per tesla of B_z">
+      <Real unit="1/T" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 72 -->
+    <ScalarVariable name="mag_sens_bias_quad" valueReference="71" causality="parameter" variability="fixed" initial="exact" description="bias per |B|^2, m/s2 per T^2">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 73 -->
+    <ScalarVariable name="allan_N" valueReference="72" causality="parameter" variability="fixed" initial="exact" description="white acceleration noise, (m/s2)/sqrt(Hz)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 74 -->
+    <ScalarVariable name="allan_B" valueReference="73" causality="parameter" variability="fixed" initial="exact" description="bias instability (one Gauss-Markov process)">
+      <Real unit="m/s2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 75 -->
+    <ScalarVariable name="allan_tau_B" valueReference="74" causality="parameter" variability="fixed" initial="exact" description="tau of the bias-instability plateau">
+      <Real unit="s" start="100.0"/>
+    </ScalarVariable>
+    <!-- index 76 -->
+    <ScalarVariable name="allan_K" valueReference="75" causality="parameter" variability="fixed" initial="exact" description="acceleration random walk, (m/s2)/sqrt(s)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 77 -->
+    <ScalarVariable name="allan_R" valueReference="76" causality="parameter" variability="fixed" initial="exact" description="acceleration ramp, m/s3">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 78 -->
+    <ScalarVariable name="allan_Q" valueReference="77" causality="parameter" variability="fixed" initial="exact" description="velocity quantisation (delta_v_pulses quantum = sqrt(12) Q)">
+      <Real unit="m/s" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 79 -->
+    <ScalarVariable name="sigma_on" valueReference="78" causality="parameter" variability="fixed" initial="exact" description="turn-on bias sigma">
+      <Real unit="m/s2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 80 -->
+    <ScalarVariable name="noise_placement" valueReference="79" causality="parameter" variability="fixed" initial="exact" description="0 = after dynamics, 1 = before dynamics">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <!-- index 81 -->
+    <ScalarVariable name="rng_seed" valueReference="80" causality="parameter" variability="fixed" initial="exact" description="initial state of the random generator">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <!-- index 82 -->
+    <ScalarVariable name="range" valueReference="81" causality="parameter" variability="fixed" initial="exact" description="input range, clip of q + n (0 = none)">
+      <Real unit="m/s2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 83 -->
+    <ScalarVariable name="u_min" valueReference="82" causality="parameter" variability="fixed" initial="exact" description="lower output rail (u_max &lt;= u_min: none)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 84 -->
+    <ScalarVariable name="u_max" valueReference="83" causality="parameter" variability="fixed" initial="exact" description="upper output rail">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 85 -->
+    <ScalarVariable name="adc_lsb" valueReference="84" causality="parameter" variability="fixed" initial="exact" description="output quantisation step (0 = none)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 86 -->
+    <ScalarVariable name="output_kind" valueReference="85" causality="parameter" variability="fixed" initial="exact" description="0 = voltage, 1 = frequency, 2 = counts, 3 = delta_v_pulses">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <!-- index 87 -->
+    <ScalarVariable name="fs" valueReference="86" causality="parameter" variability="fixed" initial="exact" description="output sample rate (the rig steps the FMU at 1/fs)">
+      <Real unit="Hz" start="100.0"/>
+    </ScalarVariable>
+    <!-- index 88 -->
+    <ScalarVariable name="pa_toward_mass" valueReference="87" causality="parameter" variability="fixed" initial="exact" description="PA sign declaration (coefficients refer to the declared PA)">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <!-- index 89 -->
+    <ScalarVariable name="damage_level" valueReference="88" causality="parameter" variability="fixed" initial="exact" description="|f_i| above which the damage shifts apply (0 = off)">
+      <Real unit="m/s2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 90 -->
+    <ScalarVariable name="damage_shift_bias" valueReference="89" causality="parameter" variability="fixed" initial="exact" description="permanent bias shift after damage">
+      <Real unit="m/s2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 91 -->
+    <ScalarVariable name="damage_shift_sf_rel" valueReference="90" causality="parameter" variability="fixed" initial="exact" description="permanent relative SF shift after damage">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 92 -->
+    <ScalarVariable name="u" valueReference="91" causality="output" variability="continuous" description="output (V, Hz or counts)">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 93 -->
+    <ScalarVariable name="T_sensor" valueReference="92" causality="output" variability="continuous" description="on-board temperature sensor">
+      <Real unit="K"/>
+    </ScalarVariable>
+    <!-- index 94 -->
+    <ScalarVariable name="saturated" valueReference="93" causality="output" variability="discrete" description="range or rail clipping active">
+      <Boolean/>
+    </ScalarVariable>
+    <!-- index 95 -->
+    <ScalarVariable name="q_ind" valueReference="94" causality="output" variability="continuous" description="indicated acceleration before noise">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="92"/>
+      <Unknown index="93"/>
+      <Unknown index="94"/>
+      <Unknown index="95"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="92"/>
+      <Unknown index="93"/>
+      <Unknown index="94"/>
+      <Unknown index="95"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

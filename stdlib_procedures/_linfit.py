@@ -1,0 +1,72 @@
+"""A weighted linear fit kept as a linear map of the readings, for the delta method.
+
+``LinearFit`` solves ``y = A0 c`` once (``stats.lsq_matrix``: rank check, weights, sigma-hat) and
+keeps ``P`` with ``c = P y`` so that every output can be written as a function of the readings
+and of the site gravity: a column that is a product of ``p`` specific-force components scales as
+``g^p``, hence ``c_k(g) = (g0/g)^p_k (P y)_k``. Estimators put ``(y, g)`` in a
+:class:`~stdlib_procedures._result.Builder` base and declare outputs as functions of it; the
+Jacobian then carries Type A (readings) and Type B (``u(g)``) with all correlations.
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+from inertest_dsl.errors import ProcedureError
+
+from . import stats
+from ._result import Builder
+
+
+class LinearFit:
+    def __init__(self, proc: str, A0: np.ndarray, y: np.ndarray, names: Sequence[str],
+                 weights: np.ndarray | None, absolute: bool,
+                 powers: Sequence[int] | None = None, g0: float = 1.0) -> None:
+        self.proc = proc
+        self.names = list(names)
+        try:
+            self.res = stats.lsq_matrix(A0, y, weights=weights, absolute=absolute, names=names)
+        except stats.RankDeficientError as e:
+            raise ProcedureError(f"{proc}: the plan does not determine "
+                                 f"{', '.join(e.report['unobservable'])} (rank {e.report['rank']} "
+                                 f"of {len(self.names)})") from None
+        n = A0.shape[0]
+        w = np.ones(n) if weights is None else np.asarray(weights, float)
+        sw = np.sqrt(w)
+        d = np.linalg.norm(A0 * sw[:, None], axis=0)
+        self.P = (np.linalg.pinv(A0 * sw[:, None] / d) / d[:, None]) * sw[None, :]
+        scale = 1.0 if absolute else self.res.sigma_hat**2
+        self.cov_y = np.diag(scale / w)
+        self.dof = None if absolute else self.res.dof
+        self.powers = np.zeros(len(self.names)) if powers is None else np.asarray(powers, float)
+        self.g0 = g0
+
+    def coef(self, zy: np.ndarray, g: float | None = None) -> np.ndarray:
+        key = (np.asarray(zy, float).tobytes(), g)
+        if getattr(self, "_key", None) == key:
+            return self._val
+        c = self.P @ zy
+        if g is not None:
+            c = c * (self.g0 / g) ** self.powers
+        self._key, self._val = key, c
+        return c
+
+    @property
+    def sigma_hat(self) -> float | None:
+        return self.res.sigma_hat
+
+    @property
+    def sigma_out(self) -> float | None:
+        """Unweighted residual standard deviation sqrt(RSS/dof), in output units."""
+        r, d = self.res.residuals, self.res.dof
+        return float(np.sqrt(np.sum(r**2) / d)) if d > 0 else None
+
+
+def base_with_gravity(b: Builder, fits: Sequence[LinearFit], ys: Sequence[np.ndarray],
+                      gravity: float, gravity_u: float) -> tuple[list[slice], int]:
+    """Put the readings of each fit and the gravity into the builder base."""
+    sl = [b.add_base(y, f.cov_y, dof=f.dof) for f, y in zip(fits, ys)]
+    gi = b.add_base([gravity], np.zeros((1, 1)), np.array([[gravity_u**2]])).start
+    return sl, gi

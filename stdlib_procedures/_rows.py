@@ -1,0 +1,210 @@
+"""Reading rows: columns, tags, nominal kinematics and the weighting rule shared by estimators.
+
+Row conventions are those of ``inertest_dsl.estimates``. Kinematics: the columns ``f_x, f_y,
+f_z`` / ``omega_x, omega_y, omega_z`` are used when every row has them; otherwise they are derived
+from the tags the stdlib plans write (``10-accelerometers.md`` §2.2, ``30-imu.md`` §2.1).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from inertest_dsl.errors import ProcedureError
+
+OMEGA_E = 7.2921150e-5   # rad/s, conventions §7.2
+G_N = 9.80665
+AXES = "xyz"
+
+# 6-position names (10-accelerometers §2.2) -> f^b / g, and position index -> (mount, head angle)
+POSITION_NAMES = {"+x_up": (1, 0, 0), "-x_up": (-1, 0, 0), "+y_up": (0, 1, 0),
+                  "-y_up": (0, -1, 0), "+z_up": (0, 0, 1), "-z_up": (0, 0, -1)}
+POSITIONS_6 = {1: ("S_z", 270.0), 2: ("S_z", 90.0), 3: ("S_z", 180.0), 4: ("S_z", 0.0),
+               5: ("S_y", 180.0), 6: ("S_y", 0.0)}
+
+
+def deg(a: float) -> str:
+    return f"{np.degrees(a):g} deg"
+
+
+def check_rows(rows: Sequence[Mapping[str, Any]], proc: str, min_rows: int = 1) -> list:
+    rows = list(rows)
+    if len(rows) < min_rows:
+        raise ProcedureError(f"{proc} needs at least {min_rows} readings; got {len(rows)}")
+    return rows
+
+
+def _num(v: Any) -> float | None:
+    if v is None or (isinstance(v, str) and v.strip() == ""):
+        return None
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        return None
+    return x
+
+
+def has(rows: Sequence[Mapping[str, Any]], *keys: str) -> bool:
+    """True when every row has a number in every ``key``."""
+    return bool(rows) and all(_num(r.get(k)) is not None for r in rows for k in keys)
+
+
+def col(rows: Sequence[Mapping[str, Any]], key: str, proc: str) -> np.ndarray:
+    out = []
+    for i, r in enumerate(rows):
+        x = _num(r.get(key))
+        if x is None or not np.isfinite(x):
+            raise ProcedureError(f"{proc} needs a finite number in column '{key}' of every reading; "
+                                 f"reading {i + 1} has {r.get(key)!r}")
+        out.append(x)
+    return np.array(out)
+
+
+def readings(rows: Sequence[Mapping[str, Any]], ch: str, proc: str) -> tuple[np.ndarray, np.ndarray | None]:
+    """Channel means and their standard uncertainties (None when ``<ch>_u`` is absent)."""
+    y = col(rows, ch, proc)
+    if not has(rows, ch + "_u"):
+        return y, None
+    u = col(rows, ch + "_u", proc)
+    if np.any(u <= 0):
+        raise ProcedureError(f"{proc}: column '{ch}_u' must be positive")
+    return y, u
+
+
+def weighting(u: np.ndarray | None, n: int, p: int, proc: str, mode: str = "auto",
+              policy: str = "accel") -> tuple[np.ndarray | None, bool]:
+    """Weights and absolute flag. ``policy='accel'`` (10-accelerometers §2.3): relative weights
+    when n - p >= 3, else absolute; ``policy='absolute'`` (30-imu Part 3): absolute whenever u is
+    given. Without u the fit is unweighted with sigma from the residuals."""
+    if mode not in ("auto", "absolute", "relative"):
+        raise ProcedureError(f"{proc}: weights must be 'auto', 'absolute' or 'relative'; got {mode!r}")
+    if u is None:
+        if mode == "absolute":
+            raise ProcedureError(f"{proc}: absolute weights need the reading uncertainty columns '<ch>_u'")
+        if n - p <= 0:
+            raise ProcedureError(f"{proc} needs the reading uncertainty columns '<ch>_u' when there "
+                                 f"are no residual degrees of freedom ({n} readings, {p} parameters)")
+        return None, False
+    w = 1.0 / u**2
+    if mode == "absolute":
+        return w, True
+    if mode == "relative":
+        if n - p <= 0:
+            raise ProcedureError(f"{proc}: relative weights need n > p; got {n} readings, {p} parameters")
+        return w, False
+    if policy == "absolute":
+        return w, True
+    return w, n - p < 3
+
+
+# --------------------------------------------------------------------------- geometry
+
+def _rx(t: float) -> np.ndarray:
+    c, s = np.cos(t), np.sin(t)
+    return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+
+
+def _ry(t: float) -> np.ndarray:
+    c, s = np.cos(t), np.sin(t)
+    return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+
+
+def _rz(t: float) -> np.ndarray:
+    c, s = np.cos(t), np.sin(t)
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+
+
+# mounting -> (C_b^l at theta = 0, elementary rotation about the spindle body axis)
+# A: x north, z up; B: y north, z up; C: z north, y up (30-imu §2.1). Single-accelerometer mounts
+# (10-accelerometers §2.2): S_z = body z along the head axis, y up; S_y = body y along it, z up.
+_MOUNTS = {
+    "A": (np.array([[0, -1, 0], [1, 0, 0], [0, 0, 1]], float), _rx),
+    "B": (np.eye(3), _ry),
+    "C": (np.array([[-1, 0, 0], [0, 0, 1], [0, 1, 0]], float), _rz),
+}
+_MOUNTS["S_z"] = _MOUNTS["C"]
+_MOUNTS["S_y"] = _MOUNTS["B"]
+
+
+def mount_orientation(mounting: str, angle: float, proc: str) -> np.ndarray:
+    """C_b^l for a dividing-head mounting at head angle ``angle`` (body-fixed rotation)."""
+    key = str(mounting).strip()
+    if key not in _MOUNTS:
+        raise ProcedureError(f"{proc}: unknown mounting {mounting!r} (expected one of "
+                             f"{', '.join(sorted(_MOUNTS))})")
+    C0, rot = _MOUNTS[key]
+    return C0 @ rot(angle)
+
+
+def up_north(mounting: str, angle: float, proc: str) -> tuple[np.ndarray, np.ndarray]:
+    C = mount_orientation(mounting, angle, proc)
+    return C[2].copy(), C[1].copy()
+
+
+def specific_force(rows: Sequence[Mapping[str, Any]], proc: str, gravity: float,
+                   default_mount: str | None = None, positions: bool = False) -> np.ndarray:
+    """f^b (n x 3, m/s^2) per reading: columns f_x..f_z, else tags (``position`` when
+    ``positions``; else ``mounting`` + ``angle``, ``default_mount`` when no mounting tag)."""
+    if has(rows, "f_x", "f_y", "f_z"):
+        return np.column_stack([col(rows, "f_" + a, proc) for a in AXES])
+    out = []
+    for i, r in enumerate(rows):
+        pos = r.get("position")
+        if positions and pos is not None and str(pos).strip() in POSITION_NAMES:
+            out.append(gravity * np.array(POSITION_NAMES[str(pos).strip()], float))
+            continue
+        if positions and pos is not None and _num(pos) is not None and int(_num(pos)) in POSITIONS_6:
+            m, a = POSITIONS_6[int(_num(pos))]
+            out.append(gravity * up_north(m, np.radians(a), proc)[0])
+            continue
+        mount = r.get("mounting", default_mount)
+        ang = _num(r.get("angle"))
+        if mount is None or ang is None:
+            need = "'position' or " if positions else ""
+            raise ProcedureError(f"{proc}: reading {i + 1} has neither the columns f_x, f_y, f_z nor "
+                                 f"the tags {need}'mounting' and 'angle' (rad)")
+        out.append(gravity * up_north(str(mount), ang, proc)[0])
+    return np.array(out)
+
+
+def earth_rate_body(up: np.ndarray, north: np.ndarray, latitude: float) -> np.ndarray:
+    return OMEGA_E * (np.cos(latitude) * north + np.sin(latitude) * up)
+
+
+def angular_rate(rows: Sequence[Mapping[str, Any]], proc: str, latitude: float | None) -> np.ndarray:
+    """Mean inertial rate in body axes (n x 3, rad/s): columns omega_x..z, else tags ``axis`` +
+    ``rate`` (vertical table, +axis up, whole revolutions: (rate + Omega_E sin lat) e_axis; a
+    leading '-' means the axis points down), else static ``mounting`` + ``angle`` (Earth rate)."""
+    if has(rows, "omega_x", "omega_y", "omega_z"):
+        return np.column_stack([col(rows, "omega_" + a, proc) for a in AXES])
+    if latitude is None:
+        raise ProcedureError(f"{proc} needs the parameter 'latitude' (rad) for the Earth-rate "
+                             "regressor when the rows have no omega_x, omega_y, omega_z columns")
+    out = []
+    for i, r in enumerate(rows):
+        ax = r.get("axis")
+        if ax is not None:
+            s = str(ax).strip().lower()
+            sign = -1.0 if s.startswith("-") else 1.0
+            s = s.lstrip("+-")
+            rate = _num(r.get("rate"))
+            if s not in ("x", "y", "z") or rate is None:
+                raise ProcedureError(f"{proc}: reading {i + 1} needs tag 'axis' in x/y/z (optionally "
+                                     f"'-x' for axis down) and a numeric tag 'rate' (rad/s); got "
+                                     f"axis={ax!r}, rate={r.get('rate')!r}")
+            e = np.zeros(3)
+            e["xyz".index(s)] = sign
+            out.append((rate + OMEGA_E * np.sin(latitude)) * e)
+            continue
+        mount, ang = r.get("mounting"), _num(r.get("angle"))
+        if mount is None or ang is None:
+            raise ProcedureError(f"{proc}: reading {i + 1} has neither omega_x..z nor the tags "
+                                 "'axis' + 'rate' or 'mounting' + 'angle'")
+        up, north = up_north(str(mount), ang, proc)
+        out.append(earth_rate_body(up, north, latitude))
+    return np.array(out)
+
+
+def series_labels(rows: Sequence[Mapping[str, Any]], key: str) -> list[str]:
+    return [str(r.get(key, "")).strip() for r in rows]

@@ -1,0 +1,356 @@
+"""IMU triads: the ``imu.general_lsq`` core and the accelerometer-triad schemes (``30-imu.md``).
+
+Vector mode of ``imu.general_lsq``: each channel ``j`` of one triad is linear in its parameters,
+``U_jp = phi_j(p)^T theta_j``, with the regressor blocks (in this order) bias ``1``, linear
+``f_x, f_y, f_z``, products ``f_x f_y, f_y f_z, f_z f_x``, squares ``f_x^2, f_y^2, f_z^2``, rate
+``omega_x, omega_y, omega_z`` (gyro) and drift ``t``. Readings are the columns ``accel_x`` ... /
+``gyro_x`` ... with ``<ch>_u``; kinematics from ``f_*`` / ``omega_*`` or the tags ``mounting``
+(A/B/C) + ``angle`` (rad) of 30-imu §2.1. Covariance with absolute weights ``(Phi^T W Phi)^-1``
+when the ``_u`` columns exist (30-imu Part 3, step 4), else sigma-hat from the residuals.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from inertest_dsl.errors import ProcedureError
+from inertest_dsl.estimates import Estimate, register_estimator
+
+from . import stats
+from ._linfit import LinearFit
+from ._result import Builder
+from ._rows import (AXES, G_N, angular_rate, check_rows, col, has, readings, specific_force,
+                    weighting)
+
+BLOCKS = ("bias", "linear", "products", "squares", "rate", "drift")
+_PROD = ("xy", "yz", "zx")
+_STRUCT_ZERO = {"x": "zz", "y": "xx", "z": "yy"}   # n13 = n21 = n32 = 0 (10-accel §1.5)
+_MIS = {  # misalignment name -> (numerator coefficient (row, col), sign, diagonal row)
+    "misalignment_xz": (("x", "y"), 1), "misalignment_xy": (("x", "z"), -1),
+    "misalignment_yz": (("y", "x"), -1), "misalignment_yx": (("y", "z"), 1),
+    "misalignment_zy": (("z", "x"), 1), "misalignment_zx": (("z", "y"), -1),
+}
+
+
+def _kname(j: str, m: str) -> str:
+    return f"scale_factor_{j}" if j == m else f"cross_coupling_{j}{m}"
+
+
+def channel_columns(j: str, triad: str, blocks: Sequence[str], squares: str, R: Mapping[str, np.ndarray]):
+    """Design columns, parameter names and g-powers of channel ``j``."""
+    cols, names, pw = [], [], []
+    for blk in BLOCKS:
+        if blk not in blocks:
+            continue
+        if blk == "bias":
+            cols.append(np.ones(len(R["f"]))), names.append(f"bias_{j}"), pw.append(0)
+        elif blk == "linear":
+            for k, m in enumerate(AXES):
+                cols.append(R["f"][:, k]), pw.append(1)
+                names.append(_kname(j, m) if triad == "accel" else f"g_sens_matrix_{j}{m}")
+        elif blk == "products":
+            for k, pr in enumerate(_PROD):
+                cols.append(R["q"][:, k]), pw.append(2)
+                names.append(f"cross_product_{j}_{pr}" if triad == "accel" else f"g2_matrix_{j}_{pr}")
+        elif blk == "squares" and squares != "none":
+            for k, m in enumerate(AXES):
+                if squares == "structural" and triad == "accel" and _STRUCT_ZERO[j] == m + m:
+                    continue
+                cols.append(R["s"][:, k]), pw.append(2)
+                names.append(f"square_{j}_{m}{m}" if triad == "accel" else f"g2sq_matrix_{j}_{m}{m}")
+        elif blk == "rate":
+            for k, m in enumerate(AXES):
+                cols.append(R["w"][:, k]), names.append(_kname(j, m)), pw.append(0)
+        elif blk == "drift":
+            cols.append(R["t"]), names.append(f"bias_drift_{j}"), pw.append(0)
+    return np.column_stack(cols), names, pw
+
+
+def regressors(rows, proc: str, blocks: Sequence[str], gravity: float, latitude: float | None):
+    if {"linear", "products", "squares"} & set(blocks) or any(r.get("axis") is None for r in rows):
+        f = specific_force(rows, proc, gravity)
+    else:  # rate-table series: body +m up (or down for '-m'); f is not a regressor here
+        f = np.zeros((len(rows), 3))
+        for i, r in enumerate(rows):
+            s = str(r.get("axis")).strip().lower()
+            if s.lstrip("+-") in AXES:
+                f[i, AXES.index(s.lstrip("+-"))] = -gravity if s.startswith("-") else gravity
+    R = {"f": f, "q": np.column_stack([f[:, 0] * f[:, 1], f[:, 1] * f[:, 2], f[:, 2] * f[:, 0]]),
+         "s": f**2}
+    if "rate" in blocks:
+        R["w"] = angular_rate(rows, proc, latitude)
+    if "drift" in blocks:
+        R["t"] = col(rows, "t", proc)
+    return R
+
+
+def _check_blocks(proc: str, triad: str, blocks: Sequence[str], squares: str) -> None:
+    if triad not in ("accel", "gyro"):
+        raise ProcedureError(f"{proc}: triad must be 'accel' or 'gyro'; got {triad!r}")
+    bad = [b for b in blocks if b not in BLOCKS]
+    if bad:
+        raise ProcedureError(f"{proc}: unknown block {bad[0]!r} (blocks: {', '.join(BLOCKS)})")
+    if triad == "accel" and "rate" in blocks:
+        raise ProcedureError(f"{proc}: the rate block belongs to the gyro triad")
+    if squares not in ("none", "structural", "full"):
+        raise ProcedureError(f"{proc}: squares must be 'none', 'structural' or 'full'; got {squares!r}")
+
+
+def triad_design(rows, *, triad: str = "accel", blocks: Sequence[str] = ("bias", "linear"),
+                 squares: str = "none", gravity: float = G_N, latitude: float | None = None,
+                 drift_term: bool = False, proc: str = "imu.general_lsq", **_: Any):
+    """Block-diagonal design of the three channels from the nominal rows, and the names."""
+    blocks = tuple(blocks) + (("drift",) if drift_term and "drift" not in blocks else ())
+    if squares != "none" and "squares" not in blocks:
+        blocks = blocks + ("squares",)
+    _check_blocks(proc, triad, blocks, squares)
+    rows = check_rows(rows, proc)
+    R = regressors(rows, proc, blocks, gravity, latitude)
+    parts = [channel_columns(j, triad, blocks, squares, R) for j in AXES]
+    n, m = len(rows), sum(p[0].shape[1] for p in parts)
+    A = np.zeros((3 * n, m))
+    c = 0
+    for k, (Aj, _, _) in enumerate(parts):
+        A[k * n:(k + 1) * n, c:c + Aj.shape[1]] = Aj
+        c += Aj.shape[1]
+    return A, [nm for p in parts for nm in p[1]]
+
+
+def fit_triad(rows, proc: str, *, triad: str, blocks: Sequence[str], squares: str = "none",
+              gravity: float = G_N, gravity_u: float = 0.0, latitude: float | None = None,
+              weights: str = "auto", drift_term: bool = False,
+              fixed: Mapping[str, tuple[float, float]] | None = None, unit: str = "V",
+              rate_scale_u: float = 0.0):
+    """Solve the three channels; returns (Builder with base and coefficient outputs, info)."""
+    blocks = tuple(blocks) + (("drift",) if drift_term and "drift" not in blocks else ())
+    if squares != "none" and "squares" not in blocks:
+        blocks = blocks + ("squares",)
+    _check_blocks(proc, triad, blocks, squares)
+    rows = check_rows(rows, proc)
+    R = regressors(rows, proc, blocks, gravity, latitude)
+    fixed = dict(fixed or {})
+    b = Builder(proc)
+    info: dict[str, Any] = {"fits": {}, "names": {}, "R": R, "rows": rows}
+    pre = "accel_" if triad == "accel" else "gyro_"
+    units = {0: unit, 1: f"{unit}/(m/s^2)", 2: f"{unit}/(m/s^2)^2"}
+    fits, ys, defs = [], [], []
+    for j in AXES:
+        A, names, pw = channel_columns(j, triad, blocks, squares, R)
+        free = [k for k, nm in enumerate(names) if nm not in fixed]
+        fx = [k for k, nm in enumerate(names) if nm in fixed]
+        rep = stats.observability(A[:, free], [names[k] for k in free])
+        if rep["unobservable"]:
+            raise ProcedureError(f"{proc}: the plan does not determine {', '.join(rep['unobservable'])} "
+                                 f"(rank {rep['rank']} of {len(free)}; not excited: "
+                                 f"{', '.join(rep['not_excited']) or 'none'})")
+        y, u = readings(rows, pre + j, proc)
+        w, absolute = weighting(u, len(y), len(free), proc, weights, policy="absolute")
+        yfit = y - (A[:, fx] @ np.array([fixed[names[k]][0] for k in fx]) if fx else 0.0)
+        fit = LinearFit(proc, A[:, free], yfit, [names[k] for k in free], w, absolute,
+                        powers=[pw[k] for k in free], g0=gravity)
+        fits.append(fit), ys.append(y), defs.append((A, names, pw, free, fx, rep))
+        info["fits"][j] = fit
+        b.warnings.extend(f"channel {j}: {m}" for m in fit.res.warnings)
+    sl = [b.add_base(y, f.cov_y, dof=f.dof) for f, y in zip(fits, ys)]
+    gi = b.add_base([gravity], np.zeros((1, 1)), np.array([[gravity_u**2]])).start
+    ei = b.add_base([0.0], np.zeros((1, 1)), np.array([[rate_scale_u**2]])).start
+    fnames = sorted({nm for (_, names, _, _, fx, _) in defs for nm in (names[k] for k in fx)})
+    fi = b.add_base([fixed[nm][0] for nm in fnames], np.zeros((len(fnames),) * 2),
+                    np.diag([fixed[nm][1] ** 2 for nm in fnames])) if fnames else None
+    coef_fn: dict[str, Any] = {}
+    for ch, (fit, s, (A, names, pw, free, fx, rep)) in enumerate(zip(fits, sl, defs)):
+        pwf = np.array([pw[k] for k in fx], float)
+        ratef = np.array([("rate" in blocks and names[k].startswith(("scale_factor", "cross_coupling"))
+                           and triad == "gyro") for k in free])
+
+        memo: dict = {}
+
+        def coefs(z, fit=fit, s=s, A=A, fx=fx, pwf=pwf, ratef=ratef, names=names, memo=memo):
+            key = z.tobytes()
+            if key in memo:
+                return memo[key]
+            memo.clear()
+            yz = z[s]
+            if fx:
+                th = np.array([z[fi][fnames.index(names[k])] for k in fx])
+                yz = yz - (A[:, fx] * (z[gi] / gravity) ** pwf) @ th
+            c = fit.coef(yz, z[gi])
+            memo[key] = out = np.where(ratef, c / (1.0 + z[ei]), c)
+            return out
+
+        for k_free, k in enumerate(free):
+            coef_fn[names[k]] = (lambda z, f=coefs, i=k_free: f(z)[i])
+            unit_k = f"{unit}/(rad/s)" if (triad == "gyro" and pw[k] == 0 and names[k].startswith(
+                ("scale_factor", "cross_coupling"))) else units[pw[k]]
+            if names[k].startswith("bias_drift"):
+                unit_k = f"{unit}/s"
+            b.out(names[k], unit_k, coef_fn[names[k]])
+        info["names"][AXES[ch]] = [names[k] for k in free]
+    lin = "linear" if triad == "accel" else "rate"
+    if lin in blocks and all(_kname(j, m) in coef_fn for j in AXES for m in AXES):
+        for mis, ((r, c), sg) in _MIS.items():
+            b.out(mis, "rad", lambda z, r=r, c=c, sg=sg: sg * coef_fn[_kname(r, c)](z)
+                  / coef_fn[_kname(r, r)](z))
+        if any(fit.coef(y)[info["names"][j].index(_kname(j, j))] < 0
+               for fit, y, j in zip(fits, ys, AXES)):
+            b.flag("polarity_reversed")
+    b.residuals = np.column_stack([f.res.residuals for f in fits])
+    b.extra["sigma_hat"] = {j: f.sigma_out for j, f in zip(AXES, fits)}
+    b.extra["birge"] = {j: f.res.birge for j, f in zip(AXES, fits)}
+    b.extra["dof"] = {j: f.res.dof for j, f in zip(AXES, fits)}
+    b.extra["observability"] = {j: d[5] for j, d in zip(AXES, defs)}
+    _outliers(b, fits, ys, rows, pre)
+    _repeats(b, rows, np.column_stack([R["f"], R["w"] * gravity]) if "w" in R else R["f"], ys, pre, proc)
+    info.update(fits_list=fits, ys=ys, sl=sl, gi=gi, defs=defs, coef_fn=coef_fn)
+    return b, info
+
+
+def _outliers(b: Builder, fits, ys, rows, pre: str) -> None:
+    for j, fit in zip(AXES, fits):
+        r = fit.res.residuals
+        y, u = readings(rows, pre + j, "")
+        s = u if (u is not None and fit.res.weighting == "absolute") else (
+            np.full(len(r), fit.sigma_out) if fit.sigma_out else None)
+        if s is not None and np.any(np.abs(r) > 4 * s):
+            b.flag("outlier_candidate")
+            b.warnings.append(f"channel {j}: residual above 4 sigma at reading(s) "
+                              + ", ".join(str(i + 1) for i in np.flatnonzero(np.abs(r) > 4 * s)))
+
+
+def _repeats(b: Builder, rows, f: np.ndarray, ys, pre: str, proc: str) -> None:
+    """Same attitude read twice: same mounting = closure (drift), other mounting = repeatability."""
+    g = np.max(np.linalg.norm(f, axis=1)) or 1.0
+    keys = [tuple(np.round(fi / g, 6)) for fi in f]
+    mounts = [str(r.get("mounting", "")) for r in rows]
+    out = []
+    for i in range(len(rows)):
+        for k in range(i + 1, len(rows)):
+            if keys[i] != keys[k]:
+                continue
+            kind = "closure" if mounts[i] == mounts[k] else "repeatability"
+            for j, y in zip(AXES, ys):
+                _, u = readings(rows, pre + j, proc)
+                d = y[k] - y[i]
+                lim = 2 * np.hypot(u[i], u[k]) if u is not None else None
+                out.append({"readings": (i + 1, k + 1), "channel": j, "kind": kind,
+                            "difference": float(d), "U": lim})
+                if lim is not None and abs(d) > lim:
+                    if kind == "closure":
+                        b.flag("drift")
+                    b.warnings.append(f"channel {j}: {kind} difference of readings {i + 1} and "
+                                      f"{k + 1} exceeds 2*sqrt(2)*u")
+    b.extra["repeats"] = out
+
+
+_ACC_OUT = {**{f"bias_{j}": "V" for j in AXES},
+            **{_kname(j, m): "V/(m/s^2)" for j in AXES for m in AXES},
+            **{nm: "rad" for nm in _MIS}}
+_PROD_OUT = {f"cross_product_{j}_{p}": "V/(m/s^2)^2" for j in AXES for p in _PROD}
+_SQ_OUT = {f"square_{j}_{m}{m}": "V/(m/s^2)^2" for j in AXES for m in AXES if _STRUCT_ZERO[j] != m + m}
+_COLS = {**{f"accel_{j}": f"channel {j} mean [V]" for j in AXES},
+         **{f"accel_{j}_u": f"standard uncertainty of accel_{j} [V]" for j in AXES},
+         "mounting": "dividing-head mounting A, B or C (30-imu §2.1)", "angle": "head angle [rad]",
+         "f_x": "nominal specific force, body x [m/s^2]", "f_y": "... y [m/s^2]", "f_z": "... z [m/s^2]"}
+_PARAMS = {"gravity": "site gravity [m/s^2], default 9.80665", "gravity_u": "u(g) [m/s^2], default 0",
+           "weights": "'auto' (absolute when <ch>_u given), 'absolute' or 'relative'",
+           "unit": "output unit of the channels, default 'V'"}
+
+
+_DRIFT_OUT = {f"bias_drift_{j}": "V/s" for j in AXES}
+_GYRO_OUT = {**{f"bias_{j}": "V" for j in AXES},
+             **{_kname(j, m): "V/(rad/s)" for j in AXES for m in AXES},
+             **{f"g_sens_matrix_{j}{m}": "V/(m/s^2)" for j in AXES for m in AXES},
+             **{f"g2_matrix_{j}_{p}": "V/(m/s^2)^2" for j in AXES for p in _PROD},
+             **{f"g2sq_matrix_{j}_{m}{m}": "V/(m/s^2)^2" for j in AXES for m in AXES}}
+
+
+@register_estimator(
+    "imu.general_lsq", outputs={**_ACC_OUT, **_PROD_OUT, **_SQ_OUT, **_DRIFT_OUT,
+                                **{f"square_{j}_{m}{m}": "V/(m/s^2)^2" for j in AXES for m in AXES},
+                                **{k: v for k, v in _GYRO_OUT.items() if k not in _ACC_OUT}},
+    columns={
+        **_COLS, "gyro_x": "gyro channel means [V] (triad='gyro')", "omega_x": "mean rate [rad/s]",
+        "t": "reading time [s] (drift_term)", "axis": "rate-table series axis", "rate": "table rate [rad/s]"},
+    design=triad_design,
+    params={**_PARAMS, "triad": "'accel' or 'gyro'", "blocks": "regressor blocks (see module doc)",
+            "squares": "'none', 'structural' or 'full'", "drift_term": "add the regressor t",
+            "latitude": "site latitude [rad] (Earth rate, gyro)",
+            "fixed": "{name: (value, u)} fixed parameters"})
+def general_lsq(rows, *, triad: str = "accel", blocks: Sequence[str] | None = None,
+                squares: str = "none", gravity: float = G_N, gravity_u: float = 0.0,
+                latitude: float | None = None, weights: str = "auto", drift_term: bool = False,
+                fixed: Mapping[str, tuple[float, float]] | None = None, unit: str = "V") -> Estimate:
+    """Any-plan LS calibration of one triad (30-imu Part 3, vector mode)."""
+    blocks = tuple(blocks) if blocks else (("bias", "linear") if triad == "accel" else ("bias", "rate"))
+    b, _ = fit_triad(rows, "imu.general_lsq", triad=triad, blocks=blocks, squares=squares,
+                     gravity=gravity, gravity_u=gravity_u, latitude=latitude, weights=weights,
+                     drift_term=drift_term, fixed=fixed, unit=unit)
+    return b.estimate()
+
+
+def _design_8pos(rows, gravity: float = G_N, **_: Any):
+    return triad_design(rows, gravity=gravity, proc="imu.accel_triad_8pos")
+
+
+@register_estimator("imu.accel_triad_8pos", outputs={**_ACC_OUT, **_DRIFT_OUT}, columns=_COLS, design=_design_8pos,
+                    params={**_PARAMS, "pendulous": "note the N-term bias when True",
+                            "drift_term": "add the regressor t (needs the closure reading)"})
+def accel_triad_8pos(rows, *, gravity: float = G_N, gravity_u: float = 0.0, weights: str = "auto",
+                     pendulous: bool = False, drift_term: bool = False, unit: str = "V") -> Estimate:
+    """B_a and K by LS on [1, f] (= the corrected closed form of eq. 4.10 for the nominal plan)."""
+    b, _ = fit_triad(rows, "imu.accel_triad_8pos", triad="accel", blocks=("bias", "linear"),
+                     gravity=gravity, gravity_u=gravity_u, weights=weights, drift_term=drift_term,
+                     unit=unit)
+    if pendulous:
+        b.flag("even_terms_in_bias")
+        b.warnings.append("pendulous triad: bias contains g^2 (n_j1 + n_j2 + 2 n_j3)/4")
+    return b.estimate()
+
+
+def _design_11pos(rows, gravity: float = G_N, squares: str = "none", **_: Any):
+    return triad_design(rows, gravity=gravity, blocks=("bias", "linear", "products"),
+                        squares=squares, proc="imu.pendulous_triad_11pos")
+
+
+@register_estimator("imu.pendulous_triad_11pos", outputs={**_ACC_OUT, **_PROD_OUT, **_SQ_OUT, **_DRIFT_OUT},
+                    columns=_COLS, design=_design_11pos,
+                    params={**_PARAMS, "squares": "'none' (textbook) or 'structural'",
+                            "drift_term": "add the regressor t"})
+def pendulous_triad_11pos(rows, *, gravity: float = G_N, gravity_u: float = 0.0,
+                          weights: str = "auto", squares: str = "none", drift_term: bool = False,
+                          unit: str = "V") -> Estimate:
+    """B_a, K and M (cross products) by LS on [1, f, f_x f_y, f_y f_z, f_z f_x] (+ squares);
+    equals the two-step closed form with the corrected eq. 4.15 on the nominal plan."""
+    proc = "imu.pendulous_triad_11pos"
+    if squares == "full":
+        raise ProcedureError(f"{proc}: squares = 'full' is always rank-deficient in a 1 g field "
+                             "(f_x^2 + f_y^2 + f_z^2 = g^2); use 'structural'")
+    rows = check_rows(rows, proc)
+    warns = []
+    if has(rows, "angle"):
+        for a in col(rows, "angle", proc):
+            if abs(np.sin(2 * a)) > 1e-9:
+                if abs(np.sin(2 * a)) < 0.1:
+                    raise ProcedureError(f"{proc}: tilt angle {np.degrees(a):g} deg makes the scheme "
+                                         "singular (|sin 2 delta| < 0.1)")
+                if not 30 <= np.degrees(a) % 90 <= 60:
+                    warns.append(f"tilt angle {np.degrees(a):g} deg outside 30-60 deg")
+    b, info = fit_triad(rows, proc, triad="accel", blocks=("bias", "linear", "products"),
+                        squares=squares, gravity=gravity, gravity_u=gravity_u, weights=weights,
+                        drift_term=drift_term, unit=unit)
+    b.warnings.extend(warns)
+    q = info["R"]["q"]
+    seen = (np.abs(q) > 1e-9 * gravity**2).sum(axis=0)
+    dof0 = {}
+    per = {}
+    for k, pr in enumerate(_PROD):
+        if seen[k] <= 1:
+            for j in AXES:
+                dof0[f"cross_product_{j}_{pr}"] = 0.0
+                per[f"cross_product_{j}_{pr}"] = ("no_internal_check",)
+    if dof0:
+        b.warnings.append("cross products seen at one position only: dof = 0 (no internal check); "
+                          "consider redundant_tilts")
+    return b.estimate(per_flags=per, dof_override=dof0)

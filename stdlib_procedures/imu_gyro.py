@@ -1,0 +1,111 @@
+"""Gyro triad on a rate table: ``imu.gyro_triad_rates`` (``30-imu.md`` Part 4, §4.3).
+
+Stacked fit of ``imu.general_lsq`` (gyro triad, blocks {bias, rate}) over all runs, with the
+Earth rate in the regressors. Rows: ``gyro_x, gyro_y, gyro_z`` (+ ``_u``) and either
+``omega_x, omega_y, omega_z`` or the tags ``axis`` (``x``/``y``/``z``, ``-x`` = axis down) and
+``rate`` (rad/s) with the parameter ``latitude``: vertical table, whole revolutions, so the mean
+rate is ``(rate + Omega_E sin(lat)) e_axis``. Per-series fits give ``bias_series_<m>_<j>`` and the
+chi-square consistency test of the three bias estimates.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any, Sequence
+
+import numpy as np
+from scipy import stats as sps
+
+from inertest_dsl.errors import ProcedureError
+from inertest_dsl.estimates import Estimate, register_estimator
+
+from ._rows import AXES, check_rows, readings
+from .imu_accel import _MIS, _kname, fit_triad, triad_design
+
+
+def _series(rows, w: np.ndarray) -> list[str]:
+    labels = []
+    for r, wi in zip(rows, w):
+        ax = r.get("axis")
+        if ax is not None:
+            s = str(ax).strip().lower()
+            labels.append(s.lstrip("+-") + ("down" if s.startswith("-") else ""))
+        else:
+            k = int(np.argmax(np.abs(wi)))
+            labels.append(AXES[k] + ("down" if wi[k] < 0 else ""))
+    return labels
+
+
+def _design(rows, latitude: float | None = None, **_: Any):
+    return triad_design(rows, triad="gyro", blocks=("bias", "rate"), latitude=latitude,
+                        proc="imu.gyro_triad_rates")
+
+
+_OUT = {**{f"bias_{j}": "V" for j in AXES},
+        **{_kname(j, m): "V/(rad/s)" for j in AXES for m in AXES},
+        **{nm: "rad" for nm in _MIS},
+        **{f"bias_series_{m}{d}_{j}": "V" for m in AXES for d in ("", "down") for j in AXES}}
+
+
+@register_estimator(
+    "imu.gyro_triad_rates", outputs=_OUT, design=_design,
+    columns={**{f"gyro_{j}": f"gyro channel {j} mean [V]" for j in AXES},
+             **{f"gyro_{j}_u": "its standard uncertainty [V]" for j in AXES},
+             "axis": "body axis along the spin axis, up ('x', 'y', 'z'; '-x' = down)",
+             "rate": "table rate [rad/s]", "omega_x": "mean inertial rate, body x [rad/s]",
+             "omega_y": "... y [rad/s]", "omega_z": "... z [rad/s]"},
+    params={"latitude": "site latitude [rad] (required without omega_* columns)",
+            "weights": "'auto' (absolute when <ch>_u given), 'absolute' or 'relative'",
+            "rate_scale_u": "relative standard uncertainty of the table rate scale, default 0",
+            "unit": "output unit of the channels, default 'V'"})
+def gyro_triad_rates(rows, *, latitude: float | None = None, weights: str = "auto",
+                     rate_scale_u: float = 0.0, unit: str = "V") -> Estimate:
+    """B_w (3) and S (9) by the stacked LS; per-series biases; bias consistency chi-square."""
+    proc = "imu.gyro_triad_rates"
+    rows = check_rows(rows, proc)
+    b, info = fit_triad(rows, proc, triad="gyro", blocks=("bias", "rate"), latitude=latitude,
+                        weights=weights, unit=unit, rate_scale_u=rate_scale_u)
+    W = info["R"]["w"]
+    labels = _series(rows, W)
+    order = list(dict.fromkeys(labels))
+    chi2: dict[str, float] = {}
+    bias_series: dict[str, dict[str, float]] = {}
+    for ch, (fit, s, y) in enumerate(zip(info["fits_list"], info["sl"], info["ys"])):
+        j = AXES[ch]
+        _, u = readings(rows, f"gyro_{j}", proc)
+        var_y = np.diag(fit.cov_y)
+        Bs, Vs = [], []
+        for lab in order:
+            idx = np.flatnonzero(np.array(labels) == lab)
+            m = AXES.index(lab[0])
+            Am = np.column_stack([np.ones(idx.size), W[idx, m]])
+            if np.linalg.matrix_rank(Am) < 2:
+                raise ProcedureError(f"{proc}: series '{lab}' needs at least 2 distinct rates; got "
+                                     + ", ".join(f"{x:g} rad/s" for x in np.unique(W[idx, m])))
+            wm = 1.0 / var_y[idx]
+            Pm = np.linalg.pinv(Am * np.sqrt(wm)[:, None]) * np.sqrt(wm)[None, :]
+            b.out(f"bias_series_{lab}_{j}", unit, lambda z, Pm=Pm, idx=idx, s=s: (Pm @ z[s][idx])[0])
+            Bs.append((Pm @ y[idx])[0])
+            Vs.append(np.linalg.inv((Am * wm[:, None]).T @ Am)[0, 0])
+        B = fit.coef(y)[info["names"][j].index(f"bias_{j}")]
+        chi2[j] = float(np.sum((np.array(Bs) - B) ** 2 / np.array(Vs)))
+        bias_series[j] = dict(zip(order, map(float, Bs)))
+    dof = len(order) - 1
+    b.extra.update(chi2=chi2, chi2_dof=dof, series=order, bias_series=bias_series)
+    bad = [j for j in AXES if dof > 0 and chi2[j] > sps.chi2.ppf(0.99, dof)]
+    if bad:
+        b.flag("bias_depends_on_mounting")
+        b.warnings.append("bias depends on mounting (chi2 test, p = 0.01) on channel(s) "
+                          + ", ".join(bad) + ": no common bias reported; see bias_series_* and "
+                          "imu.gyro_g_drift_8pos")
+    est = b.estimate()
+    if not bad:
+        return est
+    keep = [k for k, nm in enumerate(est.cov_names) if nm not in {f"bias_{j}" for j in bad}]
+    return dataclasses.replace(
+        est, parameters={k: v for k, v in est.parameters.items() if k not in {f"bias_{j}" for j in bad}},
+        covariance=est.covariance[np.ix_(keep, keep)], cov_names=tuple(est.cov_names[k] for k in keep))
+
+
+def series_names(rows: Sequence[Any]) -> list[str]:  # pragma: no cover - convenience
+    return list(dict.fromkeys(_series(rows, np.zeros((len(rows), 3)))))

@@ -39,7 +39,13 @@ def cmd_check(args) -> int:
             if res.plan is not None:
                 extra = f", {len(list(res.plan.commands()))} steps, about {_fmt_time(res.plan.duration)}"
             print(f"{path}: ok ({what}{extra}; {n_warn} warning(s))")
+            seen = set()
             for info in res.observability.values():
+                key = (info["procedure"], info["rank"], info["columns"], round(info["condition"], 6),
+                       tuple(info["unobservable"]))
+                if key in seen:
+                    continue
+                seen.add(key)
                 print(f"  {info['procedure']}: design rank {info['rank']}/{info['columns']}, "
                       f"condition {info['condition']:.3g}"
                       + (f", unobservable: {', '.join(info['unobservable'])}"

@@ -1,0 +1,197 @@
+"""A loopback lab: one simulator per rig-file device that has a ``driver`` binding.
+
+::
+
+    with Lab.from_config(rig["devices"], time_scale=100) as lab:
+        lab.resources            # {"table1": "TCPIP::127.0.0.1::40123::SOCKET", ...}
+        lab.faults("table1").trip_interlock()
+        table = lab.driver("table1")       # the real driver, bound to the simulator
+
+Each simulator speaks the binding's dialect on 127.0.0.1 (port 0 → a free port, reported in
+``resources``), with physics chosen by the dialect's kind, replaced per device with
+``physics={id: Physics}`` (e.g. an :class:`~rigs.simulators.physics.FmuPhysics`). The lab
+always shuts down: context manager, ``atexit``, and a watchdog that closes it when the
+thread that created it ends.
+"""
+
+from __future__ import annotations
+
+import atexit
+import logging
+import math
+import threading
+import weakref
+from typing import Any, Callable, Mapping
+
+from inertest_dsl.errors import ConfigError
+from rigs.dialects import DialectSpec, resolve_dialect
+from rigs.simulators.ascii_server import LineServer
+from rigs.simulators.devices import ChamberDevice, DmmDevice, TableDevice
+from rigs.simulators.faults import Faults
+from rigs.simulators.imu_server import ImuStreamServer
+from rigs.simulators.modbus_server import AsyncLoopThread, ModbusSimServer
+from rigs.simulators.physics import (ChamberPhysics, Physics, PhysicsHost, RotaryAxisPhysics,
+                                     SimClock, dmm_physics, imu_physics)
+
+log = logging.getLogger(__name__)
+_LIVE: "weakref.WeakSet[Lab]" = weakref.WeakSet()
+
+
+def default_physics(spec: DialectSpec, device: Mapping[str, Any]) -> Physics:
+    """Physics for a device from its dialect kind, envelope and optional ``sim`` table (SI)."""
+    from rigs.drivers import quantity
+
+    sim = dict(device.get("sim", {}))
+    env = device.get("envelope", {})
+    if spec.kind == "rate_table":
+        return RotaryAxisPhysics(rate_max=quantity(env.get("rate", 400 * math.pi / 180)) or math.radians(400),
+                                 accel_max=float(sim.get("accel", quantity(env.get("accel", "200 deg/s^2"))
+                                                         or math.radians(200))))
+    if spec.kind == "chamber":
+        return ChamberPhysics(tau=float(sim.get("tau", 300.0)), tau_out=float(sim.get("tau_out", 600.0)),
+                              ambient=float(sim.get("ambient", 296.15)),
+                              ramp_max=float(sim.get("ramp_max", 5.0 / 60.0)))
+    if spec.kind == "dmm":
+        sig = sim.get("signal")
+        return dmm_physics(sig if callable(sig) else None)
+    return imu_physics()
+
+
+class Lab:
+    """Running simulators for a set of rig-file devices."""
+
+    def __init__(self, devices: Mapping[str, Mapping[str, Any]], *, time_scale: float = 1.0,
+                 physics: Mapping[str, Physics] | None = None,
+                 physics_factory: Callable[[str, DialectSpec, Mapping[str, Any]], Physics] | None = None,
+                 source: str = "<rig file>") -> None:
+        self.devices = {k: dict(v) for k, v in devices.items() if isinstance(v, Mapping) and "driver" in v}
+        self.time_scale, self.source = float(time_scale), source
+        self.clock = SimClock(time_scale)
+        self._physics, self._factory = dict(physics or {}), physics_factory
+        self.servers: dict[str, Any] = {}
+        self.hosts: dict[str, PhysicsHost] = {}
+        self.dialects: dict[str, DialectSpec] = {}
+        self._loop: AsyncLoopThread | None = None
+        self._closed = False
+        self._close_lock = threading.Lock()
+        self._owner = threading.current_thread()
+
+    @classmethod
+    def from_config(cls, devices: Mapping[str, Mapping[str, Any]], *, time_scale: float = 1.0,
+                    **kw: Any) -> "Lab":
+        return cls(devices, time_scale=time_scale, **kw)
+
+    # -------------------------------------------------------------- lifecycle
+    def start(self) -> "Lab":
+        try:
+            for dev_id, dev in self.devices.items():
+                self._start_one(dev_id, dev)
+        except BaseException:
+            self.close()
+            raise
+        _LIVE.add(self)
+        threading.Thread(target=self._watch_owner, name="sim-lab-watchdog", daemon=True).start()
+        return self
+
+    def _start_one(self, dev_id: str, dev: dict[str, Any]) -> None:
+        binding = dev["driver"]
+        spec = resolve_dialect(binding, f"{self.source}: devices.{dev_id}")
+        physics = self._physics.get(dev_id) or (self._factory(dev_id, spec, dev) if self._factory
+                                                else default_physics(spec, dev))
+        host = PhysicsHost(physics, self.clock, max_step=dev.get("sim", {}).get("max_step"))
+        faults = Faults()
+        faults.host = host
+        port = int(dev.get("sim", {}).get("port", 0))
+        if spec.transport in ("scpi", "ascii"):
+            model = {"rate_table": TableDevice, "chamber": ChamberDevice, "dmm": DmmDevice}[spec.kind]
+            server: Any = LineServer(spec, model(spec, host, faults), port=port, name=dev_id)
+        elif spec.transport == "modbus":
+            if self._loop is None:
+                self._loop = AsyncLoopThread()
+            server = ModbusSimServer(spec, host, faults, loop=self._loop, port=port,
+                                     device_id=int(binding.get("address", {}).get("device_id", 1))
+                                     if isinstance(binding.get("address"), dict) else 1, name=dev_id)
+        elif spec.transport == "udp":
+            server = ImuStreamServer(spec, host, faults, port=port, name=dev_id)
+        else:  # pragma: no cover - DialectSpec restricts transports
+            raise ConfigError(f"{self.source}: devices.{dev_id}: no simulator for {spec.transport!r}")
+        self.servers[dev_id] = server.start()
+        self.hosts[dev_id], self.dialects[dev_id] = host, spec
+
+    def close(self) -> None:
+        """Stop every server and release every port (idempotent, thread-safe)."""
+        with self._close_lock:
+            if self._closed:
+                return
+            for dev_id, server in list(self.servers.items()):
+                try:
+                    server.close()
+                except Exception:  # noqa: BLE001 - close everything we can
+                    log.warning("closing simulator %s failed", dev_id, exc_info=True)
+            if self._loop is not None:
+                self._loop.close()
+            self._closed = True       # only once every port is released
+            _LIVE.discard(self)
+
+    @property
+    def closed(self) -> bool:
+        return self._closed
+
+    def _watch_owner(self) -> None:
+        while not self._closed:
+            self._owner.join(timeout=0.5)
+            if not self._owner.is_alive():
+                self.close()
+                return
+
+    def __enter__(self) -> "Lab":
+        return self if self.servers else self.start()
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # -------------------------------------------------------------- access
+    @property
+    def resources(self) -> dict[str, str]:
+        return {dev_id: server.resource for dev_id, server in self.servers.items()}
+
+    @property
+    def ports(self) -> dict[str, int]:
+        return {dev_id: server.port for dev_id, server in self.servers.items()}
+
+    def faults(self, dev_id: str) -> Faults:
+        return self.servers[dev_id].faults
+
+    def driver(self, dev_id: str, **kw: Any) -> Any:
+        """The real driver for ``dev_id``, bound to its simulator at the lab's time scale."""
+        from rigs.drivers import make_driver
+
+        kw.setdefault("time_scale", self.time_scale)
+        return make_driver(self.devices[dev_id], resource=self.resources[dev_id],
+                           device_id=dev_id, source=self.source, **kw)
+
+
+@atexit.register
+def _close_all() -> None:
+    for lab in list(_LIVE):
+        lab.close()
+
+
+def serve(rigfile_devices: Mapping[str, Mapping[str, Any]], time_scale: float = 1.0,
+          *, block: bool = True, out: Callable[[str], None] = print) -> Lab:
+    """Start a lab for the rig file's devices, print ``id  resource`` lines, serve until Ctrl-C.
+
+    With ``block=False`` the running lab is returned (the caller closes it).
+    """
+    lab = Lab.from_config(rigfile_devices, time_scale=time_scale).start()
+    for dev_id, res in lab.resources.items():
+        out(f"{dev_id}\t{lab.dialects[dev_id].name}\t{res}")
+    if not block:
+        return lab
+    try:
+        threading.Event().wait()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        lab.close()
+    return lab

@@ -334,6 +334,7 @@ class Method(Node):
     references: tuple[str, ...] = ()
     purpose: str | None = None
     kind: str | None = None
+    unattended: str | None = None  # "allowed": `inertest run --yes` may answer every prompt
     uses: tuple[Use, ...] = ()
     dut: Dut | None = None
     rig: tuple[Role, ...] = ()

@@ -57,10 +57,20 @@ def _parse_dut(items: list[str]) -> dict[str, str]:
     return out
 
 
+def _uses_drivers(rigfile, path: str) -> bool:
+    has_driver = [d.driver is not None for d in rigfile.devices.values()]
+    if path == "drivers":
+        return True
+    if path == "fmu":
+        return False
+    return bool(has_driver) and all(has_driver)
+
+
 def cmd_run(args) -> int:
     from .check import check_file
     from .executor import Executor, Operator
     from .records import write_run
+    from .rigfile import load_rig
 
     res = check_file(args.method, args.rig)
     if res.sink.items:
@@ -76,23 +86,33 @@ def cmd_run(args) -> int:
         print(f"error: the method requires DUT field(s) {', '.join(missing)}: pass "
               + " ".join(f"--dut {m}=..." for m in missing), file=sys.stderr)
         return EXIT_USAGE
-    from .rigfile import load_rig
-
     rigfile = load_rig(args.rig)
-    if any(d.driver is not None and d.fmu is None for d in rigfile.devices.values()):
-        raise ConfigError(f"{args.rig}: this rig binds real drivers; the driver rig is not part "
-                          "of this build (use an FMU-bound rig for dry runs)")
-    if getattr(args, "build", True):
-        _rig_module("rigs.fmu.build").build_all()
-    fmu_rig = _rig_module("rigs.fmu.rig").FmuRig(rigfile, seed=args.seed, truth_file=args.truth)
+    real = _uses_drivers(rigfile, getattr(args, "path", "auto"))
+    yes = getattr(args, "yes", False)
+    if real and yes and not plan.unattended_allowed:
+        print("error: --yes needs 'unattended allowed' in the method header; this method wants "
+              "an operator at the rig", file=sys.stderr)
+        return EXIT_USAGE
+    if real:
+        rig = _rig_module("rigs.drivers.rig").DriverRig(
+            rigfile, resources=rigfile.resources, time_scale=getattr(args, "time_scale", 1.0))
+        operator = Operator(interactive=True, assume_yes=yes)
+        truth: dict = {}
+    else:
+        if getattr(args, "build", True):
+            _rig_module("rigs.fmu.build").build_all()
+        rig = _rig_module("rigs.fmu.rig").FmuRig(rigfile, seed=args.seed, truth_file=args.truth)
+        operator = Operator()
+        truth = rig.truth
     quiet = getattr(args, "quiet", False)
     try:
-        result = _execute(plan, fmu_rig, Executor, Operator, quiet)
+        result = _execute(plan, rig, Executor, operator, quiet)
     finally:
-        fmu_rig.close()
-    folder = write_run(result, args.out, simulated=True, dut=dut, operator=args.operator,
-                       seed=args.seed, truth=fmu_rig.truth)
-    _print_summary(result, fmu_rig.truth, quiet)
+        trace = rig.transactions() if hasattr(rig, "transactions") else []
+        rig.close()
+    folder = write_run(result, args.out, simulated=not real, dut=dut, operator=args.operator,
+                       seed=None if real else args.seed, truth=truth, transactions=trace)
+    _print_summary(result, truth, quiet)
     print(f"run record: {folder}")
     if result.status != "completed":
         print(f"run {result.status}: {result.fault}", file=sys.stderr)
@@ -100,10 +120,19 @@ def cmd_run(args) -> int:
     return EXIT_OK if result.outcome in ("PASS", "NONE", "MARGINAL") else EXIT_ERRORS
 
 
-def _execute(plan, rig, Executor, Operator, quiet: bool):
+def _execute(plan, rig, Executor, operator, quiet: bool):
+    import signal
+
     if quiet or not sys.stdout.isatty():
         t0 = time.perf_counter()
-        r = Executor(plan, rig, Operator()).run()
+        ex = Executor(plan, rig, operator)
+        old = signal.signal(signal.SIGINT, lambda *_: ex.request_pause()) \
+            if operator.interactive else None
+        try:
+            r = ex.run()
+        finally:
+            if old is not None:
+                signal.signal(signal.SIGINT, old)
         if not quiet:
             rtf = r.t_virtual / max(time.perf_counter() - t0, 1e-9)
             print(f"{len(r.steps)} steps, virtual {r.t_virtual:.0f} s, wall {r.wall:.2f} s, "
@@ -125,7 +154,14 @@ def _execute(plan, rig, Executor, Operator, quiet: bool):
                         info=f"virtual {tv / 3600:6.2f} h  wall {wall:6.2f} s  "
                              f"×{tv / max(wall, 1e-9):,.0f}")
 
-        return Executor(plan, rig, Operator(), progress=progress).run()
+        ex = Executor(plan, rig, operator, progress=progress)
+        old = signal.signal(signal.SIGINT, lambda *_: ex.request_pause()) \
+            if operator.interactive else None
+        try:
+            return ex.run()
+        finally:
+            if old is not None:
+                signal.signal(signal.SIGINT, old)
 
 
 def _truth_value(est, name: str, truth: dict[str, dict]) -> float | None:
@@ -318,6 +354,42 @@ def read_csv(path: str) -> list[dict[str, Any]]:
     return rows
 
 
+def cmd_lab_serve(args) -> int:
+    import tomllib
+
+    from .rigfile import load_rig
+
+    rigfile = load_rig(args.rig)
+    devices = tomllib.loads(rigfile.text).get("devices", {})
+    lab_mod = _rig_module("rigs.simulators.lab")
+    kw: dict[str, Any] = {}
+    bridge = None
+    if args.fmu:
+        bridge = _rig_module("rigs.simulators.fmu_bridge").FmuBridge.from_rig(rigfile,
+                                                                              seed=args.seed)
+        kw["physics"] = bridge.physics_for(devices)
+    with lab_mod.Lab.from_config(devices, time_scale=args.time_scale, source=args.rig, **kw) as lab:
+        if bridge is not None:
+            bridge.attach(lab.clock)
+        for dev_id, res in lab.resources.items():
+            print(f"{dev_id:<12} {lab.dialects[dev_id].name:<16} {res}", flush=True)
+        if args.write_rig:
+            text = rigfile.text.rstrip() + "\n\n[resources]   # written by inertest lab serve\n"
+            text += "".join(f'{k} = "{v}"\n' for k, v in lab.resources.items())
+            Path(args.write_rig).write_text(text, encoding="utf-8")
+            print(f"rig file bound to the lab: {args.write_rig}", flush=True)
+        try:
+            t_end = None if args.duration is None else time.monotonic() + args.duration
+            while t_end is None or time.monotonic() < t_end:
+                time.sleep(0.2)
+        except KeyboardInterrupt:
+            pass
+    if bridge is not None:
+        bridge.close()
+    print("lab stopped")
+    return EXIT_OK
+
+
 def cmd_fmu(args) -> int:
     build = _rig_module("rigs.fmu.build")
     models = args.models or None
@@ -346,7 +418,25 @@ def add_commands(sub) -> None:
     r.add_argument("--out", default="runs")
     r.add_argument("--operator")
     r.add_argument("--quiet", action="store_true")
+    r.add_argument("--path", choices=["auto", "fmu", "drivers"], default="auto",
+                   help="FMU models or real drivers (auto: drivers when every device has one)")
+    r.add_argument("--time-scale", type=float, default=1.0,
+                   help="driver rig clock scale, to match an accelerated virtual lab")
+    r.add_argument("--yes", action="store_true",
+                   help="answer every prompt (only for methods that say 'unattended allowed')")
     r.set_defaults(func=cmd_run)
+    lab = sub.add_parser("lab", help="the virtual lab: protocol simulators on loopback")
+    lsub = lab.add_subparsers(dest="lab_command", required=True)
+    ls = lsub.add_parser("serve", help="serve every driver-bound device of a rig file")
+    ls.add_argument("rig")
+    ls.add_argument("--time-scale", type=float, default=1.0)
+    ls.add_argument("--fmu", action="store_true",
+                    help="back the simulators with the FMU models of the devices' fmu bindings")
+    ls.add_argument("--seed", type=int, default=1)
+    ls.add_argument("--write-rig", help="write a copy of the rig file bound to the servers")
+    ls.add_argument("--for", dest="duration", type=float, default=None,
+                    help="stop after this many wall seconds (default: until Ctrl-C)")
+    ls.set_defaults(func=cmd_lab_serve)
     e = sub.add_parser("estimate", add_help=False,
                        help="estimate a procedure's parameters from a CSV of readings")
     e.add_argument("procedure")

@@ -34,6 +34,13 @@ class Operator:
         self.interactive, self.assume_yes = interactive, assume_yes
         self._ask = ask or input
 
+    def pause(self, where: str) -> str:
+        """Ctrl-C at a safe point: ``resume`` or ``abort`` (always abort when unattended)."""
+        if not self.interactive:
+            return "abort"
+        reply = self._ask(f"paused before {where}: [r]esume or [a]bort? ").strip().lower()
+        return "resume" if reply.startswith("r") else "abort"
+
     def answer(self, text: str, confirm: bool) -> str:
         if not self.interactive or self.assume_yes:
             return "yes (automatic)" if confirm else "ok (automatic)"
@@ -96,6 +103,7 @@ class Executor:
         self.progress = progress
         self.result = RunResult(plan)
         self.frames: list[_Frame] = []
+        self.pause_requested = False
         self.mount: tuple[str, np.ndarray] | None = None
         self.last_setpoint: dict[str, float] = {}
         self.handlers: dict[str, Callable[[Any], None]] = {
@@ -152,8 +160,22 @@ class Executor:
         self.emit("stop", {"status": r.status, "fault": r.fault, "outcome": r.outcome})
         return r
 
+    def request_pause(self) -> None:
+        """Ask for a pause at the next safe point (between steps); a second request aborts."""
+        if self.pause_requested:
+            raise KeyboardInterrupt
+        self.pause_requested = True
+
     def _walk(self, steps: list) -> None:
         for step in steps:
+            if self.pause_requested and step.section != "teardown":
+                self.pause_requested = False
+                where = f"{step.op} at {step.where.file}:{step.where.line}"
+                choice = self.operator.pause(where)
+                self.result.prompts.append({"t": self.rig.clock.now(), "text": f"pause: {where}",
+                                            "confirm": True, "answer": choice})
+                if choice != "resume":
+                    raise RunAborted(f"operator aborted the run before {where}")
             self._n += 1
             if self.progress:
                 self.progress(self._n, self._total, step, self)
@@ -405,5 +427,11 @@ def _batch_u(x: np.ndarray) -> float:
     if n >= 2 * nb:
         m = n // nb
         means = x[: m * nb].reshape(nb, m).mean(axis=1)
-        return float(means.std(ddof=1) / math.sqrt(nb))
-    return float(x.std(ddof=1) / math.sqrt(n)) if n > 1 else 0.0
+        u = float(means.std(ddof=1) / math.sqrt(nb))
+    else:
+        u = float(x.std(ddof=1) / math.sqrt(n)) if n > 1 else 0.0
+    if u == 0.0 and n:
+        # a constant record (noise-free model, noise below the ADC step): the estimators need
+        # u > 0, so floor u at the floating-point resolution of the samples
+        u = float(np.finfo(float).eps * max(float(np.abs(x).max()), 1.0))
+    return u

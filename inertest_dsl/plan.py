@@ -204,6 +204,7 @@ class Plan(BaseModel):
     dut_kind: str
     dut_fields: dict[str, str | list[str] | float]
     dut_required: list[str] = Field(default_factory=list)
+    unattended_allowed: bool = False
     roles: list[RoleBinding]
     conditions: list[ConditionSpec] = Field(default_factory=list)
     parameters: dict[str, float | str | bool | list[float | str]] = Field(default_factory=dict)

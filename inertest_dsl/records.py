@@ -51,6 +51,7 @@ class RecordDoc(BaseModel):
     prompts: list[dict[str, Any]]
     raw_data: FileRef | None = None
     results: FileRef | None = None
+    transactions: list[dict[str, Any]] = Field(default_factory=list)
 
 
 class ParameterDoc(BaseModel):
@@ -139,7 +140,8 @@ def _sha(path: Path) -> str:
 
 def write_run(result: RunResult, out_dir: str | Path, *, simulated: bool, dut: dict[str, str],
               operator: str | None = None, seed: int | None = None,
-              truth: dict[str, Any] | None = None) -> Path:
+              truth: dict[str, Any] | None = None,
+              transactions: list[dict[str, Any]] | None = None) -> Path:
     """Write the run folder and return its path; the folder never overwrites an older run."""
     plan = result.plan
     stamp = datetime.fromtimestamp(result.start_utc, timezone.utc).strftime("%Y%m%dT%H%M%SZ")
@@ -176,7 +178,8 @@ def write_run(result: RunResult, out_dir: str | Path, *, simulated: bool, dut: d
         seed=seed, truth=truth or {}, status=result.status, fault=result.fault,
         virtual_time_s=result.t_virtual, wall_time_s=result.wall,
         steps=[{k: v for k, v in s.items()} for s in result.steps], prompts=result.prompts,
-        raw_data=raw_ref, results=FileRef(path="results.json", sha256=_sha(res_path)))
+        raw_data=raw_ref, results=FileRef(path="results.json", sha256=_sha(res_path)),
+        transactions=transactions or [])
     (folder / "record.json").write_text(record.model_dump_json(indent=2), encoding="utf-8")
     return folder
 

@@ -61,10 +61,16 @@ def _si(text: Any, dimension: str, where: str) -> float:
     if info is None:
         if dimension == "dimensionless":
             return value
-        raise ValueError(f"{where}: {text!r} has no unit; expected a {dimension}")
+        raise ValueError(f"{where}: {text!r} has no unit; expected {_a(dimension)}")
     if info.dims != dims_of_dimension(dimension):
-        raise ValueError(f"{where}: {text!r} is a {info.dimension}, expected a {dimension}")
+        raise ValueError(f"{where}: {text!r} is {_a(info.dimension)}, expected {_a(dimension)}")
     return value * info.factor + info.offset
+
+
+def _a(dimension: str) -> str:
+    """``an angular rate``, ``a time``."""
+    w = dimension.replace("_", " ")
+    return ("an " if w[:1] in "aeiou" else "a ") + w
 
 
 class Site(BaseModel):
@@ -118,6 +124,7 @@ class Device(BaseModel):
     parameters: dict[str, float | int | bool | str] = Field(default_factory=dict)
     identity: dict[str, str] = Field(default_factory=dict)
     safe_temperature: float | None = None
+    sim: dict[str, Any] = Field(default_factory=dict)  # loopback-simulator options
 
     @field_validator("envelope", mode="before")
     @classmethod
@@ -168,6 +175,7 @@ class RigFile(BaseModel):
     site: Site = Field(default_factory=Site)
     devices: dict[str, Device] = Field(default_factory=dict)
     roles: dict[str, str] = Field(default_factory=dict)
+    resources: dict[str, str] = Field(default_factory=dict)  # driver resource overrides by device
     path: str = ""
     sha256: str = ""
     text: str = Field(default="", exclude=True, repr=False)
@@ -198,6 +206,12 @@ def locate(text: str, keys: tuple[str, ...]) -> int:
     header = re.compile(r"^\s*\[\s*" + re.escape(table).replace(r"\.", r"\s*\.\s*") + r"\s*\]")
     start = next((i for i, ln in enumerate(lines) if header.match(ln)), None)
     if start is None:
+        if len(keys) == 1:  # a top-level key, before the first table
+            for i, ln in enumerate(lines):
+                if re.match(r"^\s*\[", ln):
+                    break
+                if re.match(r"^\s*" + re.escape(keys[0]) + r"\s*=", ln):
+                    return i + 1
         return 0
     if not rest:
         return start + 1
@@ -222,7 +236,9 @@ def load_rig(path: str | Path) -> RigFile:
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
-        raise ConfigError(f"{path}: not valid TOML: {e}") from None
+        m = re.search(r"\(at line (\d+), column \d+\)", str(e))
+        where = f"{path}:{m.group(1)}" if m else str(path)
+        raise ConfigError(f"{where}: not valid TOML: {e}") from None
     data = dict(data)
     rig_name = data.pop("name", p.stem)
     try:
@@ -230,9 +246,20 @@ def load_rig(path: str | Path) -> RigFile:
                       text=text, **data)
     except ValidationError as e:
         err = e.errors()[0]
-        loc = ".".join(str(x) for x in err["loc"] if not str(x).startswith("function-"))
+        parts = [str(x) for x in err["loc"] if not str(x).startswith("function-")]
         msg = err["msg"].removeprefix("Value error, ")
-        keys = tuple(str(x) for x in err["loc"])
+        inner = re.match(r"envelope\.(\w+): ", msg)
+        if inner and parts[-1:] == ["envelope"]:  # name the envelope key and find its line
+            parts.append(inner.group(1))
+            msg = msg[inner.end():]
+        else:  # validators repeat the key ("site.latitude: ..."): say it once
+            for n in range(len(parts), 0, -1):
+                prefix = ".".join(parts[-n:]) + ": "
+                if msg.startswith(prefix):
+                    msg = msg[len(prefix):]
+                    break
+        loc = ".".join(parts)
+        keys = tuple(parts)
         line = locate(text, keys)
         where = f"{path}:{line}" if line else str(path)
         raise ConfigError(f"{where}: {loc}: {msg}") from None
@@ -250,5 +277,6 @@ def rig_schema() -> dict:
     schema = RigFile.model_json_schema()
     schema["properties"].pop("path", None)
     schema["properties"].pop("sha256", None)
+    schema["properties"].pop("text", None)  # the file's own text, not a key of it
     schema["title"] = "inertest rig file"
     return schema

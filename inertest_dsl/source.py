@@ -31,7 +31,8 @@ class SourceText:
     @staticmethod
     def from_path(path: str | Path) -> "SourceText":
         p = Path(path)
-        return SourceText(str(path), p.read_text(encoding="utf-8"))
+        # bytes, not read_text: no newline translation, so the text hashes like the file
+        return SourceText(str(path), p.read_bytes().decode("utf-8"))
 
     def line_text(self, line: int) -> str:
         lines = self.text.splitlines()
@@ -55,7 +56,12 @@ class Diagnostic:
     def render(self, color: bool = False) -> str:
         """``file:line:col: severity CODE: message`` plus the source line and a caret run."""
         src = self.source
-        where = f"{src.name}:{self.span.line}:{self.span.column}" if src else "<input>"
+        if src is None:
+            where = "<input>"
+        elif self.span.line > 0:
+            where = f"{src.name}:{self.span.line}:{self.span.column}"
+        else:  # about the file as a whole (it cannot be read)
+            where = src.name
         head = f"{where}: {self.severity} {self.code}: {self.message}"
         out = [head]
         out.extend(f"  {n}" for n in self.notes)

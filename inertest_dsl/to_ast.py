@@ -75,6 +75,9 @@ class ToAst(Transformer):
     def h_kind(self, meta, c):
         return ("kind", _span(meta), str(c[0]))
 
+    def h_unattended(self, meta, c):
+        return ("unattended", _span(meta), str(c[0]))
+
     def use(self, meta, c):
         target = c[0]
         is_path = isinstance(target, Token) and target.type == "STRING"

@@ -162,7 +162,7 @@ def unit_info(text: str) -> UnitInfo:
         q = reg.Quantity(1.0, reg.parse_units(expr)) if expr not in ("percent", "ppm") else \
             reg.Quantity(reg.parse_expression(expr))
         base = q.to_base_units()
-    except (pint.errors.PintError, AttributeError, TypeError, ValueError, SyntaxError) as e:
+    except Exception as e:  # pint raises AssertionError, TokenError ... on malformed text
         raise UnitError(f"unknown unit '{text}'") from e
     dim = _named_dims().get(_key(base.dimensionality))
     si = f"{base.units:~}" if str(base.units) != "dimensionless" else ""

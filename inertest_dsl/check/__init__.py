@@ -49,7 +49,7 @@ def check_file(method_path: str | Path, rig_path: str | Path | None = None,
     try:
         src = SourceText.from_path(method_path)
     except (OSError, UnicodeDecodeError) as e:
-        sink = DiagnosticSink()
+        sink = DiagnosticSink(SourceText(str(method_path), ""))
         sink.error("E001", f"cannot read {method_path}: {getattr(e, 'strerror', None) or e}",
                    Span.none())
         return CheckResult(sink)
@@ -134,6 +134,10 @@ def _structure(method: A.Method, sink: DiagnosticSink, is_library: bool) -> None
     for name, code in (("dut", "E262"), ("rig", "E262"), ("sequence", "E262")):
         if name not in seen:
             sink.error(code, f"a method needs a '{name}' section", head)
+    if method.unattended not in (None, "allowed", "forbidden"):
+        sink.error("E265", f"'unattended {method.unattended}': write 'unattended allowed' or "
+                           "'unattended forbidden'", next(sp for n, sp in method.sections
+                                                          if n == "unattended"))
     if "purpose" not in seen:
         sink.warning("W263", "the method states no purpose (02-method-documents MTH/PRG-20)", head)
     if method.dut is not None:
@@ -304,6 +308,7 @@ def _build_plan(method: A.Method, src: SourceText, rig: RigFile, bindings: dict,
         method_text=src.text, rig_file=rig.path, rig_sha256=rig.sha256,
         site=rig.site.model_dump(), dut_kind=method.dut.kind if method.dut else "",
         dut_fields=dut_fields, dut_required=required, roles=roles, conditions=conditions,
+        unattended_allowed=method.unattended == "allowed",
         parameters=params, setup=steps["setup"], sequence=steps["sequence"],
         teardown=steps["teardown"], criteria=criteria,
         decision=decision.rule if decision else "simple",

@@ -414,6 +414,7 @@ class Elaborator:
             given[name] = (arg, ev.eval(arg.value, scope.env))
         out: dict = {}
         psink = ScopedSink(self.sink, proc_src)
+        rejected = not ok  # a misnamed or misplaced argument is likely the "missing" one
         for p in declared:
             if p.name in given:
                 arg, v = given[p.name]
@@ -425,8 +426,9 @@ class Elaborator:
                 v = Evaluator(psink).eval(p.default, {**self.globals_env(), **out})  # type: ignore[arg-type]
                 v = self.conform_param(p, v, p.span, psink) if v is not None else None
             else:
-                scope.sink.error("E212", f"'{proc.id}' needs parameter '{p.name}' "
-                                         f"({p.type.text()})", c.span)
+                if not rejected:
+                    scope.sink.error("E212", f"'{proc.id}' needs parameter '{p.name}' "
+                                             f"({p.type.text()})", c.span)
                 ok = False
                 continue
             if v is None:

@@ -34,6 +34,8 @@ class ImuStreamServer:
         self._thread = threading.Thread(target=self._run, name=f"sim-{self.name}", daemon=True)
         self._counter = 0
         self._fault_frames = 0
+        self.max_lag = 0.25  # simulated s the stream may fall behind before it skips frames
+        self.skipped = 0
 
     @property
     def resource(self) -> str:
@@ -62,8 +64,10 @@ class ImuStreamServer:
             self._fault_frames = int(self.rate)          # one second of faulted frames
         status = STATUS_FAULT if self._fault_frames > 0 else 0
         self._fault_frames = max(0, self._fault_frames - 1)
-        frame = encode_mtdata2(self._counter, t, [h.read(f"accel_{a}") for a in "xyz"],
-                               [h.read(f"gyro_{a}") for a in "xyz"], h.read("temperature"), status)
+        exact = getattr(h.physics, "read_at", None)  # sample the physics at the frame's time
+        read = (lambda n: exact(n, t)) if exact else h.read
+        frame = encode_mtdata2(self._counter, t, [read(f"accel_{a}") for a in "xyz"],
+                               [read(f"gyro_{a}") for a in "xyz"], read("temperature"), status)
         self._counter = (self._counter + 1) & 0xFFFF
         if self.faults.take("garbage"):
             frame = frame[:-1] + bytes([(frame[-1] + 1) & 0xFF])
@@ -80,6 +84,11 @@ class ImuStreamServer:
             now = clock.now()
             if not self._subs:
                 next_t = max(next_t, now)
+            elif now - next_t > self.max_lag:  # cannot keep up: skip frames, as a gap
+                skipped = int((now - next_t) / period)
+                self._counter = (self._counter + skipped) & 0xFFFF
+                self.skipped += skipped
+                next_t += skipped * period
             while next_t <= now:
                 if self.faults.take("drop"):
                     self._counter = (self._counter + 1) & 0xFFFF

@@ -1,0 +1,268 @@
+"""DriverRig: the rig file's driver-bound devices behind the executor's capability protocols.
+
+The same executor and plan run here as on the FMU rig. What this rig adds for real equipment:
+
+* the wall clock (optionally time-scaled to match an accelerated simulator);
+* a **safety monitor** that polls interlocks, alarm/error queues and the envelope while the
+  method waits, and raises before anything else is commanded;
+* a **safe state** in the order of 01-equipment §2.3 (exciters, positioners, chambers);
+* table angles and rates, and the DUT temperature, measured around every acquisition, so the
+  executor can compute the regressors from measured kinematics;
+* one merged **transaction trace** of every command and reply, for the run record.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+
+from inertest_dsl.errors import CapabilityError, ConfigError, InertestError, RigError
+from inertest_dsl.rig import SampleBlock
+from inertest_dsl.rigfile import POSITIONER_KINDS, RigFile
+
+from . import make_driver
+from .clock import WallClock
+
+MONITOR_PERIOD = 1.0  # device seconds between safety polls during waits
+# channel names of the method (``accel_x``) -> names of a driver's stream (``acc_x``)
+STREAM_ALIASES = {f"accel_{a}": f"acc_{a}" for a in "xyz"} | {f"gyro_{a}": f"gyr_{a}" for a in "xyz"}
+
+
+class ChannelRole:
+    """A channel role on a driver acquirer, with method-side channel names."""
+
+    def __init__(self, rig: "DriverRig", dev_id: str, driver: Any, select: str | None,
+                 aliases: Mapping[str, str]) -> None:
+        self.rig, self.id, self.driver, self.select = rig, dev_id, driver, select
+        native = list(driver.channels())
+        self.to_native = {m: n for m, n in aliases.items() if n in native}
+        self.to_native.update({n: n for n in native if n not in self.to_native.values()})
+
+    def channels(self) -> Sequence[str]:
+        names = list(self.to_native)
+        if self.select is None:
+            return names
+        return [c for c in names if c == self.select or c.startswith(self.select + "_")]
+
+    def acquire(self, duration: float, interval: float | None = None,
+                channels: Sequence[str] | None = None) -> SampleBlock:
+        chans = list(channels) if channels else list(self.channels())
+        native = [self.to_native[c] for c in chans]
+        before = self.rig.kinematic_snapshot()
+        block = self.driver.acquire(duration, interval, native)
+        after = self.rig.kinematic_snapshot()
+        data = {c: np.asarray(block.channels[n]) for c, n in zip(chans, native)}
+        return SampleBlock(t=block.t, channels=data,
+                           context=self.rig.context(block.t, before, after))
+
+
+class DriverRig:
+    """Devices with a ``driver`` binding, built from the rig file (or simulator resources)."""
+
+    def __init__(self, rig: RigFile, *, resources: Mapping[str, str] | None = None,
+                 time_scale: float = 1.0, monitor_period: float = MONITOR_PERIOD,
+                 on_mount: Callable[[str, np.ndarray], None] | None = None) -> None:
+        self.rigfile = rig
+        self.on_mount = on_mount
+        self.clock = _MonitoredClock(self, WallClock(time_scale), monitor_period)
+        raw = tomllib.loads(rig.text).get("devices", {}) if rig.text else {}
+        self.drivers: dict[str, Any] = {}
+        self.kinds: dict[str, str] = {}
+        self.setpoints: dict[str, float] = {}
+        try:
+            for dev_id, dev in rig.devices.items():
+                if dev.driver is None:
+                    if dev.fmu is None:
+                        continue
+                    raise ConfigError(f"{rig.path}: devices.{dev_id}: this device is bound to an "
+                                      "FMU; a driver rig needs a driver binding for every device")
+                table = dict(raw.get(dev_id, {}))
+                drv = make_driver(table, resource=(resources or {}).get(dev_id), device_id=dev_id,
+                                  source=rig.path, clock=self.clock.inner, time_scale=time_scale)
+                self.drivers[dev_id] = drv
+                for opener in ("connect", "open"):
+                    if hasattr(drv, opener):
+                        getattr(drv, opener)()
+                        break
+                if hasattr(drv, "enable"):
+                    drv.enable()  # the dialect's startup sequence; checks the interlocks
+                self.kinds[dev_id] = dev.kind
+        except BaseException:
+            self.close()
+            raise
+        self.roles = {r: t.split(".", 1) for r, t in rig.roles.items()}
+
+    # ------------------------------------------------------------ Rig protocol
+    def device(self, role: str) -> Any:
+        target = self.roles.get(role)
+        if target is None or target[0] not in self.drivers:
+            raise RigError(f"role '{role}' has no driver-bound device in {self.rigfile.path}",
+                           rig="driver", command="device")
+        drv = self.drivers[target[0]]
+        if hasattr(drv, "acquire"):
+            return ChannelRole(self, target[0], drv, target[1] if len(target) > 1 else None,
+                               STREAM_ALIASES)
+        return _Tracked(self, target[0], drv)
+
+    def mount(self, fixture_role: str, C_b_p: np.ndarray) -> None:
+        """A remount is an operator action: the executor already asked and logged it.
+
+        ``on_mount`` lets a virtual lab's simulated operator move the model accordingly.
+        """
+        if self.on_mount is not None:
+            self.on_mount(fixture_role, C_b_p)
+
+    def safe_state(self) -> None:
+        """Exciters first, then positioners, then chambers; every device is tried."""
+        order = sorted(self.drivers, key=lambda d: (self.kinds[d] in POSITIONER_KINDS,
+                                                    self.kinds[d] == "climatic_chamber"))
+        errors = []
+        for dev_id in order:
+            drv = self.drivers[dev_id]
+            try:
+                if self.kinds[dev_id] == "climatic_chamber":
+                    standby = self.rigfile.devices[dev_id].safe_temperature or 298.15
+                    drv.set_temperature(standby)  # standby setpoint, control stays on
+                elif hasattr(drv, "safe_state"):
+                    drv.safe_state()  # rate zero, mode off (tables); exciters off
+                elif hasattr(drv, "stop"):
+                    drv.stop()
+            except InertestError as e:  # keep going: every device must be made safe
+                errors.append(f"{dev_id}: {e}")
+                try:
+                    if hasattr(drv, "safe_state"):
+                        drv.safe_state()
+                except InertestError:
+                    pass
+        if errors:
+            raise RigError("safe state incomplete: " + "; ".join(errors), rig="driver",
+                           command="safe_state")
+
+    def close(self) -> None:
+        for drv in getattr(self, "drivers", {}).values():
+            try:
+                drv.close()
+            except Exception:  # closing never hides the original error
+                pass
+
+    # ------------------------------------------------------------ safety
+    def monitor(self) -> None:
+        """Poll interlocks, alarms and error queues; raise the first violation."""
+        for dev_id, drv in self.drivers.items():
+            for check in ("check_interlocks", "check_alarms"):
+                fn = getattr(drv, check, None)
+                if fn is not None:
+                    fn()
+            env = self.rigfile.devices[dev_id].envelope
+            if self.kinds[dev_id] == "climatic_chamber" and "temperature" in env:
+                T = drv.air_temperature()
+                lo, hi = env["temperature"]
+                if not lo - 2.0 <= T <= hi + 2.0:
+                    raise CapabilityError(f"{dev_id}: air temperature {T - 273.15:.1f} degC left "
+                                          f"the envelope [{lo - 273.15:g}, {hi - 273.15:g}] degC",
+                                          rig="driver", command="monitor", status="temperature")
+            if self.kinds[dev_id] in POSITIONER_KINDS and "rate" in env and hasattr(drv, "rate"):
+                w = abs(drv.rate())
+                if w > 1.05 * env["rate"]:
+                    raise CapabilityError(f"{dev_id}: rate {math.degrees(w):.2f} deg/s exceeds "
+                                          f"the limit {math.degrees(env['rate']):g} deg/s",
+                                          rig="driver", command="monitor", status="rate")
+
+    # ------------------------------------------------------------ kinematics for the executor
+    def kinematic_snapshot(self) -> dict[str, tuple[float, float, float]]:
+        snap: dict[str, tuple[float, float, float]] = {}
+        for dev_id, drv in self.drivers.items():
+            if self.kinds[dev_id] in POSITIONER_KINDS and hasattr(drv, "angle"):
+                snap[f"pos:{dev_id}"] = (self.clock.now(), drv.angle(),
+                                         drv.rate() if hasattr(drv, "rate") else 0.0)
+            elif self.kinds[dev_id] == "climatic_chamber":
+                T = drv.out_temperature()
+                snap[f"T:{dev_id}"] = (self.clock.now(), T if T is not None else
+                                       drv.air_temperature(), 0.0)
+        return snap
+
+    def context(self, t: np.ndarray, before: dict, after: dict) -> dict[str, np.ndarray]:
+        ctx: dict[str, np.ndarray] = {}
+        for key, (t0, a0, r0) in before.items():
+            _, a1, r1 = after.get(key, (t0, a0, r0))
+            if key.startswith("pos:"):
+                dev = key[4:]
+                rate = 0.5 * (r0 + r1)
+                static = abs(rate) < 1e-9
+                ang = np.full(len(t), 0.5 * (a0 + a1)) if static else a0 + rate * (t - t[0])
+                ctx[f"angle:{dev}:0"] = ang
+                ctx[f"rate:{dev}:0"] = np.full(len(t), rate)
+            else:
+                ctx["T_dut"] = np.full(len(t), 0.5 * (a0 + a1))
+        return ctx
+
+    def transactions(self) -> list[dict[str, Any]]:
+        """Every command and reply of every driver, in time order."""
+        out = []
+        for dev_id, drv in self.drivers.items():
+            for tr in _traces(drv):
+                out.append({"device": dev_id, "t_start": tr.t_start, "t_end": tr.t_end,
+                            "kind": tr.kind, "command": tr.command, "reply": tr.reply,
+                            "attempt": tr.attempt, "error": tr.error})
+        return sorted(out, key=lambda e: e["t_start"])
+
+
+class _Tracked:
+    """A positioner or chamber driver; records setpoints for the executor's soak."""
+
+    def __init__(self, rig: DriverRig, dev_id: str, drv: Any) -> None:
+        self._rig, self._id, self._drv = rig, dev_id, drv
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._drv, name)
+
+    def move_to(self, angle: float, rate: float | None = None, axis: int = 0) -> None:
+        self._rig.monitor()
+        self._drv.move_to(angle, rate)
+
+    def set_rate(self, rate: float, axis: int = 0) -> None:
+        self._rig.monitor()
+        self._drv.set_rate(rate)
+
+    def set_temperature(self, setpoint: float, ramp: float | None = None) -> None:
+        self._rig.monitor()
+        self._drv.set_temperature(setpoint, ramp)
+
+    def settled(self) -> bool:
+        fn = getattr(self._drv, "in_position", None) or getattr(self._drv, "settled", None)
+        return bool(fn()) if fn else True
+
+
+class _MonitoredClock:
+    """The run clock of a driver rig: waits are sliced so the safety monitor keeps polling."""
+
+    def __init__(self, rig: DriverRig, inner: WallClock, period: float) -> None:
+        self.rig, self.inner, self.period = rig, inner, period
+        self.time_scale = inner.time_scale
+
+    def now(self) -> float:
+        return self.inner.now()
+
+    def wait(self, dt: float) -> None:
+        end = self.inner.now() + dt
+        while True:
+            left = end - self.inner.now()
+            if left <= 0:
+                return
+            self.inner.wait(min(left, self.period))
+            self.rig.monitor()
+
+    def to_wall(self, dt: float) -> float:
+        return self.inner.to_wall(dt)
+
+
+def _traces(drv: Any) -> list:
+    seen = []
+    for holder in (drv, getattr(drv, "transport", None), getattr(getattr(drv, "io", None), "t", None)):
+        tr = getattr(holder, "trace", None) if holder is not None else None
+        if isinstance(tr, list) and tr not in seen:
+            seen.append(tr)
+    return [e for t in seen for e in t]

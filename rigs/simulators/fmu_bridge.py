@@ -1,0 +1,203 @@
+"""FMU physics behind the virtual lab: one FmuRig, seen by each protocol server as a Physics.
+
+The spine's FMU models (positioner, chamber, instrument) and its rig kinematics run here in
+simulated time; the table, chamber, DMM and IMU-stream servers read and command them through
+the :class:`~rigs.simulators.physics.Physics` protocol. The instrument is stepped at its own
+sample period while a stream or an acquisition needs samples, and its outputs are kept in a
+short buffer, so every frame or DMM reading is a fresh sample taken at its own time.
+"""
+
+from __future__ import annotations
+
+import bisect
+import threading
+from typing import Any, Mapping
+
+from inertest_dsl.rigfile import RigFile
+from rigs.fmu import build
+from rigs.fmu.rig import FmuRig
+
+COARSE = 1.0  # s: equipment step while nothing samples the instrument
+
+
+class FmuBridge:
+    """Owns the FmuRig; thread-safe; advances to the lab clock on every access."""
+
+    def __init__(self, rig: FmuRig) -> None:
+        self.rig = rig
+        self.lock = threading.RLock()
+        self.clock: Any = None
+        self.inst = next(iter(rig.instruments.values()), None)
+        self.fs = self.inst.fs if self.inst is not None else 100.0
+        self.sampling = False
+        self.keep = int(self.fs * 30)  # samples kept (30 s)
+        self.times: list[float] = []
+        self.values: list[list[float]] = []
+
+    @classmethod
+    def from_rig(cls, rigfile: RigFile, seed: int = 1, truth_file: str | None = None) -> "FmuBridge":
+        for dev in rigfile.devices.values():
+            if dev.fmu:
+                build.build_fmu(dev.fmu.rsplit("/", 1)[-1].removesuffix(".fmu"))
+        return cls(FmuRig(rigfile, seed=seed, truth_file=truth_file))
+
+    def attach(self, clock: Any) -> None:
+        """Use the lab's simulated clock as the time base."""
+        self.clock = clock
+
+    def now(self) -> float:
+        return self.clock.now() if self.clock is not None else self.rig.t
+
+    def sync(self, t: float | None = None) -> None:
+        t = self.now() if t is None else t
+        with self.lock:
+            rig = self.rig
+            while rig.t < t - 1e-9:
+                h = min((1.0 / self.fs) if self.sampling else COARSE, t - rig.t)
+                rig.advance(h, h)
+                if self.inst is not None and self.sampling:
+                    self.times.append(rig.t)
+                    self.values.append(list(self.inst.read()))
+            if len(self.times) > 2 * self.keep:
+                del self.times[: -self.keep], self.values[: -self.keep]
+
+    def sample_at(self, t: float) -> list[float]:
+        """Instrument outputs of the first sample at or after ``t``."""
+        with self.lock:
+            if not self.sampling:
+                self.sampling = True
+            self.sync(t)
+            i = bisect.bisect_left(self.times, t - 1e-9)
+            return self.values[i] if i < len(self.times) else list(self.inst.read())
+
+    def mount(self, fixture_role: str, C_b_p) -> None:
+        """The virtual operator: a remount changes the model's mounting rotation."""
+        with self.lock:
+            self.sync()
+            self.rig.mount(fixture_role, C_b_p)
+
+    def physics_for(self, devices: Mapping[str, Mapping[str, Any]]) -> dict[str, Any]:
+        """Physics objects for every lab device that the FmuRig also models."""
+        out: dict[str, Any] = {}
+        for dev_id in devices:
+            if dev_id in self.rig.positioners:
+                out[dev_id] = TableBridge(self, dev_id)
+            elif dev_id in self.rig.chambers:
+                out[dev_id] = ChamberBridge(self, dev_id)
+            elif dev_id in self.rig.instruments:
+                out[dev_id] = InstrumentBridge(self, dev_id)
+        return out
+
+    def close(self) -> None:
+        self.rig.close()
+
+
+class _Bridged:
+    def __init__(self, bridge: FmuBridge, dev_id: str) -> None:
+        self.bridge, self.id = bridge, dev_id
+
+    def advance(self, dt: float) -> None:
+        self.bridge.sync()
+
+
+class TableBridge(_Bridged):
+    """Rotary-axis physics names onto the positioner FMU's cmd_/meas_ variables (axis 1).
+
+    The FMU's status outputs reflect a command only after a doStep, so ``in_position`` stays
+    false until the model has been stepped past the last command.
+    """
+
+    def __init__(self, bridge: FmuBridge, dev_id: str) -> None:
+        super().__init__(bridge, dev_id)
+        self.t_command = -1.0
+
+    def command(self, name: str, value: Any) -> None:
+        b = self.bridge
+        with b.lock:
+            b.sync()
+            self.t_command = b.rig.t
+            p = b.rig.positioners[self.id]
+            if name == "mode":
+                mode = {"position": 0, "rate": 1}.get(str(value), 2)
+                if mode == 0:
+                    p.fmu.set(cmd_angle_1=p.angle())
+                p.fmu.set(cmd_mode_1=mode)
+            elif name == "target_angle":
+                p.fmu.set(cmd_mode_1=0, cmd_angle_1=float(value), cmd_rate_1=0.0)
+            elif name == "target_rate":
+                p.fmu.set(cmd_mode_1=1, cmd_rate_1=float(value))
+            elif name == "accel_limit":
+                p.fmu.set(cmd_accel_1=abs(float(value)))
+            elif name == "stop":
+                p.fmu.set(cmd_mode_1=2)
+            else:
+                raise KeyError(name)
+
+    def read(self, name: str) -> float:
+        b = self.bridge
+        with b.lock:
+            b.sync()
+            p = b.rig.positioners[self.id]
+            if name == "angle":
+                return p.angle()
+            if name == "rate":
+                return p.rate()
+            if name == "accel":
+                return 0.0
+            if name == "in_position":
+                return float(b.rig.t > self.t_command + 1e-9 and p.settled())
+        raise KeyError(name)
+
+
+class ChamberBridge(_Bridged):
+    def __init__(self, bridge: FmuBridge, dev_id: str) -> None:
+        super().__init__(bridge, dev_id)
+        self.sp, self.ramp, self.running = 298.15, 0.0, True
+
+    def command(self, name: str, value: Any) -> None:
+        b = self.bridge
+        with b.lock:
+            b.sync()
+            c = b.rig.chambers[self.id]
+            if name == "setpoint":
+                self.sp = float(value)
+            elif name == "ramp":
+                self.ramp = abs(float(value or 0.0))
+            elif name == "run":
+                self.running = bool(value)
+            else:
+                raise KeyError(name)
+            c.fmu.set(cmd_T_set=self.sp if self.running else -1.0,
+                      cmd_ramp=self.ramp or (c.device.envelope.get("ramp") or 1.0 / 60.0))
+
+    def read(self, name: str) -> float:
+        b = self.bridge
+        with b.lock:
+            b.sync()
+            c = b.rig.chambers[self.id]
+            return {"air_temperature": c.air_temperature(), "out_temperature": c.out_temperature(),
+                    "setpoint": self.sp, "active_setpoint": self.sp,
+                    "running": float(self.running)}[name]
+
+
+class InstrumentBridge(_Bridged):
+    """DMM (``voltage``) or IMU stream (``accel_x`` ..., ``temperature`` in degC)."""
+
+    def _value(self, vals: list[float], name: str) -> float:
+        inst = self.bridge.rig.instruments[self.id]
+        names = list(inst.channels())
+        if name == "voltage":
+            return vals[0]
+        if name == "temperature":
+            T = self.bridge.rig.dut_sensor_temperature() or self.bridge.rig._dut_temperature()
+            return T - 273.15
+        return vals[names.index(name)]
+
+    def command(self, name: str, value: Any) -> None:
+        pass
+
+    def read(self, name: str) -> float:
+        return self._value(self.bridge.sample_at(self.bridge.now()), name)
+
+    def read_at(self, name: str, t: float) -> float:
+        return self._value(self.bridge.sample_at(t), name)

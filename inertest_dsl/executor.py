@@ -261,6 +261,9 @@ class Executor:
                     self.result.conditions.setdefault("soaks", {})[f"{s.where.line}@{now:.0f}"] = {
                         "target_K": target, "T_dut_K": T, "T_air_K": T_air,
                         "soak_s": now - t_start}
+                    guard = getattr(self.rig, "guard_temperature", None)
+                    if guard is not None:  # rig-controlled condition: abort if it drifts (CND-31)
+                        guard(s.role, target, max(tol_air, 2 * s.tolerance))
                     return
             if now - t_start > s.timeout:
                 raise RunAborted(f"soak timeout: role '{s.role}' not stable within "

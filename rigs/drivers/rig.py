@@ -64,8 +64,10 @@ class DriverRig:
 
     def __init__(self, rig: RigFile, *, resources: Mapping[str, str] | None = None,
                  time_scale: float = 1.0, monitor_period: float = MONITOR_PERIOD,
-                 on_mount: Callable[[str, np.ndarray], None] | None = None) -> None:
+                 on_mount: Callable[[str, np.ndarray], None] | None = None,
+                 driver_options: Mapping[str, Mapping[str, Any]] | None = None) -> None:
         self.rigfile = rig
+        self.tripped: str | None = None
         self.on_mount = on_mount
         self.clock = _MonitoredClock(self, WallClock(time_scale), monitor_period)
         raw = tomllib.loads(rig.text).get("devices", {}) if rig.text else {}
@@ -81,7 +83,8 @@ class DriverRig:
                                       "FMU; a driver rig needs a driver binding for every device")
                 table = dict(raw.get(dev_id, {}))
                 drv = make_driver(table, resource=(resources or {}).get(dev_id), device_id=dev_id,
-                                  source=rig.path, clock=self.clock.inner, time_scale=time_scale)
+                                  source=rig.path, clock=self.clock.inner, time_scale=time_scale,
+                                  **dict((driver_options or {}).get(dev_id, {})))
                 self.drivers[dev_id] = drv
                 for opener in ("connect", "open"):
                     if hasattr(drv, opener):
@@ -94,6 +97,13 @@ class DriverRig:
             self.close()
             raise
         self.roles = {r: t.split(".", 1) for r, t in rig.roles.items()}
+        self.guards: dict[str, tuple[float, float]] = {}  # chamber -> (target K, band K)
+
+    def guard_temperature(self, role: str, target: float, band: float) -> None:
+        """After a soak: the chamber must stay within ``band`` of ``target`` (CND-31 abort)."""
+        target_dev = self.roles.get(role)
+        if target_dev:
+            self.guards[target_dev[0]] = (target, band)
 
     # ------------------------------------------------------------ Rig protocol
     def device(self, role: str) -> Any:
@@ -103,8 +113,13 @@ class DriverRig:
                            rig="driver", command="device")
         drv = self.drivers[target[0]]
         if hasattr(drv, "acquire"):
+            declared = list(self.rigfile.devices[target[0]].channels)
+            native = list(drv.channels())
+            aliases = dict(STREAM_ALIASES)
+            if declared and len(declared) == len(native) and not set(declared) & set(native):
+                aliases.update(zip(declared, native))  # rig file names the driver's channels
             return ChannelRole(self, target[0], drv, target[1] if len(target) > 1 else None,
-                               STREAM_ALIASES)
+                               aliases)
         return _Tracked(self, target[0], drv)
 
     def mount(self, fixture_role: str, C_b_p: np.ndarray) -> None:
@@ -150,13 +165,34 @@ class DriverRig:
 
     # ------------------------------------------------------------ safety
     def monitor(self) -> None:
-        """Poll interlocks, alarms and error queues; raise the first violation."""
+        """Poll interlocks, alarms and error queues; raise the first violation.
+
+        A violation is raised once: the executor then aborts, and teardown and the safe state
+        must be able to command the equipment without tripping over the same finding.
+        """
+        if self.tripped is not None:
+            return
+        try:
+            self._check_all()
+        except InertestError as e:
+            self.tripped = str(e)
+            raise
+
+    def _check_all(self) -> None:
         for dev_id, drv in self.drivers.items():
             for check in ("check_interlocks", "check_alarms"):
                 fn = getattr(drv, check, None)
                 if fn is not None:
                     fn()
             env = self.rigfile.devices[dev_id].envelope
+            if dev_id in self.guards:
+                target, band = self.guards[dev_id]
+                T = drv.air_temperature()
+                if abs(T - target) > band:
+                    raise CapabilityError(f"{dev_id}: air temperature {T - 273.15:.2f} degC drifted "
+                                          f"out of {target - 273.15:.2f} ± {band:.2f} K after the "
+                                          "soak", rig="driver", command="monitor",
+                                          status="out_of_tolerance")
             if self.kinds[dev_id] == "climatic_chamber" and "temperature" in env:
                 T = drv.air_temperature()
                 lo, hi = env["temperature"]
@@ -228,6 +264,7 @@ class _Tracked:
         self._drv.set_rate(rate)
 
     def set_temperature(self, setpoint: float, ramp: float | None = None) -> None:
+        self._rig.guards.pop(self._id, None)
         self._rig.monitor()
         self._drv.set_temperature(setpoint, ramp)
 

@@ -1,0 +1,158 @@
+"""Shared helpers of the virtual-lab tests: rig files, the FMU-backed lab, a driver rig."""
+
+from __future__ import annotations
+
+import contextlib
+import socket
+import tomllib
+from pathlib import Path
+
+from inertest_dsl.check import check_source
+from inertest_dsl.rigfile import load_rig
+from inertest_dsl.source import SourceText
+from rigs.drivers.rig import DriverRig
+from rigs.simulators.fmu_bridge import FmuBridge
+from rigs.simulators.lab import Lab
+
+REPO = Path(__file__).resolve().parents[2]
+
+IMU_RIG = f"""
+name = "two-path imu"
+[site]
+latitude = "50.45 deg"
+gravity = "9.8107 m/s^2"
+
+[devices.odg5]
+kind = "dividing_head"
+spindle = "horizontal"
+fmu = "positioner"
+driver = {{ kind = "scpi", dialect = "acutrol", resource = "TCPIP::127.0.0.1::1::SOCKET" }}
+[devices.odg5.envelope]
+angle = ["-720 deg", "720 deg"]
+rate = "30 deg/s"
+accel = "60 deg/s^2"
+
+[devices.imu1]
+kind = "imu"
+fmu = "imu_triads"
+truth = "{REPO}/rigs/truth/imu_nominal.toml"
+driver = {{ kind = "udp", dialect = "xsens-mti", resource = "udp://127.0.0.1:1" }}
+
+[roles]
+head = "odg5"
+imu = "imu1"
+"""
+
+THERMAL_RIG = f"""
+name = "two-path thermal"
+[site]
+latitude = "50.45 deg"
+gravity = "9.8107 m/s^2"
+
+[devices.odg5]
+kind = "dividing_head"
+spindle = "horizontal"
+fmu = "positioner"
+driver = {{ kind = "scpi", dialect = "acutrol", resource = "TCPIP::127.0.0.1::1::SOCKET" }}
+[devices.odg5.envelope]
+angle = ["-720 deg", "720 deg"]
+rate = "30 deg/s"
+accel = "60 deg/s^2"
+
+[devices.ch1]
+kind = "climatic_chamber"
+fmu = "climatic_chamber"
+driver = {{ kind = "ascii", dialect = "thermotron", resource = "TCPIP::127.0.0.1::1::SOCKET" }}
+safe_temperature = "25 degC"
+[devices.ch1.parameters]
+par_tau_out = 20.0
+par_C_air = 500.0
+[devices.ch1.envelope]
+temperature = ["-70 degC", "100 degC"]
+ramp = "5 K/min"
+
+[devices.dmm1]
+kind = "accelerometer"
+fmu = "accel_single_axis"
+driver = {{ kind = "scpi", dialect = "keysight-344xx", resource = "TCPIP::127.0.0.1::1::SOCKET" }}
+channels = ["u"]
+[devices.dmm1.parameters]
+k1 = 0.10197162
+K0 = 24.516625
+bias_tempco = 5.0e-5
+scale_factor_tempco_rel = 5.0e-5
+allan_N = 4.9e-4
+tau_th = 20.0
+T_sensor_noise = 0.0
+
+[roles]
+head = "odg5"
+chamber = "ch1"
+meter = "dmm1"
+"""
+
+IMU_METHOD = """
+method "two-path 8-position triad"
+version 1.0.0
+purpose "the same plan on the FMU rig and through the real drivers"
+dut imu { model "BINS-3" serial required }
+rig { head : dividing_head(axes: 1)  imu : imu }
+sequence { acc = imu.accel_triad_8pos(head: head, imu: imu, average: 6 s, settle: 1 s) }
+teardown { head.move 0 deg }
+"""
+
+THERMAL_METHOD = """
+method "two-path thermal tumble"
+version 1.0.0
+purpose "the same thermal plan on the FMU rig and through the real drivers"
+dut accelerometer { model "AK-10" serial required }
+rig { head : dividing_head(axes: 1)  chamber : climatic_chamber  meter : voltmeter }
+sequence {
+  tc = thermal.accel_linear(chamber: chamber, head: head, meter: meter, T_test: 40 degC,
+                            ramp: 5 K/min, tolerance: 0.5 K, window: 2 min, timeout: 1 h,
+                            dwell: 10 s, settle: 2 s)
+}
+teardown { head.move 0 deg  chamber.temperature 25 degC }
+"""
+
+
+def write_rig(tmp_path: Path, text: str, name: str = "lab.toml"):
+    p = tmp_path / name
+    p.write_text(text, encoding="utf-8")
+    return load_rig(p)
+
+
+def plan_for(method: str, rig):
+    res = check_source(SourceText("method.itm", method), rig)
+    assert res.ok, res.sink.render()
+    return res.plan
+
+
+@contextlib.contextmanager
+def virtual_lab(rig, time_scale: float, seed: int = 2, timeout: float = 0.5):
+    """FMU-backed simulators for every device, and a DriverRig bound to them."""
+    bridge = FmuBridge.from_rig(rig, seed=seed)
+    devices = tomllib.loads(rig.text)["devices"]
+    try:
+        with Lab.from_config(devices, time_scale=time_scale,
+                             physics=bridge.physics_for(devices)) as lab:
+            bridge.attach(lab.clock)
+            drv = DriverRig(rig, resources=lab.resources, time_scale=time_scale,
+                            on_mount=bridge.mount,
+                            driver_options={d: {"timeout": timeout} for d in rig.devices
+                                            if rig.devices[d].kind != "imu"})
+            try:
+                yield lab, drv, bridge
+            finally:
+                drv.close()
+        assert lab.closed
+        for port in lab.ports.values():
+            assert port_closed(port), f"port {port} still open"
+    finally:
+        bridge.close()
+
+
+def port_closed(port: int) -> bool:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.settimeout(0.2)
+        return s.connect_ex(("127.0.0.1", port)) != 0

@@ -1,0 +1,78 @@
+"""`inertest lab serve` in a subprocess, and `inertest run --path drivers` against it."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from tests.integration.lab_support import IMU_RIG, port_closed
+
+METHOD = """
+method "lab smoke test"
+version 1.0.0
+purpose "a short static series through the real drivers"
+unattended allowed
+dut imu { model "BINS-3" serial required }
+rig { head : dividing_head(axes: 1)  imu : imu }
+sequence {
+  for a in [0 deg, 90 deg] {
+    head.move a
+    record imu.accel for 2 s as position(angle: a)
+  }
+}
+teardown { head.move 0 deg }
+"""
+
+
+def test_lab_serve_and_run_through_drivers(tmp_path):
+    rig = tmp_path / "lab.toml"
+    rig.write_text(IMU_RIG, encoding="utf-8")
+    bound = tmp_path / "bound.toml"
+    method = tmp_path / "smoke.itm"
+    method.write_text(METHOD, encoding="utf-8")
+    cmd = [sys.executable, "-m", "inertest_dsl.cli", "lab", "serve", str(rig), "--fmu",
+           "--time-scale", "20", "--for", "25", "--write-rig", str(bound)]
+    server = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        lines = []
+        t0 = time.monotonic()
+        while not bound.exists() and time.monotonic() - t0 < 20:
+            line = server.stdout.readline()
+            if line:
+                lines.append(line)
+            elif server.poll() is not None:
+                break
+        assert bound.exists(), "".join(lines)
+        ports = [int(ln.split("::")[2]) for ln in lines if "TCPIP::" in ln]
+        assert ports and all(ln.split()[0] in ("odg5", "imu1") for ln in lines[:2])
+        run = subprocess.run([sys.executable, "-m", "inertest_dsl.cli", "run", str(method),
+                              "--rig", str(bound), "--path", "drivers", "--time-scale", "20",
+                              "--dut", "serial=S1", "--yes", "--quiet", "--out",
+                              str(tmp_path / "runs")], capture_output=True, text=True,
+                             timeout=120)
+        assert run.returncode == 0, run.stdout + run.stderr
+        folder = next((tmp_path / "runs").iterdir())
+        record = json.loads((folder / "record.json").read_text())
+        assert record["simulated"] is False
+        assert record["transactions"]
+        assert any(p["answer"].startswith("yes") for p in record["prompts"]) or not record["prompts"]
+    finally:
+        server.terminate()
+        server.wait(timeout=10)
+    for p in ports:
+        assert port_closed(p)
+
+
+def test_yes_refused_without_unattended(tmp_path):
+    rig = tmp_path / "lab.toml"
+    rig.write_text(IMU_RIG, encoding="utf-8")
+    method = tmp_path / "m.itm"
+    method.write_text(METHOD.replace("unattended allowed\n", ""), encoding="utf-8")
+    run = subprocess.run([sys.executable, "-m", "inertest_dsl.cli", "run", str(method), "--rig",
+                          str(rig), "--path", "drivers", "--dut", "serial=1", "--yes"],
+                         capture_output=True, text=True, timeout=60)
+    assert run.returncode == 2
+    assert "unattended allowed" in run.stderr

@@ -2,7 +2,9 @@
 
 Prints the median round trip of ``table.angle()`` and of a raw ``inst.query(":read:position 1")``
 (interleaved, same server, same process), their ratio (goal ≤ 1.2×), and the step-transition
-latency: time from ``move_to`` returning to the next command leaving the host.
+latency: time from ``move_to`` returning to the next command leaving the host, both at the
+driver and through the executor on the driver rig (the gap in the transaction trace between
+the last reply of one plan step and the first command of the next).
 """
 
 from __future__ import annotations
@@ -61,5 +63,67 @@ def main() -> None:
         table.close()
 
 
+EXEC_METHOD = """
+method "step transitions"
+version 1.0.0
+dut imu { model "X" serial required }
+rig { head : dividing_head(axes: 1) }
+sequence {
+  for a in 0 deg to 350 deg step 10 deg { head.move a }
+}
+"""
+
+EXEC_RIG = """
+[devices.odg5]
+kind = "dividing_head"
+driver = { kind = "scpi", dialect = "acutrol", resource = "-" }
+[devices.odg5.envelope]
+rate = "400 deg/s"
+accel = "2000 deg/s^2"
+[roles]
+head = "odg5"
+"""
+
+
+def executor_transitions() -> None:
+    """Gap between consecutive plan steps on the driver rig, from the transaction trace."""
+    import tempfile
+    import tomllib
+
+    from inertest_dsl.check import check_source
+    from inertest_dsl.executor import Executor, Operator
+    from inertest_dsl.rigfile import load_rig
+    from inertest_dsl.source import SourceText
+    from rigs.drivers.rig import DriverRig
+
+    with tempfile.TemporaryDirectory() as d:
+        path = Path(d) / "rig.toml"
+        path.write_text(EXEC_RIG)
+        rig = load_rig(path)
+        plan = check_source(SourceText("m.itm", EXEC_METHOD), rig).plan
+        with Lab.from_config(tomllib.loads(EXEC_RIG)["devices"], time_scale=1000) as lab:
+            drv = DriverRig(rig, resources=lab.resources, time_scale=1000,
+                            monitor_period=1e9)
+            try:
+                result = Executor(plan, drv, Operator()).run()
+                trace = drv.transactions()
+            finally:
+                drv.close()
+    assert result.status == "completed", result.fault
+    steps = [s for s in result.steps if s["op"] == "move"]
+    gaps = []
+    for a, b in zip(steps, steps[1:]):
+        last = max((t["t_end"] for t in trace if a["wall_start"] <= t["t_start"] <= a["wall_stop"]),
+                   default=None)
+        first = min((t["t_start"] for t in trace if b["wall_start"] <= t["t_start"] <= b["wall_stop"]),
+                    default=None)
+        if last is not None and first is not None:
+            gaps.append(first - last)
+    print(f"step transition through the executor (last reply of a step -> first command of "
+          f"the next): median {statistics.median(gaps) * 1e6:.1f} us, max {max(gaps) * 1e6:.1f} us "
+          f"over {len(gaps)} transitions")
+
+
 if __name__ == "__main__":
     main()
+    executor_transitions()

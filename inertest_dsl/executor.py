@@ -179,7 +179,7 @@ class Executor:
             self._n += 1
             if self.progress:
                 self.progress(self._n, self._total, step, self)
-            t0, w0 = self.rig.clock.now(), time.perf_counter()
+            t0, w0 = self.rig.clock.now(), time.monotonic()  # same clock as driver traces
             entry = {"n": self._n, "op": step.op, "section": step.section,
                      "where": f"{step.where.file}:{step.where.line}", "t_start": t0,
                      "wall_start": w0}
@@ -192,7 +192,7 @@ class Executor:
                 raise
             finally:
                 entry["t_stop"] = self.rig.clock.now()
-                entry["wall_stop"] = time.perf_counter()
+                entry["wall_stop"] = time.monotonic()
                 self.result.steps.append(entry)
                 self.emit("step", entry)
 

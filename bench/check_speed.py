@@ -90,14 +90,16 @@ def corpus() -> list[SourceText]:
     return [SourceText.from_path(p) for p in files]
 
 
-def median_time(fn, runs: int) -> float:
+def median_time(fn, runs: int) -> tuple[float, float]:
+    """Median wall time and median CPU time of ``fn`` (CPU is steadier on a loaded machine)."""
     fn()  # warm-up
-    times = []
+    wall, cpu = [], []
     for _ in range(runs):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+        wall.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
+    return statistics.median(wall), statistics.median(cpu)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -118,17 +120,19 @@ def main(argv: list[str] | None = None) -> int:
         for s in files:
             check_source(s, rig)
 
-    t_big = median_time(lambda: check_source(big, rig), max(a.runs, 7))
-    t_all = median_time(check_all, max(a.runs, 7))
+    runs = max(a.runs, 7)
+    t_big, c_big = median_time(lambda: check_source(big, rig), runs)
+    t_all, c_all = median_time(check_all, runs)
     n_lines = big.text.count("\n")
     n_steps = len(list(res.plan.commands()))
     all_lines = sum(s.text.count("\n") for s in files)
-    print(f"{'input':<34} {'lines':>6} {'median':>10}")
-    print(f"{'generated method':<34} {n_lines:>6} {t_big * 1e3:>8.1f} ms   ({n_steps} steps, "
-          f"{len(res.plan.criteria)} criteria; goal < 200 ms: "
+    print(f"median of {runs} runs after one warm-up")
+    print(f"{'input':<34} {'lines':>6} {'wall':>10} {'cpu':>10}")
+    print(f"{'generated method':<34} {n_lines:>6} {t_big * 1e3:>7.1f} ms {c_big * 1e3:>7.1f} ms"
+          f"   ({n_steps} steps, {len(res.plan.criteria)} criteria; goal < 200 ms: "
           f"{'ok' if t_big < 0.2 else 'SLOW'})")
     print(f"{'stdlib + examples (' + str(len(files)) + ' files)':<34} {all_lines:>6} "
-          f"{t_all * 1e3:>8.1f} ms")
+          f"{t_all * 1e3:>7.1f} ms {c_all * 1e3:>7.1f} ms")
     if a.profile:
         import cProfile
         import pstats

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import unicodedata
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -34,8 +35,12 @@ class SourceText:
         # bytes, not read_text: no newline translation, so the text hashes like the file
         return SourceText(str(path), p.read_bytes().decode("utf-8"))
 
+    @functools.cached_property
+    def lines(self) -> list[str]:
+        return self.text.splitlines()
+
     def line_text(self, line: int) -> str:
-        lines = self.text.splitlines()
+        lines = self.lines
         return lines[line - 1] if 1 <= line <= len(lines) else ""
 
 

@@ -76,10 +76,18 @@ class Elaborator:
         self.mounts: dict[str, tuple[str, np.ndarray]] = {}  # dut -> (role, C_b_p)
         self.count = 0
         self.too_many = False
+        self._where: dict[tuple, P.Where] = {}
 
     # ------------------------------------------------------------ helpers
     def where(self, scope: Scope, span: Span) -> P.Where:
-        return P.Where(file=scope.source.name, line=span.line, column=span.column)
+        # trusted internal data: model_construct skips pydantic validation, and a statement in
+        # a loop shares one (frozen) Where (hot path)
+        key = (scope.source.name, span.line, span.column)
+        w = self._where.get(key)
+        if w is None:
+            w = self._where[key] = P.Where.model_construct(file=key[0], line=key[1],
+                                                           column=key[2])
+        return w
 
     def emit(self, scope: Scope, span: Span, step_cls, spans: dict | None = None,
              **kw) -> P._Step | None:
@@ -89,8 +97,9 @@ class Elaborator:
                                  span)
                 self.too_many = True
             return None
-        step = step_cls(where=self.where(scope, span), section=scope.section, call=scope.call,
-                        **kw)
+        # the elaborator builds every field from checked values: no per-step validation
+        step = step_cls.model_construct(where=self.where(scope, span), section=scope.section,
+                                        call=scope.call, **kw)
         self.envelope.check(step, span, scope.sink, spans or {})
         step = self.timing.place(step)
         self.steps[scope.section].append(step)

@@ -261,31 +261,63 @@ def _orient(self, s: A.Orient, scope) -> None:
 
 
 def nominal_kinematics(self, seconds: float) -> dict[str, float]:
-    """f^b and mean ω^b of the DUT from the commanded state (used for observability)."""
+    """f^b and mean ω^b of the DUT from the commanded state (used for observability).
+
+    Memoised per elaborator on the commanded state: a method records at few distinct states.
+    """
     if not self.mounts:
         return {}
     role, C_b_p = next(iter(self.mounts.values()))
     b = self.bindings.get(role)
     if b is None:
         return {}
-    dev = self.rig.devices[b[1]]
-    axes = _chain_axes(dev)
     angles, rates = self.timing._state(role)
+    moving = any(rates)
+    key = (role, id(C_b_p), tuple(angles), tuple(rates), seconds if moving else None)
+    cache = self.__dict__.setdefault("_kinematics_cache", {})
+    hit = cache.get(key)
+    if hit is not None:
+        return dict(hit[0])
+    dev = self.rig.devices[b[1]]
     site = self.rig.site
-    lat = site.latitude or 0.0
+    out = _mean_kinematics(_chain_axes(dev), angles, rates, C_b_p, seconds, site.gravity,
+                           site.latitude or 0.0)
+    cache[key] = (out, C_b_p)  # keep C_b_p alive so that its id stays unique
+    return dict(out)
+
+
+def _rot_many(axis: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """Rodrigues for many angles about one unit axis: (n, 3, 3)."""
+    n = axis / np.linalg.norm(axis)
+    k = np.array([[0.0, -n[2], n[1]], [n[2], 0.0, -n[0]], [-n[1], n[0], 0.0]])
+    c, s = np.cos(angles)[:, None, None], np.sin(angles)[:, None, None]
+    return np.eye(3) * c + (1.0 - c) * np.outer(n, n) + s * k
+
+
+def _mean_kinematics(axes: list[np.ndarray], angles: list[float], rates: list[float],
+                     C_b_p: np.ndarray, seconds: float, gravity: float,
+                     lat: float) -> dict[str, float]:
+    """Mean f^b and ω^b over the window (64 samples when an axis turns): the formulas of
+    ``kinematics.chain``, ``specific_force_body`` and ``body_rate``, vectorised over time."""
     n = 1 if not any(rates) else 64
-    f = np.zeros(3)
-    w = np.zeros(3)
-    for i in range(n):
-        t = seconds * (i + 0.5) / n if n > 1 else 0.0
-        ang = [a + r * t for a, r in zip(angles, rates)]
-        C = K.chain(axes, ang, C_b_p)
-        f += K.specific_force_body(C, site.gravity)
-        w += K.body_rate(C, C_b_p, axes, ang, rates, lat)
-    f /= n
-    w /= n
-    return {"f_x": f[0], "f_y": f[1], "f_z": f[2], "omega_x": w[0], "omega_y": w[1],
-            "omega_z": w[2]}
+    t = seconds * (np.arange(n) + 0.5) / n if n > 1 else np.zeros(1)
+    Rs = [_rot_many(np.asarray(e, dtype=float), a + r * t) for e, a, r in zip(axes, angles, rates)]
+    C = np.broadcast_to(np.eye(3), (n, 3, 3))
+    for R in Rs:
+        C = C @ R
+    C = C @ C_b_p
+    f = gravity * C[:, 2, :].mean(axis=0)
+    w_ie = K.earth_rate_level(lat)
+    w = np.einsum("nji,j->ni", C, w_ie)  # C_l^b ω_ie^l
+    table = np.zeros((n, 3))
+    R_after = np.broadcast_to(np.eye(3), (n, 3, 3))
+    for k in range(len(axes) - 1, -1, -1):  # R_after_k = R_{k+1} ... R_m
+        if rates[k]:
+            table += rates[k] * np.einsum("nji,j->ni", R_after, np.asarray(axes[k], dtype=float))
+        R_after = Rs[k] @ R_after
+    w = (w + table @ C_b_p).mean(axis=0)  # + C_b_p^T table, row-vector form
+    return {"f_x": float(f[0]), "f_y": float(f[1]), "f_z": float(f[2]),
+            "omega_x": float(w[0]), "omega_y": float(w[1]), "omega_z": float(w[2])}
 
 
 def _chain_axes(dev) -> list[np.ndarray]:

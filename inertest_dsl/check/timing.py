@@ -54,9 +54,12 @@ class Timing:
 
     def place(self, step):
         d = self.duration(step)
-        placed = step.model_copy(update={"duration": d, "t_start": self.t})
+        # the step is fresh from Elaborator.emit and not shared yet: fill in its estimates in
+        # place rather than copying the frozen model (hot path)
+        step.__dict__["duration"] = d
+        step.__dict__["t_start"] = self.t
         self.t += d
-        return placed
+        return step
 
     def duration(self, step) -> float:
         if isinstance(step, P.MoveAxis):

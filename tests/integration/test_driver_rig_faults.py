@@ -31,10 +31,10 @@ teardown { head.move 0 deg }
 
 
 def _run_with_fault(tmp_path, inject, *, rig_text=IMU_RIG, method=METHOD, scale=40.0,
-                    after=0.4):
+                    after=0.4, timeout=2.0):
     rig = write_rig(tmp_path, rig_text)
     plan = plan_for(method, rig)
-    with virtual_lab(rig, scale) as (lab, drv, bridge):
+    with virtual_lab(rig, scale, timeout=timeout) as (lab, drv, bridge):
         timer = threading.Timer(after, inject, args=(lab,))
         timer.start()
         try:
@@ -67,7 +67,8 @@ def test_interlock_trip_stops_and_records(tmp_path):
 
 
 def test_dropped_connection_aborts_after_retries(tmp_path):
-    result, record, trace, _ = _run_with_fault(tmp_path, lambda lab: lab.faults("odg5").drop(None))
+    result, record, trace, _ = _run_with_fault(tmp_path, lambda lab: lab.faults("odg5").drop(None),
+                                               timeout=0.3)
     _assert_safe(result, record, "CommunicationError")
     assert any(t["attempt"] > 0 for t in trace), "retries are logged"
 
@@ -98,11 +99,21 @@ def test_transient_delay_is_retried_and_the_run_completes(tmp_path):
 
 @pytest.mark.slow
 def test_chamber_drift_after_soak_aborts_to_standby(tmp_path):
-    def drift(lab):
-        lab.faults("ch1").drift("air_temperature", 0.05)  # K per simulated second
+    rig = write_rig(tmp_path, THERMAL_RIG)
+    plan = plan_for(THERMAL_METHOD, rig)
+    with virtual_lab(rig, 100.0) as (lab, drv, bridge):
+        guard = drv.guard_temperature
 
-    result, record, trace, _ = _run_with_fault(tmp_path, drift, rig_text=THERMAL_RIG,
-                                               method=THERMAL_METHOD, scale=100.0, after=2.0)
+        def soaked_then_drift(role, target, band):  # the fault starts right after the 1st soak
+            guard(role, target, band)
+            lab.faults("ch1").drift("air_temperature", 0.05)  # K per simulated second
+
+        drv.guard_temperature = soaked_then_drift
+        result = Executor(plan, drv, Operator()).run()
+        trace = drv.transactions()
+        folder = write_run(result, tmp_path / "runs", simulated=False, dut={"serial": "F1"},
+                           transactions=trace)
+    record = json.loads((folder / "record.json").read_text())
     _assert_safe(result, record, "drifted out of")
     # the last chamber command is the standby setpoint (25 degC)
     sets = [t for t in trace if t["device"] == "ch1" and "SETP" in (t["command"] or "").upper()]

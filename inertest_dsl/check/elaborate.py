@@ -25,6 +25,7 @@ from .values import ALL_TYPES, DIMENSION_TYPES, ROLE_TYPES, Evaluator, Q, Result
     type_name
 
 MAX_STEPS = 200_000
+MAX_REVOLUTION = 120.0  # s: longer revolutions are not rounded (30-imu §2.3 default)
 PREDICATES = {"settled", "in_position", "rate_stable", "soaked", "at_speed", "level_reached",
               "field_settled"}
 
@@ -289,9 +290,24 @@ class Elaborator:
             scope.sink.error("E221", f"role '{role.role}' ({role.kind}) cannot record; record "
                                      "from a channel role", s.span)
             return
-        self.emit(scope, s.span, P.Record, role=role.role, channel=s.channel, seconds=d.si,
+        seconds = d.si
+        rev = self.revolution_period()
+        if rev is not None and not s.series and rev <= MAX_REVOLUTION:
+            # 30-imu §2.3: a rate-run window is a whole number of table revolutions, so the
+            # horizontal Earth rate and once-per-rev table errors average out
+            seconds = max(1, math.ceil(seconds / rev - 1e-9)) * rev
+        self.emit(scope, s.span, P.Record, role=role.role, channel=s.channel, seconds=seconds,
                   interval=every.si if every is not None else None, series=s.series,
-                  label=s.label, tags=tags, nominal=self.nominal_kinematics(d.si))
+                  label=s.label, tags=tags, nominal=self.nominal_kinematics(seconds))
+
+    def revolution_period(self) -> float | None:
+        """Period of the table carrying the DUT when it turns in rate mode, else None."""
+        if not self.mounts:
+            return None
+        role, _ = next(iter(self.mounts.values()))
+        rates = self.timing.rates.get(role) or []
+        w = max((abs(r) for r in rates), default=0.0)
+        return 2 * math.pi / w if w > 1e-9 else None
 
     def _prompt(self, s: A.Prompt, scope: Scope) -> None:
         self.emit(scope, s.span, P.Prompt, text=s.text)

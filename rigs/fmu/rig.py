@@ -215,7 +215,10 @@ class FmuRig:
         self._inputs_key: tuple | None = None
         base = Path(rig.path).parent if rig.path else Path(".")
         try:
-            for i, (dev_id, dev) in enumerate(rig.devices.items()):
+            # equipment first: a DUT inside a chamber starts at the chamber's OUT temperature
+            items = list(enumerate(rig.devices.items()))
+            items.sort(key=lambda x: _model_name(x[1][1].fmu or "") in DUT_MODELS)
+            for i, (dev_id, dev) in items:
                 if dev.fmu is None:
                     continue
                 self._add(dev_id, dev, i, truth, truth_file, base)
@@ -249,6 +252,9 @@ class FmuRig:
             self.truth[dev_id] = dict(tr)
             start.update(tr)
             start.setdefault("rng_seed", self.seed * 1000 + i)
+            if self.chambers:
+                T0 = next(iter(self.chambers.values())).true_out()
+                start.setdefault("T_case" if model == "accel_single_axis" else "T", T0)
         else:
             raise ConfigError(f"{self.rigfile.path}: devices.{dev_id}.fmu: unknown model "
                               f"'{model}' (models: positioner, climatic_chamber, "

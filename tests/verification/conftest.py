@@ -8,6 +8,7 @@ Helpers are reached through the ``kit`` fixture (tests/conftest.py has the same 
 from __future__ import annotations
 
 import math
+import os
 from pathlib import Path
 from typing import Any, Callable, Iterable, Mapping
 
@@ -311,6 +312,7 @@ class Coverage:
 
     def __init__(self, pid: str) -> None:
         self.pid, self.runs, self.dofs, self.p4 = pid, [], [], []
+        self.withheld = 0
 
     def add(self, zs: Mapping[str, float], dof: Mapping[str, float | None] | None = None) -> None:
         dof = dict(dof or {})
@@ -351,14 +353,19 @@ class Coverage:
     def summary(self) -> str:
         return (f"{self.pid}: runs {len(self.runs)}, k=2 coverage {self.coverage:.4f} "
                 f"(expected {self.expected_k2:.4f}), t-coverage {self.coverage_t:.4f}, "
-                f"max |err|/u {self.zmax:.2f}")
+                f"max |err|/u {self.zmax:.2f}, withheld {self.withheld}")
 
     def check(self, tol: float = 0.03) -> None:
         bad = sum(max(r.values()) >= 4 for r in self.runs)
         allowed = int(sps.poisson.ppf(0.999, sum(self.p4)))
         report = self.summary()
         print(report)
+        log = os.environ.get("INERTEST_COVERAGE_LOG")
+        if log:
+            with open(log, "a", encoding="utf-8") as fh:
+                fh.write(report + "\n")
         assert bad <= allowed, f"{report}: {bad} runs with |err| >= 4u (allowed {allowed})"
+        assert self.withheld <= 0.05 * len(self.runs) * 3, report
         assert abs(self.coverage - self.expected_k2) <= tol, f"{report}; per parameter {self.per_parameter()}"
         assert abs(self.coverage_t - 0.95) <= tol, f"{report}; per parameter {self.per_parameter()}"
 
@@ -376,6 +383,11 @@ def monte_carlo(pid: str, plan: P.Plan, rig: RigFile, make: Callable[[np.random.
         est = r.estimates[target]
         use = [n for n in (names or expected) if n in est.parameters]
         missing = [n for n in (names or []) if n not in est.parameters]
+        if "bias_depends_on_mounting" in est.flags:
+            # the gyro bias-consistency test (chi2, p = 0.01 per channel) withholds the common
+            # bias of the flagged channels: a designed false-alarm rate, counted below
+            cov.withheld += len(missing)
+            missing = [n for n in missing if not n.startswith("bias_")]
         assert not missing, (pid, missing, est.flags, est.warnings)
         cov.add(z_scores(est, expected, use), {n: est.parameters[n].dof for n in use})
     return cov

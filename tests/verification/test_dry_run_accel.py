@@ -11,12 +11,12 @@ import numpy as np
 import pytest
 
 ROLES = ["head", "meter"]
-FAST = "dwell: 6 s, settle: 0.1 s, rate: 360 deg/s"
+FAST = "dwell: 5 s, settle: 0.1 s, rate: 360 deg/s"
 CALLS = {
     "accel.tumble_2pos": f"  cal = accel.tumble_2pos(head: head, meter: meter, {FAST})",
     "accel.cross_coupling_6pos": f"  cal = accel.cross_coupling_6pos(head: head, meter: meter, {FAST})",
     "accel.sequential_rotations":
-        f"  cal = accel.sequential_rotations(head: head, meter: meter, delta: 30 deg, {FAST})",
+        f"  cal = accel.sequential_rotations(head: head, meter: meter, {FAST})",
 }
 # parameters compared with the truth (statistics such as sigma_hat have no truth)
 NAMES = {

@@ -16,7 +16,7 @@ _MIS = [f"misalignment_{a}" for a in ("xz", "xy", "yz", "yx", "zy", "zx")]
 _PROD = [f"cross_product_{j}_{p}" for j in AXES for p in ("xy", "yz", "zx")]
 
 GENERAL = """
-procedure dry.general_8pos(head: rotary_axis, imu: channel, average: time = 6 s,
+procedure dry.general_8pos(head: rotary_axis, imu: channel, average: time = 5 s,
                            settle: time = 0.1 s, rate: angular_rate = 360 deg/s)
   estimator imu.general_lsq
   outputs {
@@ -41,15 +41,15 @@ procedure dry.general_8pos(head: rotary_axis, imu: channel, average: time = 6 s,
   }
 }
 """
-# whole revolutions in every 6 s window (360, 1080 deg): see the report on bias_series
-GYRO_RATES = "rates: [60 deg/s, -60 deg/s, 180 deg/s, -180 deg/s]"
+# whole revolutions in every 5 s window (360, 720, 1080 deg): see the report on bias_series
+GYRO_RATES = "rates: [72 deg/s, -144 deg/s, 216 deg/s]"
 CASES = {
     "imu.accel_triad_8pos": (["head", "imu"], "  cal = imu.accel_triad_8pos(head: head, imu: imu, "
-                             "average: 6 s, settle: 0.1 s, rate: 360 deg/s)", ""),
+                             "average: 5 s, settle: 0.1 s, rate: 360 deg/s)", ""),
     "imu.pendulous_triad_11pos": (["head", "imu"], "  cal = imu.pendulous_triad_11pos(head: head, "
-                                  "imu: imu, average: 6 s, settle: 0.1 s, rate: 360 deg/s)", ""),
+                                  "imu: imu, average: 5 s, settle: 0.1 s, rate: 360 deg/s)", ""),
     "imu.gyro_triad_rates": (["table", "imu"], "  cal = imu.gyro_triad_rates(table: table, imu: imu, "
-                             f"{GYRO_RATES}, average: 6 s, settle: 0.1 s)", ""),
+                             f"{GYRO_RATES}, average: 5 s, settle: 0.1 s)", ""),
     "imu.general_lsq": (["head", "imu"], "  cal = dry.general_8pos(head: head, imu: imu)", GENERAL),
 }
 NAMES = {

@@ -74,6 +74,9 @@ def gyro_triad_rates(rows, *, latitude: float | None = None, weights: str = "aut
         j = AXES[ch]
         _, u = readings(rows, f"gyro_{j}", proc)
         var_y = np.diag(fit.cov_y)
+        names = info["names"][j]
+        col = {k: names.index(f"scale_factor_{j}" if AXES[k] == j else f"cross_coupling_{j}{AXES[k]}")
+               for k in range(3)}
         Bs, Vs = [], []
         for lab in order:
             idx = np.flatnonzero(np.array(labels) == lab)
@@ -84,8 +87,16 @@ def gyro_triad_rates(rows, *, latitude: float | None = None, weights: str = "aut
                                      + ", ".join(f"{x:g} rad/s" for x in np.unique(W[idx, m])))
             wm = 1.0 / var_y[idx]
             Pm = np.linalg.pinv(Am * np.sqrt(wm)[:, None]) * np.sqrt(wm)[None, :]
-            b.out(f"bias_series_{lab}_{j}", unit, lambda z, Pm=Pm, idx=idx, s=s: (Pm @ z[s][idx])[0])
-            Bs.append((Pm @ y[idx])[0])
+            off = [k for k in range(3) if k != m]
+
+            def series_bias(z, Pm=Pm, idx=idx, off=off, fit=fit, col=col):
+                # the off-axis rates (horizontal Earth rate when a window is not a whole number
+                # of revolutions) enter through the stacked S columns, not the series bias
+                c = fit.coef(z)
+                return (Pm @ (z[idx] - sum(c[col[k]] * W[idx, k] for k in off)))[0]
+
+            b.out(f"bias_series_{lab}_{j}", unit, lambda z, s=s, f=series_bias: f(z[s]))
+            Bs.append(series_bias(y))
             Vs.append(np.linalg.inv((Am * wm[:, None]).T @ Am)[0, 0])
         B = fit.coef(y)[info["names"][j].index(f"bias_{j}")]
         chi2[j] = float(np.sum((np.array(Bs) - B) ** 2 / np.array(Vs)))

@@ -16,7 +16,7 @@ DIMENSION_TYPES = ("time", "angle", "angular_rate", "angular_acceleration", "acc
 ROLE_TYPES = {"rotary_axis", "rate_axis", "positioner", "channel", "chamber", "centrifuge",
               "shaker", "coils", "acoustic", "role"}
 SCALAR_TYPES = {"int", "number", "ratio", "string", "bool", "quantity", "results", "estimate",
-                "dimensionless"}
+                "dimensionless", "temperature_difference"}
 ALL_TYPES = set(DIMENSION_TYPES) | ROLE_TYPES | SCALAR_TYPES | {"list"}
 
 
@@ -250,6 +250,14 @@ class Evaluator:
                 out = [self.conform(x, elem, span, f"each element of {what}") for x in v]
                 return out if all(x is not None for x in out) else None
             return v
+        if type_ == "temperature_difference":  # 0.5 K or 0.5 degC: a difference either way
+            if isinstance(v, Q) and v.dims == dims_of_dimension("temperature"):
+                return Q(v.si - 273.15, v.dims, "temperature", "K") if v.unit.strip() == "degC" \
+                    else v
+            what_got = type_name(v) if not isinstance(v, Q) else a_dim(v.dim)
+            self.sink.error("E201", f"{what} must be a temperature difference, got {what_got}",
+                            span)
+            return None
         if type_ in DIMENSION_TYPES:
             if isinstance(v, Q):
                 if v.dims == dims_of_dimension(type_):

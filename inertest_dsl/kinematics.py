@@ -115,24 +115,45 @@ def rot_batch(axis, angles: np.ndarray) -> np.ndarray:
             + s[:, None, None] * k)
 
 
+def default_chain(n_axes: int, axis: tuple[float, float, float]) -> list[np.ndarray]:
+    """Axes of a positioner's default chain at zero, outermost first (conventions §5.6)."""
+    if n_axes == 2:
+        return [np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0])]
+    if n_axes == 3:
+        return [np.array([0.0, 0.0, 1.0]), np.array([0.0, 1.0, 0.0]), np.array([1.0, 0.0, 0.0])]
+    return [np.asarray(axis, dtype=float)]
+
+
+def pose_batch(axes: list[np.ndarray], angles: np.ndarray, rates: np.ndarray, C_b_p: np.ndarray,
+               gravity: float, latitude: float,
+               C_t_l: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """f^b and ω_ib^b for n samples of the axis angles and rates, shapes (n, n_axes) -> (n, 3).
+
+    The formulas of :func:`chain`, :func:`specific_force_body` and :func:`body_rate`, vectorised.
+    """
+    angles = np.atleast_2d(np.asarray(angles, dtype=float))
+    n = angles.shape[0]
+    rates = np.broadcast_to(np.asarray(rates, dtype=float), angles.shape)
+    Rs = [rot_batch(e, angles[:, k]) for k, e in enumerate(axes)]
+    C = np.broadcast_to(np.eye(3) if C_t_l is None else C_t_l, (n, 3, 3))
+    for R in Rs:
+        C = C @ R
+    C = C @ C_b_p
+    f = gravity * C[:, 2, :]
+    w = np.einsum("nji,j->ni", C, earth_rate_level(latitude))  # C_l^b ω_ie^l
+    table = np.zeros((n, 3))
+    R_after = np.broadcast_to(np.eye(3), (n, 3, 3))
+    for k in range(len(axes) - 1, -1, -1):  # R_after_k = R_{k+1} ... R_n
+        if np.any(rates[:, k]):
+            table += rates[:, k:k + 1] * np.einsum("nji,j->ni", R_after,
+                                                   np.asarray(axes[k], dtype=float))
+        R_after = Rs[k] @ R_after
+    return f, w + table @ C_b_p  # + (C_b^p)^T table, row-vector form
+
+
 def mean_kinematics(axes: list[np.ndarray], angles: np.ndarray, rates: np.ndarray,
                     C_b_p: np.ndarray, gravity: float, latitude: float,
                     C_t_l: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Time means of f^b and ω_ib^b over samples of the axis angles and rates (n, n_axes)."""
-    angles = np.atleast_2d(angles)
-    rates = np.atleast_2d(rates)
-    n = angles.shape[0]
-    C = np.broadcast_to(np.eye(3) if C_t_l is None else C_t_l, (n, 3, 3)).copy()
-    for k, e in enumerate(axes):
-        C = C @ rot_batch(e, angles[:, k])
-    C = C @ C_b_p
-    f = gravity * C[:, 2, :].mean(axis=0)
-    w = np.einsum("nji,j->ni", C, earth_rate_level(latitude)).mean(axis=0)
-    table = np.zeros((n, 3))
-    for k, e in enumerate(axes):
-        R_after = np.broadcast_to(np.eye(3), (n, 3, 3)).copy()
-        for j in range(k + 1, len(axes)):
-            R_after = R_after @ rot_batch(axes[j], angles[:, j])
-        table += rates[:, k:k + 1] * np.einsum("nji,j->ni", R_after, np.asarray(e, float))
-    w = w + (table @ C_b_p).mean(axis=0)
-    return f, w
+    f, w = pose_batch(axes, angles, rates, C_b_p, gravity, latitude, C_t_l)
+    return f.mean(axis=0), w.mean(axis=0)

@@ -286,43 +286,17 @@ def nominal_kinematics(self, seconds: float) -> dict[str, float]:
     return dict(out)
 
 
-def _rot_many(axis: np.ndarray, angles: np.ndarray) -> np.ndarray:
-    """Rodrigues for many angles about one unit axis: (n, 3, 3)."""
-    n = axis / np.linalg.norm(axis)
-    k = np.array([[0.0, -n[2], n[1]], [n[2], 0.0, -n[0]], [-n[1], n[0], 0.0]])
-    c, s = np.cos(angles)[:, None, None], np.sin(angles)[:, None, None]
-    return np.eye(3) * c + (1.0 - c) * np.outer(n, n) + s * k
-
-
 def _mean_kinematics(axes: list[np.ndarray], angles: list[float], rates: list[float],
                      C_b_p: np.ndarray, seconds: float, gravity: float,
                      lat: float) -> dict[str, float]:
-    """Mean f^b and ω^b over the window (64 samples when an axis turns): the formulas of
-    ``kinematics.chain``, ``specific_force_body`` and ``body_rate``, vectorised over time."""
+    """Mean f^b and ω^b over the window (64 samples when an axis turns)."""
     n = 1 if not any(rates) else 64
     t = seconds * (np.arange(n) + 0.5) / n if n > 1 else np.zeros(1)
-    Rs = [_rot_many(np.asarray(e, dtype=float), a + r * t) for e, a, r in zip(axes, angles, rates)]
-    C = np.broadcast_to(np.eye(3), (n, 3, 3))
-    for R in Rs:
-        C = C @ R
-    C = C @ C_b_p
-    f = gravity * C[:, 2, :].mean(axis=0)
-    w_ie = K.earth_rate_level(lat)
-    w = np.einsum("nji,j->ni", C, w_ie)  # C_l^b ω_ie^l
-    table = np.zeros((n, 3))
-    R_after = np.broadcast_to(np.eye(3), (n, 3, 3))
-    for k in range(len(axes) - 1, -1, -1):  # R_after_k = R_{k+1} ... R_m
-        if rates[k]:
-            table += rates[k] * np.einsum("nji,j->ni", R_after, np.asarray(axes[k], dtype=float))
-        R_after = Rs[k] @ R_after
-    w = (w + table @ C_b_p).mean(axis=0)  # + C_b_p^T table, row-vector form
+    A = np.asarray(angles, dtype=float)[None, :] + np.outer(t, rates)
+    f, w = K.mean_kinematics(axes, A, np.asarray(rates, dtype=float), C_b_p, gravity, lat)
     return {"f_x": float(f[0]), "f_y": float(f[1]), "f_z": float(f[2]),
             "omega_x": float(w[0]), "omega_y": float(w[1]), "omega_z": float(w[2])}
 
 
 def _chain_axes(dev) -> list[np.ndarray]:
-    if dev.axes == 2:
-        return [np.array([1.0, 0, 0]), np.array([0, 0, 1.0])]
-    if dev.axes == 3:
-        return [np.array([0, 0, 1.0]), np.array([0, 1.0, 0]), np.array([1.0, 0, 0])]
-    return [np.array(dev.axis_vector())]
+    return K.default_chain(dev.axes, dev.axis_vector())

@@ -332,27 +332,9 @@ class FmuRig:
             f = g * C[:, 2, :]
             w = np.einsum("nji,j->ni", C, K.earth_rate_level(lat))
             return f, w
-        ang = pos.state[:, 0]
-        rates = pos.state[:, 1]
-        if angles_offset is None:
-            angs = ang[None, :]
-        else:
-            angs = ang[None, :] + angles_offset
-        m = angs.shape[0]
-        C = np.broadcast_to(self._tilt(pos), (m, 3, 3)).copy()
-        for k, e in enumerate(pos.axes):
-            C = C @ _rot_batch(e, angs[:, k])
-        C = C @ self.C_b_p
-        f = g * C[:, 2, :]
-        w = np.einsum("nji,j->ni", C, K.earth_rate_level(lat))
-        table = np.zeros((m, 3))
-        for k, e in enumerate(pos.axes):
-            R_after = np.broadcast_to(np.eye(3), (m, 3, 3)).copy()
-            for j in range(k + 1, len(pos.axes)):
-                R_after = R_after @ _rot_batch(pos.axes[j], angs[:, j])
-            table += rates[k] * np.einsum("nji,j->ni", R_after, e)
-        w += table @ self.C_b_p  # (C_b^p)^T t for each row t
-        return f, w
+        angs = pos.state[None, :, 0] if angles_offset is None else \
+            pos.state[None, :, 0] + angles_offset
+        return K.pose_batch(pos.axes, angs, pos.state[:, 1], self.C_b_p, g, lat, self._tilt(pos))
 
     def _tilt(self, pos: FmuPositioner) -> np.ndarray:
         p = pos.device.parameters
@@ -482,22 +464,5 @@ class FmuRig:
         return SampleBlock(t=t, channels=chans, context=context)
 
 
-def _rot_batch(e: np.ndarray, angles: np.ndarray) -> np.ndarray:
-    """Rodrigues for a batch of angles about one axis: shape (n, 3, 3)."""
-    e = np.asarray(e, dtype=float) / np.linalg.norm(e)
-    c, s = np.cos(angles), np.sin(angles)
-    kx = np.array([[0.0, -e[2], e[1]], [e[2], 0.0, -e[0]], [-e[1], e[0], 0.0]])
-    return (c[:, None, None] * np.eye(3) + (1 - c)[:, None, None] * np.outer(e, e)
-            + s[:, None, None] * kx)
-
-
 def _chain_axes(dev: Device) -> list[np.ndarray]:
-    if dev.axes == 2:
-        return [np.array([1.0, 0, 0]), np.array([0, 0, 1.0])]
-    if dev.axes == 3:
-        return [np.array([0, 0, 1.0]), np.array([0, 1.0, 0]), np.array([1.0, 0, 0])]
-    return [np.array(dev.axis_vector(), dtype=float)]
-
-
-def positioner_kinds() -> set[str]:
-    return set(POSITIONER_KINDS)
+    return K.default_chain(dev.axes, dev.axis_vector())

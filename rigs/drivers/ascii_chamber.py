@@ -13,6 +13,7 @@ from typing import Any
 
 from inertest_dsl.errors import CapabilityError, DeviceFault, RigError
 from rigs.dialects import DialectSpec
+from rigs.drivers.limits import check_demand
 from rigs.drivers.clock import make_clock
 from rigs.drivers.dialect_io import bind
 from rigs.drivers.scpi import ScpiTransport
@@ -55,13 +56,8 @@ class AsciiChamber:
     # ------------------------------------------------------------------ ThermalChamber
     def set_temperature(self, setpoint: float, ramp: float | None = None) -> None:
         """Move the setpoint to ``setpoint`` K at ``ramp`` K/s (non-blocking)."""
-        if self.T_range is not None and not self.T_range[0] <= setpoint <= self.T_range[1]:
-            raise CapabilityError(f"{self.rig}: setpoint {setpoint:.2f} K outside {self.T_range}",
-                                  rig=self.rig, command="set_temperature", status="T_range")
+        check_demand(self.rig, setpoint, ramp, self.T_range, self.ramp_max)
         if ramp is not None:
-            if self.ramp_max is not None and abs(ramp) > self.ramp_max:
-                raise CapabilityError(f"{self.rig}: ramp {ramp:g} K/s exceeds {self.ramp_max:g}",
-                                      rig=self.rig, command="set_temperature", status="ramp")
             if not self.io.has("set_ramp"):
                 raise CapabilityError(f"{self.rig}: dialect {self.dialect.name!r} cannot ramp",
                                       rig=self.rig, command="set_temperature", status="ramp")

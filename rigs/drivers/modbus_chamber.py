@@ -24,6 +24,7 @@ from inertest_dsl.errors import CapabilityError, CommunicationError, ConfigError
 from rigs.dialects import DialectSpec
 from rigs.dialects.registers import address as reg_address
 from rigs.dialects.registers import decode, encode
+from rigs.drivers.limits import check_demand
 from rigs.drivers.clock import make_clock
 from rigs.drivers.dialect_io import as_dialect
 from rigs.drivers.scpi import TraceEntry
@@ -184,13 +185,8 @@ class ModbusChamber:
     # ------------------------------------------------------------------ ThermalChamber
     def set_temperature(self, setpoint: float, ramp: float | None = None) -> None:
         """Write the setpoint (K); non-blocking. ``ramp`` (K/s) needs a ramp register."""
-        if self.T_range is not None and not self.T_range[0] <= setpoint <= self.T_range[1]:
-            raise CapabilityError(f"{self.rig}: setpoint {setpoint:.2f} K outside {self.T_range}",
-                                  rig=self.rig, command="set_temperature", status="T_range")
+        check_demand(self.rig, setpoint, ramp, self.T_range, self.ramp_max)
         if ramp is not None:
-            if self.ramp_max is not None and abs(ramp) > self.ramp_max:
-                raise CapabilityError(f"{self.rig}: ramp {ramp:g} K/s exceeds {self.ramp_max:g}",
-                                      rig=self.rig, command="set_temperature", status="ramp")
             if "ramp_rate" not in self.dialect.registers:
                 raise CapabilityError(f"{self.rig}: dialect {self.dialect.name!r} has no ramp register",
                                       rig=self.rig, command="set_temperature", status="ramp")

@@ -14,6 +14,7 @@ from typing import Any
 from inertest_dsl.errors import CapabilityError, DeviceFault, RigError
 from rigs.dialects import DialectSpec
 from rigs.drivers.limits import check_demand
+from rigs.drivers.base import LineDriver
 from rigs.drivers.clock import make_clock
 from rigs.drivers.dialect_io import bind
 from rigs.drivers.scpi import ScpiTransport
@@ -21,7 +22,7 @@ from rigs.drivers.scpi import ScpiTransport
 log = logging.getLogger(__name__)
 
 
-class AsciiChamber:
+class AsciiChamber(LineDriver):
     """Parameters: ``resource`` (VISA string or transport), ``dialect`` (``"espec"``,
     ``"thermotron"``, ``"watlow-f4t-scpi"``, inline), ``loop`` (``{loop}`` field), envelope
     ``T_range`` (K) and ``ramp_max`` (K/s), ``clock``/``time_scale``, ``retries``, ``timeout``."""
@@ -35,23 +36,6 @@ class AsciiChamber:
         self.dialect, self.transport, self.rig = self.io.d, self.io.t, self.io.rig
         self.clock = make_clock(clock, time_scale)
         self.T_range, self.ramp_max = T_range, ramp_max
-
-    def connect(self) -> "AsciiChamber":
-        self.transport.open()
-        return self
-
-    def close(self) -> None:
-        self.transport.close()
-
-    def __enter__(self) -> "AsciiChamber":
-        return self.connect()
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
-
-    def identify(self) -> dict[str, str]:
-        parts = [p.strip() for p in self.io.ask_text("identify").split(",")] + [""] * 4
-        return dict(zip(("vendor", "model", "serial", "firmware"), parts[:4]))
 
     # ------------------------------------------------------------------ ThermalChamber
     def set_temperature(self, setpoint: float, ramp: float | None = None) -> None:

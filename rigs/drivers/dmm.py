@@ -16,12 +16,13 @@ import numpy as np
 from inertest_dsl.errors import CapabilityError, CommunicationError
 from inertest_dsl.rig import SampleBlock
 from rigs.dialects import DialectSpec
+from rigs.drivers.base import LineDriver
 from rigs.drivers.clock import make_clock, wall_seconds
 from rigs.drivers.dialect_io import bind
 from rigs.drivers.scpi import ScpiTransport
 
 
-class Keysight344xxAcquirer:
+class Keysight344xxAcquirer(LineDriver):
     """One DC-voltage channel.
 
     Parameters
@@ -46,23 +47,6 @@ class Keysight344xxAcquirer:
         self.channel, self.range_v, self.nplc = channel, range_v, nplc
         self.interval, self.max_samples = interval, max_samples
         self._configured = False
-
-    def connect(self) -> "Keysight344xxAcquirer":
-        self.transport.open()
-        return self
-
-    def close(self) -> None:
-        self.transport.close()
-
-    def __enter__(self) -> "Keysight344xxAcquirer":
-        return self.connect()
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
-
-    def identify(self) -> dict[str, str]:
-        parts = [p.strip() for p in self.io.ask_text("identify").split(",")] + [""] * 4
-        return dict(zip(("vendor", "model", "serial", "firmware"), parts[:4]))
 
     def reset(self) -> None:
         self.io.send("reset", check=False)

@@ -17,6 +17,7 @@ from typing import Any
 from inertest_dsl.errors import CapabilityError, DeviceFault, InterlockError, RigError
 from rigs.dialects import DialectSpec
 from rigs.dialects.units import to_si
+from rigs.drivers.base import LineDriver
 from rigs.drivers.clock import make_clock
 from rigs.drivers.dialect_io import bind
 from rigs.drivers.scpi import ScpiTransport
@@ -24,7 +25,7 @@ from rigs.drivers.scpi import ScpiTransport
 log = logging.getLogger(__name__)
 
 
-class ScpiRotaryTable:
+class ScpiRotaryTable(LineDriver):
     """One table axis driven through a dialect.
 
     Parameters
@@ -76,16 +77,6 @@ class ScpiRotaryTable:
         self.target_rate: float | None = None
 
     # ------------------------------------------------------------------ lifecycle
-    def connect(self) -> "ScpiRotaryTable":
-        self.transport.open()
-        return self
-
-    def close(self) -> None:
-        self.transport.close()
-
-    def __enter__(self) -> "ScpiRotaryTable":
-        return self.connect()
-
     def __exit__(self, *exc: object) -> None:
         try:
             self.safe_state()
@@ -95,8 +86,7 @@ class ScpiRotaryTable:
     def identify(self) -> dict[str, str]:
         if not self.io.has("identify"):
             return {"vendor": "", "model": self.dialect.name, "serial": "", "firmware": ""}
-        parts = [p.strip() for p in self.io.ask_text("identify").split(",")] + [""] * 4
-        return dict(zip(("vendor", "model", "serial", "firmware"), parts[:4]))
+        return super().identify()
 
     def _sequence(self, name: str) -> None:
         pause = self.dialect.io.command_pause_s

@@ -84,7 +84,7 @@ def check_source(src: SourceText, rig: RigFile | None) -> CheckResult:
     bindings = bind_roles(roles, rig, sink)
     elab = Elaborator(method, src, sink, rig, bindings, procedures)
     env = _globals(method, roles, sink)
-    elab._globals = env
+    elab.globals = env
     scopes = {}
     for section in ("setup", "sequence", "teardown"):
         scope = Scope(env=dict(env), source=src, sink=ScopedSink(sink, src), section=section)
@@ -197,7 +197,6 @@ def _check_library(method: A.Method, src: SourceText, sink: DiagnosticSink, rig:
     lib_rig = _bind_by_kind(role_tuple, rig) if rig is not None else _synthetic_rig(role_tuple)
     bindings = bind_roles(role_tuple, lib_rig, sink)
     elab = Elaborator(method, src, sink, lib_rig, bindings, procedures)
-    elab._globals = {}
     env = {r.name: RoleRef(r.name, r.kind) for r in role_tuple}
     scope = Scope(env=env, source=src, sink=ScopedSink(sink, src), section="sequence")
     for proc in method.procedures:

@@ -77,6 +77,7 @@ class Elaborator:
         self.mounts: dict[str, tuple[str, np.ndarray]] = {}  # dut -> (role, C_b_p)
         self.count = 0
         self.too_many = False
+        self.globals: dict = {}
         self._where: dict[tuple, P.Where] = {}
 
     # ------------------------------------------------------------ helpers
@@ -477,9 +478,8 @@ class Elaborator:
         return Evaluator(sink).conform(v, t, span, f"parameter '{p.name}'", elem)
 
     def globals_env(self) -> dict:
-        return dict(self._globals)
-
-    _globals: dict = {}
+        """Method parameters and roles: what a procedure's defaults may refer to."""
+        return dict(self.globals)
 
 
 class _Missing:

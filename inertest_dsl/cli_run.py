@@ -105,13 +105,15 @@ def cmd_run(args) -> int:
         operator = Operator()
         truth = rig.truth
     quiet = getattr(args, "quiet", False)
+    equipment = rig.equipment() if hasattr(rig, "equipment") else []
     try:
         result = _execute(plan, rig, Executor, operator, quiet)
     finally:
         trace = rig.transactions() if hasattr(rig, "transactions") else []
         rig.close()
     folder = write_run(result, args.out, simulated=not real, dut=dut, operator=args.operator,
-                       seed=None if real else args.seed, truth=truth, transactions=trace)
+                       seed=None if real else args.seed, truth=truth, transactions=trace,
+                       equipment=equipment)
     _print_summary(result, truth, quiet)
     print(f"run record: {folder}")
     if result.status != "completed":

@@ -152,6 +152,7 @@ class Executor:
                         self.rig.safe_state()
                     except InertestError as e:
                         r.fault = (r.fault + "; " if r.fault else "") + f"safe state: {e}"
+            self._close_ambient()
             r.t_virtual = self.rig.clock.now()
             r.wall = time.perf_counter() - wall0
             r.stop_utc = time.time()
@@ -180,6 +181,7 @@ class Executor:
             if self.progress:
                 self.progress(self._n, self._total, step, self)
             t0, w0 = self.rig.clock.now(), time.monotonic()  # same clock as driver traces
+            self._sample_ambient()
             entry = {"n": self._n, "op": step.op, "section": step.section,
                      "where": f"{step.where.file}:{step.where.line}", "t_start": t0,
                      "wall_start": w0}
@@ -195,6 +197,32 @@ class Executor:
                 entry["wall_stop"] = time.monotonic()
                 self.result.steps.append(entry)
                 self.emit("step", entry)
+
+    def _sample_ambient(self) -> None:
+        """CND-30: the actual ambient conditions at every step start, where the rig has them."""
+        read = getattr(self.rig, "ambient", None)
+        if read is None:
+            return
+        acc = self.result.conditions.setdefault("ambient", {})
+        for name, value in read().items():
+            a = acc.setdefault(name, {"min": value, "max": value, "sum": 0.0, "n": 0})
+            a["min"], a["max"] = min(a["min"], value), max(a["max"], value)
+            a["sum"] += value
+            a["n"] += 1
+
+    def _close_ambient(self) -> None:
+        """Mean per condition, and the CND-31 'flag' policy against the nominal profile."""
+        acc = self.result.conditions.get("ambient")
+        if not acc:
+            return
+        nominal = {c.name: c for c in self.plan.conditions}
+        for name, a in acc.items():
+            a["mean"] = a.pop("sum") / max(a.pop("n"), 1)
+            c = nominal.get(name)
+            if c is not None:
+                a["nominal"], a["tolerance"] = c.nominal, c.tolerance
+                a["within"] = bool(c.nominal - c.tolerance <= a["min"]
+                                   and a["max"] <= c.nominal + c.tolerance)
 
     # ------------------------------------------------------------ handlers
     def _dev(self, role: str) -> Any:

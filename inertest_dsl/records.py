@@ -52,6 +52,7 @@ class RecordDoc(BaseModel):
     raw_data: FileRef | None = None
     results: FileRef | None = None
     transactions: list[dict[str, Any]] = Field(default_factory=list)
+    equipment: list[dict[str, Any]] = Field(default_factory=list)
 
 
 class ParameterDoc(BaseModel):
@@ -141,7 +142,8 @@ def _sha(path: Path) -> str:
 def write_run(result: RunResult, out_dir: str | Path, *, simulated: bool, dut: dict[str, str],
               operator: str | None = None, seed: int | None = None,
               truth: dict[str, Any] | None = None,
-              transactions: list[dict[str, Any]] | None = None) -> Path:
+              transactions: list[dict[str, Any]] | None = None,
+              equipment: list[dict[str, Any]] | None = None) -> Path:
     """Write the run folder and return its path; the folder never overwrites an older run."""
     plan = result.plan
     stamp = datetime.fromtimestamp(result.start_utc, timezone.utc).strftime("%Y%m%dT%H%M%SZ")
@@ -179,7 +181,7 @@ def write_run(result: RunResult, out_dir: str | Path, *, simulated: bool, dut: d
         virtual_time_s=result.t_virtual, wall_time_s=result.wall,
         steps=[{k: v for k, v in s.items()} for s in result.steps], prompts=result.prompts,
         raw_data=raw_ref, results=FileRef(path="results.json", sha256=_sha(res_path)),
-        transactions=transactions or [])
+        transactions=transactions or [], equipment=equipment or [])
     (folder / "record.json").write_text(record.model_dump_json(indent=2), encoding="utf-8")
     return folder
 

@@ -235,6 +235,22 @@ class DriverRig:
                 ctx["T_dut"] = np.full(len(t), 0.5 * (a0 + a1))
         return ctx
 
+    def equipment(self) -> list[dict[str, Any]]:
+        """REC-16: every device with its dialect, resource and reported identity."""
+        out = []
+        for dev_id, drv in self.drivers.items():
+            entry: dict[str, Any] = {"device": dev_id, "kind": self.kinds[dev_id],
+                                     "dialect": getattr(getattr(drv, "dialect", None), "name", None),
+                                     "simulated": False}
+            dev = self.rigfile.devices[dev_id]
+            entry["declared_identity"] = dict(dev.identity)
+            try:
+                entry["identity"] = drv.identify() if hasattr(drv, "identify") else {}
+            except InertestError as e:
+                entry["identity_error"] = str(e)
+            out.append(entry)
+        return out
+
     def transactions(self) -> list[dict[str, Any]]:
         """Every command and reply of every driver, in time order."""
         out = []

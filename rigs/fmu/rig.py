@@ -292,6 +292,23 @@ class FmuRig:
         self._mount_version += 1
         self._update_dut_inputs()
 
+    def equipment(self) -> list[dict[str, Any]]:
+        """REC-15/16: every simulated device with its FMU model and source hash."""
+        from .build import source_hash
+
+        out = []
+        for inst in self.instances:
+            out.append({"device": inst.name, "model": inst.model, "fmu_sha256": source_hash(inst.model),
+                        "simulated": True})
+        return out
+
+    def ambient(self) -> dict[str, float]:
+        """Simulated laboratory conditions (CND-30): SI values, the chamber's environment."""
+        T_env = 296.15
+        for c in self.chambers.values():
+            T_env = float(c.device.parameters.get("par_T_env", T_env))
+        return {"temperature": T_env, "pressure": 750 * 133.322387415, "humidity": 0.50}
+
     def safe_state(self) -> None:
         for p in self.positioners.values():
             p.safe_state()

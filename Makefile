@@ -22,6 +22,8 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python bench/check_speed.py
+	$(BIN)/python bench/dry_run.py
+	$(BIN)/python bench/driver_overhead.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info

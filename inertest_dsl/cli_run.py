@@ -94,8 +94,13 @@ def cmd_run(args) -> int:
               "an operator at the rig", file=sys.stderr)
         return EXIT_USAGE
     if real:
+        on_mount = None
+        if "virtual_operator" in rigfile.resources:  # a virtual lab: remounts move the model
+            on_mount = _rig_module("rigs.simulators.operator_server").remote_mount(
+                rigfile.resources["virtual_operator"])
         rig = _rig_module("rigs.drivers.rig").DriverRig(
-            rigfile, resources=rigfile.resources, time_scale=getattr(args, "time_scale", 1.0))
+            rigfile, resources=rigfile.resources, time_scale=getattr(args, "time_scale", 1.0),
+            on_mount=on_mount)
         operator = Operator(interactive=True, assume_yes=yes)
         truth: dict = {}
     else:
@@ -370,14 +375,20 @@ def cmd_lab_serve(args) -> int:
         bridge = _rig_module("rigs.simulators.fmu_bridge").FmuBridge.from_rig(rigfile,
                                                                               seed=args.seed)
         kw["physics"] = bridge.physics_for(devices)
+    operator = None
     with lab_mod.Lab.from_config(devices, time_scale=args.time_scale, source=args.rig, **kw) as lab:
+        resources = dict(lab.resources)
         if bridge is not None:
             bridge.attach(lab.clock)
-        for dev_id, res in lab.resources.items():
-            print(f"{dev_id:<12} {lab.dialects[dev_id].name:<16} {res}", flush=True)
+            operator = _rig_module("rigs.simulators.operator_server").OperatorServer(
+                bridge.mount).start()
+            resources["virtual_operator"] = operator.resource
+        for dev_id, res in resources.items():
+            dialect = lab.dialects[dev_id].name if dev_id in lab.dialects else "(remounts)"
+            print(f"{dev_id:<16} {dialect:<16} {res}", flush=True)
         if args.write_rig:
             text = rigfile.text.rstrip() + "\n\n[resources]   # written by inertest lab serve\n"
-            text += "".join(f'{k} = "{v}"\n' for k, v in lab.resources.items())
+            text += "".join(f'{k} = "{v}"\n' for k, v in resources.items())
             Path(args.write_rig).write_text(text, encoding="utf-8")
             print(f"rig file bound to the lab: {args.write_rig}", flush=True)
         try:
@@ -386,6 +397,9 @@ def cmd_lab_serve(args) -> int:
                 time.sleep(0.2)
         except KeyboardInterrupt:
             pass
+        finally:
+            if operator is not None:
+                operator.close()
     if bridge is not None:
         bridge.close()
     print("lab stopped")

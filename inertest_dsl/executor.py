@@ -38,13 +38,20 @@ class Operator:
         """Ctrl-C at a safe point: ``resume`` or ``abort`` (always abort when unattended)."""
         if not self.interactive:
             return "abort"
-        reply = self._ask(f"paused before {where}: [r]esume or [a]bort? ").strip().lower()
+        try:
+            reply = self._ask(f"paused before {where}: [r]esume or [a]bort? ").strip().lower()
+        except EOFError:
+            return "abort"
         return "resume" if reply.startswith("r") else "abort"
 
     def answer(self, text: str, confirm: bool) -> str:
         if not self.interactive or self.assume_yes:
             return "yes (automatic)" if confirm else "ok (automatic)"
-        reply = self._ask(f"{text} [{'y/n' if confirm else 'Enter'}] ").strip()
+        try:
+            reply = self._ask(f"{text} [{'y/n' if confirm else 'Enter'}] ").strip()
+        except EOFError:
+            raise RunAborted(f"no operator to answer '{text}' (the console has no input; "
+                             "use --yes for methods that allow unattended runs)") from None
         if confirm and reply.lower() not in ("y", "yes"):
             raise RunAborted(f"operator declined: {text}")
         return reply or "ok"

@@ -63,3 +63,17 @@ def test_abort_runs_teardown():
     assert result.status == "aborted" and "operator aborted" in result.fault
     assert result.steps[-1]["section"] == "teardown"
     assert len(result.readings) == 1
+
+
+def test_no_console_input_aborts_cleanly():
+    import pytest
+
+    from inertest_dsl.errors import RunAborted
+
+    def eof(_q):
+        raise EOFError
+
+    op = Operator(interactive=True, assume_yes=False, ask=eof)
+    with pytest.raises(RunAborted, match="no operator"):
+        op.answer("Mount A", True)
+    assert op.pause("move") == "abort"

@@ -76,3 +76,34 @@ def test_yes_refused_without_unattended(tmp_path):
                          capture_output=True, text=True, timeout=60)
     assert run.returncode == 2
     assert "unattended allowed" in run.stderr
+
+
+def test_virtual_lab_remounts_reach_the_model(tmp_path):
+    """Through `lab serve --fmu` in another process, the operator's remounts move the model."""
+    repo = Path(__file__).resolve().parents[2]
+    bound = tmp_path / "bound.toml"
+    server = subprocess.Popen([sys.executable, "-m", "inertest_dsl.cli", "lab", "serve",
+                               str(repo / "examples/rigs/virtual-lab.toml"), "--fmu",
+                               "--time-scale", "40", "--for", "60", "--write-rig", str(bound)],
+                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        t0 = time.monotonic()
+        while not bound.exists() and time.monotonic() - t0 < 20 and server.poll() is None:
+            server.stdout.readline()
+        assert bound.exists()
+        run = subprocess.run([sys.executable, "-m", "inertest_dsl.cli", "run",
+                              str(repo / "examples/methods/imu_accel_8pos.itm"), "--rig",
+                              str(bound), "--path", "drivers", "--time-scale", "40", "--dut",
+                              "serial=S2", "--quiet", "--out", str(tmp_path / "runs")],
+                             input="y\n" * 10, capture_output=True, text=True, timeout=180)
+        assert run.returncode == 0, run.stdout + run.stderr
+        folder = next((tmp_path / "runs").iterdir())
+        results = json.loads((folder / "results.json").read_text())
+        params = {p["name"]: p for p in results["estimates"][0]["parameters"]}
+        truth = {"scale_factor_x": 0.10211, "scale_factor_y": 0.10187, "scale_factor_z": 0.10203,
+                 "bias_x": 0.0052, "bias_y": -0.0031, "bias_z": 0.0078}
+        for name, value in truth.items():
+            assert abs(params[name]["value"] - value) < 4 * params[name]["u"], name
+    finally:
+        server.terminate()
+        server.wait(timeout=10)

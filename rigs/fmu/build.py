@@ -27,6 +27,8 @@ import subprocess
 import sys
 import tempfile
 import xml.etree.ElementTree as ET
+
+from inertest_dsl.errors import RigError
 import zipfile
 from pathlib import Path
 
@@ -37,8 +39,11 @@ _GEN_VERSION = "1"  # bump when the generated header or the archive layout chang
 _CFLAGS = ["-O2", "-fPIC", "-shared", "-std=c11", "-Wall", "-Wextra", "-fno-math-errno"]
 
 
-class FmuBuildError(RuntimeError):
-    """The C compiler (or the model description) rejected a model."""
+class FmuBuildError(RigError):
+    """The C compiler (or the model description) rejected a model, or the model is unknown."""
+
+    def __init__(self, message: str) -> None:
+        super().__init__(message, rig="fmu", command="build")
 
 
 def default_build_dir() -> Path:

@@ -27,10 +27,10 @@ import subprocess
 import sys
 import tempfile
 import xml.etree.ElementTree as ET
-
-from inertest_dsl.errors import RigError
 import zipfile
 from pathlib import Path
+
+from inertest_dsl.errors import RigError
 
 SRC_ROOT = Path(__file__).resolve().parent
 COMMON = SRC_ROOT / "common"

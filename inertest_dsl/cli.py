@@ -50,6 +50,14 @@ def cmd_check(args) -> int:
                       f"condition {info['condition']:.3g}"
                       + (f", unobservable: {', '.join(info['unobservable'])}"
                          if info["unobservable"] else ""))
+                if info.get("predicted_u"):
+                    from .cli_run import report
+
+                    parts = []
+                    for name, u in info["predicted_u"].items():
+                        _, us, unit = report(0.0, u, info["units"].get(name, ""))
+                        parts.append(f"{name} {us} {unit}")
+                    print("    predicted u (noise prior): " + ", ".join(parts))
         else:
             print(f"{path}: {n_err} error(s), {n_warn} warning(s)", file=sys.stderr)
             worst = EXIT_ERRORS

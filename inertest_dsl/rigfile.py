@@ -119,6 +119,7 @@ class Device(BaseModel):
     driver: DriverBinding | None = None
     truth: str | None = None
     channels: tuple[str, ...] = ()
+    noise: dict[str, float] = Field(default_factory=dict)  # per-sample σ by channel group, SI
     envelope: dict[str, float | tuple[float, float]] = Field(default_factory=dict)
     settle: float | None = None
     parameters: dict[str, float | int | bool | str] = Field(default_factory=dict)
@@ -146,6 +147,24 @@ class Device(BaseModel):
                 out[key] = (lo, hi)
             else:
                 out[key] = _si(val, dim, f"envelope.{key}")
+        return out
+
+    @field_validator("noise", mode="before")
+    @classmethod
+    def _noise(cls, v: Any) -> dict:
+        """``noise = { accel = "3e-4 V" }``: the DUT's per-sample noise prior, output units."""
+        if not isinstance(v, dict):
+            raise ValueError("noise must be a table of channel group = \"sigma unit\"")
+        out = {}
+        for key, val in v.items():
+            m = re.fullmatch(r"\s*([-+]?(\d+(\.\d*)?|\.\d+)([eE][-+]?\d+)?)\s*(.*?)\s*", str(val))
+            if not m:
+                raise ValueError(f"noise.{key}: {val!r} is not a number with a unit")
+            try:
+                info = unit_info(m.group(5)) if m.group(5) else None
+            except UnitError:
+                raise ValueError(f"noise.{key}: unknown unit {m.group(5)!r}") from None
+            out[key] = float(m.group(1)) * (info.factor if info else 1.0)
         return out
 
     @field_validator("settle", mode="before")

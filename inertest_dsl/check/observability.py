@@ -10,8 +10,13 @@ from ..estimates import estimator
 
 def rows_by_call(steps: list) -> dict[int, list[dict]]:
     """Nominal rows (tags + nominal kinematics) of the record steps inside each call."""
+    return {cid: [r for r, _ in recs] for cid, recs in records_by_call(steps).items()}
+
+
+def records_by_call(steps: list) -> dict[int, list[tuple[dict, P.Record]]]:
+    """(nominal row, record step) pairs of the averaged records inside each call."""
     stack: list[int] = []
-    rows: dict[int, list[dict]] = {}
+    rows: dict[int, list[tuple[dict, P.Record]]] = {}
     for s in steps:
         if isinstance(s, P.BeginCall):
             stack.append(s.id)
@@ -20,8 +25,40 @@ def rows_by_call(steps: list) -> dict[int, list[dict]]:
             if stack:
                 stack.pop()
         elif isinstance(s, P.Record) and stack and not s.series:
-            rows[stack[-1]].append({**s.tags, **s.nominal})
+            rows[stack[-1]].append(({**s.tags, **s.nominal}, s))
     return rows
+
+
+def predicted_u(A: np.ndarray, names, records: list[P.Record], rig, elab) -> dict[str, float]:
+    """Predicted standard uncertainty of each parameter from the DUT's noise prior.
+
+    σ of a reading = σ_sample / √(T · f_s) with the rig file's ``noise`` and ``sample_rate``
+    of the recorded device; the design's rows are channel blocks of the readings, in order.
+    Empty when the rig file gives no noise prior.
+    """
+    sig = []
+    for r in records:
+        b = elab.bindings.get(r.role)
+        dev = rig.devices.get(b[1]) if b else None
+        if dev is None or not dev.noise:
+            return {}
+        group = r.channel or b[3] or next(iter(dev.noise))
+        sigma = dev.noise.get(group) or dev.noise.get(group.split("_")[0])
+        fs = r.interval and 1.0 / r.interval or dev.envelope.get("sample_rate")
+        if sigma is None or not fs:
+            return {}
+        sig.append(sigma / np.sqrt(max(r.seconds * fs, 1.0)))
+    A = np.asarray(A, dtype=float)
+    n = len(sig)
+    if n == 0 or A.shape[0] % n:
+        return {}
+    s = np.tile(np.asarray(sig), A.shape[0] // n)
+    Aw = A / s[:, None]
+    try:
+        cov = np.linalg.pinv(Aw.T @ Aw)
+    except np.linalg.LinAlgError:
+        return {}
+    return {name: float(np.sqrt(max(cov[j, j], 0.0))) for j, name in enumerate(names)}
 
 
 def analyse(A: np.ndarray, names) -> tuple[int, float, list[str]]:
@@ -45,7 +82,8 @@ def check_observability(steps: list, plan_params: dict, site: dict, elab, sink_f
     Returns call id -> {"rank", "columns", "condition", "unobservable"} for ``inertest check``.
     """
     report: dict = {}
-    rows = rows_by_call(steps)
+    recs = records_by_call(steps)
+    rows = {cid: [r for r, _ in v] for cid, v in recs.items()}
     for s in steps:
         if not isinstance(s, P.BeginCall) or not s.estimator:
             continue
@@ -68,7 +106,10 @@ def check_observability(steps: list, plan_params: dict, site: dict, elab, sink_f
             continue
         rank, cond, bad = analyse(A, list(names))
         report[s.id] = {"procedure": s.procedure, "rank": rank, "columns": len(names),
-                        "condition": cond, "unobservable": bad}
+                        "condition": cond, "unobservable": bad,
+                        "predicted_u": predicted_u(A, list(names), [r for _, r in recs[s.id]],
+                                                   elab.rig, elab) if rank == len(names) else {},
+                        "units": dict(spec.outputs)}
         if rank < len(names):
             sink_for(s).error("E280", f"{s.procedure}: the planned positions do not determine "
                                       f"every parameter: rank {rank} of {len(names)}; "

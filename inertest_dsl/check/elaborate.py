@@ -13,13 +13,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import ast as A
-from .. import kinematics as K
 from .. import plan as P
 from ..rigfile import RigFile
 from ..source import DiagnosticSink, SourceText, Span
 from .envelope import EnvelopeChecker
 from .library import ProcedureDef
-from .roles import COMMAND_KINDS, PARAM_ROLE_TYPES
+from .roles import PARAM_ROLE_TYPES
 from .timing import Timing
 from .values import ALL_TYPES, DIMENSION_TYPES, ROLE_TYPES, Evaluator, Q, ResultRef, RoleRef, \
     type_name

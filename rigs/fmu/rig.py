@@ -18,7 +18,7 @@ import numpy as np
 from inertest_dsl import kinematics as K
 from inertest_dsl.errors import ConfigError, RigError
 from inertest_dsl.rig import SampleBlock
-from inertest_dsl.rigfile import POSITIONER_KINDS, Device, RigFile
+from inertest_dsl.rigfile import Device, RigFile
 
 from .slave import FmuInstance, check_names
 

@@ -157,3 +157,34 @@ def mean_kinematics(axes: list[np.ndarray], angles: np.ndarray, rates: np.ndarra
     """Time means of f^b and ω_ib^b over samples of the axis angles and rates (n, n_axes)."""
     f, w = pose_batch(axes, angles, rates, C_b_p, gravity, latitude, C_t_l)
     return f.mean(axis=0), w.mean(axis=0)
+
+
+def solve_orientation(axes: list[np.ndarray], C_b_p: np.ndarray, targets: list[tuple[np.ndarray, np.ndarray]],
+                      start: list[float], tol: float = 1e-9) -> list[float] | None:
+    """Axis angles that bring body vectors onto level directions (conventions §5.9 item 3).
+
+    ``targets`` are (body vector, level direction) pairs: one pair is a gravity-only target,
+    two pairs a full orientation. Damped Gauss-Newton from the current pose and a few other
+    starts; among the solutions the one with the smallest total travel. None if unreachable.
+    """
+    from scipy.optimize import least_squares
+
+    def residual(phi: np.ndarray) -> np.ndarray:
+        C = chain(axes, list(phi), C_b_p)
+        return np.concatenate([C @ b - l for b, l in targets])
+
+    n = len(axes)
+    starts = [np.asarray(start, dtype=float)]
+    for k in range(4):
+        starts.append(np.asarray(start, dtype=float) + np.full(n, k * np.pi / 2))
+        starts.append(np.full(n, (k - 1.5) * np.pi / 2))
+    best = None
+    for x0 in starts:
+        sol = least_squares(residual, x0, xtol=1e-15, ftol=1e-15, gtol=1e-15, method="lm")
+        if np.max(np.abs(residual(sol.x))) > tol ** 0.5 * 1e-2:
+            continue
+        phi = np.asarray(start) + np.angle(np.exp(1j * (sol.x - np.asarray(start))))  # nearest turn
+        travel = float(np.sum(np.abs(phi - np.asarray(start))))
+        if best is None or travel < best[0] - 1e-12:
+            best = (travel, phi)
+    return None if best is None else [float(x) for x in best[1]]

@@ -223,7 +223,8 @@ def _orient(self, s: A.Orient, scope) -> None:
     role, C_b_p = m
     b = self.bindings.get(role)
     dev = self.rig.devices[b[1]]
-    up_body = None
+    targets: list[tuple[np.ndarray, np.ndarray]] = []
+    lat = self.rig.site.latitude
     if s.tilt is not None:
         angle = self.ev(scope).expect(s.tilt, scope.env, "angle", "the tilt")
         ref = s.pairs[0]
@@ -234,30 +235,45 @@ def _orient(self, s: A.Orient, scope) -> None:
                              s.span)
             return
         # body vector that must point up: the reference axis turned back by the tilt
-        up_body = K.rot(ax, -angle.si) @ rb
+        targets.append((K.rot(ax, -angle.si) @ rb, np.array([0.0, 0.0, 1.0])))
     else:
         for pair in s.pairs:
-            if pair.direction in ("up", "down"):
-                v = K.body_axis(pair.axis.name, pair.axis.negative)
-                if v is None:
-                    scope.sink.error("E271", f"unknown body axis '{pair.axis.text()}'", pair.span)
-                    return
-                up_body = v if pair.direction == "up" else -v
-    if up_body is None:
-        scope.sink.error("E270", "this interpreter resolves gravity-only orientations: name "
-                                 "which body axis points up or down", s.span)
+            v = K.body_axis(pair.axis.name, pair.axis.negative)
+            d = K.direction(pair.direction, lat)
+            if v is None or d is None:
+                scope.sink.error("E271", f"unknown axis or direction in '{pair.axis.text()} "
+                                         f"{pair.direction}'", pair.span)
+                return
+            targets.append((v, d))
+        if len(targets) == 2 and not (K.orthogonal(targets[0][0], targets[1][0])
+                                      and K.orthogonal(targets[0][1], targets[1][1])):
+            scope.sink.error("E271", "the two axes and the two directions must be orthogonal "
+                                     "pairs (conventions §5.4)", s.span)
+            return
+        if len(targets) > 2:
+            scope.sink.error("E271", "name one axis (gravity-only) or two axes (full "
+                                     "orientation)", s.span)
+            return
+    if len(targets) == 1 and targets[0][1][2] not in (1.0, -1.0):
+        scope.sink.error("E270", "a single-axis target must say which body axis points up or "
+                                 "down (a gravity-only orientation)", s.span)
         return
-    if dev.axes != 1:
-        scope.sink.error("E270", f"orienting on the {dev.axes}-axis role '{role}' is not "
-                                 "supported yet: command its axes with move", s.span)
+    angles, _ = self.timing._state(role)
+    axes = _chain_axes(dev)
+    if len(axes) == 1 and len(targets) == 1:
+        b, d = targets[0]
+        phi = K.solve_single_axis_up(axes[0], C_b_p, b if d[2] > 0 else -b)
+        solution = None if phi is None else [phi]
+    else:
+        solution = K.solve_orientation(axes, C_b_p, targets, list(angles))
+    if solution is None:
+        scope.sink.error("E270", f"orientation unreachable on role '{role}' ({dev.axes} axes) "
+                                 "with the current mount: remount so that it can be reached",
+                         s.span)
         return
-    phi = K.solve_single_axis_up(np.array(dev.axis_vector()), C_b_p, up_body)
-    if phi is None:
-        scope.sink.error("E270", f"orientation unreachable on role '{role}' with the current "
-                                 "mount: remount so that the head axis is perpendicular to the "
-                                 "axis that must point up", s.span)
-        return
-    self.emit(scope, s.span, P.MoveAxis, role=role, axis=0, angle=phi, rate=None)
+    for k, phi in enumerate(solution):
+        if abs(phi - angles[k]) > 1e-12 or dev.axes == 1:
+            self.emit(scope, s.span, P.MoveAxis, role=role, axis=k, angle=phi, rate=None)
 
 
 def nominal_kinematics(self, seconds: float) -> dict[str, float]:

@@ -146,10 +146,23 @@ def virtual_lab(rig, time_scale: float, seed: int = 2, timeout: float = 2.0):
             finally:
                 drv.close()
         assert lab.closed
-        for port in lab.ports.values():
-            assert port_closed(port), f"port {port} still open"
+        assert servers_closed(lab), "a simulator socket is still open"
     finally:
         bridge.close()
+
+
+def servers_closed(lab) -> bool:
+    """Every listening socket of the lab's servers is closed (checked on the objects, so that a
+    port reused at once by a parallel test worker cannot look like a leak)."""
+    for server in lab.servers.values():
+        for sock in (getattr(getattr(server, "_srv", None), "socket", None),
+                     getattr(server, "_sock", None)):
+            if sock is not None and sock.fileno() != -1:
+                return False
+        transport = getattr(getattr(server, "_server", None), "transport", None)
+        if transport is not None and not transport.is_closing():
+            return False
+    return True
 
 
 def port_closed(port: int) -> bool:

@@ -16,9 +16,8 @@ from rigs.simulators.lab import Lab
 
 REPO = Path(__file__).resolve().parents[2]
 
-IMU_RIG = f"""
-name = "two-path imu"
-[site]
+# site and a motorised dividing head behind an Acutrol-style controller, shared by both rigs
+_SITE_AND_HEAD = """[site]
 latitude = "50.45 deg"
 gravity = "9.8107 m/s^2"
 
@@ -26,12 +25,16 @@ gravity = "9.8107 m/s^2"
 kind = "dividing_head"
 spindle = "horizontal"
 fmu = "positioner"
-driver = {{ kind = "scpi", dialect = "acutrol", resource = "TCPIP::127.0.0.1::1::SOCKET" }}
+driver = { kind = "scpi", dialect = "acutrol", resource = "TCPIP::127.0.0.1::1::SOCKET" }
 [devices.odg5.envelope]
 angle = ["-720 deg", "720 deg"]
 rate = "30 deg/s"
 accel = "60 deg/s^2"
+"""
 
+IMU_RIG = f"""
+name = "two-path imu"
+{_SITE_AND_HEAD}
 [devices.imu1]
 kind = "imu"
 fmu = "imu_triads"
@@ -45,20 +48,7 @@ imu = "imu1"
 
 THERMAL_RIG = f"""
 name = "two-path thermal"
-[site]
-latitude = "50.45 deg"
-gravity = "9.8107 m/s^2"
-
-[devices.odg5]
-kind = "dividing_head"
-spindle = "horizontal"
-fmu = "positioner"
-driver = {{ kind = "scpi", dialect = "acutrol", resource = "TCPIP::127.0.0.1::1::SOCKET" }}
-[devices.odg5.envelope]
-angle = ["-720 deg", "720 deg"]
-rate = "30 deg/s"
-accel = "60 deg/s^2"
-
+{_SITE_AND_HEAD}
 [devices.ch1]
 kind = "climatic_chamber"
 fmu = "climatic_chamber"

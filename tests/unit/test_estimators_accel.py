@@ -14,18 +14,9 @@ from stdlib_procedures import accel_static as acc
 from stdlib_procedures import stats
 
 G = 9.80123
-E, N, U = np.eye(3)
-EX, EY, EZ = np.eye(3)
+from tests.synthetic_geometry import EY, EZ, N, U, rodrigues, triad
 
 
-def rodrigues(n, th):
-    n = np.asarray(n, float) / np.linalg.norm(n)
-    K = np.array([[0, -n[2], n[1]], [n[2], 0, -n[0]], [-n[1], n[0], 0]])
-    return np.eye(3) * np.cos(th) + (1 - np.cos(th)) * np.outer(n, n) + np.sin(th) * K
-
-
-def triad(b1, b2, l1, l2):
-    return np.column_stack([l1, l2, np.cross(l1, l2)]) @ np.column_stack([b1, b2, np.cross(b1, b2)]).T
 
 
 def f_body(C, g=G):

@@ -22,17 +22,8 @@ RUNS = 200
 G = 9.80123
 OM = 7.2921150e-5
 LAT = np.radians(48.1)
-EX, EY, EZ = np.eye(3)
-E, N, U = np.eye(3)
-
-
-def rod(n, th):
-    K = np.array([[0, -n[2], n[1]], [n[2], 0, -n[0]], [-n[1], n[0], 0]])
-    return np.eye(3) * np.cos(th) + (1 - np.cos(th)) * np.outer(n, n) + np.sin(th) * K
-
-
-def triad(b1, b2, l1, l2):
-    return np.column_stack([l1, l2, np.cross(l1, l2)]) @ np.column_stack([b1, b2, np.cross(b1, b2)]).T
+from tests.synthetic_geometry import EX, EY, EZ, N, U, triad
+from tests.synthetic_geometry import rodrigues as rod
 
 
 def fb(C):

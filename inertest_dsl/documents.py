@@ -39,6 +39,9 @@ class RunStart(_Doc):
     seed: int | None = None
     start_utc: float
     n_steps: int
+    operator: str | None = None
+    equipment: list[dict[str, Any]] = Field(default_factory=list)  # rig.equipment() (REC-15/16)
+    truth: dict[str, Any] = Field(default_factory=dict)  # injected truth (simulated rigs only)
     resumed_from_step: int | None = None  # set by ``inertest resume``: steps before it were done
 
 
@@ -56,6 +59,7 @@ class StepDone(_Doc):
     wall_stop: float
     status: Literal["done", "failed"]
     error: str | None = None
+    transactions: list[dict[str, Any]] = Field(default_factory=list)  # commands+replies of the step
 
 
 class Reading(_Doc):
@@ -149,6 +153,25 @@ class RunStop(_Doc):
     wall: float
     stop_utc: float
     conditions: dict[str, Any] = Field(default_factory=dict)
+    transactions: list[dict[str, Any]] = Field(default_factory=list)  # after the last step (safe state)
+
+
+class ResumeLog(BaseModel):
+    """What an interrupted run had done, read back from its journal by ``inertest resume``.
+
+    The executor replays steps ``1..done_steps`` without touching the rig (record steps take
+    their rows from ``readings``, estimators are recomputed from those rows, prompts are not asked
+    again), then re-establishes the state physics demands (setpoints, soaks, axis positions and
+    rates, the mount) before it continues with step ``done_steps + 1``.
+    """
+
+    model_config = ConfigDict(frozen=True)
+    run_id: str
+    method_sha256: str
+    rig_sha256: str
+    done_steps: int
+    readings: dict[int, dict[str, float | int | str]] = Field(default_factory=dict)  # step n -> row
+    t_virtual: float = 0.0  # rig clock when the run was interrupted
 
 
 Document = Annotated[Union[RunStart, StepDone, Reading, PromptAnswered, EstimateDone, VerdictDone,

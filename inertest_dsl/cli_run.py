@@ -1,4 +1,4 @@
-"""CLI commands of the execution spine: run, estimate, fmu build, demo.
+"""CLI commands of the execution spine: run, lab serve, fmu build, demo (estimate: cli_estimate).
 
 Rig implementations are found by name at run time (``rigs.fmu.rig``), as pyvisa finds its
 backends, so the core has no import of a rig package.
@@ -7,18 +7,15 @@ backends, so the core has no import of a rig package.
 from __future__ import annotations
 
 import argparse
-import csv
 import importlib
-import json
-import re
 import sys
 import time
 from pathlib import Path
 from typing import Any
 
+from .cli_estimate import add_estimate_command
 from .console import print_summary, report
 from .errors import ConfigError, InertestError, ProcedureError
-from .units import UnitError, unit_info
 
 EXIT_OK, EXIT_ERRORS, EXIT_USAGE = 0, 1, 2
 REPO = Path(__file__).resolve().parent.parent
@@ -151,120 +148,6 @@ def _execute(plan, rig, Executor, operator, quiet: bool):
                 signal.signal(signal.SIGINT, old)
 
 
-def cmd_estimate(args, rest: list[str]) -> int:
-    from .estimates import estimator, estimator_ids
-
-    try:
-        spec = estimator(args.procedure)
-    except KeyError:
-        print(f"error: unknown estimator '{args.procedure}' (known: {', '.join(estimator_ids())})",
-              file=sys.stderr)
-        return EXIT_USAGE
-    if args.help:
-        print(f"inertest estimate {spec.id} --data FILE.csv [--set name=value ...] [--json]\n")
-        print(spec.doc + "\n")
-        print("CSV columns (header 'name [unit]'; values converted to SI):")
-        for k, v in spec.columns.items():
-            print(f"  {k:<18} {v}")
-        print("\nparameters (--set name=value, with a unit where it has one):")
-        for k, v in spec.params.items():
-            print(f"  {k:<18} {v}")
-        print("\noutputs:")
-        for k, v in spec.outputs.items():
-            print(f"  {k:<28} {v}")
-        return EXIT_OK
-    if not args.data:
-        print("error: --data FILE.csv is required", file=sys.stderr)
-        return EXIT_USAGE
-    if spec.kind == "derived":
-        print(f"error: {spec.id} works on earlier results, not on readings; run it from a "
-              "method", file=sys.stderr)
-        return EXIT_USAGE
-    rows = read_csv(args.data)
-    kwargs = {}
-    for item in args.set or []:
-        k, sep, v = item.partition("=")
-        if not sep:
-            raise ConfigError(f"--set {item!r}: expected name=value")
-        if k not in spec.params:
-            raise ConfigError(f"--set {k}: {spec.id} has no parameter '{k}' "
-                              f"(has: {', '.join(spec.params)})")
-        kwargs[k] = _value(v, f"--set {k}")
-    est = spec.func(rows, **kwargs)
-    if args.json:
-        print(json.dumps({"procedure": est.procedure,
-                          "parameters": {p.name: {"value": p.value, "unit": p.unit, "u": p.u}
-                                         for p in est.parameters.values()},
-                          "flags": list(est.flags), "residual_rms": est.residual_rms}, indent=2))
-    else:
-        for p in est.parameters.values():
-            v, u, unit = report(p.value, p.u, p.unit)
-            print(f"{p.name:<28} {v:>14} ± {u:<8} {unit}  {' '.join(p.flags)}")
-        if est.flags:
-            print("flags:", ", ".join(est.flags))
-    return EXIT_OK
-
-
-def _value(text: str, where: str) -> Any:
-    t = text.strip()
-    if t.lower() in ("true", "false"):
-        return t.lower() == "true"
-    m = re.fullmatch(r"([-+]?(\d+(\.\d*)?|\.\d+)([eE][-+]?\d+)?)\s*(.*)", t)
-    if not m:
-        return t
-    if not m.group(5):
-        return float(m.group(1))
-    try:
-        info = unit_info(m.group(5))
-    except UnitError:
-        raise ConfigError(f"{where}: unknown unit '{m.group(5)}'") from None
-    return float(m.group(1)) * info.factor + info.offset
-
-
-def read_csv(path: str) -> list[dict[str, Any]]:
-    """One row per reading; header ``name [unit]``; one-line ConfigError on bad input."""
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as e:
-        raise ConfigError(f"{path}: cannot read ({e.strerror})") from None
-    reader = csv.reader(line for line in text.splitlines() if line.strip()
-                        and not line.lstrip().startswith("#"))
-    try:
-        header = next(reader)
-    except StopIteration:
-        raise ConfigError(f"{path}: empty file") from None
-    cols = []
-    for h in header:
-        m = re.fullmatch(r"\s*([A-Za-z_][A-Za-z_0-9]*)\s*(?:\[(.*)\])?\s*", h)
-        if not m:
-            raise ConfigError(f"{path}:1: column {h!r}: expected 'name' or 'name [unit]'")
-        unit = (m.group(2) or "").strip()
-        if unit:
-            try:
-                info = unit_info(unit)
-            except UnitError:
-                raise ConfigError(f"{path}:1: column {h!r}: unknown unit '{unit}'") from None
-            cols.append((m.group(1), info.factor, info.offset))
-        else:
-            cols.append((m.group(1), None, 0.0))
-    rows = []
-    for n, rec in enumerate(reader, start=2):
-        if len(rec) != len(cols):
-            raise ConfigError(f"{path}:{n}: {len(rec)} values for {len(cols)} columns")
-        row: dict[str, Any] = {}
-        for (name, f, off), cell in zip(cols, rec):
-            cell = cell.strip()
-            try:
-                x = float(cell)
-                row[name] = x * f + off if f is not None else x
-            except ValueError:
-                if f is not None:
-                    raise ConfigError(f"{path}:{n}: column '{name}': {cell!r} is not a number") from None
-                row[name] = cell
-        rows.append(row)
-    return rows
-
-
 def cmd_lab_serve(args) -> int:
     import tomllib
 
@@ -357,14 +240,7 @@ def add_commands(sub) -> None:
     ls.add_argument("--for", dest="duration", type=float, default=None,
                     help="stop after this many wall seconds (default: until Ctrl-C)")
     ls.set_defaults(func=cmd_lab_serve)
-    e = sub.add_parser("estimate", add_help=False,
-                       help="estimate a procedure's parameters from a CSV of readings")
-    e.add_argument("procedure")
-    e.add_argument("--data")
-    e.add_argument("--set", action="append", metavar="NAME=VALUE")
-    e.add_argument("--json", action="store_true")
-    e.add_argument("-h", "--help", action="store_true")
-    e.set_defaults(func=lambda a: cmd_estimate(a, []))
+    add_estimate_command(sub)
     f = sub.add_parser("fmu", help="FMU models")
     fsub = f.add_subparsers(dest="fmu_command", required=True)
     b = fsub.add_parser("build", help="build the FMUs from their C sources")
@@ -377,4 +253,4 @@ def add_commands(sub) -> None:
     d.set_defaults(func=cmd_demo)
 
 
-__all__ = ["add_commands", "read_csv", "report", "ProcedureError", "InertestError"]
+__all__ = ["add_commands", "report", "ProcedureError", "InertestError"]

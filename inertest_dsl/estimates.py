@@ -1,7 +1,8 @@
 """Estimates with uncertainties and the estimator registry.
 
 An estimator is a pure function from a table of readings (one row per averaged record step,
-SI floats) to an :class:`Estimate`. ``stdlib_procedures`` registers them by spec id.
+SI floats) to an :class:`Estimate`. Procedure plugins (the standard library among them, see
+:mod:`inertest_dsl.plugins`) register them by procedure id.
 
 Rows are plain mappings. Column conventions (shared by the executor and ``inertest estimate``):
 
@@ -21,6 +22,8 @@ from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
+
+from .errors import ConfigError
 
 Row = Mapping[str, Any]
 
@@ -93,71 +96,126 @@ class Estimate:
 
 
 @dataclass(frozen=True)
+class Column:
+    """One input column of an estimator (a tag, a channel mean, its uncertainty ...).
+
+    Attributes
+    ----------
+    description : str
+        What the column holds, for ``inertest estimate ID --help``.
+    dimension : str or None
+        Physical dimension of a numeric column (``angle``, ``acceleration``, ``voltage``,
+        ``dimensionless``; ``channel`` = the DUT's output unit, see the ``unit`` parameter);
+        None for a text column (``mounting``, ``axis``).
+    required : bool
+        The estimator cannot run without it (alternatives are named in the description).
+    """
+
+    description: str
+    dimension: str | None = None
+    required: bool = False
+
+
+def _column(value: str | Column) -> Column:
+    return value if isinstance(value, Column) else Column(str(value))
+
+
+@dataclass(frozen=True)
 class EstimatorSpec:
     """A registered estimator.
 
     Attributes
     ----------
     id : str
-        The stdlib id.
+        The procedure id (``accel.tumble_2pos``).
     func : callable
         ``func(rows, **params) -> Estimate``; for derived estimators (``thermal.*``) the first
-        argument is a mapping from the index value (e.g. temperature K) to an ``Estimate``.
+        argument is a sequence of ``(index, Estimate)`` pairs (index: e.g. temperature K).
     outputs : mapping of str to str
-        Output name -> SI unit string; the checker cross-checks the ``.itm`` declaration.
-    columns : mapping of str to str
-        CSV input columns -> description with unit, for ``inertest estimate ID --help``.
+        Output name -> SI unit string; cross-checked against each plan's ``outputs`` block.
+    columns : mapping of str to Column
+        CSV input columns (a plain description string registers a text column of unknown
+        dimension), for ``inertest estimate ID --help`` and the CSV reader's unit check.
     params : mapping of str to str
         Keyword parameters -> description with unit.
     design : callable or None
         ``design(rows, **params) -> (A, names)`` for the nominal plan (observability check).
     kind : str
-        ``readings`` (rows of readings) or ``derived`` (mapping of earlier estimates).
+        ``readings`` (rows of readings) or ``derived`` (earlier estimates).
+    module : str
+        The module that registered it (named in plugin diagnostics).
     """
 
     id: str
     func: Callable[..., Estimate]
     outputs: Mapping[str, str]
-    columns: Mapping[str, str] = field(default_factory=dict)
+    columns: Mapping[str, Column] = field(default_factory=dict)
     params: Mapping[str, str] = field(default_factory=dict)
     design: Callable[..., tuple[np.ndarray, Sequence[str]]] | None = None
     kind: str = "readings"
     doc: str = ""
+    module: str = ""
+
+    @property
+    def summary(self) -> str:
+        """The first sentence of the docstring, on one line."""
+        text = " ".join(self.doc.split())
+        end = text.find(". ")
+        return text if end < 0 else text[:end + 1]
 
 
 _REGISTRY: dict[str, EstimatorSpec] = {}
 
 
-def register_estimator(id: str, *, outputs: Mapping[str, str], columns: Mapping[str, str] | None = None,
+def register_estimator(id: str, *, outputs: Mapping[str, str],
+                       columns: Mapping[str, str | Column] | None = None,
                        params: Mapping[str, str] | None = None,
                        design: Callable[..., tuple[np.ndarray, Sequence[str]]] | None = None,
                        kind: str = "readings") -> Callable[[Callable[..., Estimate]], Callable[..., Estimate]]:
-    """Decorator: register ``func`` as the estimator ``id``."""
+    """Decorator: register ``func`` as the estimator ``id``.
+
+    Plugins call it when their module is imported (see :mod:`inertest_dsl.plugins`). Registering
+    an id that another module registered raises :class:`ConfigError`.
+    """
+    if kind not in ("readings", "derived"):
+        raise ValueError(f"estimator {id}: kind must be 'readings' or 'derived', not {kind!r}")
 
     def deco(func: Callable[..., Estimate]) -> Callable[..., Estimate]:
+        module = getattr(func, "__module__", "") or ""
+        old = _REGISTRY.get(id)
+        if old is not None and old.module != module:
+            raise ConfigError(f"estimator '{id}' is registered twice: by {old.module} and by "
+                              f"{module}")
         _REGISTRY[id] = EstimatorSpec(id=id, func=func, outputs=dict(outputs),
-                                      columns=dict(columns or {}), params=dict(params or {}),
-                                      design=design, kind=kind, doc=(func.__doc__ or "").strip())
+                                      columns={k: _column(v) for k, v in (columns or {}).items()},
+                                      params=dict(params or {}), design=design, kind=kind,
+                                      doc=(func.__doc__ or "").strip(), module=module)
         return func
 
     return deco
 
 
 def estimator(id: str) -> EstimatorSpec:
-    """The registered estimator ``id`` (KeyError if unknown)."""
-    _load_stdlib()
+    """The registered estimator ``id``.
+
+    Raises
+    ------
+    KeyError
+        No installed plugin registers ``id``.
+    ConfigError
+        A procedure plugin is broken (cannot be imported).
+    """
+    _discover()
     return _REGISTRY[id]
 
 
 def estimator_ids() -> list[str]:
-    _load_stdlib()
+    """Ids of every registered estimator, sorted."""
+    _discover()
     return sorted(_REGISTRY)
 
 
-def _load_stdlib() -> None:
-    import importlib
+def _discover() -> None:
+    from .plugins import procedure_plugins  # plugins import this module to register
 
-    try:
-        importlib.import_module("stdlib_procedures")
-    except ModuleNotFoundError:  # the core works without the stdlib (tests of the core alone)
-        pass
+    procedure_plugins()

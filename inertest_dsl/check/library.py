@@ -1,15 +1,19 @@
-"""Procedure library: stdlib plans shipped as package data, the method's own, and ``use`` files."""
+"""Procedure library: the plans of the procedure plugins (the stdlib is one), the method's own,
+and ``use`` files."""
 
 from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 
 from .. import ast as A
+from ..errors import ConfigError
+from ..estimates import estimator
 from ..parse import parse_method
+from ..plugins import ProcedurePlugin, procedure_plugins
 from ..source import DiagnosticSink, SourceText
+from ..units import UnitError, unit_info
 
 
 @dataclass(frozen=True)
@@ -18,21 +22,75 @@ class ProcedureDef:
     source: SourceText
 
 
-def _stdlib_dir() -> list[tuple[str, str]]:
+def _plugin_plans() -> list[tuple[ProcedurePlugin, str, str]]:
+    """(plugin, display name, text) of every plan file of every installed procedure plugin."""
+    out = []
+    for plugin in procedure_plugins():
+        for name, path in plugin.plan_files():
+            try:
+                text = path.read_text(encoding="utf-8")
+            except (OSError, UnicodeDecodeError) as e:
+                raise ConfigError(f"procedure plugin '{plugin.name}' ({plugin.package}): cannot "
+                                  f"read plan {path}: {getattr(e, 'strerror', None) or e}") from None
+            out.append((plugin, name, text))
+    return out
+
+
+def _same_unit(declared: str, registered: str) -> bool:
+    if declared.replace(" ", "") == registered.replace(" ", ""):
+        return True
     try:
-        root = resources.files("stdlib_procedures").joinpath("plans")
-        files = sorted((p for p in root.iterdir() if p.name.endswith(".itm")), key=lambda p: p.name)
-        return [(f"stdlib_procedures/plans/{p.name}", p.read_text("utf-8")) for p in files]
-    except (ModuleNotFoundError, FileNotFoundError):
-        return []
+        a, b = unit_info(declared), unit_info(registered)
+    except UnitError:
+        return False
+    return a.dims == b.dims and abs(a.factor - b.factor) <= 1e-12 * abs(b.factor) \
+        and a.offset == b.offset
+
+
+def cross_check(proc: A.Procedure, src: SourceText, plugin: ProcedurePlugin) -> None:
+    """A plugin plan's ``estimator`` and ``outputs`` against the registered estimator.
+
+    Raises
+    ------
+    ConfigError
+        The estimator is not registered, or an output is missing from it or has another unit;
+        the message names the plan (file:line), the procedure and the estimator's module.
+    """
+    if not proc.estimator:
+        return
+    where = f"{src.name}:{proc.span.line}: procedure {proc.id} (plugin '{plugin.name}', " \
+            f"{plugin.package})"
+    try:
+        spec = estimator(proc.estimator)
+    except KeyError:
+        raise ConfigError(f"{where} names estimator '{proc.estimator}', which no installed "
+                          "plugin registers") from None
+    for out in proc.outputs:
+        if out.name not in spec.outputs:
+            raise ConfigError(f"{src.name}:{out.span.line}: procedure {proc.id} declares output "
+                              f"'{out.name}', but estimator '{spec.id}' ({spec.module}) has no "
+                              f"such output (it has: {', '.join(spec.outputs)})")
+        if not _same_unit(out.unit, spec.outputs[out.name]):
+            raise ConfigError(f"{src.name}:{out.span.line}: procedure {proc.id} declares output "
+                              f"'{out.name}' in '{out.unit}', but estimator '{spec.id}' "
+                              f"({spec.module}) gives it in '{spec.outputs[out.name]}'")
 
 
 @functools.lru_cache(maxsize=1)
 def stdlib() -> tuple[dict[str, ProcedureDef], tuple]:
-    """Parsed stdlib procedures by id, and any diagnostics of the stdlib files themselves."""
+    """Parsed procedures of every installed procedure plugin (the stdlib is one) by id, and any
+    diagnostics of the plan files themselves.
+
+    Raises
+    ------
+    ConfigError
+        A plugin is broken: it cannot be imported, its plans declare outputs its estimators do
+        not produce, or two plugins define the same procedure id.
+    """
     procs: dict[str, ProcedureDef] = {}
+    owner: dict[str, str] = {}
     problems = []
-    for name, text in _stdlib_dir():
+    for plugin, name, text in _plugin_plans():
         src = SourceText(name, text)
         sink = DiagnosticSink(src)
         m = parse_method(src, sink)
@@ -40,7 +98,12 @@ def stdlib() -> tuple[dict[str, ProcedureDef], tuple]:
         if m is None:
             continue
         for p in m.procedures:
+            if p.id in procs:
+                raise ConfigError(f"procedure {p.id} is defined twice: {owner[p.id]} and "
+                                  f"{name}:{p.span.line} (plugin '{plugin.name}')")
+            cross_check(p, src, plugin)
             procs[p.id] = ProcedureDef(p, src)
+            owner[p.id] = f"{name}:{p.span.line}"
     return procs, tuple(problems)
 
 

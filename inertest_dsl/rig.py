@@ -1,15 +1,26 @@
-"""Capability protocols between the executor and a rig (FMU, drivers, fake).
+"""The rig boundary: runtime-checkable protocols for everything the executor calls on a rig.
 
-All values are SI floats: rad, rad/s, rad/s^2, K, K/s, s, m/s^2, V. The core only talks to a rig
-through these small protocols; rig implementations live in ``rigs/`` and are never imported here.
+All values are SI floats: rad, rad/s, rad/s^2, K, K/s, s, m/s^2, V. The core talks to a rig only
+through these protocols (checked with ``isinstance``); implementations live in ``rigs/`` or in a
+third-party package, are found through the entry-point group ``inertest.rigs``
+(:mod:`inertest_dsl.rigopen`) and are never imported here.
+
+Devices (``rig.device(role)``) implement some of :class:`RotaryAxis`, :class:`RateAxis`,
+:class:`Settling`, :class:`ThermalChamber`, :class:`Exciter` and :class:`Acquirer`; the rig
+itself implements :class:`Rig`, which is made of :class:`Mount`, :class:`Ambient`,
+:class:`ConditionGuard` and :class:`RunRecordSource`. :func:`require` and :func:`predicate` are
+how the executor gets a capability with a one-line :class:`~inertest_dsl.errors.CapabilityError`
+when the bound device does not have it.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Protocol, Sequence, runtime_checkable
+from typing import Any, Callable, Mapping, Protocol, Sequence, TypeVar, runtime_checkable
 
 import numpy as np
+
+from .errors import CapabilityError
 
 
 @runtime_checkable
@@ -23,29 +34,45 @@ class Clock(Protocol):
         """Let ``dt`` seconds pass with every setpoint held."""
 
 
+# ---------------------------------------------------------------------------- devices
 @runtime_checkable
 class RotaryAxis(Protocol):
-    """A positioning axis (dividing head, table axis)."""
+    """A positioning device with one or more axes (dividing head, table axis, gimbal)."""
 
-    def move_to(self, angle: float, rate: float | None = None) -> None:
-        """Move to ``angle`` rad at up to ``rate`` rad/s; returns when in position."""
+    def move_to(self, angle: float, rate: float | None = None, axis: int = 0) -> None:
+        """Move axis ``axis`` (0-based) to ``angle`` rad at up to ``rate`` rad/s; returns in
+        position."""
 
-    def angle(self) -> float:
-        """Measured angle, rad."""
+    def angle(self, axis: int = 0) -> float:
+        """Measured angle of axis ``axis``, rad."""
 
 
 @runtime_checkable
 class RateAxis(Protocol):
-    """An axis in rate mode (rate table, centrifuge arm)."""
+    """A device whose axes run in rate mode (rate table, centrifuge arm)."""
 
-    def set_rate(self, rate: float) -> None:
-        """Command ``rate`` rad/s; returns when the rate is stable."""
+    def set_rate(self, rate: float, axis: int = 0) -> None:
+        """Command ``rate`` rad/s on axis ``axis``; returns when the rate is stable."""
 
-    def rate(self) -> float:
-        """Measured rate, rad/s."""
+    def rate(self, axis: int = 0) -> float:
+        """Measured rate of axis ``axis``, rad/s."""
 
-    def stop(self) -> None:
-        """Decelerate to rest."""
+    def stop(self, axis: int | None = None) -> None:
+        """Decelerate axis ``axis`` (every axis when ``None``) to rest."""
+
+
+@runtime_checkable
+class Settling(Protocol):
+    """The predicates of ``wait until role.<predicate>`` a positioner answers."""
+
+    def settled(self) -> bool:
+        """Every axis at rest and in position."""
+
+    def in_position(self) -> bool:
+        """Every position-mode axis within its in-position tolerance."""
+
+    def rate_stable(self) -> bool:
+        """Every rate-mode axis at its commanded rate."""
 
 
 @runtime_checkable
@@ -62,6 +89,17 @@ class ThermalChamber(Protocol):
         """Measured temperature of the object under test (its sensor or a thermocouple), K."""
 
 
+@runtime_checkable
+class Exciter(Protocol):
+    """A source driven with a waveform (shaker, coil, power supply of the DUT)."""
+
+    def excite(self, kind: str, params: Mapping[str, float]) -> None:
+        """Start excitation ``kind`` (``sine``, ``dc``, ...) with SI ``params``."""
+
+    def off(self) -> None:
+        """Excitation off (part of the safe state)."""
+
+
 @dataclass(frozen=True)
 class SampleBlock:
     """Samples acquired during one record step.
@@ -73,9 +111,9 @@ class SampleBlock:
     channels : mapping of str to ndarray
         One array per channel, native output units (V, counts, ...).
     context : mapping of str to ndarray
-        Per-sample kinematics and conditions the rig knows (``f_x`` ... m/s^2, ``omega_x`` ...
-        rad/s, ``T_dut`` K). On a simulated rig these are *nominal* (commanded) values, never
-        the hidden truth.
+        Per-sample kinematics and conditions the rig knows (``angle:<device>:<k>`` rad,
+        ``rate:<device>:<k>`` rad/s, ``T_dut`` K). On a simulated rig these are measured or
+        nominal values, never the hidden truth.
     """
 
     t: np.ndarray
@@ -95,25 +133,103 @@ class Acquirer(Protocol):
         """Record for ``duration`` s at ``interval`` s (default: the native sample rate)."""
 
 
+# ---------------------------------------------------------------------------- the rig
 @runtime_checkable
-class Mountable(Protocol):
-    """The fixture that holds the DUT: a (re)mount replaces the body-to-platform rotation."""
+class Mount(Protocol):
+    """(Re)mounting the DUT: the executor asks the operator, then tells the rig."""
 
-    def set_mount(self, C_b_p: np.ndarray) -> None:
-        """Install the DUT with body-to-platform rotation ``C_b_p`` (3x3, proper orthogonal)."""
+    def mount(self, fixture_role: str, C_b_p: np.ndarray) -> None:
+        """The DUT is now on ``fixture_role`` with body-to-platform rotation ``C_b_p`` (3x3).
+
+        A simulated rig moves its model; a real rig records it (or has a virtual operator act).
+        """
 
 
 @runtime_checkable
-class Rig(Protocol):
-    """A bound rig: devices by role, a clock, and a guaranteed safe state."""
+class Ambient(Protocol):
+    """Laboratory conditions the rig can measure (CND-30)."""
+
+    def ambient(self) -> dict[str, float]:
+        """``{"temperature": K, "pressure": Pa, "humidity": 1}``; empty when it has no sensor."""
+
+
+@runtime_checkable
+class ConditionGuard(Protocol):
+    """Rig-side watch of a reached condition (CND-31 abort when it drifts)."""
+
+    def guard_temperature(self, role: str, target: float, band: float) -> None:
+        """After a soak: abort the run if ``role``'s air leaves ``target`` ± ``band`` K.
+
+        A rig without a monitor accepts the call and does nothing.
+        """
+
+
+@runtime_checkable
+class RunRecordSource(Protocol):
+    """What a rig contributes to the run record."""
+
+    simulated: bool
+    """True on a virtual rig (FMU models, fake devices, or drivers bound to a simulator lab)."""
+
+    truth: dict[str, dict[str, Any]]
+    """Hidden model parameters per device of a simulated rig; empty on real equipment."""
+
+    def equipment(self) -> list[dict[str, Any]]:
+        """REC-15/16: one entry per device (``device``, ``kind``/``model``, identity, ...)."""
+
+    def transactions(self) -> list[dict[str, Any]]:
+        """Every command sent and reply received, in time order (empty where there are none)."""
+
+
+@runtime_checkable
+class TruthLabels(Protocol):
+    """A simulated rig that can say which injected value an estimated parameter estimates."""
+
+    def expected_value(self, procedure: str, parameter: str,
+                       T_dut: float | None = None) -> float | None:
+        """The model value ``parameter`` of ``procedure`` estimates (at ``T_dut`` K), or None."""
+
+
+@runtime_checkable
+class Rig(Mount, Ambient, ConditionGuard, RunRecordSource, Protocol):
+    """A bound rig: devices by role, a clock, a guaranteed safe state, and its record data."""
 
     clock: Clock
 
     def device(self, role: str) -> Any:
-        """The object bound to ``role``; it implements some of the protocols above."""
+        """The object bound to ``role``; it implements some of the device protocols above."""
 
     def safe_state(self) -> None:
-        """Drive every device to its safe state (rates zero, exciters off, chamber to standby)."""
+        """Drive every device to its safe state (rates zero, exciters off, chamber to standby).
+
+        Every device is attempted even when an earlier one fails; the failures are then raised
+        together as one :class:`~inertest_dsl.errors.RigError`. Idempotent.
+        """
 
     def close(self) -> None:
-        """Release every resource (FMU instances, connections)."""
+        """Release every resource (FMU instances, connections). Idempotent."""
+
+
+# ---------------------------------------------------------------------------- executor helpers
+T = TypeVar("T")
+
+PREDICATES: dict[str, type] = {"settled": Settling, "in_position": Settling,
+                               "rate_stable": Settling}
+"""``wait until`` predicate -> the device protocol that answers it."""
+
+
+def require(dev: Any, protocol: type[T], role: str, what: str) -> T:
+    """``dev`` as a ``protocol`` implementation, or a one-line ``CapabilityError``."""
+    if not isinstance(dev, protocol):
+        raise CapabilityError(f"role '{role}' on this rig cannot '{what}' (its device is not a "
+                              f"{protocol.__name__})", command=what, status="capability")
+    return dev
+
+
+def predicate(dev: Any, name: str, role: str) -> Callable[[], bool]:
+    """The bound ``wait until`` predicate ``name`` of ``dev``, or a one-line ``CapabilityError``."""
+    proto = PREDICATES.get(name)
+    if proto is None or not isinstance(dev, proto):
+        raise CapabilityError(f"role '{role}' cannot report '{name}' on this rig",
+                              command="wait_until", status="capability")
+    return getattr(dev, name)

@@ -10,9 +10,10 @@ Devices implement the protocols of :mod:`inertest_dsl.rig` on a virtual clock:
 * :class:`FakeChannel` — ``channels`` / ``acquire``: readings f(setpoints) + seeded noise, with the
   context arrays ``angle:<device>:<k>``, ``rate:<device>:<k>`` and ``T_dut``.
 
-The rig logs every command in order (``rig.log``), records ``safe_state()`` and ``close()`` calls,
-and injects faults: ``faults={"move": 2}`` raises :class:`RigError` on the 2nd ``move`` command
-(kinds: move, rate, stop, temperature, acquire, mount, safe_state, close).
+The rig logs every command in order (``rig.log``, also its ``transactions()``), records
+``safe_state()`` and ``close()`` calls, and injects faults: ``faults={"move": 2}`` raises
+:class:`RigError` on the 2nd ``move`` command (kinds: move, rate, stop, temperature, acquire,
+mount, safe_state, close). :func:`open_rig` is its ``inertest.rigs`` factory (``--path fake``).
 """
 
 from __future__ import annotations
@@ -83,7 +84,8 @@ class FakePositioner:
     def settled(self) -> bool:
         return self.settles and bool(np.all(self._rate == 0.0))
 
-    in_position = settled
+    def in_position(self) -> bool:
+        return self.settled()
 
     def rate_stable(self) -> bool:
         return self.settles
@@ -188,6 +190,10 @@ class FakeRig:
                  options: Mapping[str, Mapping[str, Any]] | None = None) -> None:
         self.rng = np.random.default_rng(seed)
         self.clock = FakeClock(self)
+        self.simulated = True
+        self.truth: dict[str, dict[str, Any]] = {}
+        self.guards: dict[str, tuple[float, float]] = {}
+        self.on_mount: Callable[[str, np.ndarray], None] | None = None
         self.log: list[tuple[str, str, dict]] = []
         self.counts: dict[str, int] = {}
         self.faults = dict(faults or {})
@@ -255,18 +261,66 @@ class FakeRig:
     def mount(self, role: str, C_b_p: np.ndarray) -> None:
         self._command("mount", role, C_b_p=np.asarray(C_b_p).tolist())
         self.mounts.append((role, np.asarray(C_b_p, dtype=float).reshape(3, 3)))
+        if self.on_mount is not None:
+            self.on_mount(role, self.mounts[-1][1])
+
+    def ambient(self) -> dict[str, float]:
+        return {}
+
+    def guard_temperature(self, role: str, target: float, band: float) -> None:
+        self.guards[role] = (float(target), float(band))
 
     def safe_state(self) -> None:
+        """Every device first, then the (fault-injectable) ``safe_state`` command."""
         self.safe_state_calls += 1
-        self._command("safe_state", "rig")
         for p in self.positioners.values():
             p.safe_state()
         for c in self.chambers.values():
             c.safe_state()
+        self._command("safe_state", "rig")
 
     def close(self) -> None:
         self.closed += 1
         self._command("close", "rig")
 
+    def equipment(self) -> list[dict[str, Any]]:
+        kinds = [("positioner", self.positioners), ("chamber", self.chambers),
+                 ("channel", self.channels_)]
+        return [{"device": name, "kind": kind, "model": "fake", "simulated": True}
+                for kind, table in kinds for name in table]
+
+    def transactions(self) -> list[dict[str, Any]]:
+        return [{"device": dev, "kind": kind, "command": kind, "args": dict(args)}
+                for kind, dev, args in self.log]
+
     def commands(self, *kinds: str) -> list[tuple[str, str, dict]]:
         return [c for c in self.log if not kinds or c[0] in kinds]
+
+
+def open_rig(rigfile: Any, *, seed: int | None = None, truth_file: str | None = None,
+             time_scale: float = 1.0, build: bool = True,
+             on_mount: Callable[[str, np.ndarray], None] | None = None) -> FakeRig:
+    """``inertest.rigs`` factory: a FakeRig with one device per device the roles bind."""
+    from inertest_dsl.rigfile import POSITIONER_KINDS as RIGFILE_POSITIONERS
+
+    roles: dict[str, tuple[str, str]] = {}
+    options: dict[str, dict[str, Any]] = {}
+    for role, target in rigfile.roles.items():
+        dev_id, _, channel = target.partition(".")
+        dev = rigfile.devices.get(dev_id)
+        if dev is None:
+            continue
+        o = options.setdefault(dev_id, {})
+        if dev.kind in RIGFILE_POSITIONERS or dev.kind in POSITIONER_KINDS:
+            kind = "positioner"
+            o.setdefault("axes", max(dev.axes, 1))
+        elif dev.kind in CHAMBER_KINDS:
+            kind = "chamber"
+        else:
+            kind = "channel"
+            o.setdefault("names", list(dev.channels) or
+                         (IMU_CHANNELS if dev.kind == "imu" else [channel or "u"]))
+        roles[role] = (dev_id, kind)
+    rig = FakeRig(roles, seed=0 if seed is None else seed, options=options)
+    rig.on_mount = on_mount
+    return rig

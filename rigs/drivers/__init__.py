@@ -75,7 +75,12 @@ def make_driver(device: dict[str, Any], *, resource: str | None = None, device_i
     common = {"clock": clock, "time_scale": time_scale, "rig": device_id, **kw}
     if spec.kind == "rate_table":
         keep = {k: env[k] for k in ("rate_max", "accel_max", "angle_limits") if k in env}
-        return ScpiRotaryTable(res, spec, axis=int(binding.get("axis", 1)), **keep, **common)
+        axes = device.get("axes", 1)
+        if isinstance(axes, bool) or not isinstance(axes, int) or not 1 <= axes <= 6:
+            raise ConfigError(f"{source}: devices.{device_id}.axes: expected an integer 1..6, "
+                              f"got {axes!r}")
+        return ScpiRotaryTable(res, spec, axis=int(binding.get("axis", 1)), axes=axes, **keep,
+                               **common)
     if spec.kind == "chamber":
         keep = {k: env[k] for k in ("T_range", "ramp_max") if k in env}
         cls = ModbusChamber if spec.transport == "modbus" else AsciiChamber

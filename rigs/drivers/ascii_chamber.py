@@ -11,7 +11,7 @@ from __future__ import annotations
 import logging
 from typing import Any
 
-from inertest_dsl.errors import CapabilityError, DeviceFault, RigError
+from inertest_dsl.errors import CapabilityError, DeviceFault
 from rigs.dialects import DialectSpec
 from rigs.drivers.limits import check_demand
 from rigs.drivers.base import LineDriver
@@ -85,11 +85,15 @@ class AsciiChamber(LineDriver):
     def hold(self) -> None:
         self._verb_or_mode("hold", ())
 
-    def safe_state(self) -> None:
+    def safe_state(self) -> list[str]:
+        """Control off; never raises (any exception, pyvisa-py's bare ones included): returns
+        the failure, empty when the chamber is off."""
         try:
             self.stop()
-        except RigError as exc:
+        except Exception as exc:  # noqa: BLE001 - the rig goes on with the other devices
             log.warning("%s: safe_state failed: %s", self.rig, exc)
+            return [f"control off: {type(exc).__name__}: {exc}"]
+        return []
 
     def alarms(self) -> list[str]:
         if not self.io.has("alarms"):

@@ -210,11 +210,15 @@ class ModbusChamber:
     def stop(self) -> None:
         self.action("hold") or self.action("stop")
 
-    def safe_state(self) -> None:
+    def safe_state(self) -> list[str]:
+        """Control off; never raises (any exception, pyvisa-py's bare ones included): returns
+        the failure, empty when the chamber is off."""
         try:
             self.action("stop")
-        except (CommunicationError, DeviceFault) as exc:
+        except Exception as exc:  # noqa: BLE001 - the rig goes on with the other devices
             log.warning("%s: safe_state failed: %s", self.rig, exc)
+            return [f"control off: {type(exc).__name__}: {exc}"]
+        return []
 
     def alarms(self) -> list[tuple[str, str]]:
         """Active alarms as ``(kind, text)``."""

@@ -5,15 +5,20 @@ The same executor and plan run here as on the FMU rig. What this rig adds for re
 * the wall clock (optionally time-scaled to match an accelerated simulator);
 * a **safety monitor** that polls interlocks, alarm/error queues and the envelope while the
   method waits, and raises before anything else is commanded;
-* a **safe state** in the order of 01-equipment §2.3 (exciters, positioners, chambers);
+* a **safe state** in the order of 01-equipment §2.3 (exciters, positioners, chambers): every
+  device is attempted whatever an earlier one raised, every failure is put in the transaction
+  trace, then one :class:`RigError` names them all;
 * table angles and rates, and the DUT temperature, measured around every acquisition, so the
   executor can compute the regressors from measured kinematics;
 * one merged **transaction trace** of every command and reply, for the run record.
+
+:func:`open_rig` is the ``inertest.rigs`` factory named ``drivers``.
 """
 
 from __future__ import annotations
 
 import math
+import time
 import tomllib
 from typing import Any, Callable, Mapping, Sequence
 
@@ -65,13 +70,17 @@ class DriverRig:
     def __init__(self, rig: RigFile, *, resources: Mapping[str, str] | None = None,
                  time_scale: float = 1.0, monitor_period: float = MONITOR_PERIOD,
                  on_mount: Callable[[str, np.ndarray], None] | None = None,
-                 driver_options: Mapping[str, Mapping[str, Any]] | None = None) -> None:
+                 driver_options: Mapping[str, Mapping[str, Any]] | None = None,
+                 simulated: bool = False) -> None:
         self.rigfile = rig
+        self.simulated = bool(simulated)  # True when bound to the loopback lab's simulators
+        self.truth: dict[str, dict[str, Any]] = {}  # real equipment hides nothing to compare
+        self.events: list[dict[str, Any]] = []  # rig-level entries of the transaction trace
+        self.drivers: dict[str, Any] = {}
         self.tripped: str | None = None
         self.on_mount = on_mount
         self.clock = _MonitoredClock(self, WallClock(time_scale), monitor_period)
         raw = tomllib.loads(rig.text).get("devices", {}) if rig.text else {}
-        self.drivers: dict[str, Any] = {}
         self.kinds: dict[str, str] = {}
         self.setpoints: dict[str, float] = {}
         try:
@@ -120,7 +129,15 @@ class DriverRig:
                 aliases.update(zip(declared, native))  # rig file names the driver's channels
             return ChannelRole(self, target[0], drv, target[1] if len(target) > 1 else None,
                                aliases)
+        if self.kinds[target[0]] in POSITIONER_KINDS:
+            return _PositionerRole(self, target[0], drv)
+        if hasattr(drv, "set_temperature"):
+            return _ChamberRole(self, target[0], drv)
         return _Tracked(self, target[0], drv)
+
+    def ambient(self) -> dict[str, float]:
+        """No laboratory sensors on the driver path yet: nothing measured, nothing claimed."""
+        return {}
 
     def mount(self, fixture_role: str, C_b_p: np.ndarray) -> None:
         """A remount is an operator action: the executor already asked and logged it.
@@ -131,32 +148,48 @@ class DriverRig:
             self.on_mount(fixture_role, C_b_p)
 
     def safe_state(self) -> None:
-        """Exciters first, then positioners, then chambers; every device is tried."""
+        """Exciters first, then positioners, then chambers (01-equipment §2.3).
+
+        Every device is attempted even when an earlier one fails, whatever it raises (pyvisa-py
+        raises bare ``Exception``); each failure becomes a ``safe_state`` entry of
+        :meth:`transactions`; then one ``RigError`` lists them all (``status="incomplete"``).
+        """
         order = sorted(self.drivers, key=lambda d: (self.kinds[d] in POSITIONER_KINDS,
                                                     self.kinds[d] == "climatic_chamber"))
-        errors = []
+        errors: list[str] = []
         for dev_id in order:
-            drv = self.drivers[dev_id]
-            try:
-                if self.kinds[dev_id] == "climatic_chamber":
-                    standby = self.rigfile.devices[dev_id].safe_temperature or 298.15
-                    drv.set_temperature(standby)  # standby setpoint, control stays on
-                elif hasattr(drv, "safe_state"):
-                    drv.safe_state()  # rate zero, mode off (tables); exciters off
-                elif hasattr(drv, "stop"):
-                    drv.stop()
-            except InertestError as e:  # keep going: every device must be made safe
-                errors.append(f"{dev_id}: {e}")
-                try:
-                    if hasattr(drv, "safe_state"):
-                        drv.safe_state()
-                except InertestError:
-                    pass
+            t0 = time.monotonic()
+            failures = self._make_safe(dev_id, self.drivers[dev_id])
+            self.events.append({"device": dev_id, "t_start": t0, "t_end": time.monotonic(),
+                                "kind": "safe_state", "command": "safe_state",
+                                "reply": "failed" if failures else "safe", "attempt": 0,
+                                "error": "; ".join(failures) or None})
+            errors += [f"{dev_id}: {f}" for f in failures]
         if errors:
             raise RigError("safe state incomplete: " + "; ".join(errors), rig="driver",
-                           command="safe_state")
+                           command="safe_state", status="incomplete")
+
+    def _make_safe(self, dev_id: str, drv: Any) -> list[str]:
+        """One device's safe state; the list of what failed (never raises an ``Exception``)."""
+        failures: list[str] = []
+        if self.kinds[dev_id] == "climatic_chamber":
+            standby = self.rigfile.devices[dev_id].safe_temperature or 298.15
+            try:
+                drv.set_temperature(standby)  # standby setpoint, control stays on
+                return []
+            except Exception as e:  # noqa: BLE001 - then at least switch the control off
+                failures.append(f"standby setpoint: {type(e).__name__}: {e}")
+        try:
+            if hasattr(drv, "safe_state"):  # rate zero, mode off (tables); control off
+                failures += list(drv.safe_state() or [])
+            elif hasattr(drv, "stop"):
+                drv.stop()
+        except Exception as e:  # noqa: BLE001 - the next device must still be made safe
+            failures.append(f"{type(e).__name__}: {e}")
+        return failures
 
     def close(self) -> None:
+        """Close every connection (idempotent)."""
         for drv in getattr(self, "drivers", {}).values():
             try:
                 drv.close()
@@ -212,8 +245,9 @@ class DriverRig:
         snap: dict[str, tuple[float, float, float]] = {}
         for dev_id, drv in self.drivers.items():
             if self.kinds[dev_id] in POSITIONER_KINDS and hasattr(drv, "angle"):
-                snap[f"pos:{dev_id}"] = (self.clock.now(), drv.angle(),
-                                         drv.rate() if hasattr(drv, "rate") else 0.0)
+                for k in range(getattr(drv, "axes", 1)):
+                    snap[f"pos:{dev_id}:{k}"] = (self.clock.now(), drv.angle(k),
+                                                 drv.rate(k) if hasattr(drv, "rate") else 0.0)
             elif self.kinds[dev_id] == "climatic_chamber":
                 T = drv.out_temperature()
                 snap[f"T:{dev_id}"] = (self.clock.now(), T if T is not None else
@@ -225,12 +259,12 @@ class DriverRig:
         for key, (t0, a0, r0) in before.items():
             _, a1, r1 = after.get(key, (t0, a0, r0))
             if key.startswith("pos:"):
-                dev = key[4:]
+                dev, k = key[4:].rsplit(":", 1)
                 rate = 0.5 * (r0 + r1)
                 static = abs(rate) < 1e-9
                 ang = np.full(len(t), 0.5 * (a0 + a1)) if static else a0 + rate * (t - t[0])
-                ctx[f"angle:{dev}:0"] = ang
-                ctx[f"rate:{dev}:0"] = np.full(len(t), rate)
+                ctx[f"angle:{dev}:{k}"] = ang
+                ctx[f"rate:{dev}:{k}"] = np.full(len(t), rate)
             else:
                 ctx["T_dut"] = np.full(len(t), 0.5 * (a0 + a1))
         return ctx
@@ -259,11 +293,12 @@ class DriverRig:
                 out.append({"device": dev_id, "t_start": tr.t_start, "t_end": tr.t_end,
                             "kind": tr.kind, "command": tr.command, "reply": tr.reply,
                             "attempt": tr.attempt, "error": tr.error})
+        out += [dict(e) for e in self.events]
         return sorted(out, key=lambda e: e["t_start"])
 
 
 class _Tracked:
-    """A positioner or chamber driver; records setpoints for the executor's soak."""
+    """A driver behind a role: every call goes to the driver, commands after a safety poll."""
 
     def __init__(self, rig: DriverRig, dev_id: str, drv: Any) -> None:
         self._rig, self._id, self._drv = rig, dev_id, drv
@@ -271,22 +306,46 @@ class _Tracked:
     def __getattr__(self, name: str) -> Any:
         return getattr(self._drv, name)
 
+
+class _PositionerRole(_Tracked):
+    """RotaryAxis + RateAxis + Settling over a table driver, ``axis`` passed through."""
+
     def move_to(self, angle: float, rate: float | None = None, axis: int = 0) -> None:
         self._rig.monitor()
-        self._drv.move_to(angle, rate)
+        self._drv.move_to(angle, rate, axis=axis)
 
     def set_rate(self, rate: float, axis: int = 0) -> None:
         self._rig.monitor()
-        self._drv.set_rate(rate)
+        self._drv.set_rate(rate, axis=axis)
+
+    def stop(self, axis: int | None = None) -> None:
+        self._drv.stop(axis)
+
+    def angle(self, axis: int = 0) -> float:
+        return self._drv.angle(axis)
+
+    def rate(self, axis: int = 0) -> float:
+        return self._drv.rate(axis)
+
+    def settled(self) -> bool:
+        fn = getattr(self._drv, "settled", None) or getattr(self._drv, "in_position", None)
+        return bool(fn()) if fn else True
+
+    def in_position(self) -> bool:
+        return self.settled()
+
+    def rate_stable(self) -> bool:
+        fn = getattr(self._drv, "rate_stable", None)
+        return bool(fn()) if fn else True
+
+
+class _ChamberRole(_Tracked):
+    """ThermalChamber over a chamber driver; a new setpoint lifts the soak guard."""
 
     def set_temperature(self, setpoint: float, ramp: float | None = None) -> None:
         self._rig.guards.pop(self._id, None)
         self._rig.monitor()
         self._drv.set_temperature(setpoint, ramp)
-
-    def settled(self) -> bool:
-        fn = getattr(self._drv, "in_position", None) or getattr(self._drv, "settled", None)
-        return bool(fn()) if fn else True
 
 
 class _MonitoredClock:
@@ -319,3 +378,21 @@ def _traces(drv: Any) -> list:
         if isinstance(tr, list) and tr not in seen:
             seen.append(tr)
     return [e for t in seen for e in t]
+
+
+def open_rig(rigfile: RigFile, *, seed: int | None = None, truth_file: str | None = None,
+             time_scale: float = 1.0, build: bool = True,
+             on_mount: Callable[[str, np.ndarray], None] | None = None) -> DriverRig:
+    """``inertest.rigs`` factory ``drivers``: every device through its driver binding.
+
+    A rig file bound to the virtual lab (``inertest lab serve --fmu --write-rig``) names the
+    lab's simulated operator as ``resources.virtual_operator``: remounts are then forwarded to
+    it (unless ``on_mount`` is given) and the rig reports ``simulated = True``.
+    """
+    virtual = rigfile.resources.get("virtual_operator")
+    if on_mount is None and virtual is not None:
+        from rigs.simulators.operator_server import remote_mount
+
+        on_mount = remote_mount(virtual)
+    return DriverRig(rigfile, resources=rigfile.resources, time_scale=time_scale,
+                     on_mount=on_mount, simulated=virtual is not None)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 import tomllib
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -110,7 +110,8 @@ class FmuPositioner:
     def settled(self) -> bool:
         return bool(all(self._status()[: self.n]))
 
-    in_position = settled
+    def in_position(self) -> bool:
+        return self.settled()
 
     def rate_stable(self) -> bool:
         return bool(all(self._status()[self.n:]))
@@ -199,6 +200,8 @@ class FmuRig:
     def __init__(self, rig: RigFile, truth: Mapping[str, Mapping[str, Any]] | None = None,
                  seed: int = 1, truth_file: str | None = None) -> None:
         self.rigfile, self.seed = rig, seed
+        self.simulated = True
+        self.on_mount: Callable[[str, np.ndarray], None] | None = None  # e.g. a test's observer
         self.t = 0.0
         self.clock = VirtualClock(self)
         self.positioners: dict[str, FmuPositioner] = {}
@@ -291,6 +294,8 @@ class FmuRig:
         self.C_b_p = np.asarray(C_b_p, dtype=float).reshape(3, 3)
         self._mount_version += 1
         self._update_dut_inputs()
+        if self.on_mount is not None:
+            self.on_mount(fixture_role, self.C_b_p)
 
     def equipment(self) -> list[dict[str, Any]]:
         """REC-15/16: every simulated device with its FMU model and source hash."""
@@ -309,11 +314,24 @@ class FmuRig:
             T_env = float(c.device.parameters.get("par_T_env", T_env))
         return {"temperature": T_env, "pressure": 750 * 133.322387415, "humidity": 0.50}
 
+    def guard_temperature(self, role: str, target: float, band: float) -> None:
+        """The models hold their setpoints exactly: nothing drifts, nothing to watch."""
+
+    def transactions(self) -> list[dict[str, Any]]:
+        """No instrument traffic on a co-simulation."""
+        return []
+
     def safe_state(self) -> None:
-        for p in self.positioners.values():
-            p.safe_state()
-        for c in self.chambers.values():
-            c.safe_state()
+        """Positioners to rest, then chambers to standby; every device is attempted."""
+        errors = []
+        for dev_id, dev in [*self.positioners.items(), *self.chambers.items()]:
+            try:
+                dev.safe_state()
+            except Exception as e:  # noqa: BLE001 - the other devices must still be made safe
+                errors.append(f"{dev_id}: {type(e).__name__}: {e}")
+        if errors:
+            raise RigError("safe state incomplete: " + "; ".join(errors), rig="fmu",
+                           command="safe_state", status="incomplete")
 
     def close(self) -> None:
         for inst in self.instances:
@@ -483,3 +501,16 @@ class FmuRig:
 
 def _chain_axes(dev: Device) -> list[np.ndarray]:
     return K.default_chain(dev.axes, dev.axis_vector())
+
+
+def open_rig(rigfile: RigFile, *, seed: int | None = None, truth_file: str | None = None,
+             time_scale: float = 1.0, build: bool = True,
+             on_mount: Callable[[str, np.ndarray], None] | None = None) -> FmuRig:
+    """``inertest.rigs`` factory ``fmu``: build the models if asked, then co-simulate them."""
+    if build:
+        from .build import build_all
+
+        build_all()
+    rig = FmuRig(rigfile, seed=1 if seed is None else seed, truth_file=truth_file)
+    rig.on_mount = on_mount
+    return rig

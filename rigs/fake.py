@@ -23,7 +23,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from inertest_dsl.errors import RigError
+from inertest_dsl.errors import CapabilityError, RigError
 from inertest_dsl.rig import SampleBlock
 
 POSITIONER_KINDS = {"rotary_axis", "rate_axis", "dividing_head", "rate_table", "positioner",
@@ -58,7 +58,14 @@ class FakePositioner:
         self._rate = np.zeros(self.n)
         self.settles = settles  # False: settled() never becomes true (wait-until timeouts)
 
+    def _axis(self, axis: int) -> int:
+        if not 0 <= axis < self.n:
+            raise CapabilityError(f"{self.name}: no axis {axis} (the device has {self.n})",
+                                  rig="fake", command="axis", status="axis")
+        return axis
+
     def move_to(self, angle: float, rate: float | None = None, axis: int = 0) -> None:
+        self._axis(axis)
         self.rig._command("move", self.name, angle=angle, rate=rate, axis=axis)
         r = abs(rate) if rate else self.max_rate
         dt = abs(angle - self._angle[axis]) / r if r > 0 else 0.0
@@ -67,6 +74,7 @@ class FakePositioner:
         self.rig.clock.wait(dt)
 
     def set_rate(self, rate: float, axis: int = 0) -> None:
+        self._axis(axis)
         self.rig._command("rate", self.name, rate=rate, axis=axis)
         self._rate[axis] = float(rate)
 

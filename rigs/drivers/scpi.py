@@ -194,7 +194,11 @@ class ScpiTransport:
                 t0 = time.monotonic()
                 try:
                     reply = self._once(kind, command, timeout)
-                except self._errors as exc:
+                except Exception as exc:
+                    # pyvisa-py reports a failed (re)connect as a bare Exception("could not
+                    # connect: ...") : an I/O failure like the others, not a programming error
+                    if not isinstance(exc, self._errors) and type(exc) is not Exception:
+                        raise
                     self._record(t0, kind, command, None, attempt, repr(exc))
                     self.reset()
                     if attempt + 1 >= attempts:

@@ -318,17 +318,26 @@ class ScpiRotaryTable(LineDriver):
         earlier one raised (pyvisa-py raises bare ``Exception``). Never raises: returns the
         failed steps (empty when the table is safe)."""
         failures: list[str] = []
-        for k in range(self.axes):
-            steps = [("stop", lambda k=k: self.stop(k)),
-                     ("mode off", lambda k=k: self.set_mode("off", k)),
-                     ("shutdown", lambda k=k: self._sequence("shutdown", k))]
-            for what, step in steps:
+        phases = (("stop", self.stop), ("mode off", lambda k: self.set_mode("off", k)),
+                  ("shutdown", lambda k: self._sequence("shutdown", k)))
+        for what, fn in phases:  # every axis at rest before any interlock opens
+            for k in range(self.axes):
                 try:
-                    step()
+                    fn(k)
+                except InterlockError as exc:
+                    if what != "shutdown" and self._interlock_open(k):
+                        continue  # refused because the axis is unpowered: that is safe
+                    failures.append(f"axis {k} {what}: {type(exc).__name__}: {exc}")
                 except Exception as exc:  # noqa: BLE001 - every step must be attempted
                     log.warning("%s: safe_state %s (axis %d) failed: %s", self.rig, what, k, exc)
                     failures.append(f"axis {k} {what}: {type(exc).__name__}: {exc}")
         return failures
+
+    def _interlock_open(self, axis: int) -> bool:
+        try:
+            return self.interlocks_closed(axis) is not True
+        except Exception:  # noqa: BLE001 - unknown: not proven safe
+            return False
 
     def status(self) -> dict[str, Any]:
         return {"mode": self.mode, "target": self.target, "target_rate": self.target_rate,

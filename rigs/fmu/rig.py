@@ -16,7 +16,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from inertest_dsl import kinematics as K
-from inertest_dsl.errors import ConfigError, RigError
+from inertest_dsl.errors import CapabilityError, ConfigError, RigError
 from inertest_dsl.rig import SampleBlock
 from inertest_dsl.rigfile import Device, RigFile
 
@@ -83,23 +83,32 @@ class FmuPositioner:
     def moving(self) -> bool:
         return bool(np.any(np.abs(self.state[:, 1]) > 1e-12))
 
+    def _axis(self, axis: int) -> int:
+        if not 0 <= axis < self.n:
+            raise CapabilityError(f"{self.id}: no axis {axis} (the device has {self.n})",
+                                  rig="fmu", command="axis", status="axis")
+        return axis + 1
+
     def move_to(self, angle: float, rate: float | None = None, axis: int = 0) -> None:
-        k = axis + 1
+        k = self._axis(axis)
         self.fmu.set(**{f"cmd_mode_{k}": 0, f"cmd_angle_{k}": float(angle),
                         f"cmd_rate_{k}": float(rate or 0.0)})
         self.rig.advance_until(lambda: bool(self._status()[axis]), timeout=3600.0,
                                what=f"{self.id} move to {math.degrees(angle):.4g} deg")
 
     def set_rate(self, rate: float, axis: int = 0) -> None:
-        k = axis + 1
+        k = self._axis(axis)
         self.fmu.set(**{f"cmd_mode_{k}": 1, f"cmd_rate_{k}": float(rate)})
         self.rig.advance_until(lambda: bool(self._status()[self.n + axis]), timeout=600.0,
                                what=f"{self.id} rate {math.degrees(rate):.4g} deg/s")
 
     def stop(self, axis: int | None = None) -> None:
-        for a in ([axis] if axis is not None else range(self.n)):
+        """Decelerate ``axis`` (every axis when None); returns when those axes are at rest."""
+        axes = [self._axis(axis) - 1] if axis is not None else list(range(self.n))
+        for a in axes:
             self.fmu.set(**{f"cmd_mode_{a + 1}": 2})
-        self.rig.advance_until(lambda: not self.moving(), timeout=600.0, what=f"{self.id} stop")
+        self.rig.advance_until(lambda: not np.any(np.abs(self.state[axes, 1]) > 1e-12),
+                               timeout=600.0, what=f"{self.id} stop")
 
     def angle(self, axis: int = 0) -> float:
         return float(self.state[axis, 2])
@@ -109,6 +118,9 @@ class FmuPositioner:
 
     def settled(self) -> bool:
         return bool(all(self._status()[: self.n]))
+
+    def axis_in_position(self, axis: int) -> bool:
+        return bool(self._status()[axis])
 
     def in_position(self) -> bool:
         return self.settled()

@@ -84,92 +84,129 @@ class LineDevice:
 
 
 class TableDevice(LineDevice):
-    """Rate/position table controller: interlock chain, modes, demands refused when unsafe."""
+    """Rate/position table controller: interlock chain, modes, demands refused when unsafe.
 
-    def __init__(self, dialect: DialectSpec, host: PhysicsHost, faults: Faults) -> None:
+    A multi-axis controller has one physics host per axis (``hosts``); the ``{axis}`` field of a
+    command picks it (dialect axis ``first_axis`` is ``hosts[0]``). Modes and interlock chains
+    are per axis; an e-stop (``trip_interlock``) opens them all.
+    """
+
+    def __init__(self, dialect: DialectSpec, host: PhysicsHost, faults: Faults,
+                 hosts: list[PhysicsHost] | None = None, first_axis: int = 1) -> None:
         super().__init__(dialect, host, faults)
+        self.hosts = list(hosts) if hosts else [host]
+        self.first_axis = int(first_axis)
         self.has_interlocks = "interlock_close" in dialect.commands
         self.has_modes = bool(dialect.modes) and "set_mode" in dialect.commands
-        self.closed = not self.has_interlocks
-        self.mode = "off"
+        self.axis_closed = [not self.has_interlocks] * len(self.hosts)
+        self.modes = ["off"] * len(self.hosts)
         faults.on_change.append(self._on_fault)
+
+    @property
+    def mode(self) -> str:
+        return self.modes[0]
+
+    @property
+    def closed(self) -> bool:
+        """Every axis's interlock chain closed."""
+        return all(self.axis_closed)
+
+    def _k(self, a: dict) -> int:
+        """Index of the axis a command addresses (the first when it names none)."""
+        if "axis" not in a:
+            return 0
+        k = int(a["axis"]) - self.first_axis
+        if not 0 <= k < len(self.hosts):
+            raise SimError("range", f"no axis {a['axis']}")
+        return k
+
+    def _off(self, k: int) -> None:
+        self.modes[k] = "off"
+        self.hosts[k].command("mode", "off")
 
     def _on_fault(self, faults: Faults) -> None:
         if faults.interlock_tripped:            # e-stop: mode off, interlocks open
             with self.lock:
-                self.closed = False
-                self.mode = "off"
-                self.host.command("mode", "off")
+                for k in range(len(self.hosts)):
+                    self.axis_closed[k] = False
+                    self._off(k)
         elif not self.has_interlocks:
-            self.closed = True
+            self.axis_closed = [True] * len(self.hosts)
 
-    def _armed(self) -> None:
-        if self.faults.interlock_tripped or not self.closed:
+    def _armed(self, k: int = 0) -> None:
+        if self.faults.interlock_tripped or not self.axis_closed[k]:
             raise SimError("interlock")
 
     def do_lockout(self, a: dict) -> None: ...
     def do_interlock_reset(self, a: dict) -> None: ...
 
     def do_interlock_open(self, a: dict) -> None:
-        self.closed, self.mode = False, "off"
-        self.host.command("mode", "off")
+        k = self._k(a)
+        self.axis_closed[k] = False
+        self._off(k)
 
     def do_interlock_close(self, a: dict) -> None:
         if self.faults.interlock_tripped:
             raise SimError("interlock")
-        self.closed = True
+        self.axis_closed[self._k(a)] = True
 
     def do_set_mode(self, a: dict) -> None:
+        k = self._k(a)
         mode = self.mode_name(a["mode"])
         if mode != "off":
-            self._armed()
-        self.mode = mode
-        self.host.command("mode", mode)
+            self._armed(k)
+        self.modes[k] = mode
+        self.hosts[k].command("mode", mode)
 
-    def _need(self, mode: str) -> None:
-        self._armed()
+    def _need(self, mode: str, k: int) -> None:
+        self._armed(k)
         if not self.has_modes:
-            if self.mode != mode:
-                self.mode = mode
-                self.host.command("mode", mode)
-        elif self.mode != mode:
+            if self.modes[k] != mode:
+                self.modes[k] = mode
+                self.hosts[k].command("mode", mode)
+        elif self.modes[k] != mode:
             raise SimError("mode")
 
     def do_move_to(self, a: dict) -> None:
-        self._need("position")
-        self.host.command("target_angle", self.si("move_to", a))
+        k = self._k(a)
+        self._need("position", k)
+        self.hosts[k].command("target_angle", self.si("move_to", a))
 
     def do_set_rate(self, a: dict) -> None:
-        self._need("rate")
-        self.host.command("target_rate", self.si("set_rate", a))
+        k = self._k(a)
+        self._need("rate", k)
+        self.hosts[k].command("target_rate", self.si("set_rate", a))
 
     def do_set_accel(self, a: dict) -> None:
+        k = self._k(a)
         if float(a["value"]) <= 0:
             raise SimError("range")
-        self.host.command("accel_limit", self.si("set_accel", a))
+        self.hosts[k].command("accel_limit", self.si("set_accel", a))
 
     def do_stop(self, a: dict) -> None:
-        self.host.command("stop", 1)
+        k = self._k(a)
+        self.hosts[k].command("stop", 1)
         if not self.has_modes:
-            self.mode = "rate"
+            self.modes[k] = "rate"
 
     def do_servo_on(self, a: dict) -> None:
-        self._armed()
+        self._armed(self._k(a))
 
     def do_read_angle(self, a: dict) -> dict:
-        return {"value": self.dev("read_angle", self.host.read("angle"))}
+        return {"value": self.dev("read_angle", self.hosts[self._k(a)].read("angle"))}
 
     def do_read_rate(self, a: dict) -> dict:
-        return {"value": self.dev("read_rate", self.host.read("rate"))}
+        return {"value": self.dev("read_rate", self.hosts[self._k(a)].read("rate"))}
 
     def do_read_accel(self, a: dict) -> dict:
-        return {"value": self.dev("read_accel", self.host.read("accel"))}
+        return {"value": self.dev("read_accel", self.hosts[self._k(a)].read("accel"))}
 
     def do_interlock_status(self, a: dict) -> dict:
-        return {"value": int(self.closed and not self.faults.interlock_tripped)}
+        k = self._k(a)
+        return {"value": int(self.axis_closed[k] and not self.faults.interlock_tripped)}
 
     def do_in_position(self, a: dict) -> dict:
-        return {"value": int(self.host.read("in_position"))}
+        return {"value": int(self.hosts[self._k(a)].read("in_position"))}
 
 
 class ChamberDevice(LineDevice):

@@ -81,7 +81,9 @@ class FmuBridge:
         out: dict[str, Any] = {}
         for dev_id in devices:
             if dev_id in self.rig.positioners:
-                out[dev_id] = TableBridge(self, dev_id)
+                n = self.rig.positioners[dev_id].n
+                out[dev_id] = TableBridge(self, dev_id) if n == 1 else \
+                    [TableBridge(self, dev_id, k) for k in range(n)]
             elif dev_id in self.rig.chambers:
                 out[dev_id] = ChamberBridge(self, dev_id)
             elif dev_id in self.rig.instruments:
@@ -101,14 +103,15 @@ class _Bridged:
 
 
 class TableBridge(_Bridged):
-    """Rotary-axis physics names onto the positioner FMU's cmd_/meas_ variables (axis 1).
+    """Rotary-axis physics names onto one axis of the positioner FMU's cmd_/meas_ variables.
 
     The FMU's status outputs reflect a command only after a doStep, so ``in_position`` stays
     false until the model has been stepped past the last command.
     """
 
-    def __init__(self, bridge: FmuBridge, dev_id: str) -> None:
+    def __init__(self, bridge: FmuBridge, dev_id: str, axis: int = 0) -> None:
         super().__init__(bridge, dev_id)
+        self.axis = axis
         self.t_command = -1.0
 
     def command(self, name: str, value: Any) -> None:
@@ -117,19 +120,21 @@ class TableBridge(_Bridged):
             b.sync()
             self.t_command = b.rig.t
             p = b.rig.positioners[self.id]
+            k = self.axis + 1
             if name == "mode":
                 mode = {"position": 0, "rate": 1}.get(str(value), 2)
                 if mode == 0:
-                    p.fmu.set(cmd_angle_1=p.angle())
-                p.fmu.set(cmd_mode_1=mode)
+                    p.fmu.set(**{f"cmd_angle_{k}": p.angle(self.axis)})
+                p.fmu.set(**{f"cmd_mode_{k}": mode})
             elif name == "target_angle":
-                p.fmu.set(cmd_mode_1=0, cmd_angle_1=float(value), cmd_rate_1=0.0)
+                p.fmu.set(**{f"cmd_mode_{k}": 0, f"cmd_angle_{k}": float(value),
+                             f"cmd_rate_{k}": 0.0})
             elif name == "target_rate":
-                p.fmu.set(cmd_mode_1=1, cmd_rate_1=float(value))
+                p.fmu.set(**{f"cmd_mode_{k}": 1, f"cmd_rate_{k}": float(value)})
             elif name == "accel_limit":
-                p.fmu.set(cmd_accel_1=abs(float(value)))
+                p.fmu.set(**{f"cmd_accel_{k}": abs(float(value))})
             elif name == "stop":
-                p.fmu.set(cmd_mode_1=2)
+                p.fmu.set(**{f"cmd_mode_{k}": 2})
             else:
                 raise KeyError(name)
 
@@ -139,13 +144,14 @@ class TableBridge(_Bridged):
             b.sync()
             p = b.rig.positioners[self.id]
             if name == "angle":
-                return p.angle()
+                return p.angle(self.axis)
             if name == "rate":
-                return p.rate()
+                return p.rate(self.axis)
             if name == "accel":
                 return 0.0
             if name == "in_position":
-                return float(b.rig.t > self.t_command + 1e-9 and p.settled())
+                return float(b.rig.t > self.t_command + 1e-9
+                             and bool(p.axis_in_position(self.axis)))
         raise KeyError(name)
 
 

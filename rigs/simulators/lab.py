@@ -9,7 +9,9 @@
 
 Each simulator speaks the binding's dialect on 127.0.0.1 (port 0 → a free port, reported in
 ``resources``), with physics chosen by the dialect's kind, replaced per device with
-``physics={id: Physics}`` (e.g. an :class:`~rigs.simulators.physics.FmuPhysics`). The lab
+``physics={id: Physics}`` (e.g. an :class:`~rigs.simulators.physics.FmuPhysics`; a list of them,
+one per axis, for a multi-axis table, like the default physics of a device with ``axes = N``). The
+lab
 always shuts down: context manager, ``atexit``, and a watchdog that closes it when the
 thread that created it ends.
 """
@@ -37,13 +39,18 @@ log = logging.getLogger(__name__)
 _LIVE: "weakref.WeakSet[Lab]" = weakref.WeakSet()
 
 
-def default_physics(spec: DialectSpec, device: Mapping[str, Any]) -> Physics:
-    """Physics for a device from its dialect kind, envelope and optional ``sim`` table (SI)."""
+def default_physics(spec: DialectSpec, device: Mapping[str, Any]) -> Physics | list[Physics]:
+    """Physics for a device from its dialect kind, envelope and optional ``sim`` table (SI);
+    a table with ``axes = N`` gets one axis physics per axis."""
     from rigs.drivers import quantity
 
     sim = dict(device.get("sim", {}))
     env = device.get("envelope", {})
     if spec.kind == "rate_table":
+        axes = device.get("axes", 1)
+        if isinstance(axes, int) and not isinstance(axes, bool) and axes > 1:
+            one = {**device, "axes": 1}
+            return [default_physics(spec, one) for _ in range(axes)]  # type: ignore[misc]
         return RotaryAxisPhysics(rate_max=quantity(env.get("rate", 400 * math.pi / 180)) or math.radians(400),
                                  accel_max=float(sim.get("accel", quantity(env.get("accel", "200 deg/s^2"))
                                                          or math.radians(200))))
@@ -70,6 +77,7 @@ class Lab:
         self._physics, self._factory = dict(physics or {}), physics_factory
         self.servers: dict[str, Any] = {}
         self.hosts: dict[str, PhysicsHost] = {}
+        self.axis_hosts: dict[str, list[PhysicsHost]] = {}  # every axis of a multi-axis table
         self.dialects: dict[str, DialectSpec] = {}
         self._loop: AsyncLoopThread | None = None
         self._closed = False
@@ -98,13 +106,20 @@ class Lab:
         spec = resolve_dialect(binding, f"{self.source}: devices.{dev_id}")
         physics = self._physics.get(dev_id) or (self._factory(dev_id, spec, dev) if self._factory
                                                 else default_physics(spec, dev))
-        host = PhysicsHost(physics, self.clock, max_step=dev.get("sim", {}).get("max_step"))
+        step = dev.get("sim", {}).get("max_step")
+        hosts = [PhysicsHost(ph, self.clock, max_step=step)
+                 for ph in (physics if isinstance(physics, list) else [physics])]
+        host = hosts[0]
         faults = Faults()
         faults.host = host
         port = int(dev.get("sim", {}).get("port", 0))
         if spec.transport in ("scpi", "ascii"):
-            model = {"rate_table": TableDevice, "chamber": ChamberDevice, "dmm": DmmDevice}[spec.kind]
-            server: Any = LineServer(spec, model(spec, host, faults), port=port, name=dev_id)
+            if spec.kind == "rate_table":
+                model: Any = TableDevice(spec, host, faults, hosts=hosts,
+                                         first_axis=int(binding.get("axis", 1)))
+            else:
+                model = {"chamber": ChamberDevice, "dmm": DmmDevice}[spec.kind](spec, host, faults)
+            server: Any = LineServer(spec, model, port=port, name=dev_id)
         elif spec.transport == "modbus":
             if self._loop is None:
                 self._loop = AsyncLoopThread()
@@ -117,6 +132,7 @@ class Lab:
             raise ConfigError(f"{self.source}: devices.{dev_id}: no simulator for {spec.transport!r}")
         self.servers[dev_id] = server.start()
         self.hosts[dev_id], self.dialects[dev_id] = host, spec
+        self.axis_hosts[dev_id] = hosts
 
     def close(self) -> None:
         """Stop every server and release every port (idempotent, thread-safe)."""

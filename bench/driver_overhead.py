@@ -26,7 +26,7 @@ N = 2000
 
 def main() -> None:
     devices = {"t1": {"kind": "rotary_table",
-                      "driver": {"kind": "scpi", "resource": "-", "dialect": "acutrol"}}}
+                      "driver": {"transport": "scpi", "resource": "-", "dialect": "acutrol"}}}
     with Lab.from_config(devices, time_scale=100) as lab:
         table = lab.driver("t1")
         table.enable()
@@ -76,7 +76,7 @@ sequence {
 EXEC_RIG = """
 [devices.odg5]
 kind = "dividing_head"
-driver = { kind = "scpi", dialect = "acutrol", resource = "-" }
+driver = { transport = "scpi", dialect = "acutrol", resource = "-" }
 [devices.odg5.envelope]
 rate = "400 deg/s"
 accel = "2000 deg/s^2"

@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import json
-import re
 import sys
 from typing import Any
 
 from .console import report
 from .errors import ConfigError
 from .tables import read_csv
-from .units import UnitError, unit_info
+from .units import UnitError, split_quantity, unit_info
 
 EXIT_OK, EXIT_ERRORS, EXIT_USAGE = 0, 1, 2
 
@@ -73,16 +72,17 @@ def _value(text: str, where: str) -> Any:
     t = text.strip()
     if t.lower() in ("true", "false"):
         return t.lower() == "true"
-    m = re.fullmatch(r"([-+]?(\d+(\.\d*)?|\.\d+)([eE][-+]?\d+)?)\s*(.*)", t)
-    if not m:
+    q = split_quantity(t)
+    if q is None:
         return t
-    if not m.group(5):
-        return float(m.group(1))
+    value, unit = q
+    if not unit:
+        return value
     try:
-        info = unit_info(m.group(5))
+        info = unit_info(unit)
     except UnitError:
-        raise ConfigError(f"{where}: unknown unit '{m.group(5)}'") from None
-    return float(m.group(1)) * info.factor + info.offset
+        raise ConfigError(f"{where}: unknown unit '{unit}'") from None
+    return value * info.factor + info.offset
 
 
 

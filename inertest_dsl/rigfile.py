@@ -9,51 +9,29 @@ from __future__ import annotations
 import hashlib
 import re
 import tomllib
+import warnings
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, \
+    model_validator
 
+from . import catalogue
 from .errors import ConfigError
-from .units import UnitError, dims_of_dimension, unit_info
+from .units import UnitError, dims_of_dimension, split_quantity, unit_info
 
-DEVICE_KINDS = ("dividing_head", "rotary_table", "table_1axis", "table_2axis", "table_3axis",
-                "rate_table", "centrifuge", "shaker", "vibro_centrifuge", "shock_machine",
-                "helmholtz", "rocking_stand", "acoustic", "climatic_chamber", "power_supply",
-                "daq", "voltmeter", "ambient_monitor", "accelerometer", "imu", "gyro")
-
-POSITIONER_KINDS = {"dividing_head", "rotary_table", "table_1axis", "table_2axis", "table_3axis",
-                    "rate_table"}
-
-# envelope key -> (dimension, "range" | "max")
-ENVELOPE_KEYS: dict[str, tuple[str, str]] = {
-    "angle": ("angle", "range"),
-    "rate": ("angular_rate", "max"),
-    "accel": ("angular_acceleration", "max"),
-    "angle_accuracy": ("angle", "max"),
-    "temperature": ("temperature", "range"),
-    "ramp": ("temperature_rate", "max"),
-    "stability": ("temperature", "max"),
-    "acceleration": ("acceleration", "max"),
-    "radius": ("length", "max"),
-    "frequency": ("frequency", "range"),
-    "force": ("force", "max"),
-    "displacement": ("length", "max"),
-    "field": ("magnetic_field", "max"),
-    "level": ("sound_level", "max"),
-    "sample_rate": ("frequency", "max"),
-    "input_range": ("acceleration", "max"),
-    "rate_range": ("angular_rate", "max"),
-}
+DEVICE_KINDS = catalogue.DEVICE_KINDS
+POSITIONER_KINDS = catalogue.kinds_of_family("positioner")
+ENVELOPE_KEYS = catalogue.ENVELOPE_KEYS
 
 
 def _si(text: Any, dimension: str, where: str) -> float:
     if not isinstance(text, str):
         raise ValueError(f"{where}: expected a quantity string such as \"10 deg/s\", got {text!r}")
-    m = re.fullmatch(r"\s*([-+]?(\d+(\.\d*)?|\.\d+)([eE][-+]?\d+)?)\s*(.*?)\s*", text)
-    if not m:
+    q = split_quantity(text)
+    if q is None:
         raise ValueError(f"{where}: {text!r} is not a number with a unit")
-    value, unit = float(m.group(1)), m.group(5)
+    value, unit = q
     try:
         info = unit_info(unit) if unit else None
     except UnitError:
@@ -101,10 +79,25 @@ class Site(BaseModel):
 
 
 class DriverBinding(BaseModel):
+    """``driver = { transport = "scpi", dialect = "acutrol", resource = "..." }``.
+
+    The dialect says which driver speaks to the device and over which transport; ``transport``
+    states it in the rig file for the reader. ``kind`` is its old name (accepted, with a
+    :class:`RigFileWarning` from :func:`load_rig`).
+    """
+
     model_config = ConfigDict(extra="allow", frozen=True)
-    kind: str
+    transport: Literal[catalogue.TRANSPORTS] | None = None  # type: ignore[valid-type]
     resource: str | None = None
-    dialect: str | None = None
+    dialect: str | dict | None = None
+
+    @model_validator(mode="before")
+    @classmethod
+    def _old_kind(cls, v: Any) -> Any:
+        if isinstance(v, dict) and "kind" in v:  # load_rig has warned with the file's line
+            v = dict(v)
+            v.setdefault("transport", v.pop("kind"))
+        return v
 
 
 class Device(BaseModel):
@@ -137,7 +130,7 @@ class Device(BaseModel):
             if key not in ENVELOPE_KEYS:
                 raise ValueError(f"envelope.{key}: unknown envelope key (known: "
                                  f"{', '.join(sorted(ENVELOPE_KEYS))})")
-            dim, shape = ENVELOPE_KEYS[key]
+            dim, shape = ENVELOPE_KEYS[key].dimension, ENVELOPE_KEYS[key].shape
             if shape == "range":
                 if not (isinstance(val, list) and len(val) == 2):
                     raise ValueError(f"envelope.{key}: expected [min, max], got {val!r}")
@@ -157,14 +150,15 @@ class Device(BaseModel):
             raise ValueError("noise must be a table of channel group = \"sigma unit\"")
         out = {}
         for key, val in v.items():
-            m = re.fullmatch(r"\s*([-+]?(\d+(\.\d*)?|\.\d+)([eE][-+]?\d+)?)\s*(.*?)\s*", str(val))
-            if not m:
+            q = split_quantity(str(val))
+            if q is None:
                 raise ValueError(f"noise.{key}: {val!r} is not a number with a unit")
+            value, unit = q
             try:
-                info = unit_info(m.group(5)) if m.group(5) else None
+                info = unit_info(unit) if unit else None
             except UnitError:
-                raise ValueError(f"noise.{key}: unknown unit {m.group(5)!r}") from None
-            out[key] = float(m.group(1)) * (info.factor if info else 1.0)
+                raise ValueError(f"noise.{key}: unknown unit {unit!r}") from None
+            out[key] = value * (info.factor if info else 1.0)
         return out
 
     @field_validator("settle", mode="before")
@@ -234,13 +228,13 @@ def locate(text: str, keys: tuple[str, ...]) -> int:
         return 0
     if not rest:
         return start + 1
-    key = rest[-1]
-    for i in range(start + 1, len(lines)):
-        ln = lines[i]
-        if re.match(r"^\s*\[", ln) and not re.match(r"^\s*\[\s*" + re.escape(table), ln):
-            break
-        if re.match(r"^\s*" + re.escape(key) + r"\s*=", ln):
-            return i + 1
+    for key in reversed(rest):  # the innermost key, else its table (inline tables)
+        for i in range(start + 1, len(lines)):
+            ln = lines[i]
+            if re.match(r"^\s*\[", ln) and not re.match(r"^\s*\[\s*" + re.escape(table), ln):
+                break
+            if re.match(r"^\s*" + re.escape(key) + r"\s*=", ln):
+                return i + 1
     return start + 1
 
 
@@ -259,6 +253,7 @@ def load_rig(path: str | Path) -> RigFile:
         where = f"{path}:{m.group(1)}" if m else str(path)
         raise ConfigError(f"{where}: not valid TOML: {e}") from None
     data = dict(data)
+    _warn_old_keys(data, str(path), text)
     rig_name = data.pop("name", p.stem)
     try:
         rig = RigFile(name=rig_name, path=str(path), sha256=hashlib.sha256(raw).hexdigest(),
@@ -289,6 +284,23 @@ def load_rig(path: str | Path) -> RigFile:
             raise ConfigError(f"{path}:{line}: roles.{role}: device '{dev_id}' is not defined "
                               f"(devices: {', '.join(sorted(rig.devices)) or 'none'})")
     return rig
+
+
+class RigFileWarning(FutureWarning):
+    """A rig file uses a deprecated spelling (shown to users by default)."""
+
+
+def _warn_old_keys(data: dict, path: str, text: str) -> None:
+    devices = data.get("devices")
+    if not isinstance(devices, dict):
+        return
+    for dev_id, dev in devices.items():
+        driver = dev.get("driver") if isinstance(dev, dict) else None
+        if isinstance(driver, dict) and "kind" in driver:
+            line = locate(text, ("devices", str(dev_id), "driver")) or 1
+            warnings.warn_explicit(f"devices.{dev_id}.driver: 'kind' is the old name of "
+                                   f"'transport' (write transport = {driver['kind']!r})",
+                                   RigFileWarning, path, line)
 
 
 def rig_schema() -> dict:

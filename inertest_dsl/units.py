@@ -178,6 +178,24 @@ def dims_of_dimension(name: str) -> tuple:
     return _key(reg.get_dimensionality(expr)) if expr else ()
 
 
+#: a number and an optional unit, as written in rig files and on the command line
+QUANTITY = re.compile(r"\s*(?P<value>[-+]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?)\s*(?P<unit>.*?)\s*")
+
+
+def split_quantity(text: str) -> tuple[float, str] | None:
+    """``"10 deg/s"`` -> ``(10.0, "deg/s")``; ``"3"`` -> ``(3.0, "")``; not a quantity -> None."""
+    m = QUANTITY.fullmatch(text)
+    return (float(m.group("value")), m.group("unit")) if m else None
+
+
+def temperature_difference(si: float, unit: str) -> float:
+    """A temperature written in degC is read as a difference: 0.3 degC -> 0.3 K.
+
+    ``si`` is the value already converted as an absolute temperature (0.3 degC -> 273.45 K).
+    """
+    return si - 273.15 if unit.strip() == "degC" else si
+
+
 def to_si(value: float, unit: str) -> float:
     """``to_si(10, "deg/h")`` -> 4.848e-5 (rad/s)."""
     u = unit_info(unit)

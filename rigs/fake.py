@@ -23,13 +23,25 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
+from inertest_dsl import catalogue
 from inertest_dsl.errors import CapabilityError, RigError
 from inertest_dsl.rig import SampleBlock
 
-POSITIONER_KINDS = {"rotary_axis", "rate_axis", "dividing_head", "rate_table", "positioner",
-                    "centrifuge", "turntable"}
-CHAMBER_KINDS = {"chamber", "climatic_chamber"}
 IMU_CHANNELS = ["accel_x", "accel_y", "accel_z", "gyro_x", "gyro_y", "gyro_z"]
+
+
+def fake_device_class(kind: str) -> str:
+    """``positioner``, ``chamber`` or ``channel``: which fake stands in for ``kind``.
+
+    ``kind`` is a catalogue device or role kind, or one of those three words. What turns
+    (positioners, centrifuges) is a fake positioner; what is not a chamber is a channel.
+    """
+    if kind in ("positioner", "chamber", "channel"):
+        return kind
+    fam = catalogue.family(kind) or catalogue.family(
+        catalogue.PARAM_TYPES[kind].default_kind if kind in catalogue.PARAM_TYPES else "")
+    return {"positioner": "positioner", "centrifuge": "positioner",
+            "chamber": "chamber"}.get(fam or "", "channel")
 
 
 class FakeClock:
@@ -216,9 +228,9 @@ class FakeRig:
         for role, (dev, kind) in roles.items():
             if dev in self.positioners or dev in self.chambers or dev in self.channels_:
                 pass
-            elif kind in POSITIONER_KINDS:
+            elif fake_device_class(kind) == "positioner":
                 self.positioners[dev] = FakePositioner(self, dev, **opts.get(dev, {}))
-            elif kind in CHAMBER_KINDS:
+            elif fake_device_class(kind) == "chamber":
                 self.chambers[dev] = FakeChamber(self, dev, **opts.get(dev, {}))
             else:
                 self.channels_[dev] = FakeChannel(self, dev, **opts.get(dev, {}))
@@ -232,10 +244,11 @@ class FakeRig:
         options = {k: dict(v) for k, v in kw.pop("options", {}).items()}
         for b in plan.roles:
             o = options.setdefault(b.device, {})
-            if b.chain or b.kind in POSITIONER_KINDS:
+            fake = fake_device_class(b.device_kind)
+            if b.chain or fake == "positioner" or fake_device_class(b.kind) == "positioner":
                 kind = "positioner"
                 o.setdefault("axes", max(len(b.chain), 1))
-            elif b.kind in CHAMBER_KINDS or b.device_kind in CHAMBER_KINDS:
+            elif fake == "chamber" or fake_device_class(b.kind) == "chamber":
                 kind = "chamber"
             else:
                 kind = "channel"
@@ -309,8 +322,6 @@ def open_rig(rigfile: Any, *, seed: int | None = None, truth_file: str | None = 
              time_scale: float = 1.0, build: bool = True,
              on_mount: Callable[[str, np.ndarray], None] | None = None) -> FakeRig:
     """``inertest.rigs`` factory: a FakeRig with one device per device the roles bind."""
-    from inertest_dsl.rigfile import POSITIONER_KINDS as RIGFILE_POSITIONERS
-
     roles: dict[str, tuple[str, str]] = {}
     options: dict[str, dict[str, Any]] = {}
     for role, target in rigfile.roles.items():
@@ -319,13 +330,10 @@ def open_rig(rigfile: Any, *, seed: int | None = None, truth_file: str | None = 
         if dev is None:
             continue
         o = options.setdefault(dev_id, {})
-        if dev.kind in RIGFILE_POSITIONERS or dev.kind in POSITIONER_KINDS:
-            kind = "positioner"
+        kind = fake_device_class(dev.kind)
+        if kind == "positioner":
             o.setdefault("axes", max(dev.axes, 1))
-        elif dev.kind in CHAMBER_KINDS:
-            kind = "chamber"
-        else:
-            kind = "channel"
+        elif kind == "channel":
             o.setdefault("names", list(dev.channels) or
                          (IMU_CHANNELS if dev.kind == "imu" else [channel or "u"]))
         roles[role] = (dev_id, kind)

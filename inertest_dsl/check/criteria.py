@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from .. import ast as A
 from .. import plan as P
-from ..units import UnitError, unit_info
+from ..units import UnitError, temperature_difference, unit_info
 from .values import Evaluator, Q
 
 
@@ -117,7 +117,7 @@ def _validator(c: A.Criterion, vals: list[Q], marg: Q | None, out_dims, out_unit
                 return None
             return ("within_percent", {"nominal": nominal.si, "fraction": tol.si},
                     marg.si if marg else None, True)
-        delta = tol.si - 273.15 if tol.unit.strip() == "degC" else tol.si
+        delta = temperature_difference(tol.si, tol.unit)
         if not dim_ok(tol, c.operands[1]) or (marg is not None and not dim_ok(marg, c.marginal)):
             return None
         return ("within", {"nominal": nominal.si, "tolerance": delta},

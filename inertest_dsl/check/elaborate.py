@@ -1,27 +1,33 @@
-"""Statements -> plan steps: names and scopes, dimensions, procedure calls, loop expansion.
+"""Statements -> plan steps: names and scopes, dimensions, control flow, loop expansion.
 
 The elaborator walks the AST with a static environment. Every value it can compute (quantities,
 loop variables, defaults) becomes an SI float in a step; values only known at run time
 (estimates) stay references. Errors go to the sink with the location of the statement.
+
+The statements are spread along the data flow: control flow and the plain statements here,
+device commands in :mod:`.commands` (the command table), mount/orient and the DUT's pose in
+:mod:`.pose`, procedure calls in :mod:`.calls`. Every emitted step is checked against the
+device envelope and placed on the time line by the rules the command table gives its class.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 
 import numpy as np
 
 from .. import ast as A
+from .. import catalogue
 from .. import plan as P
 from ..rigfile import RigFile
 from ..source import DiagnosticSink, SourceText, Span
+from . import calls, commands, pose
 from .envelope import EnvelopeChecker
 from .library import ProcedureDef
-from .roles import PARAM_ROLE_TYPES
+from .roles import Binding
+from .scope import ResultInfo, Scope, ScopedSink
 from .timing import Timing
-from .values import ALL_TYPES, DIMENSION_TYPES, ROLE_TYPES, Evaluator, Q, ResultRef, RoleRef, \
-    type_name
+from .values import ALL_TYPES, DIMENSION_TYPES, Evaluator, Q, ResultRef, RoleRef, type_name
 
 MAX_STEPS = 200_000
 MAX_REVOLUTION = 120.0  # s: longer revolutions are not rounded (30-imu §2.3 default)
@@ -29,42 +35,11 @@ PREDICATES = {"settled", "in_position", "rate_stable", "soaked", "at_speed", "le
               "field_settled"}
 
 
-class ScopedSink:
-    """Forwards to the method's sink with the source file of the code being elaborated."""
-
-    def __init__(self, sink: DiagnosticSink, source: SourceText) -> None:
-        self.sink, self.source = sink, source
-
-    def error(self, code: str, message: str, span: Span, *notes: str) -> None:
-        self.sink.error(code, message, span, *notes, source=self.source)
-
-    def warning(self, code: str, message: str, span: Span, *notes: str) -> None:
-        self.sink.warning(code, message, span, *notes, source=self.source)
-
-
-@dataclass
-class Scope:
-    env: dict
-    source: SourceText
-    sink: ScopedSink
-    section: str
-    call: int | None = None
-    depth: int = 0
-
-
-@dataclass
-class ResultInfo:
-    procedure: str
-    outputs: dict[str, str]
-    indexed: bool
-    keys: list = field(default_factory=list)
-
-
 class Elaborator:
     """Builds the step lists of a method bound to a rig."""
 
     def __init__(self, method: A.Method, src: SourceText, sink: DiagnosticSink, rig: RigFile,
-                 bindings: dict[str, tuple], procedures: dict[str, ProcedureDef]) -> None:
+                 bindings: dict[str, Binding], procedures: dict[str, ProcedureDef]) -> None:
         self.method, self.src, self.sink, self.rig = method, src, sink, rig
         self.bindings = bindings
         self.procedures = procedures
@@ -72,8 +47,9 @@ class Elaborator:
         self.timing = Timing(rig, bindings)
         self.steps: dict[str, list] = {"setup": [], "sequence": [], "teardown": []}
         self.results: dict[str, ResultInfo] = {}
-        self.calls = 0
+        self.n_calls = 0
         self.mounts: dict[str, tuple[str, np.ndarray]] = {}  # dut -> (role, C_b_p)
+        self.kinematics_cache: dict = {}
         self.count = 0
         self.too_many = False
         self.globals: dict = {}
@@ -92,6 +68,7 @@ class Elaborator:
 
     def emit(self, scope: Scope, span: Span, step_cls, spans: dict | None = None,
              **kw) -> P._Step | None:
+        """Build a step, check it against the envelope and place it on the time line."""
         if self.count >= MAX_STEPS:
             if not self.too_many:
                 scope.sink.error("E254", f"the method expands to more than {MAX_STEPS} steps",
@@ -101,8 +78,10 @@ class Elaborator:
         # the elaborator builds every field from checked values: no per-step validation
         step = step_cls.model_construct(where=self.where(scope, span), section=scope.section,
                                         call=scope.call, **kw)
-        self.envelope.check(step, span, scope.sink, spans or {})
-        step = self.timing.place(step)
+        rules = commands.STEP_RULES.get(step_cls, commands.NO_RULES)
+        if rules.envelope is not None:
+            self.envelope.check(step, rules.envelope, span, scope.sink, spans)
+        step = self.timing.place(step, rules.timing)
         self.steps[scope.section].append(step)
         self.count += 1
         return step
@@ -121,6 +100,13 @@ class Elaborator:
             scope.sink.error("E220", f"'{name}' is a {type_name(v)}, not a rig role", span)
         return None
 
+    def axis_index(self, role: str, name: str, s, scope: Scope) -> int | None:
+        return pose.axis_index(self, role, name, s, scope)
+
+    def call(self, c: A.Call, scope: Scope, target: str | None, index):
+        """Elaborate a procedure call (see :func:`.calls.call`)."""
+        return calls.call(self, c, scope, target, index)
+
     # ------------------------------------------------------------ blocks
     def block(self, block: A.Block | None, scope: Scope) -> None:
         if block is None:
@@ -131,8 +117,7 @@ class Elaborator:
             self.stmt(stmt, scope)
 
     def stmt(self, s: A.Stmt, scope: Scope) -> None:
-        handler = getattr(self, "_" + type(s).__name__.lower())
-        handler(s, scope)
+        _HANDLERS[type(s)](self, s, scope)
 
     def _assign(self, s: A.Assign, scope: Scope) -> None:
         if isinstance(s.value, A.Call):
@@ -143,7 +128,7 @@ class Elaborator:
                 if iv is not None and index is None:
                     scope.sink.error("E201", f"a result index must be a quantity, number or "
                                              f"string, got {type_name(iv)}", s.index.span)
-            outputs = self.call(s.value, scope, target=s.name, index=index)
+            outputs = calls.call(self, s.value, scope, target=s.name, index=index)
             if outputs is None:
                 scope.env[s.name] = None
                 return
@@ -165,7 +150,7 @@ class Elaborator:
         scope.env[s.name] = v
 
     def _callstmt(self, s: A.CallStmt, scope: Scope) -> None:
-        self.call(s.call, scope, target=None, index=None)
+        calls.call(self, s.call, scope, target=None, index=None)
 
     def _for(self, s: A.For, scope: Scope) -> None:
         ev = self.ev(scope)
@@ -286,7 +271,8 @@ class Elaborator:
                                          f"{type_name(v)}", arg.span)
         if role is None or d is None:
             return
-        if role.kind not in ("voltmeter", "daq", "channel", "imu", "accelerometer", "gyro"):
+        kind = catalogue.kind(role.kind)
+        if kind is None or not kind.records:
             scope.sink.error("E221", f"role '{role.role}' ({role.kind}) cannot record; record "
                                      "from a channel role", s.span)
             return
@@ -298,7 +284,7 @@ class Elaborator:
             seconds = max(1, math.ceil(seconds / rev - 1e-9)) * rev
         self.emit(scope, s.span, P.Record, role=role.role, channel=s.channel, seconds=seconds,
                   interval=every.si if every is not None else None, series=s.series,
-                  label=s.label, tags=tags, nominal=self.nominal_kinematics(seconds))
+                  label=s.label, tags=tags, nominal=pose.nominal_kinematics(self, seconds))
 
     def revolution_period(self) -> float | None:
         """Period of the table carrying the DUT when it turns in rate mode, else None."""
@@ -316,7 +302,7 @@ class Elaborator:
         self.emit(scope, s.span, P.Prompt, text=s.text, confirm=True)
 
     def _during(self, s: A.During, scope: Scope) -> None:
-        self._devicecmd(s.cmd, scope)
+        commands.device_command(self, s.cmd, scope)
         self.block(s.body, scope)
         role = scope.env.get(s.cmd.role)
         if isinstance(role, RoleRef):
@@ -327,165 +313,22 @@ class Elaborator:
                            s.span)
         self.block(s.body, scope)
 
-    # mount, orient and device commands live in statements.py (mixed in below)
-    from .statements import (_axis_index, _devicecmd, _mount, _orient, _platform_dir,  # noqa
-                             _spin, nominal_kinematics)
-
-    # ------------------------------------------------------------ calls
-    def call(self, c: A.Call, scope: Scope, target: str | None,
-             index) -> tuple[str, dict] | None:
-        pdef = self.procedures.get(c.callee)
-        if pdef is None:
-            import difflib
-
-            close = difflib.get_close_matches(c.callee, list(self.procedures), n=1, cutoff=0.6)
-            hint = f"; did you mean '{close[0]}'?" if close else ""
-            scope.sink.error("E210", f"unknown procedure '{c.callee}'{hint}", c.callee_span)
-            return None
-        proc = pdef.proc
-        outputs = {o.name: o.unit for o in proc.outputs}
-        ev = self.ev(scope)
-        first = c.args[0] if c.args else None
-        if first is not None and first.name is None:
-            v0 = ev.eval(first.value, scope.env)
-            if isinstance(v0, ResultRef):
-                return self._derive(c, proc, v0, scope, target, index, outputs)
-        bound = self.bind_args(c, proc, scope, pdef.source)
-        if bound is None:
-            return (proc.id, outputs)
-        if scope.depth > 16:
-            scope.sink.error("E258", f"procedure calls nest deeper than 16 at '{c.callee}'",
-                             c.span)
-            return None
-        self.calls += 1
-        cid = self.calls
-        params = {k: (v.si if isinstance(v, Q) else [x.si for x in v] if isinstance(v, list)
-                      and all(isinstance(x, Q) for x in v) else v)
-                  for k, v in bound.items()
-                  if isinstance(v, (Q, str, bool)) or (isinstance(v, list)
-                                                       and all(isinstance(x, Q) for x in v))}
-        self.emit(scope, c.span, P.BeginCall, id=cid, procedure=proc.id,
-                  estimator=proc.estimator, target=target, index=index, params=params)
-        inner = Scope(env={**self.globals_env(), **bound}, source=pdef.source,
-                      sink=ScopedSink(self.sink, pdef.source), section=scope.section, call=cid,
-                      depth=scope.depth + 1)
-        self.block(proc.body, inner)
-        self.emit(scope, c.span, P.EndCall, id=cid)
-        return (proc.id, outputs)
-
-    def _derive(self, c: A.Call, proc: A.Procedure, src_ref: ResultRef, scope: Scope,
-                target: str | None, index, outputs: dict) -> tuple[str, dict]:
-        ev = self.ev(scope)
-        declared = {p.name: p for p in proc.params}
-        params: dict = {}
-        for arg in c.args[1:]:
-            if arg.name is None:
-                scope.sink.error("E213", f"'{proc.id}' over results takes named options after "
-                                         "the results", arg.span)
-                continue
-            p = declared.get(arg.name)
-            if p is None:
-                scope.sink.error("E211", f"'{proc.id}' has no parameter '{arg.name}' (has: "
-                                         f"{', '.join(declared) or 'none'})", arg.span)
-                continue
-            v = ev.expect(arg.value, scope.env, p.type.name, f"'{arg.name}'")
-            if isinstance(v, Q):
-                params[arg.name] = v.si
-            elif isinstance(v, (str, bool)):
-                params[arg.name] = v
-        if not proc.estimator:
-            scope.sink.error("E216", f"procedure '{proc.id}' declares no estimator", c.span)
-        else:
-            self.emit(scope, c.span, P.Derive, estimator=proc.estimator, source=src_ref.name,
-                      target=target or "_", index=index, params=params)
-        return (proc.id, outputs)
-
-    def bind_args(self, c: A.Call, proc: A.Procedure, scope: Scope,
-                  proc_src: SourceText) -> dict | None:
-        ev = self.ev(scope)
-        declared = list(proc.params)
-        by_name = {p.name: p for p in declared}
-        given: dict[str, tuple[A.Arg, object]] = {}
-        ok = True
-        positional = True
-        for i, arg in enumerate(c.args):
-            if arg.name is None:
-                if not positional:
-                    scope.sink.error("E213", "a positional argument after named ones", arg.span)
-                    ok = False
-                    continue
-                if i >= len(declared):
-                    scope.sink.error("E213", f"'{proc.id}' takes {len(declared)} parameters, got "
-                                             f"more", arg.span)
-                    ok = False
-                    continue
-                name = declared[i].name
-            else:
-                positional = False
-                name = arg.name
-                if name not in by_name:
-                    import difflib
-
-                    close = difflib.get_close_matches(name, list(by_name), n=1, cutoff=0.6)
-                    hint = f"; did you mean '{close[0]}'?" if close else ""
-                    scope.sink.error("E211", f"'{proc.id}' has no parameter '{name}'{hint}",
-                                     arg.span)
-                    ok = False
-                    continue
-            if name in given:
-                scope.sink.error("E214", f"parameter '{name}' given twice", arg.span)
-                ok = False
-                continue
-            given[name] = (arg, ev.eval(arg.value, scope.env))
-        out: dict = {}
-        psink = ScopedSink(self.sink, proc_src)
-        rejected = not ok  # a misnamed or misplaced argument is likely the "missing" one
-        for p in declared:
-            if p.name in given:
-                arg, v = given[p.name]
-                if v is None:
-                    ok = False
-                    continue
-                v = self.conform_param(p, v, arg.span, scope.sink)
-            elif p.default is not None:
-                v = Evaluator(psink).eval(p.default, {**self.globals_env(), **out})  # type: ignore[arg-type]
-                v = self.conform_param(p, v, p.span, psink) if v is not None else None
-            else:
-                if not rejected:
-                    scope.sink.error("E212", f"'{proc.id}' needs parameter '{p.name}' "
-                                             f"({p.type.text()})", c.span)
-                ok = False
-                continue
-            if v is None:
-                ok = False
-            out[p.name] = v
-        return out if ok else None
-
-    def conform_param(self, p: A.ParamDecl, v, span: Span, sink) -> object:
-        t = p.type.name
-        if t in ROLE_TYPES:
-            if not isinstance(v, RoleRef):
-                sink.error("E215", f"parameter '{p.name}' needs a {t} role, got {type_name(v)}",
-                           span)
-                return None
-            if v.kind not in PARAM_ROLE_TYPES.get(t, set()):
-                sink.error("E215", f"parameter '{p.name}' needs a {t}, but role '{v.role}' is a "
-                                   f"{v.kind}", span)
-                return None
-            return v
-        elem = p.type.arg.name if p.type.arg else None
-        return Evaluator(sink).conform(v, t, span, f"parameter '{p.name}'", elem)
-
-    def globals_env(self) -> dict:
-        """Method parameters and roles: what a procedure's defaults may refer to."""
-        return dict(self.globals)
-
 
 class _Missing:
     pass
 
 
 _MISSING = _Missing()
+
+#: statement class -> handler(elaborator, statement, scope)
+_HANDLERS = {
+    A.Assign: Elaborator._assign, A.CallStmt: Elaborator._callstmt, A.For: Elaborator._for,
+    A.If: Elaborator._if, A.Wait: Elaborator._wait, A.WaitUntil: Elaborator._waituntil,
+    A.Record: Elaborator._record, A.Prompt: Elaborator._prompt,
+    A.Confirm: Elaborator._confirm, A.During: Elaborator._during,
+    A.Parallel: Elaborator._parallel, A.DeviceCmd: commands.device_command,
+    A.Mount: pose.mount, A.Orient: pose.orient,
+}
 
 
 def check_type_ref(t: A.TypeRef, sink) -> None:

@@ -1,109 +1,131 @@
-"""Envelope check of every commanded value against the bound device (E204–E209)."""
+"""Envelope check of every commanded value against the bound device (E204–E209).
+
+:class:`EnvelopeChecker` finds the device bound to a step's role and hands an
+:class:`EnvelopeCheck` to the step's envelope rule (one function per verb below, chosen by the
+command table); a rule names the envelope key it compares with and the operand the caret marks.
+"""
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 from .. import plan as P
-from ..rigfile import Device, RigFile
+from ..rigfile import RigFile
 from ..source import Span
 from ..units import display
+from .roles import Binding
+
+
+@dataclass
+class EnvelopeCheck:
+    """One step against one device envelope: what a rule needs to report a violation."""
+
+    rig: RigFile
+    sink: object
+    role: str
+    device_id: str
+    env: dict
+    whole: Span
+    spans: dict
+
+    def span(self, operand: str | None) -> Span:
+        return self.spans.get(operand, self.whole) if operand else self.whole
+
+    def where(self, key: str) -> str:
+        return self.rig.where("devices", self.device_id, key)
+
+    def limit(self, code: str, what: str, value: float, dim: str, key: str,
+              operand: str | None = None, kind: str = "limit") -> None:
+        """Report ``value`` above the envelope maximum ``key`` (the caller compared)."""
+        self.sink.error(code, f"{what} {display(value, dim)} exceeds the {kind} "
+                              f"{display(self.env[key], dim)} of role '{self.role}' (device "
+                              f"'{self.device_id}' in {self.where(key)})", self.span(operand))
+
+    def range(self, code: str, what: str, value: float, dim: str, key: str,
+              operand: str | None = None) -> None:
+        """Report ``value`` outside the envelope range ``key``."""
+        lo, hi = self.env[key]
+        if not (lo - 1e-12 <= value <= hi + 1e-12):
+            self.sink.error(code, f"{what} {display(value, dim)} is outside the range "
+                                  f"[{display(lo, dim)}, {display(hi, dim)}] of role "
+                                  f"'{self.role}' (device '{self.device_id}' in "
+                                  f"{self.where(key)})", self.span(operand))
 
 
 class EnvelopeChecker:
     """Compares steps with ``[devices.X.envelope]``; messages name the limit and the rig line."""
 
-    def __init__(self, rig: RigFile, bindings: dict[str, tuple]) -> None:
+    def __init__(self, rig: RigFile, bindings: dict[str, Binding]) -> None:
         self.rig = rig
         self.bindings = bindings
 
-    def _device(self, role: str) -> tuple[str, Device] | None:
-        b = self.bindings.get(role)
+    def check(self, step: P._Step, rule, whole: Span, sink, spans: dict | None = None) -> None:
+        """Check one step with its envelope ``rule``; ``spans`` maps operands to their spans."""
+        b = self.bindings.get(getattr(step, "role", None))  # type: ignore[arg-type]
         if b is None:
-            return None
-        return b[1], self.rig.devices[b[1]]
-
-    def _limit(self, sink, code: str, what: str, value: float, dim: str, limit: float, key: str,
-               role: str, dev_id: str, span: Span, kind: str = "limit") -> None:
-        where = self.rig.where("devices", dev_id, key)
-        sink.error(code, f"{what} {display(value, dim)} exceeds the {kind} {display(limit, dim)} "
-                         f"of role '{role}' (device '{dev_id}' in {where})", span)
-
-    def _range(self, sink, code: str, what: str, value: float, dim: str, rng, key: str, role: str,
-               dev_id: str, span: Span) -> None:
-        lo, hi = rng
-        if not (lo - 1e-12 <= value <= hi + 1e-12):
-            where = self.rig.where("devices", dev_id, key)
-            sink.error(code, f"{what} {display(value, dim)} is outside the range "
-                             f"[{display(lo, dim)}, {display(hi, dim)}] of role '{role}' "
-                             f"(device '{dev_id}' in {where})", span)
-
-    def check(self, step: P._Step, whole: Span, sink, spans: dict | None = None) -> None:
-        """Check one step; ``spans`` maps operand names to their spans for the caret."""
-        spans = spans or {}
-        role = getattr(step, "role", None)
-        if role is None:
             return
-        found = self._device(role)
-        if found is None:
+        env = b.device.envelope
+        if not env:
             return
-        dev_id, dev = found
-        env = dev.envelope
-        if isinstance(step, P.MoveAxis):
-            if "angle" in env:
-                self._range(sink, "E205", "angle", step.angle, "angle", env["angle"], "angle",
-                            role, dev_id, spans.get("angle", whole))
-            if step.rate is not None and "rate" in env and abs(step.rate) > env["rate"] + 1e-15:
-                self._limit(sink, "E204", "rate", abs(step.rate), "angular_rate", env["rate"],
-                            "rate", role, dev_id, spans.get("rate", whole), "rate limit")
-        elif isinstance(step, P.SetRate):
-            if "rate" in env and abs(step.rate) > env["rate"] + 1e-15:
-                self._limit(sink, "E204", "rate", abs(step.rate), "angular_rate", env["rate"],
-                            "rate", role, dev_id, spans.get("rate", whole), "rate limit")
-        elif isinstance(step, P.Spin):
-            span = whole
-            if "acceleration" in env and "radius" in env:
-                a = step.rate ** 2 * env["radius"]
-                if a > env["acceleration"] + 1e-9:
-                    self._limit(sink, "E206", "centripetal acceleration", a, "acceleration",
-                                env["acceleration"], "acceleration", role, dev_id, span)
-            if "rate" in env and abs(step.rate) > env["rate"]:
-                self._limit(sink, "E204", "rate", abs(step.rate), "angular_rate", env["rate"],
-                            "rate", role, dev_id, span, "rate limit")
-        elif isinstance(step, P.SetTemperature):
-            if "temperature" in env:
-                self._range(sink, "E207", "temperature", step.setpoint, "temperature",
-                            env["temperature"], "temperature", role, dev_id,
-                            spans.get("setpoint", whole))
-            if step.ramp is not None and "ramp" in env and step.ramp > env["ramp"] + 1e-15:
-                self._limit(sink, "E208", "ramp", step.ramp, "temperature_rate", env["ramp"],
-                            "ramp", role, dev_id, spans.get("ramp", whole), "ramp limit")
-        elif isinstance(step, P.Excite):
-            self._excite(step, env, role, dev_id, whole, sink)
+        rule(EnvelopeCheck(self.rig, sink, b.role, b.device_id, env, whole, spans or {}), step)
 
-    def _excite(self, step: P.Excite, env, role: str, dev_id: str, span: Span, sink) -> None:
-        p = step.params
-        for key in ("frequency", "f_start", "f_stop"):
-            f = p.get(key)
-            if isinstance(f, float) and "frequency" in env:
-                self._range(sink, "E209", "frequency", f, "frequency", env["frequency"],
-                            "frequency", role, dev_id, span)
-        amp = p.get("amplitude")
-        if isinstance(amp, float) and "acceleration" in env:
-            peak = amp * (math.sqrt(2) if p.get("qualifier") == "rms" else 1.0)
-            peak = peak / 2 if p.get("qualifier") == "pkpk" else peak
-            if peak > env["acceleration"] + 1e-9:
-                self._limit(sink, "E209", "acceleration amplitude", peak, "acceleration",
-                            env["acceleration"], "acceleration", role, dev_id, span)
-        peak = p.get("peak")
-        if isinstance(peak, float) and "acceleration" in env and peak > env["acceleration"]:
-            self._limit(sink, "E209", "shock peak", peak, "acceleration", env["acceleration"],
-                        "acceleration", role, dev_id, span)
-        fld = p.get("field")
-        if isinstance(fld, float) and "field" in env and abs(fld) > env["field"]:
-            self._limit(sink, "E209", "field", abs(fld), "magnetic_field", env["field"], "field",
-                        role, dev_id, span)
-        lvl = p.get("level")
-        if isinstance(lvl, float) and "level" in env and lvl > env["level"]:
-            self._limit(sink, "E209", "sound level", lvl, "sound_level", env["level"], "level",
-                        role, dev_id, span)
+
+# ---------------------------------------------------------------- rules, one per verb
+
+def move(c: EnvelopeCheck, step: P.MoveAxis) -> None:
+    env = c.env
+    if "angle" in env:
+        c.range("E205", "angle", step.angle, "angle", "angle", "angle")
+    if step.rate is not None and "rate" in env and abs(step.rate) > env["rate"] + 1e-15:
+        c.limit("E204", "rate", abs(step.rate), "angular_rate", "rate", "rate", "rate limit")
+
+
+def rate(c: EnvelopeCheck, step: P.SetRate) -> None:
+    if "rate" in c.env and abs(step.rate) > c.env["rate"] + 1e-15:
+        c.limit("E204", "rate", abs(step.rate), "angular_rate", "rate", "rate", "rate limit")
+
+
+def spin(c: EnvelopeCheck, step: P.Spin) -> None:
+    env = c.env
+    if "acceleration" in env and "radius" in env:
+        a = step.rate ** 2 * env["radius"]
+        if a > env["acceleration"] + 1e-9:
+            c.limit("E206", "centripetal acceleration", a, "acceleration", "acceleration")
+    if "rate" in env and abs(step.rate) > env["rate"]:
+        c.limit("E204", "rate", abs(step.rate), "angular_rate", "rate", None, "rate limit")
+
+
+def temperature(c: EnvelopeCheck, step: P.SetTemperature) -> None:
+    env = c.env
+    if "temperature" in env:
+        c.range("E207", "temperature", step.setpoint, "temperature", "temperature", "setpoint")
+    if step.ramp is not None and "ramp" in env and step.ramp > env["ramp"] + 1e-15:
+        c.limit("E208", "ramp", step.ramp, "temperature_rate", "ramp", "ramp", "ramp limit")
+
+
+def excite(c: EnvelopeCheck, step: P.Excite) -> None:
+    """Shaker, coil and acoustic commands: each parameter against its envelope key."""
+    env, p = c.env, step.params
+    for key in ("frequency", "f_start", "f_stop"):
+        f = p.get(key)
+        if isinstance(f, float) and "frequency" in env:
+            c.range("E209", "frequency", f, "frequency", "frequency")
+    amp = p.get("amplitude")
+    if isinstance(amp, float) and "acceleration" in env:
+        peak = amp * (math.sqrt(2) if p.get("qualifier") == "rms" else 1.0)
+        peak = peak / 2 if p.get("qualifier") == "pkpk" else peak
+        if peak > env["acceleration"] + 1e-9:
+            c.limit("E209", "acceleration amplitude", peak, "acceleration", "acceleration")
+    peak = p.get("peak")
+    if isinstance(peak, float) and "acceleration" in env and peak > env["acceleration"]:
+        c.limit("E209", "shock peak", peak, "acceleration", "acceleration")
+    fld = p.get("field")
+    if isinstance(fld, float) and "field" in env and abs(fld) > env["field"]:
+        c.limit("E209", "field", abs(fld), "magnetic_field", "field")
+    lvl = p.get("level")
+    if isinstance(lvl, float) and "level" in env and lvl > env["level"]:
+        c.limit("E209", "sound level", lvl, "sound_level", "level")
+
+
+__all__ = ["EnvelopeCheck", "EnvelopeChecker", "excite", "move", "rate", "spin", "temperature"]

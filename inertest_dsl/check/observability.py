@@ -39,10 +39,10 @@ def predicted_u(A: np.ndarray, names, records: list[P.Record], rig, elab) -> dic
     sig = []
     for r in records:
         b = elab.bindings.get(r.role)
-        dev = rig.devices.get(b[1]) if b else None
+        dev = b.device if b else None
         if dev is None or not dev.noise:
             return {}
-        group = r.channel or b[3] or next(iter(dev.noise))
+        group = r.channel or b.channel or next(iter(dev.noise))
         sigma = dev.noise.get(group) or dev.noise.get(group.split("_")[0])
         fs = r.interval and 1.0 / r.interval or dev.envelope.get("sample_rate")
         if sigma is None or not fs:

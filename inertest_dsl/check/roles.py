@@ -1,58 +1,42 @@
-"""Role kinds, the commands each supports, and binding of method roles to rig devices."""
+"""Binding of method roles to rig devices (E230–E233); role kinds come from the catalogue."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from .. import ast as A
-from ..rigfile import RigFile
+from .. import catalogue as C
+from ..rigfile import Device, RigFile
 from ..source import DiagnosticSink
 
-POSITIONERS = {"rotary_table", "dividing_head", "table_1axis", "table_2axis", "table_3axis",
-               "rate_table"}
-RATE_CAPABLE = {"rotary_table", "table_1axis", "table_2axis", "table_3axis", "rate_table"}
-CHANNELS = {"voltmeter", "daq", "channel", "imu", "accelerometer", "gyro"}
-SHAKERS = {"shaker", "vibro_centrifuge", "shock_machine"}
 
-# method role kind -> device kinds that can fill it
-ROLE_KINDS: dict[str, set[str]] = {
-    "rotary_table": POSITIONERS, "dividing_head": {"dividing_head", "rotary_table", "table_1axis"},
-    "table_1axis": {"table_1axis", "rotary_table", "rate_table"}, "rate_table": RATE_CAPABLE,
-    "table_2axis": {"table_2axis", "table_3axis"}, "table_3axis": {"table_3axis"},
-    "climatic_chamber": {"climatic_chamber"}, "centrifuge": {"centrifuge", "vibro_centrifuge"},
-    "shaker": SHAKERS, "vibro_centrifuge": {"vibro_centrifuge"}, "shock_machine": {"shock_machine"},
-    "helmholtz": {"helmholtz"}, "acoustic": {"acoustic"}, "rocking_stand": {"rocking_stand"},
-    "power_supply": {"power_supply"}, "ambient_monitor": {"ambient_monitor"},
-    "voltmeter": CHANNELS, "daq": CHANNELS, "channel": CHANNELS, "imu": CHANNELS,
-}
+@dataclass(frozen=True)
+class Binding:
+    """A method role bound to a rig device (``meter = "ak10.u"``)."""
 
-# command verb -> role kinds that accept it
-COMMAND_KINDS: dict[str, set[str]] = {
-    "move": POSITIONERS, "rate": RATE_CAPABLE, "stop": POSITIONERS | {"centrifuge"},
-    "spin": {"centrifuge", "vibro_centrifuge"},
-    "sine": SHAKERS, "sweep": SHAKERS, "random": SHAKERS, "shock": SHAKERS | {"shock_machine"},
-    "off": SHAKERS | {"helmholtz", "acoustic", "shock_machine"},
-    "field": {"helmholtz"}, "level": {"acoustic"},
-    "temperature": {"climatic_chamber"}, "soak": {"climatic_chamber"},
-}
+    role: str
+    role_kind: str  # as declared in the method (``dividing_head``, ``channel``)
+    device_id: str
+    device: Device
+    channel: str | None = None
 
-# procedure parameter type -> role kinds it accepts
-PARAM_ROLE_TYPES: dict[str, set[str]] = {
-    "rotary_axis": POSITIONERS, "positioner": POSITIONERS, "rate_axis": RATE_CAPABLE,
-    "channel": CHANNELS, "chamber": {"climatic_chamber"}, "centrifuge": {"centrifuge"},
-    "shaker": SHAKERS, "coils": {"helmholtz"}, "acoustic": {"acoustic"},
-    "role": set(ROLE_KINDS),
-}
+    @property
+    def device_kind(self) -> str:
+        return self.device.kind
 
 
-def bind_roles(roles: tuple[A.Role, ...], rig: RigFile, sink: DiagnosticSink) -> dict[str, tuple]:
-    """Check every declared role is bound to a device that can fill it (E230–E232).
+def bind_roles(roles: tuple[A.Role, ...], rig: RigFile,
+               sink: DiagnosticSink) -> dict[str, Binding]:
+    """Check every declared role is bound to a device that can fill it (E230–E233).
 
-    Returns role -> (kind, device id, device kind, channel or None) for the bound roles.
+    Returns role name -> :class:`Binding` for the roles that are bound.
     """
-    out: dict[str, tuple] = {}
+    known = C.role_kinds()
+    out: dict[str, Binding] = {}
     for role in roles:
-        if role.kind not in ROLE_KINDS:
+        if role.kind not in known:
             sink.error("E233", f"unknown role kind '{role.kind}' for role '{role.name}' (known: "
-                               f"{', '.join(sorted(ROLE_KINDS))})", role.span)
+                               f"{', '.join(sorted(known))})", role.span)
             continue
         target = rig.roles.get(role.name)
         if target is None:
@@ -61,7 +45,7 @@ def bind_roles(roles: tuple[A.Role, ...], rig: RigFile, sink: DiagnosticSink) ->
             continue
         dev_id, _, channel = target.partition(".")
         dev = rig.devices[dev_id]
-        if dev.kind not in ROLE_KINDS[role.kind]:
+        if dev.kind not in C.devices_for_role(role.kind):
             sink.error("E231", f"role '{role.name}' needs a {role.kind}, but device '{dev_id}' "
                                f"({rig.where('devices', dev_id)}) is a {dev.kind}", role.span)
             continue
@@ -79,5 +63,55 @@ def bind_roles(roles: tuple[A.Role, ...], rig: RigFile, sink: DiagnosticSink) ->
                     sink.error("E232", f"role '{role.name}' needs a {want} spindle, device "
                                        f"'{dev_id}' has a {have} one "
                                        f"({rig.where('devices', dev_id)})", arg.span)
-        out[role.name] = (role.kind, dev_id, dev.kind, channel or None)
+        out[role.name] = Binding(role.name, role.kind, dev_id, dev, channel or None)
     return out
+
+
+def synthetic_rig(roles: tuple[A.Role, ...]) -> RigFile:
+    """Without a rig file: one envelope-free device per role, so names and units still check."""
+    devices, bind = {}, {}
+    for r in roles:
+        kind = C.kind(r.kind)
+        if kind is None or not kind.role_kind and r.kind not in C.ALIASES:
+            continue  # an unknown kind is reported by bind_roles
+        axes = next((int(a.value.value) for a in r.args if a.name == "axes"
+                     and isinstance(a.value, A.Number)), 1)
+        spindle = next((a.value.name for a in r.args if a.name == "spindle"
+                        and isinstance(a.value, A.Var)), None)
+        try:
+            devices[r.name] = Device(kind=kind.name, axes=axes, spindle=spindle)
+        except Exception:  # bad axes or spindle: bind_roles and the checks report them
+            continue
+        bind[r.name] = r.name
+    return RigFile(name="(no rig file)", devices=devices, roles=bind, path="(no rig file)")
+
+
+def role_kind_for(param_type: str, rig: RigFile | None) -> str:
+    """The role kind to assume for a procedure parameter of ``param_type`` in a library file."""
+    if rig is not None:
+        for dev in rig.devices.values():
+            kind = C.kind(dev.kind)
+            if kind is not None and (kind.role_kind if param_type == "role"
+                                     else param_type in kind.param_types):
+                return dev.kind if kind.role_kind else param_type
+    p = C.PARAM_TYPES.get(param_type)
+    return p.default_kind if p is not None else "daq"
+
+
+def bind_by_kind(roles: tuple[A.Role, ...], rig: RigFile) -> RigFile:
+    """Bind each procedure role to the rig's first device that can fill it."""
+    bind = {}
+    for r in roles:
+        target = rig.roles.get(r.name)
+        if target is None:
+            fits = C.devices_for_role(r.kind)
+            for tgt in rig.roles.values():
+                if rig.devices[tgt.split(".", 1)[0]].kind in fits:
+                    target = tgt
+                    break
+        if target is not None:
+            bind[r.name] = target
+    return rig.model_copy(update={"roles": bind})
+
+
+__all__ = ["Binding", "bind_by_kind", "bind_roles", "role_kind_for", "synthetic_rig"]

@@ -1,4 +1,9 @@
-"""Duration estimate of every step, and the static state it needs (angles, rates, setpoints)."""
+"""Duration estimate of every step, and the static state it needs (angles, rates, setpoints).
+
+:class:`Timing` keeps the commanded state of each role and places steps on the time line; the
+duration of a step comes from its timing rule (one function per verb or statement below, chosen
+by the command table).
+"""
 
 from __future__ import annotations
 
@@ -6,6 +11,7 @@ import math
 
 from .. import plan as P
 from ..rigfile import RigFile
+from .roles import Binding
 
 DEFAULT_RATE = math.radians(10.0)  # rad/s, when neither the method nor the rig gives one
 DEFAULT_ACCEL = math.radians(20.0)  # rad/s^2
@@ -26,7 +32,7 @@ def move_time(distance: float, rate: float, accel: float) -> float:
 class Timing:
     """Places steps on an estimated time line and keeps the commanded state of each role."""
 
-    def __init__(self, rig: RigFile, bindings: dict[str, tuple]) -> None:
+    def __init__(self, rig: RigFile, bindings: dict[str, Binding]) -> None:
         self.rig, self.bindings = rig, bindings
         self.t = 0.0
         self.angles: dict[str, list[float]] = {}
@@ -35,25 +41,28 @@ class Timing:
         self.air: dict[str, float] = {}
         self.ramp: dict[str, float] = {}
 
-    def _env(self, role: str) -> dict:
+    def env(self, role: str) -> dict:
         b = self.bindings.get(role)
-        return self.rig.devices[b[1]].envelope if b else {}
+        return b.device.envelope if b else {}
 
-    def _settle(self, role: str) -> float:
+    def settle(self, role: str) -> float:
         b = self.bindings.get(role)
-        s = self.rig.devices[b[1]].settle if b else None
-        return s or 0.0
+        return (b.device.settle if b else None) or 0.0
 
     def axes(self, role: str) -> int:
         b = self.bindings.get(role)
-        return self.rig.devices[b[1]].axes if b else 1
+        return b.device.axes if b else 1
 
-    def _state(self, role: str) -> tuple[list[float], list[float]]:
+    def state(self, role: str) -> tuple[list[float], list[float]]:
+        """Commanded angles and rates of each axis of ``role`` (mutable, rad and rad/s)."""
         n = max(self.axes(role), 1)
         return (self.angles.setdefault(role, [0.0] * n), self.rates.setdefault(role, [0.0] * n))
 
-    def place(self, step):
-        d = self.duration(step)
+    _state = state  # the name the pose code used before
+
+    def place(self, step, rule):
+        """Give ``step`` its estimated duration (from ``rule``) and start time."""
+        d = rule(self, step) if rule is not None else 0.0
         # the step is fresh from Elaborator.emit and not shared yet: fill in its estimates in
         # place rather than copying the frozen model (hot path)
         step.__dict__["duration"] = d
@@ -61,50 +70,73 @@ class Timing:
         self.t += d
         return step
 
-    def duration(self, step) -> float:
-        if isinstance(step, P.MoveAxis):
-            env = self._env(step.role)
-            angles, rates = self._state(step.role)
-            ax = min(step.axis, len(angles) - 1)
-            rate = step.rate or env.get("rate") or DEFAULT_RATE
-            accel = env.get("accel") or DEFAULT_ACCEL
-            spin_down = abs(rates[ax]) / accel
-            d = move_time(step.angle - angles[ax], rate, accel) + spin_down
-            angles[ax], rates[ax] = step.angle, 0.0
-            return d + self._settle(step.role)
-        if isinstance(step, P.SetRate):
-            env = self._env(step.role)
-            _, rates = self._state(step.role)
-            ax = min(step.axis, len(rates) - 1)
-            accel = env.get("accel") or DEFAULT_ACCEL
-            d = abs(step.rate - rates[ax]) / accel
-            rates[ax] = step.rate
-            return d + self._settle(step.role) + (step.hold or 0.0)
-        if isinstance(step, P.StopAxis):
-            env = self._env(step.role)
-            _, rates = self._state(step.role)
-            accel = env.get("accel") or DEFAULT_ACCEL
-            d = max((abs(r) for r in rates), default=0.0) / accel
-            rates[:] = [0.0] * len(rates)
-            return d
-        if isinstance(step, P.Spin):
-            return (step.hold or 0.0) + 30.0
-        if isinstance(step, P.SetTemperature):
-            self.setpoint[step.role] = step.setpoint
-            self.ramp[step.role] = step.ramp or self._env(step.role).get("ramp") or DEFAULT_RAMP
-            return 0.0
-        if isinstance(step, P.SoakUntilStable):
-            T0 = self.air.get(step.role, DEFAULT_T)
-            T1 = self.setpoint.get(step.role, T0)
-            ramp = self.ramp.get(step.role, DEFAULT_RAMP)
-            self.air[step.role] = T1
-            return abs(T1 - T0) / ramp + step.window
-        if isinstance(step, P.Wait):
-            return step.seconds
-        if isinstance(step, P.WaitUntil):
-            return min(step.timeout, max(self._settle(step.role), 1.0))
-        if isinstance(step, P.Record):
-            return step.seconds
-        if isinstance(step, P.Excite):
-            return step.hold or 0.0
-        return 0.0
+
+# ---------------------------------------------------------------- rules, one per verb
+
+def move(t: Timing, step: P.MoveAxis) -> float:
+    env = t.env(step.role)
+    angles, rates = t.state(step.role)
+    ax = min(step.axis, len(angles) - 1)
+    rate = step.rate or env.get("rate") or DEFAULT_RATE
+    accel = env.get("accel") or DEFAULT_ACCEL
+    spin_down = abs(rates[ax]) / accel
+    d = move_time(step.angle - angles[ax], rate, accel) + spin_down
+    angles[ax], rates[ax] = step.angle, 0.0
+    return d + t.settle(step.role)
+
+
+def rate(t: Timing, step: P.SetRate) -> float:
+    env = t.env(step.role)
+    _, rates = t.state(step.role)
+    ax = min(step.axis, len(rates) - 1)
+    accel = env.get("accel") or DEFAULT_ACCEL
+    d = abs(step.rate - rates[ax]) / accel
+    rates[ax] = step.rate
+    return d + t.settle(step.role) + (step.hold or 0.0)
+
+
+def stop(t: Timing, step: P.StopAxis) -> float:
+    env = t.env(step.role)
+    _, rates = t.state(step.role)
+    accel = env.get("accel") or DEFAULT_ACCEL
+    d = max((abs(r) for r in rates), default=0.0) / accel
+    rates[:] = [0.0] * len(rates)
+    return d
+
+
+def spin(t: Timing, step: P.Spin) -> float:
+    return (step.hold or 0.0) + 30.0
+
+
+def temperature(t: Timing, step: P.SetTemperature) -> float:
+    t.setpoint[step.role] = step.setpoint
+    t.ramp[step.role] = step.ramp or t.env(step.role).get("ramp") or DEFAULT_RAMP
+    return 0.0
+
+
+def soak(t: Timing, step: P.SoakUntilStable) -> float:
+    T0 = t.air.get(step.role, DEFAULT_T)
+    T1 = t.setpoint.get(step.role, T0)
+    ramp = t.ramp.get(step.role, DEFAULT_RAMP)
+    t.air[step.role] = T1
+    return abs(T1 - T0) / ramp + step.window
+
+
+def hold(t: Timing, step) -> float:
+    """Exciters: the commanded hold time."""
+    return step.hold or 0.0
+
+
+def wait(t: Timing, step: P.Wait) -> float:
+    return step.seconds
+
+
+def wait_until(t: Timing, step: P.WaitUntil) -> float:
+    return min(step.timeout, max(t.settle(step.role), 1.0))
+
+
+def record(t: Timing, step: P.Record) -> float:
+    return step.seconds
+
+
+__all__ = ["DEFAULT_ACCEL", "DEFAULT_RAMP", "DEFAULT_RATE", "DEFAULT_T", "Timing", "move_time"]

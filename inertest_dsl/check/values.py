@@ -6,15 +6,15 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from .. import ast as A
+from ..catalogue import PARAM_TYPES
 from ..source import DiagnosticSink, Span
-from ..units import UnitError, dims_of_dimension, unit_info
+from ..units import UnitError, dims_of_dimension, temperature_difference, unit_info
 
 DIMENSION_TYPES = ("time", "angle", "angular_rate", "angular_acceleration", "acceleration",
                    "velocity", "length", "temperature", "temperature_rate", "frequency",
                    "voltage", "current", "magnetic_field", "pressure", "force", "mass", "power",
                    "sweep_rate", "level", "sound_level", "humidity")
-ROLE_TYPES = {"rotary_axis", "rate_axis", "positioner", "channel", "chamber", "centrifuge",
-              "shaker", "coils", "acoustic", "role"}
+ROLE_TYPES = set(PARAM_TYPES)  # procedure parameter types that take a rig role
 SCALAR_TYPES = {"int", "number", "ratio", "string", "bool", "quantity", "results", "estimate",
                 "dimensionless", "temperature_difference"}
 ALL_TYPES = set(DIMENSION_TYPES) | ROLE_TYPES | SCALAR_TYPES | {"list"}
@@ -252,8 +252,8 @@ class Evaluator:
             return v
         if type_ == "temperature_difference":  # 0.5 K or 0.5 degC: a difference either way
             if isinstance(v, Q) and v.dims == dims_of_dimension("temperature"):
-                return Q(v.si - 273.15, v.dims, "temperature", "K") if v.unit.strip() == "degC" \
-                    else v
+                return Q(temperature_difference(v.si, v.unit), v.dims, "temperature", "K") \
+                    if v.unit.strip() == "degC" else v
             what_got = type_name(v) if not isinstance(v, Q) else a_dim(v.dim)
             self.sink.error("E201", f"{what} must be a temperature difference, got {what_got}",
                             span)

@@ -22,6 +22,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from inertest_dsl.catalogue import DIALECT_CLASSES, TRANSPORTS
 from inertest_dsl.errors import ConfigError
 from rigs.dialects.units import check_unit
 
@@ -154,8 +155,8 @@ class DialectSpec(_Strict):
     """A vendor dialect. See the module docstring and ``docs/rig-files.md``."""
 
     name: str
-    kind: Literal["rate_table", "chamber", "dmm", "imu"]
-    transport: Literal["scpi", "ascii", "modbus", "udp"]
+    kind: Literal[DIALECT_CLASSES]  # type: ignore[valid-type]  # the device class
+    transport: Literal[TRANSPORTS]  # type: ignore[valid-type]
     verified: bool
     source: str
     notes: str = ""

@@ -11,24 +11,21 @@
 
 from __future__ import annotations
 
-import re
 from typing import Any
 
 from inertest_dsl.errors import ConfigError
+from inertest_dsl.units import split_quantity
 from rigs.dialects import resolve_dialect
 from rigs.dialects.units import UNITS, to_si
-
-_Q = re.compile(r"^\s*([-+]?[0-9.]+(?:[eE][-+]?\d+)?)\s*(\S*)\s*$")
-
 
 def quantity(text: Any) -> float | None:
     """``"400 deg/s"`` -> SI float (units of ``rigs.dialects.units``); numbers pass through."""
     if isinstance(text, (int, float)):
         return float(text)
-    m = _Q.match(str(text))
-    if m is None or (m.group(2) and m.group(2) not in UNITS):
+    q = split_quantity(str(text))
+    if q is None or (q[1] and q[1] not in UNITS):
         return None
-    return to_si(float(m.group(1)), m.group(2) or None)
+    return to_si(q[0], q[1] or None)
 
 
 def _envelope(device: dict[str, Any]) -> dict[str, Any]:

@@ -25,7 +25,7 @@ gravity = "9.8107 m/s^2"
 kind = "dividing_head"
 spindle = "horizontal"
 fmu = "positioner"
-driver = { kind = "scpi", dialect = "acutrol", resource = "TCPIP::127.0.0.1::1::SOCKET" }
+driver = { transport = "scpi", dialect = "acutrol", resource = "TCPIP::127.0.0.1::1::SOCKET" }
 [devices.odg5.envelope]
 angle = ["-720 deg", "720 deg"]
 rate = "30 deg/s"
@@ -39,7 +39,7 @@ name = "two-path imu"
 kind = "imu"
 fmu = "imu_triads"
 truth = "{REPO}/rigs/truth/imu_nominal.toml"
-driver = {{ kind = "udp", dialect = "xsens-mti", resource = "udp://127.0.0.1:1" }}
+driver = {{ transport = "udp", dialect = "xsens-mti", resource = "udp://127.0.0.1:1" }}
 
 [roles]
 head = "odg5"
@@ -52,7 +52,7 @@ name = "two-path thermal"
 [devices.ch1]
 kind = "climatic_chamber"
 fmu = "climatic_chamber"
-driver = {{ kind = "ascii", dialect = "thermotron", resource = "TCPIP::127.0.0.1::1::SOCKET" }}
+driver = {{ transport = "ascii", dialect = "thermotron", resource = "TCPIP::127.0.0.1::1::SOCKET" }}
 safe_temperature = "25 degC"
 [devices.ch1.parameters]
 par_tau_out = 20.0
@@ -64,7 +64,7 @@ ramp = "5 K/min"
 [devices.dmm1]
 kind = "accelerometer"
 fmu = "accel_single_axis"
-driver = {{ kind = "scpi", dialect = "keysight-344xx", resource = "TCPIP::127.0.0.1::1::SOCKET" }}
+driver = {{ transport = "scpi", dialect = "keysight-344xx", resource = "TCPIP::127.0.0.1::1::SOCKET" }}
 channels = ["u"]
 [devices.dmm1.parameters]
 k1 = 0.10197162

@@ -20,7 +20,7 @@ SCALE = 200.0
 
 def _device(dialect: str) -> dict:
     kind = "modbus" if dialect in MODBUS else "scpi"
-    binding = {"kind": kind, "dialect": dialect}
+    binding = {"transport": kind, "dialect": dialect}
     binding["address" if kind == "modbus" else "resource"] = (
         {"host": "10.0.0.9", "port": 502, "device_id": 1} if kind == "modbus"
         else "TCPIP::10.0.0.9::5025::SOCKET")

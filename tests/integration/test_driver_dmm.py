@@ -22,7 +22,7 @@ def signal(t: float) -> float:
 
 @pytest.fixture
 def lab():
-    devices = {"dmm": {"kind": "daq", "driver": {"kind": "scpi", "resource": "TCPIP::10.0.0.7::5025::SOCKET",
+    devices = {"dmm": {"kind": "daq", "driver": {"transport": "scpi", "resource": "TCPIP::10.0.0.7::5025::SOCKET",
                                                  "dialect": "keysight-344xx", "channel": "ax"}}}
     with Lab.from_config(devices, time_scale=SCALE, physics={"dmm": dmm_physics(signal)}) as lab:
         yield lab

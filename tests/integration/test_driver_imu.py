@@ -26,7 +26,7 @@ def test_frame_round_trip_and_checksum() -> None:
 
 @pytest.fixture
 def lab():
-    devices = {"imu": {"kind": "imu", "driver": {"kind": "udp", "resource": "udp://10.0.0.8:5000", "dialect": "xsens-mti"}}}
+    devices = {"imu": {"kind": "imu", "driver": {"transport": "udp", "resource": "udp://10.0.0.8:5000", "dialect": "xsens-mti"}}}
     with Lab.from_config(devices, time_scale=SCALE) as lab:
         yield lab
     assert all(port_is_closed(r) for r in lab.resources.values())

@@ -20,7 +20,7 @@ SCALE = 100.0
 def lab(request: pytest.FixtureRequest):
     devices = {"t1": {"kind": "rotary_table",
                       "envelope": {"rate": "400 deg/s", "accel": "200 deg/s^2", "angle": ["-720 deg", "720 deg"]},
-                      "driver": {"kind": "scpi", "resource": "TCPIP::10.0.0.5::9888::SOCKET",
+                      "driver": {"transport": "scpi", "resource": "TCPIP::10.0.0.5::9888::SOCKET",
                                  "dialect": request.param}}}
     with Lab.from_config(devices, time_scale=SCALE) as lab:
         yield lab

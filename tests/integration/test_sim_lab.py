@@ -35,7 +35,7 @@ def test_lab_serves_every_dialect_on_loopback_and_closes() -> None:
                                   and "identify" in load_dialect(n).commands])
 def test_raw_pyvisa_identify(name: str) -> None:
     d = load_dialect(name)
-    devices = {"x": {"kind": d.kind, "driver": {"kind": "scpi", "resource": "-", "dialect": name}}}
+    devices = {"x": {"kind": d.kind, "driver": {"transport": "scpi", "resource": "-", "dialect": name}}}
     rm = pyvisa.ResourceManager("@py")
     with Lab.from_config(devices) as lab:
         inst = rm.open_resource(lab.resources["x"], read_termination=d.io.read_termination,
@@ -47,7 +47,7 @@ def test_raw_pyvisa_identify(name: str) -> None:
 
 def test_acutrol_wire_format_has_the_reply_prefix() -> None:
     d = load_dialect("acutrol")
-    devices = {"t": {"kind": "rotary_table", "driver": {"kind": "scpi", "resource": "-", "dialect": "acutrol"}}}
+    devices = {"t": {"kind": "rotary_table", "driver": {"transport": "scpi", "resource": "-", "dialect": "acutrol"}}}
     rm = pyvisa.ResourceManager("@py")
     with Lab.from_config(devices) as lab:
         inst = rm.open_resource(lab.resources["t"], read_termination="\r\n", write_termination="\r\n", timeout=2000)
@@ -61,7 +61,7 @@ def test_serve_prints_resources_and_lab_dies_with_its_owner() -> None:
     holder: dict = {}
 
     def owner() -> None:
-        holder["lab"] = serve({"t": {"kind": "rotary_table", "driver": {"kind": "scpi", "resource": "-", "dialect": "acutrol"}}},
+        holder["lab"] = serve({"t": {"kind": "rotary_table", "driver": {"transport": "scpi", "resource": "-", "dialect": "acutrol"}}},
                               time_scale=10, block=False, out=lines.append)
 
     th = threading.Thread(target=owner)

@@ -1,0 +1,162 @@
+"""Procedure calls: arguments bound to parameters, the body elaborated in its own scope.
+
+A call of a procedure brackets the steps of its body with ``BeginCall``/``EndCall`` (the
+executor feeds the records in between to the procedure's estimator); a call whose first
+argument is a result (``thermal.accel_linear(cal, ...)``) derives new results (``Derive``).
+"""
+
+from __future__ import annotations
+
+import difflib
+
+from .. import ast as A
+from .. import catalogue
+from .. import plan as P
+from ..source import SourceText, Span
+from .scope import Scope, ScopedSink
+from .values import ROLE_TYPES, Evaluator, Q, ResultRef, RoleRef, type_name
+
+
+def call(elab, c: A.Call, scope: Scope, target: str | None,
+         index) -> tuple[str, dict] | None:
+    """Elaborate a procedure call; returns (procedure id, outputs) or None after an error."""
+    pdef = elab.procedures.get(c.callee)
+    if pdef is None:
+        close = difflib.get_close_matches(c.callee, list(elab.procedures), n=1, cutoff=0.6)
+        hint = f"; did you mean '{close[0]}'?" if close else ""
+        scope.sink.error("E210", f"unknown procedure '{c.callee}'{hint}", c.callee_span)
+        return None
+    proc = pdef.proc
+    outputs = {o.name: o.unit for o in proc.outputs}
+    ev = elab.ev(scope)
+    first = c.args[0] if c.args else None
+    if first is not None and first.name is None:
+        v0 = ev.eval(first.value, scope.env)
+        if isinstance(v0, ResultRef):
+            return _derive(elab, c, proc, v0, scope, target, index, outputs)
+    bound = bind_args(elab, c, proc, scope, pdef.source)
+    if bound is None:
+        return (proc.id, outputs)
+    if scope.depth > 16:
+        scope.sink.error("E258", f"procedure calls nest deeper than 16 at '{c.callee}'",
+                         c.span)
+        return None
+    elab.n_calls += 1
+    cid = elab.n_calls
+    params = {k: (v.si if isinstance(v, Q) else [x.si for x in v] if isinstance(v, list)
+                  and all(isinstance(x, Q) for x in v) else v)
+              for k, v in bound.items()
+              if isinstance(v, (Q, str, bool)) or (isinstance(v, list)
+                                                   and all(isinstance(x, Q) for x in v))}
+    elab.emit(scope, c.span, P.BeginCall, id=cid, procedure=proc.id,
+              estimator=proc.estimator, target=target, index=index, params=params)
+    inner = Scope(env={**elab.globals, **bound}, source=pdef.source,
+                  sink=ScopedSink(elab.sink, pdef.source), section=scope.section, call=cid,
+                  depth=scope.depth + 1)
+    elab.block(proc.body, inner)
+    elab.emit(scope, c.span, P.EndCall, id=cid)
+    return (proc.id, outputs)
+
+
+def _derive(elab, c: A.Call, proc: A.Procedure, src_ref: ResultRef, scope: Scope,
+            target: str | None, index, outputs: dict) -> tuple[str, dict]:
+    ev = elab.ev(scope)
+    declared = {p.name: p for p in proc.params}
+    params: dict = {}
+    for arg in c.args[1:]:
+        if arg.name is None:
+            scope.sink.error("E213", f"'{proc.id}' over results takes named options after "
+                                     "the results", arg.span)
+            continue
+        p = declared.get(arg.name)
+        if p is None:
+            scope.sink.error("E211", f"'{proc.id}' has no parameter '{arg.name}' (has: "
+                                     f"{', '.join(declared) or 'none'})", arg.span)
+            continue
+        v = ev.expect(arg.value, scope.env, p.type.name, f"'{arg.name}'")
+        if isinstance(v, Q):
+            params[arg.name] = v.si
+        elif isinstance(v, (str, bool)):
+            params[arg.name] = v
+    if not proc.estimator:
+        scope.sink.error("E216", f"procedure '{proc.id}' declares no estimator", c.span)
+    else:
+        elab.emit(scope, c.span, P.Derive, estimator=proc.estimator, source=src_ref.name,
+                  target=target or "_", index=index, params=params)
+    return (proc.id, outputs)
+
+
+def bind_args(elab, c: A.Call, proc: A.Procedure, scope: Scope,
+              proc_src: SourceText) -> dict | None:
+    ev = elab.ev(scope)
+    declared = list(proc.params)
+    by_name = {p.name: p for p in declared}
+    given: dict[str, tuple[A.Arg, object]] = {}
+    ok = True
+    positional = True
+    for i, arg in enumerate(c.args):
+        if arg.name is None:
+            if not positional:
+                scope.sink.error("E213", "a positional argument after named ones", arg.span)
+                ok = False
+                continue
+            if i >= len(declared):
+                scope.sink.error("E213", f"'{proc.id}' takes {len(declared)} parameters, got "
+                                         f"more", arg.span)
+                ok = False
+                continue
+            name = declared[i].name
+        else:
+            positional = False
+            name = arg.name
+            if name not in by_name:
+                close = difflib.get_close_matches(name, list(by_name), n=1, cutoff=0.6)
+                hint = f"; did you mean '{close[0]}'?" if close else ""
+                scope.sink.error("E211", f"'{proc.id}' has no parameter '{name}'{hint}",
+                                 arg.span)
+                ok = False
+                continue
+        if name in given:
+            scope.sink.error("E214", f"parameter '{name}' given twice", arg.span)
+            ok = False
+            continue
+        given[name] = (arg, ev.eval(arg.value, scope.env))
+    out: dict = {}
+    psink = ScopedSink(elab.sink, proc_src)
+    rejected = not ok  # a misnamed or misplaced argument is likely the "missing" one
+    for p in declared:
+        if p.name in given:
+            arg, v = given[p.name]
+            if v is None:
+                ok = False
+                continue
+            v = conform_param(p, v, arg.span, scope.sink)
+        elif p.default is not None:
+            v = Evaluator(psink).eval(p.default, {**elab.globals, **out})  # type: ignore[arg-type]
+            v = conform_param(p, v, p.span, psink) if v is not None else None
+        else:
+            if not rejected:
+                scope.sink.error("E212", f"'{proc.id}' needs parameter '{p.name}' "
+                                         f"({p.type.text()})", c.span)
+            ok = False
+            continue
+        if v is None:
+            ok = False
+        out[p.name] = v
+    return out if ok else None
+
+
+def conform_param(p: A.ParamDecl, v, span: Span, sink) -> object:
+    t = p.type.name
+    if t in ROLE_TYPES:
+        if not isinstance(v, RoleRef):
+            sink.error("E215", f"parameter '{p.name}' needs a {t} role, got {type_name(v)}",
+                       span)
+            return None
+        if v.kind not in catalogue.roles_for_param(t):
+            sink.error("E215", f"parameter '{p.name}' needs a {t}, but role '{v.role}' is a "
+                               f"{v.kind}", span)
+            return None
+        return v
+    elem = p.type.arg.name if p.type.arg else None
+    return Evaluator(sink).conform(v, t, span, f"parameter '{p.name}'", elem)

@@ -32,7 +32,7 @@ gravity = "9.8107 m/s^2"
 kind = "table_2axis"
 axes = 2
 fmu = "positioner"
-driver = {{ kind = "scpi", dialect = "acutrol", resource = "TCPIP::127.0.0.1::1::SOCKET" }}
+driver = {{ transport = "scpi", dialect = "acutrol", resource = "TCPIP::127.0.0.1::1::SOCKET" }}
 [devices.table.envelope]
 angle = ["-720 deg", "720 deg"]
 rate = "30 deg/s"
@@ -41,7 +41,7 @@ accel = "60 deg/s^2"
 [devices.ch1]
 kind = "climatic_chamber"
 fmu = "climatic_chamber"
-driver = {{ kind = "ascii", dialect = "thermotron", resource = "TCPIP::127.0.0.1::1::SOCKET" }}
+driver = {{ transport = "ascii", dialect = "thermotron", resource = "TCPIP::127.0.0.1::1::SOCKET" }}
 safe_temperature = "25 degC"
 [devices.ch1.envelope]
 temperature = ["-70 degC", "100 degC"]
@@ -51,7 +51,7 @@ ramp = "5 K/min"
 kind = "accelerometer"
 fmu = "accel_single_axis"
 truth = "{REPO}/rigs/truth/ak10_nominal.toml"
-driver = {{ kind = "scpi", dialect = "keysight-344xx", resource = "TCPIP::127.0.0.1::1::SOCKET" }}
+driver = {{ transport = "scpi", dialect = "keysight-344xx", resource = "TCPIP::127.0.0.1::1::SOCKET" }}
 channels = ["u"]
 
 [roles]

@@ -96,6 +96,8 @@ class ParameterDoc(BaseModel):
 class EstimateDoc(BaseModel):
     target: str
     index: float | str | None = None
+    index_unit: str | None = None  # SI unit of a quantity index (K for cal[25 degC])
+    index_in_method_unit: str | None = None  # the same index as the method writes it: "25 degC"
     procedure: str
     parameters: list[ParameterDoc]
     covariance: list[list[float]] | None = None

@@ -166,6 +166,9 @@ def build_parser() -> argparse.ArgumentParser:
         cli_run.add_commands(sub)
     except ImportError:  # execution spine not installed
         pass
+    from . import cli_resume
+
+    cli_resume.add_commands(sub)
     return p
 
 

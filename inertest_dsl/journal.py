@@ -34,7 +34,8 @@ from .documents import Document, Reading, RunStart, RunStop
 from .errors import ConfigError
 
 JOURNAL = "journal.jsonl"
-PLAN_FILE = "plan.json"
+PLAN_FILE = "plan.json"  # the plan being run, so a journal alone makes a record
+SOURCES_FILE = "sources.json"  # hashes of the method, rig and procedure files at RunStart
 RAW_DIR = "raw"
 RAW_INDEX = "raw.h5"
 _DOC = TypeAdapter(Document)
@@ -55,6 +56,16 @@ def context_unit(name: str) -> str:
     """Unit of a context series: ``angle:odg5:0`` -> rad, ``T_dut`` -> K, ``f_x`` -> m/s^2."""
     head = name.split(":", 1)[0].split("_", 1)[0]
     return _CONTEXT_UNITS.get(head, "unknown")
+
+
+def _jsonable(x: Any) -> Any:
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    if isinstance(x, np.generic):
+        return x.item()
+    if isinstance(x, bytes):
+        return x.decode("utf-8", "backslashreplace")
+    return str(x)
 
 
 def _fsync_dir(path: Path) -> None:
@@ -127,9 +138,9 @@ class Journal:
             return  # no RunStart seen: nothing to journal into
         if isinstance(doc, Reading) and doc.block is not None:
             self._write_raw(doc)
-        line = json.loads(doc.model_dump_json())
+        line = doc.model_dump()  # python mode: NaN stays NaN (JSON mode would make it null)
         line["journal_utc"] = time.time()
-        self._f.write(json.dumps(line, separators=(",", ":")) + "\n")
+        self._f.write(json.dumps(line, separators=(",", ":"), default=_jsonable) + "\n")
         self._f.flush()
         if self._due() or isinstance(doc, (RunStart, RunStop)):
             os.fsync(self._f.fileno())
@@ -155,7 +166,14 @@ class Journal:
         tmp = self.folder.with_name(f".{self.folder.name}.tmp")
         tmp.mkdir()
         if self.plan is not None:
+            from .record_build import procedure_files
+
             write_atomic(tmp / PLAN_FILE, self.plan.model_dump_json().encode("utf-8"))
+            sources = {"method": {"path": self.plan.method_file,
+                                  "sha256": self.plan.method_sha256},
+                       "rig": {"path": self.plan.rig_file, "sha256": self.plan.rig_sha256},
+                       "procedure_files": procedure_files(self.plan)}
+            write_atomic(tmp / SOURCES_FILE, json.dumps(sources, indent=2).encode("utf-8"))
         self._f = open(tmp / JOURNAL, "a", encoding="utf-8")
         self._pending_rename = tmp
 

@@ -36,6 +36,7 @@ class RunState:
 
     segments: list[Segment] = field(default_factory=list)
     steps: dict[int, StepDone] = field(default_factory=dict)
+    restores: list[StepDone] = field(default_factory=list)  # steps a resume re-established
     readings: dict[int, Reading] = field(default_factory=dict)
     prompts: list[PromptAnswered] = field(default_factory=list)
     estimates: dict[tuple, EstimateDone] = field(default_factory=dict)  # (target, index) -> doc
@@ -50,7 +51,9 @@ class RunState:
             return
         seg = self.segments[-1]
         seg.last_utc = max(seg.last_utc, utc)
-        if isinstance(doc, StepDone):
+        if isinstance(doc, StepDone) and doc.op.startswith("restore:"):
+            self.restores.append(doc)  # numbered like the last step they follow
+        elif isinstance(doc, StepDone):
             self.steps[doc.n] = doc
             if doc.status == "done":
                 seg.last_step = max(seg.last_step, doc.n)
@@ -81,28 +84,41 @@ class RunState:
     def status(self) -> str:
         return self.stop.status if self.stop is not None else "interrupted"
 
-    @property
-    def done_steps(self) -> int:
-        """Steps 1..k all done (the point a resume continues from)."""
+    def done_steps(self, limit: int | None = None) -> int:
+        """Steps 1..k all done, k <= ``limit`` (the point a resume continues from)."""
         k = 0
-        while k + 1 in self.steps and self.steps[k + 1].status == "done":
+        while (limit is None or k < limit) and k + 1 in self.steps \
+                and self.steps[k + 1].status == "done":
             k += 1
         return k
 
     def interruptions(self) -> list[dict[str, Any]]:
-        """Where each segment but the last one ended without a RunStop, and when it resumed."""
+        """Each stretch that ended before the run did (killed, aborted), and its resume."""
         out = []
-        for seg, nxt in zip(self.segments, self.segments[1:]):
-            if seg.stop is not None:
-                continue
-            out.append({"after_step": seg.last_step, "last_document_utc": seg.last_utc,
-                        "resumed_utc": nxt.start.start_utc,
-                        "resumed_from_step": nxt.start.resumed_from_step})
-        if self.segments and self.segments[-1].stop is None:
-            seg = self.segments[-1]
-            out.append({"after_step": seg.last_step, "last_document_utc": seg.last_utc,
-                        "resumed_utc": None, "resumed_from_step": None})
+        for k, seg in enumerate(self.segments):
+            nxt = self.segments[k + 1] if k + 1 < len(self.segments) else None
+            if nxt is None and seg.stop is not None:
+                break  # the run's own end, not an interruption
+            if seg.stop is None:
+                how = "killed: the journal ends without a RunStop"
+            else:
+                how = f"{seg.stop.status}: {seg.stop.fault}"
+            out.append({"after_step": seg.last_step, "how": how,
+                        "at_utc": _iso(seg.stop.stop_utc if seg.stop else seg.last_utc),
+                        "resumed_utc": _iso(nxt.start.start_utc) if nxt else None,
+                        "resumed_from_step": nxt.start.resumed_from_step if nxt else None})
         return out
+
+
+def _iso(t: float | None) -> str | None:
+    from datetime import datetime, timezone
+
+    return None if t is None else datetime.fromtimestamp(t, timezone.utc).isoformat()
+
+
+def sequence_steps(plan: P.Plan) -> int:
+    """Steps a resume can continue after: setup and sequence (teardown always runs)."""
+    return len(plan.setup) + len(plan.sequence)
 
 
 def _key(index: Any) -> Any:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import getpass
 import hashlib
+import json
 import math
 import time
 import uuid
@@ -27,7 +28,7 @@ from . import record_build as B
 from .documents import (CriterionDoc, EstimateDoc, ParameterDoc, RunStart,  # noqa: F401
                         estimate_doc)
 from .errors import ConfigError
-from .journal import JOURNAL, PLAN_FILE, RAW_INDEX, JournalContents, read_journal, write_atomic
+from .journal import JOURNAL, PLAN_FILE, RAW_INDEX, SOURCES_FILE, JournalContents, read_journal, write_atomic
 from .plan import Plan
 
 
@@ -136,9 +137,9 @@ def build(state: B.RunState, plan: Plan, folder: Path,
         actual.update(B.label_actual(stop.conditions, plan.conditions))
     steps, trace = [], []
     for n in sorted(state.steps):
-        s = state.steps[n].model_dump(exclude={"run_id", "kind", "transactions"})
-        steps.append(s)
-        trace.extend(state.steps[n].transactions)
+        for s in [state.steps[n]] + [r for r in state.restores if r.n == n]:
+            steps.append(s.model_dump(exclude={"run_id", "kind", "transactions"}))
+            trace.extend(s.transactions)
     if stop is not None:
         trace.extend(stop.transactions)
     wall = sum((seg.stop.wall if seg.stop is not None else seg.last_utc - seg.start.start_utc)
@@ -148,7 +149,7 @@ def build(state: B.RunState, plan: Plan, folder: Path,
     raw = sorted(folder.glob("raw/record_*.h5"))
     record = RecordDoc(
         run_id=start.run_id, simulated=simulated, interpreter=f"inertest {__version__}",
-        method={**method, "text": plan.method_text, "procedure_files": B.procedure_files(plan)},
+        method={**method, "text": plan.method_text, "procedure_files": procedure_files(folder, plan)},
         rig={"file": plan.rig_file, "sha256": plan.rig_sha256,
              "roles": [r.model_dump() for r in plan.roles]},
         dut=dut, personnel=[{"name": operator or start.operator or getpass.getuser(),
@@ -158,7 +159,8 @@ def build(state: B.RunState, plan: Plan, folder: Path,
                     "actual": actual},
         seed=start.seed, truth=start.truth, status=status,
         fault=stop.fault if stop is not None else
-        f"interrupted after step {state.done_steps} of {start.n_steps} (no RunStop in the journal)",
+        f"interrupted after step {state.done_steps(B.sequence_steps(plan))} of {start.n_steps} "
+        "(the journal ends without a RunStop)",
         virtual_time_s=t_virtual, wall_time_s=wall, steps=steps,
         prompts=[p.model_dump(exclude={"run_id", "kind"}) for p in state.prompts],
         raw_data=FileRef(path=RAW_INDEX, sha256=_sha(folder / RAW_INDEX))
@@ -168,6 +170,14 @@ def build(state: B.RunState, plan: Plan, folder: Path,
         interruptions=state.interruptions(), transactions=trace,
         equipment=start.equipment)
     return record, results
+
+
+def procedure_files(folder: Path, plan: Plan) -> list[dict[str, Any]]:
+    """The procedure files' hashes as the journal took them at RunStart (else hashed now)."""
+    try:
+        return json.loads((folder / SOURCES_FILE).read_text(encoding="utf-8"))["procedure_files"]
+    except (OSError, ValueError, KeyError):
+        return B.procedure_files(plan)
 
 
 def write_files(record: RecordDoc, results: ResultsDoc, folder: Path) -> None:
@@ -214,6 +224,42 @@ class RecordWriter:
         write_files(*build(self.state, self.plan, self.folder, self.operator), self.folder)
         self.written = self.folder
         return self.folder
+
+
+class RunFolderWriter:
+    """Subscriber that keeps a run folder: the journal as the run goes, the record at its end.
+
+    The folder is ``out/RUN_ID``, created at ``RunStart`` (``folder`` is None before). Dry runs
+    (a simulated RunStart) fsync the journal every 0.5 s, real runs after every document.
+
+    Parameters
+    ----------
+    plan : Plan
+        The plan being run.
+    out : path
+        Where run folders go.
+    keep_raw : bool
+        Write the raw samples of every record step (``raw/``).
+    """
+
+    def __init__(self, plan: Plan, out: str | Path, *, keep_raw: bool = True,
+                 operator: str | None = None) -> None:
+        self.plan, self.out, self.keep_raw, self.operator = plan, Path(out), keep_raw, operator
+        self.folder: Path | None = None
+        self._subs: list[Any] = []
+
+    def __call__(self, doc: Any) -> None:
+        from .journal import Journal
+
+        if isinstance(doc, RunStart) and self.folder is None:
+            self.folder = self.out / doc.run_id
+            journal = Journal.for_plan(self.folder, self.plan,
+                                       fsync_interval=0.5 if doc.simulated else 0.0)
+            self._subs = [journal, RecordWriter(self.folder, self.plan, operator=self.operator)]
+        if not self.keep_raw and getattr(doc, "block", None) is not None:
+            doc = doc.model_copy(update={"block": None})
+        for sub in self._subs:
+            sub(doc)
 
 
 # ---------------------------------------------------------------- reading back
@@ -271,10 +317,12 @@ def rebuild_from_journal(folder: str | Path, *, write: bool = False,
     folder = Path(folder)
     journal = journal if journal is not None else read_journal(folder)
     state = state_of(journal)
-    record, results = build(state, load_plan(folder), folder)
+    plan = load_plan(folder)
+    record, results = build(state, plan, folder)
     if write:
         write_files(record, results, folder)
-    return RunRecord(folder, record, results, final=False, done_steps=state.done_steps,
+    return RunRecord(folder, record, results, final=False,
+                     done_steps=state.done_steps(B.sequence_steps(plan)),
                      n_steps=state.start.n_steps, torn=journal.torn)
 
 

@@ -420,13 +420,26 @@ def write_run(result: Any, out_dir: str | Path, *, simulated: bool, dut: dict[st
     """
     from .journal import Journal
 
-    run_id = new_run_id(result.start_utc)
+    run_id = getattr(result, "run_id", "") or new_run_id(result.start_utc)
+    if (Path(out_dir) / run_id).exists():
+        run_id = new_run_id(result.start_utc)
     folder = Path(out_dir) / run_id
     journal = Journal.for_plan(folder, result.plan)
     writer = RecordWriter(folder, result.plan, operator=operator)
-    for doc in documents_from_result(result, run_id, simulated=simulated, dut=dut,
+    docs = list(getattr(result, "documents", None) or [])
+    if docs:  # the run's own documents: re-stamped only when the folder name had to change
+        docs = [d if d.run_id == run_id else d.model_copy(update={"run_id": run_id})
+                for d in docs]
+        s = docs[0]
+        docs[0] = s.model_copy(update={  # what the caller knows that the executor was not told
+            "simulated": simulated, "dut": {**s.dut, **dut}, "operator": operator or s.operator,
+            "seed": s.seed if seed is None else seed, "truth": truth or s.truth,
+            "equipment": equipment or s.equipment})
+    else:
+        docs = documents_from_result(result, run_id, simulated=simulated, dut=dut,
                                      operator=operator, seed=seed, truth=truth,
-                                     transactions=transactions, equipment=equipment):
+                                     transactions=transactions, equipment=equipment)
+    for doc in docs:
         journal(doc)
         writer(doc)
     return folder

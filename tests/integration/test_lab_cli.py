@@ -56,7 +56,7 @@ def test_lab_serve_and_run_through_drivers(tmp_path):
         assert run.returncode == 0, run.stdout + run.stderr
         folder = next((tmp_path / "runs").iterdir())
         record = json.loads((folder / "record.json").read_text())
-        assert record["simulated"] is False
+        assert record["simulated"] is True  # drivers, but against the virtual lab (issue 7.17)
         assert record["transactions"]
         assert any(p["answer"].startswith("yes") for p in record["prompts"]) or not record["prompts"]
     finally:

@@ -1,7 +1,8 @@
 """CLI commands of the execution spine: run, lab serve, fmu build, demo (estimate: cli_estimate).
 
-Rig implementations are found by name at run time (``rigs.fmu.rig``), as pyvisa finds its
-backends, so the core has no import of a rig package.
+``run`` and ``demo`` are thin: the run path is :func:`inertest_dsl.api.run_method`; here are
+only the arguments and the console. The lab and FMU commands find the rig packages by name at
+run time, so the core has no import of a rig package.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from .cli_estimate import add_estimate_command
-from .console import print_summary, report
+from .console import report
 from .errors import ConfigError, InertestError, ProcedureError
 
 EXIT_OK, EXIT_ERRORS, EXIT_USAGE = 0, 1, 2
@@ -34,22 +35,22 @@ def _parse_dut(items: list[str]) -> dict[str, str]:
     return out
 
 
-def _uses_drivers(rigfile, path: str) -> bool:
-    has_driver = [d.driver is not None for d in rigfile.devices.values()]
-    if path == "drivers":
-        return True
-    if path == "fmu":
-        return False
-    return bool(has_driver) and all(has_driver)
-
-
 def cmd_run(args) -> int:
-    from .check import check_file
-    from .executor import Executor, Operator
-    from .records import write_run
-    from .rigfile import load_rig
+    """``inertest run``: check, then :func:`inertest_dsl.api.run_method` with the console."""
+    try:
+        return _cmd_run(args)
+    except (InertestError, KeyboardInterrupt):
+        raise  # one-line messages from cli.main
+    except Exception as e:  # noqa: BLE001 - never a traceback (the run path records its own)
+        print(f"error: unexpected {type(e).__name__}: {e}", file=sys.stderr)
+        return EXIT_ERRORS
 
-    res = check_file(args.method, args.rig)
+
+def _cmd_run(args) -> int:
+    from . import api
+    from .console import ConsoleSummary, ProgressDisplay, console_ask
+
+    res = api.check_file(args.method, args.rig)
     if res.sink.items:
         print(res.sink.render(), file=sys.stderr)
     if not res.ok or res.plan is None:
@@ -58,94 +59,45 @@ def cmd_run(args) -> int:
         return EXIT_ERRORS
     plan = res.plan
     dut = _parse_dut(args.dut)
-    missing = [f for f in plan.dut_required if f not in dut]
-    if missing:
-        print(f"error: the method requires DUT field(s) {', '.join(missing)}: pass "
-              + " ".join(f"--dut {m}=..." for m in missing), file=sys.stderr)
-        return EXIT_USAGE
-    rigfile = load_rig(args.rig)
-    real = _uses_drivers(rigfile, getattr(args, "path", "auto"))
-    yes = getattr(args, "yes", False)
-    if real and yes and not plan.unattended_allowed:
-        print("error: --yes needs 'unattended allowed' in the method header; this method wants "
-              "an operator at the rig", file=sys.stderr)
-        return EXIT_USAGE
-    if real:
-        on_mount = None
-        if "virtual_operator" in rigfile.resources:  # a virtual lab: remounts move the model
-            on_mount = _rig_module("rigs.simulators.operator_server").remote_mount(
-                rigfile.resources["virtual_operator"])
-        rig = _rig_module("rigs.drivers.rig").DriverRig(
-            rigfile, resources=rigfile.resources, time_scale=getattr(args, "time_scale", 1.0),
-            on_mount=on_mount)
-        operator = Operator(interactive=True, assume_yes=yes)
-        truth: dict = {}
-    else:
-        if getattr(args, "build", True):
-            _rig_module("rigs.fmu.build").build_all()
-        rig = _rig_module("rigs.fmu.rig").FmuRig(rigfile, seed=args.seed, truth_file=args.truth)
-        operator = Operator()
-        truth = rig.truth
     quiet = getattr(args, "quiet", False)
-    equipment = rig.equipment() if hasattr(rig, "equipment") else []
+    display = ProgressDisplay(plan) if not quiet and sys.stdout.isatty() else None
+    summary = ConsoleSummary(quiet, console=display.console if display else None)
     try:
-        result = _execute(plan, rig, Executor, operator, quiet)
-    finally:
-        trace = rig.transactions() if hasattr(rig, "transactions") else []
-        rig.close()
-    folder = write_run(result, args.out, simulated=not real, dut=dut, operator=args.operator,
-                       seed=None if real else args.seed, truth=truth, transactions=trace,
-                       equipment=equipment)
-    print_summary(result, truth, quiet)
-    print(f"run record: {folder}")
+        with display if display is not None else _nothing():
+            result = api.run_method(
+                plan, args.rig, dut=dut, out=args.out, seed=args.seed, truth=args.truth,
+                callbacks=(summary,), path=getattr(args, "path", "auto"),
+                operator_name=args.operator, yes=getattr(args, "yes", False),
+                time_scale=getattr(args, "time_scale", 1.0), build=getattr(args, "build", True),
+                progress=display.callback if display else None,
+                ask=console_ask(display.console) if display else None,
+                on_open=summary.bind_rig)
+    except api.UsageError as e:
+        print(f"error: {e.hint}", file=sys.stderr)
+        return EXIT_USAGE
+    if display is None and not quiet:
+        rtf = result.t_virtual / max(result.wall, 1e-9)
+        print(f"{len(result.steps)} steps, virtual {result.t_virtual:.0f} s, wall "
+              f"{result.wall:.2f} s, real-time factor {rtf:,.0f}×")
+    if result.folder is not None:
+        print(f"run record: {result.folder}")
+    else:
+        print(f"error: the run record was not written ({result.fault})", file=sys.stderr)
+        return EXIT_ERRORS
     if result.status != "completed":
         print(f"run {result.status}: {result.fault}", file=sys.stderr)
         return EXIT_ERRORS
+    if result.fault:
+        print(f"warning: {result.fault}", file=sys.stderr)
     return EXIT_OK if result.outcome in ("PASS", "NONE", "MARGINAL") else EXIT_ERRORS
 
 
-def _execute(plan, rig, Executor, operator, quiet: bool):
-    import signal
+class _nothing:
+    def __enter__(self):
+        return self
 
-    if quiet or not sys.stdout.isatty():
-        t0 = time.perf_counter()
-        ex = Executor(plan, rig, operator)
-        old = signal.signal(signal.SIGINT, lambda *_: ex.request_pause()) \
-            if operator.interactive else None
-        try:
-            r = ex.run()
-        finally:
-            if old is not None:
-                signal.signal(signal.SIGINT, old)
-        if not quiet:
-            rtf = r.t_virtual / max(time.perf_counter() - t0, 1e-9)
-            print(f"{len(r.steps)} steps, virtual {r.t_virtual:.0f} s, wall {r.wall:.2f} s, "
-                  f"real-time factor {rtf:,.0f}×")
-        return r
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
-
-    cols = (TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
-            TextColumn("{task.fields[info]}"))
-    wall0 = time.perf_counter()
-    with Progress(*cols, transient=False) as prog:
-        total = len(plan.setup) + len(plan.sequence) + len(plan.teardown)
-        task = prog.add_task("dry run", total=total, info="")
-
-        def progress(n, total_, step, ex):
-            tv = ex.rig.clock.now()
-            wall = time.perf_counter() - wall0
-            prog.update(task, completed=n, description=f"{step.section} {step.op:<10}",
-                        info=f"virtual {tv / 3600:6.2f} h  wall {wall:6.2f} s  "
-                             f"×{tv / max(wall, 1e-9):,.0f}")
-
-        ex = Executor(plan, rig, operator, progress=progress)
-        old = signal.signal(signal.SIGINT, lambda *_: ex.request_pause()) \
-            if operator.interactive else None
-        try:
-            return ex.run()
-        finally:
-            if old is not None:
-                signal.signal(signal.SIGINT, old)
+    def __exit__(self, *exc):
+        return False
 
 
 def cmd_lab_serve(args) -> int:

@@ -1,19 +1,33 @@
-"""Console output of a finished run: estimates beside the injected truth, and the verdicts.
+"""Console output of a run: a progress bar while it runs, estimates and verdicts when it stops.
 
-Values are shown in the customary report units of conventions §12, rounded per §11.4.
+Estimates are shown in the customary report units of conventions §12, rounded per §11.4;
+criteria in the unit the method wrote them in. Everything here is a subscriber or a callback of
+the run; nothing here knows a rig's model names (a simulated rig says which injected value a
+parameter estimates).
 """
 
 from __future__ import annotations
 
 import math
-import re
+import time
+from typing import Any, Callable
 
+from . import documents as D
 from .units import UnitError, unit_info
 
 # SI unit -> report unit (conventions §12 report units)
 REPORT_UNITS = {"V/(m/s^2)": "V/g", "m/s^2": "mg", "V/(m/s^2)^2": "V/g^2", "rad": "arcsec",
                 "V/(rad/s)": "mV/(deg/s)", "1/K": "ppm/K", "V/K": "mV/K",
                 "V/(m/s^2)/K": "V/g/K", "rad/s": "deg/h", "V": "V"}
+
+Expected = Callable[[Any, str], "float | None"]  # (Estimate, parameter) -> injected value
+
+
+def _rounded(v: float, uu: float) -> tuple[str, str]:
+    if uu > 0 and math.isfinite(uu):
+        digits = max(0, 1 - int(math.floor(math.log10(uu))))
+        return f"{v:.{digits}f}", f"{uu:.2g}"
+    return f"{v:.6g}", f"{uu:.2g}"
 
 
 def report(value: float, u: float, si_unit: str) -> tuple[str, str, str]:
@@ -23,84 +37,226 @@ def report(value: float, u: float, si_unit: str) -> tuple[str, str, str]:
         f = unit_info(unit).factor if unit else 1.0
     except UnitError:
         unit, f = si_unit, 1.0
-    v, uu = value / f, u / f
-    if uu > 0 and math.isfinite(uu):
-        digits = max(0, 1 - int(math.floor(math.log10(uu))))
-        return f"{v:.{digits}f}", f"{uu:.2g}", unit
-    return f"{v:.6g}", f"{uu:.2g}", unit
+    v, uu = _rounded(value / f, u / f)
+    return v, uu, unit
 
 
-def _truth_value(est, name: str, truth: dict[str, dict]) -> float | None:
-    """The injected value a parameter estimates, where the mapping to the model is direct.
+def in_unit(value: float, U: float | None, unit: str) -> tuple[str, str]:
+    """``value`` and ``U`` (SI) as strings in ``unit`` (the criterion's), rounded by ``U``."""
+    try:
+        info = unit_info(unit) if unit else None
+    except UnitError:
+        info = None
+    f, off = (info.factor, info.offset) if info is not None else (1.0, 0.0)
+    shown_U = None if U is None else U / f
+    v, us = _rounded((value - off) / f, shown_U if shown_U is not None else 0.0)
+    suffix = f" {unit}" if info is not None and unit else ""
+    return v + suffix, ("-" if shown_U is None or shown_U == 0 else f"{shown_U:.2g}{suffix}")
 
-    Single-axis accelerometer values are evaluated at the mean DUT temperature of the estimate
-    (``extra["T_dut"]``), so results at -40 degC compare with the model at -40 degC.
+
+def escape(text: str) -> str:
+    """``text`` safe for rich markup (``[y/n]`` and ``[r]esume`` are shown, not eaten)."""
+    from rich.markup import escape as _escape
+
+    return _escape(text)
+
+
+def console_ask(console: Any) -> Callable[[str], str]:
+    """An ``ask`` for the operator that prompts through a rich console, markup escaped."""
+
+    def ask(question: str) -> str:
+        return console.input(escape(question))
+
+    return ask
+
+
+# ------------------------------------------------------------------ summary
+class ConsoleSummary:
+    """Subscriber: prints the estimates (beside the injected truth) and the criteria at RunStop.
+
+    Parameters
+    ----------
+    quiet : bool
+        Only the criteria table.
+    expected : callable, optional
+        ``expected(estimate, parameter) -> value or None``: the injected truth of a simulated
+        rig, shown beside each estimate.
+    console : rich Console, optional
     """
-    proc = est.procedure
-    for t in truth.values():
-        triad = any(k in t for k in ("K_11", "B_a_1", "S_11", "B_w_1", "accel_sigma"))
-        if triad != proc.startswith("imu."):
-            continue
-        if triad:
-            m = re.fullmatch(r"(bias|scale_factor|cross_coupling)_([xyz])([xyz])?", name)
-            if not m:
-                return None
-            kind, i, j = m.group(1), "xyz".index(m.group(2)) + 1, m.group(3)
-            accel = not proc.startswith("imu.gyro")
-            if kind == "bias":
-                return t.get(f"B_a_{i}" if accel else f"B_w_{i}", 0.0)
-            jj = i if kind == "scale_factor" else "xyz".index(j) + 1
-            return t.get(f"K_{i}{jj}" if accel else f"S_{i}{jj}", 1.0 if i == jj else 0.0)
-        k1, K0 = t.get("k1", 0.1), t.get("K0", 0.0)
-        a, b = t.get("bias_tempco", 0.0), t.get("scale_factor_tempco_rel", 0.0)
-        at_TH = proc.startswith("thermal.")
-        dT = 0.0 if at_TH else float(est.extra.get("T_dut", t.get("T_H", 298.15))) - t.get("T_H", 298.15)
-        return {"bias_x": k1 * K0 + a * dT, "scale_factor_x": k1 * (1 + b * dT),
-                "cross_coupling_xy": k1 * t.get("delta_o", 0.0),
-                "cross_coupling_xz": -k1 * t.get("delta_p", 0.0),
-                "bias_tempco_x": a, "scale_factor_tempco_rel_x": b,
-                "scale_factor_tempco_x": k1 * b}.get(name)
-    return None
 
+    def __init__(self, quiet: bool = False, expected: Expected | None = None,
+                 console: Any = None) -> None:
+        self.quiet, self.expected, self._console = quiet, expected, console
+        self.estimates: list[tuple[str, Any, Any]] = []
+        self.criteria: list[D.CriterionDoc] = []
 
-def print_summary(result, truth: dict, quiet: bool) -> None:
-    from rich.console import Console
-    from rich.table import Table
+    def bind_rig(self, rig: Any) -> None:
+        """Show the injected truth of a simulated rig beside the estimates."""
+        truth = getattr(rig, "truth", None)
+        if self.expected is None and truth:
+            self.expected = truth_expected(truth)
 
-    console = Console(width=150)
-    est_table = Table(title="estimates (k = 2 uncertainties are 2u)")
-    for col in ("result", "parameter", "value", "u", "unit", "injected truth", "|Δ|/u"):
-        est_table.add_column(col, justify="left" if col in ("result", "parameter") else "right")
-    for target, index, est in result.estimate_log:
-        label = target if index is None else f"{target}[{_index(index)}]"
-        for p in est.parameters.values():
-            v, u, unit = report(p.value, p.u, p.unit)
-            tv = _truth_value(est, p.name, truth)
-            if tv is not None:
-                tvs = report(tv, p.u, p.unit)[0]
-                dz = f"{abs(p.value - tv) / p.u:.2f}" if p.u > 0 else "-"
-            else:
-                tvs, dz = "", ""
-            est_table.add_row(label, p.name, v, u, unit, tvs, dz)
-    if not quiet:
-        console.print(est_table)
-    if result.verdicts:
-        vt = Table(title=f"criteria — overall {result.outcome}")
-        for col in ("criterion", "value", "U", "outcome"):
-            vt.add_column(col)
-        for v in result.verdicts:
-            if v.value is None:
-                vt.add_row(v.text, "-", "-", v.outcome)
-                continue
-            unit_si = ""
-            for t, i, e in result.estimate_log:
-                if t == v.target and v.parameter in e.parameters:
-                    unit_si = e.parameters[v.parameter].unit
-            val, uu, unit = report(v.value, (v.u or 0.0), unit_si)
-            vt.add_row(v.text, f"{val} {unit}", f"{2 * float(uu):.2g}" if uu else "-",
-                       v.outcome)
-        console.print(vt)
+    def __call__(self, doc: Any) -> None:
+        if doc.kind == "estimate" and doc.error is None and doc.target is not None:
+            est = doc.live if doc.live is not None else D.estimate_from_doc(doc.estimate)
+            self.estimates.append((doc.target, doc.index, est))
+        elif doc.kind == "verdict":
+            self.criteria.append(doc.criterion)
+        elif doc.kind == "run_stop":
+            self.print(doc.outcome)
+
+    def print(self, outcome: str) -> None:
+        from rich.console import Console
+        from rich.table import Table
+
+        console = self._console or Console(width=150)
+        if not self.quiet:
+            t = Table(title="estimates (k = 2 uncertainties are 2u)")
+            for col in ("result", "parameter", "value", "u", "unit", "injected truth", "|Δ|/u"):
+                t.add_column(col, justify="left" if col in ("result", "parameter") else "right")
+            for target, index, est in self.estimates:
+                label = target if index is None else f"{target}[{_index(index)}]"
+                for p in est.parameters.values():
+                    v, u, unit = report(p.value, p.u, p.unit)
+                    tv = self.expected(est, p.name) if self.expected is not None else None
+                    if tv is not None:
+                        tvs = report(tv, p.u, p.unit)[0]
+                        dz = f"{abs(p.value - tv) / p.u:.2f}" if p.u > 0 else "-"
+                    else:
+                        tvs, dz = "", ""
+                    t.add_row(escape(label), p.name, v, u, escape(unit), tvs, dz)
+            console.print(t)
+        if self.criteria:
+            vt = Table(title=f"criteria — overall {outcome}")
+            for col in ("criterion", "value", "U", "outcome"):
+                vt.add_column(col)
+            for c in self.criteria:
+                if c.value is None:
+                    vt.add_row(escape(c.text), "-", "-", c.outcome)
+                    continue
+                U = None if c.u is None else c.k * c.u
+                val, us = in_unit(c.value, U, c.unit)
+                vt.add_row(escape(c.text), escape(val), escape(us), c.outcome)
+            console.print(vt)
 
 
 def _index(i) -> str:
     return f"{i - 273.15:g} degC" if isinstance(i, float) and 150 < i < 500 else str(i)
+
+
+# ------------------------------------------------------------------ progress
+class PlanProgress:
+    """Where a run stands against its plan, inside a step too.
+
+    The plan gives each step its estimated start and duration; the position in the plan is the
+    current step's planned start plus the time spent in it (capped at its planned duration).
+    """
+
+    def __init__(self, plan: Any, clock_now: Callable[[], float] | None = None) -> None:
+        self.total = max(float(plan.duration), 1e-9)
+        self.now = clock_now
+        self.step: Any = None
+        self.n = self.n_steps = 0
+        self._t_step = 0.0
+        self._t0 = None
+        self._wall0 = time.perf_counter()
+
+    def start_step(self, n: int, n_steps: int, step: Any, t_now: float) -> None:
+        self.n, self.n_steps, self.step, self._t_step = n, n_steps, step, t_now
+        if self._t0 is None:
+            self._t0 = t_now
+
+    def position(self, t_now: float) -> float:
+        """Planned seconds done at rig time ``t_now``."""
+        if self.step is None:
+            return 0.0
+        inside = min(max(t_now - self._t_step, 0.0), float(self.step.duration))
+        return min(float(self.step.t_start) + inside, self.total)
+
+    def text(self, t_now: float) -> str:
+        """``plan 1.23/2.07 h, ~50 min left (wall ~12 s)``: rig time left, and wall time left
+        at the rate the run has gone so far."""
+        pos = self.position(t_now)
+        left = max(self.total - pos, 0.0)
+        wall = time.perf_counter() - self._wall0
+        done_rig = t_now - (self._t0 or 0.0)
+        wall_left = left * wall / done_rig if done_rig > 0 else None
+        s = f"plan {pos / 3600:.2f}/{self.total / 3600:.2f} h, ~{_dur(left)} left"
+        if wall_left is not None:
+            s += f" (wall ~{_dur(wall_left)})"
+        return s
+
+
+def _dur(s: float) -> str:
+    if s < 90:
+        return f"{s:.0f} s"
+    if s < 5400:
+        return f"{s / 60:.0f} min"
+    return f"{s / 3600:.1f} h"
+
+
+class ProgressDisplay:
+    """A rich progress bar refreshed from the rig clock, so a 2-h record moves the bar too.
+
+    Use as a context manager around the run; ``callback`` is the executor's ``progress``.
+    """
+
+    def __init__(self, plan: Any, console: Any = None) -> None:
+        from rich.progress import BarColumn, Progress, TextColumn
+
+        self.plan = plan
+        self.tracker = PlanProgress(plan)
+        self.clock: Callable[[], float] | None = None
+        display = self
+
+        class _Live(Progress):
+            def get_renderables(self):  # called on every refresh, also inside a long step
+                display._refresh()
+                yield from super().get_renderables()
+
+        self.progress = _Live(TextColumn("[bold]{task.description}"), BarColumn(),
+                              TextColumn("{task.fields[steps]}"), TextColumn("{task.fields[info]}"),
+                              console=console, transient=False, refresh_per_second=4)
+        self.task = self.progress.add_task("run", total=self.tracker.total, steps="", info="")
+
+    @property
+    def console(self) -> Any:
+        return self.progress.console
+
+    def _refresh(self) -> None:
+        if self.clock is None:
+            return
+        t = self.clock()
+        self.progress.update(self.task, completed=self.tracker.position(t),
+                             info=self.tracker.text(t))
+
+    def callback(self, n: int, total: int, step: Any, ex: Any) -> None:
+        if self.clock is None:
+            self.clock = ex.now
+        self.tracker.start_step(n, total, step, ex.now())
+        self.progress.update(self.task, description=f"{step.section} {step.op:<10}",
+                             steps=f"{n}/{total}")
+        self._refresh()
+
+    def __enter__(self) -> "ProgressDisplay":
+        self.progress.__enter__()
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.progress.__exit__(*exc)
+
+
+def print_summary(result: Any, truth: dict, quiet: bool) -> None:
+    """The summary of a finished :class:`RunResult` (replays its documents)."""
+    s = ConsoleSummary(quiet, expected=truth_expected(truth) if truth else None)
+    for doc in result.documents:
+        if doc.kind != "run_stop":
+            s(doc)
+    s.print(result.outcome)
+
+
+def truth_expected(truth: dict) -> Expected:
+    """Interim: injected truth from the FMU truth names, until simulated rigs label it."""
+    from ._truth_labels import truth_value
+
+    return lambda est, name: truth_value(est, name, truth)

@@ -1,172 +1,265 @@
-"""The executor: walks the plan's command stream over a Rig through a dispatch table.
+"""The executor: walks the plan's command stream over a Rig, dispatching by step class.
 
-Teardown always runs once setup has started (also after a fault or an abort); then the rig is
-driven to its safe state. Estimators run when their procedure call ends; criteria are evaluated
-on the finished results. Documents go to callbacks as they happen.
+Lifecycle: ``RunStart``; setup and sequence, one ``StepDone`` per step (with the rig's
+transactions of that step), ``Reading``, ``PromptAnswered`` and ``EstimateDone`` as they happen;
+teardown always, then the rig's safe state, whatever stopped the sequence (a rig fault, any
+exception, Ctrl-C, SIGTERM/SIGHUP); ``VerdictDone`` per criterion of a completed run; ``RunStop``.
+Every document goes to every subscriber in order (:mod:`inertest_dsl.documents`); a subscriber
+that raises is recorded in the fault and does not stop the run. Handlers are found in the open
+registry of :mod:`inertest_dsl.dispatch`; the built-in ones are in :mod:`inertest_dsl.handlers`
+and :mod:`inertest_dsl.calls`.
+
+A resumed run (``resume=ResumeLog``) replays its finished steps without touching the rig and
+without emitting anything, re-establishes the state physics demands (``restore:*`` steps, see
+:mod:`inertest_dsl.replay`), then continues with the first unfinished step.
 """
 
 from __future__ import annotations
 
-import dataclasses
-import math
 import time
-from dataclasses import dataclass, field
-from typing import Any, Callable
+import uuid
+from datetime import datetime, timezone
+from typing import Any, Callable, Iterable
 
 import numpy as np
 
-from . import kinematics as K
+from . import calls as _calls  # noqa: F401 - registers the call handlers
+from . import documents as D
+from . import handlers as _handlers  # noqa: F401 - registers the device handlers
 from . import plan as P
-from .errors import InertestError, ProcedureError, RigError, RunAborted
-from .estimates import Estimate, estimator
-from .rig import Rig, SampleBlock
+from .calls import Frame
+from .dispatch import handler_for, replay_for
+from .errors import ConfigError, InertestError
+from .estimates import Estimate
+from .operator import Operator
+from .reduction import BATCHES, batch_u
+from .replay import RigState, restore_steps
+from .runresult import Reading, RunResult
 from .verdicts import Verdict, evaluate, overall
 
-Callback = Callable[[str, dict], None]
-BATCHES = 50  # batch-means rule (conventions §10: m >= 10); 50 keeps u itself precise
+Progress = Callable[[int, int, Any, "Executor"], None]
+_batch_u = batch_u  # the old private name
+
+__all__ = ["Executor", "Operator", "RunResult", "Reading", "RunInterrupted", "new_run_id",
+           "BATCHES", "Frame"]
 
 
-class Operator:
-    """Prompts and confirmations: answered automatically in dry runs, logged either way."""
-
-    def __init__(self, interactive: bool = False, assume_yes: bool = True,
-                 ask: Callable[[str], str] | None = None) -> None:
-        self.interactive, self.assume_yes = interactive, assume_yes
-        self._ask = ask or input
-
-    def pause(self, where: str) -> str:
-        """Ctrl-C at a safe point: ``resume`` or ``abort`` (always abort when unattended)."""
-        if not self.interactive:
-            return "abort"
-        try:
-            reply = self._ask(f"paused before {where}: [r]esume or [a]bort? ").strip().lower()
-        except EOFError:
-            return "abort"
-        return "resume" if reply.startswith("r") else "abort"
-
-    def answer(self, text: str, confirm: bool) -> str:
-        if not self.interactive or self.assume_yes:
-            return "yes (automatic)" if confirm else "ok (automatic)"
-        try:
-            reply = self._ask(f"{text} [{'y/n' if confirm else 'Enter'}] ").strip()
-        except EOFError:
-            raise RunAborted(f"no operator to answer '{text}' (the console has no input; "
-                             "use --yes for methods that allow unattended runs)") from None
-        if confirm and reply.lower() not in ("y", "yes"):
-            raise RunAborted(f"operator declined: {text}")
-        return reply or "ok"
+class RunInterrupted(KeyboardInterrupt):
+    """A signal (SIGTERM, SIGHUP) ends the run like Ctrl-C: teardown, safe state, record."""
 
 
-@dataclass
-class Reading:
-    """One averaged record step: the estimator row plus its raw samples."""
-
-    step: int
-    call: int | None
-    row: dict[str, Any]
-    block: SampleBlock | None
+def new_run_id(t: float | None = None) -> str:
+    """A run id: UTC start stamp plus 8 random hex digits (also the run folder's name)."""
+    stamp = datetime.fromtimestamp(time.time() if t is None else t,
+                                   timezone.utc).strftime("%Y%m%dT%H%M%SZ")
+    return f"{stamp}-{uuid.uuid4().hex[:8]}"
 
 
-@dataclass
-class RunResult:
-    plan: P.Plan
-    status: str = "running"  # completed | aborted | failed
-    fault: str | None = None
-    steps: list[dict] = field(default_factory=list)
-    prompts: list[dict] = field(default_factory=list)
-    readings: list[Reading] = field(default_factory=list)
-    estimates: dict[str, Any] = field(default_factory=dict)  # target -> Estimate | {index: Estimate}
-    estimate_log: list[tuple[str, Any, Estimate]] = field(default_factory=list)
-    verdicts: list[Verdict] = field(default_factory=list)
-    conditions: dict[str, dict] = field(default_factory=dict)
-    t_virtual: float = 0.0
-    wall: float = 0.0
-    start_utc: float = 0.0
-    stop_utc: float = 0.0
-
-    @property
-    def outcome(self) -> str:
-        return overall(self.verdicts) if self.status == "completed" else "ABORTED"
+def _err(e: BaseException) -> str:
+    return str(e) if isinstance(e, InertestError) and str(e) else f"{type(e).__name__}: {e}"
 
 
-@dataclass
-class _Frame:
-    step: P.BeginCall
-    rows: list[dict] = field(default_factory=list)
-    inner: list[tuple[Any, Estimate]] = field(default_factory=list)
-    t_dut: list[float] = field(default_factory=list)
+def _step_classes() -> list[type]:
+    return list(P.Step.__args__[0].__args__)  # type: ignore[attr-defined]
 
 
 class Executor:
-    """Runs one plan on one rig."""
+    """Runs one plan on one rig and emits the run's documents.
 
-    def __init__(self, plan: P.Plan, rig: Rig, operator: Operator | None = None,
-                 callbacks: tuple[Callback, ...] = (), keep_raw: bool = True,
-                 progress: Callable[[int, int, P._Step, "Executor"], None] | None = None) -> None:
+    Parameters
+    ----------
+    plan : Plan
+        The checked plan.
+    rig : Rig
+        The bound rig (the caller opens and closes it).
+    operator : Operator, optional
+        Who answers prompts (default: automatic answers).
+    subscribers : iterable of callable
+        ``subscriber(doc)`` for every document, in order.
+    run_id : str, optional
+        Carried in every document (default: a new one; a resumed run keeps the log's).
+    dut, seed, operator_name :
+        Recorded in the ``RunStart``.
+    keep_raw : bool
+        Keep the raw sample blocks in the ``Reading`` documents (in memory).
+    progress : callable, optional
+        ``progress(n, total, step, executor)`` before each step.
+    resume : ResumeLog, optional
+        Continue an interrupted run after its step ``done_steps``.
+    simulated : bool, optional
+        Overrides the rig's own ``simulated`` flag in the ``RunStart``.
+    """
+
+    def __init__(self, plan: P.Plan, rig: Any, operator: Operator | None = None,
+                 subscribers: Iterable[D.Subscriber] = (), *, run_id: str | None = None,
+                 dut: dict[str, str] | None = None, seed: int | None = None,
+                 operator_name: str | None = None, keep_raw: bool = True,
+                 progress: Progress | None = None, resume: D.ResumeLog | None = None,
+                 simulated: bool | None = None,
+                 callbacks: Iterable[D.Subscriber] = ()) -> None:
         self.plan, self.rig = plan, rig
         self.operator = operator or Operator()
-        self.callbacks = callbacks
-        self.keep_raw = keep_raw
-        self.progress = progress
+        self.keep_raw, self.progress, self.resume = keep_raw, progress, resume
+        self.run_id = run_id or (resume.run_id if resume is not None else new_run_id())
+        self.dut, self.seed, self.operator_name = dict(dut or {}), seed, operator_name
+        self._simulated = simulated
         self.result = RunResult(plan)
-        self.frames: list[_Frame] = []
+        self.subscribers: list[D.Subscriber] = [self.result, *subscribers, *callbacks]
+        self.frames: list[Frame] = []
         self.pause_requested = False
+        self.stopping = False  # teardown/safe state under way: signals no longer interrupt
         self.mount: tuple[str, np.ndarray] | None = None
         self.last_setpoint: dict[str, float] = {}
-        self.handlers: dict[str, Callable[[Any], None]] = {
-            "move": self._move, "rate": self._rate, "stop": self._stop, "spin": self._spin,
-            "excite": self._excite, "temperature": self._temperature, "soak": self._soak,
-            "wait": self._wait, "wait_until": self._wait_until, "record": self._record,
-            "prompt": self._prompt, "mount": self._mount, "begin_call": self._begin_call,
-            "end_call": self._end_call, "derive": self._derive,
-        }
-        ops = {t.model_fields["op"].default for t in P.Step.__args__[0].__args__}  # type: ignore[attr-defined]
-        missing = ops - set(self.handlers)
+        self.state = RigState()
+        self.conditions: dict[str, dict] = {}
+        self.estimates: dict[str, Any] = {}
+        self.estimate_log: list[tuple[str, Any, Estimate]] = []
+        self.replaying = False
+        self.t_offset = float(resume.t_virtual) if resume is not None else 0.0
+        self._faults: list[str] = []  # estimator and subscriber failures of a run that goes on
+        self._sub_failures: dict[int, int] = {}
+        self._n_tx = 0
+        self._n = 0
+        self.handlers: dict[str, Callable[[Any], None]] = {}
+        missing = set()
+        for cls in _step_classes():
+            op = cls.model_fields["op"].default
+            fn = handler_for(cls)
+            if fn is None:
+                missing.add(op)
+            else:
+                self.handlers[op] = fn.__get__(self)  # bound: handler(step)
         assert not missing, f"executor has no handler for {missing}"
 
-    # ------------------------------------------------------------ lifecycle
-    def emit(self, name: str, doc: dict) -> None:
-        for cb in self.callbacks:
-            cb(name, doc)
+    # ------------------------------------------------------------ documents
+    def emit(self, doc: Any) -> None:
+        """Send ``doc`` to every subscriber; a failing subscriber is recorded, never fatal."""
+        for sub in self.subscribers:
+            try:
+                sub(doc)
+            except Exception as e:  # noqa: BLE001 - a subscriber must not kill the run
+                n = self._sub_failures.get(id(sub), 0)
+                self._sub_failures[id(sub)] = n + 1
+                if n == 0:
+                    name = getattr(sub, "__qualname__", type(sub).__name__)
+                    self._faults.append(f"subscriber {name} failed on {doc.kind}: "
+                                        f"{type(e).__name__}: {e}")
 
-    def run(self) -> RunResult:
-        r = self.result
-        r.start_utc = time.time()
-        wall0 = time.perf_counter()
-        self.emit("start", {"title": self.plan.title, "version": self.plan.version})
-        total = len(self.plan.setup) + len(self.plan.sequence) + len(self.plan.teardown)
-        self._n, self._total = 0, total
-        entered = False
+    def now(self) -> float:
+        """Run time, s: the rig clock (plus the interrupted part of a resumed run)."""
+        return self.rig.clock.now() + self.t_offset
+
+    def prompted(self, text: str, confirm: bool, answer: str) -> None:
+        self.emit(D.PromptAnswered(run_id=self.run_id, t=self.now(), text=text, confirm=confirm,
+                                   answer=answer))
+
+    def reading(self, step: P.Record, row: dict[str, Any], block: Any) -> None:
+        self.emit(D.Reading(run_id=self.run_id, n=self._n, call=step.call, row=row,
+                            block=block if self.keep_raw else None))
+
+    def replayed_row(self, step: P.Record) -> dict[str, Any]:
+        """The row a finished record step took, from the resume log."""
+        row = self.resume.readings.get(self._n) if self.resume is not None else None
+        if row is None:
+            raise ConfigError(f"resume: the journal has no reading for step {self._n} "
+                              f"(record '{step.label}' at {step.where.file}:{step.where.line})")
+        return dict(row)
+
+    def bind(self, target: str | None, index: Any, est: Estimate) -> None:
+        if target is None:
+            return
+        self.estimate_log.append((target, index, est))
+        if index is None:
+            self.estimates[target] = est
+        else:
+            self.estimates.setdefault(target, {})[index] = est
+        if not self.replaying:
+            self.emit(D.EstimateDone(run_id=self.run_id, target=target, index=index,
+                                     procedure=est.procedure,
+                                     estimate=D.estimate_doc(target, index, est), live=est))
+
+    def estimate_failed(self, target: str | None, index: Any, procedure: str,
+                        e: BaseException) -> None:
+        if self.replaying:
+            return
+        label = target if index is None else f"{target}[{index}]"
+        self._faults.append(f"estimate {label} ({procedure}): {type(e).__name__}: {e}")
+        self.emit(D.EstimateDone(run_id=self.run_id, target=target, index=index,
+                                 procedure=procedure, error=f"{type(e).__name__}: {e}"))
+
+    # ------------------------------------------------------------ rig record data
+    def _rig_data(self, name: str, default: Any) -> Any:
+        fn = getattr(self.rig, name, None)
+        if fn is None:
+            return default
         try:
-            entered = True
-            self._walk(self.plan.setup)
-            self._walk(self.plan.sequence)
-            r.status = "completed"
+            return fn() if callable(fn) else fn
+        except Exception as e:  # noqa: BLE001 - record data never stops a run
+            self._faults.append(f"rig {name}: {type(e).__name__}: {e}")
+            return default
+
+    def guard_temperature(self, role: str, target: float, band: float) -> None:
+        guard = getattr(self.rig, "guard_temperature", None)
+        if guard is not None:  # rig-controlled condition: abort if it drifts (CND-31)
+            guard(role, target, band)
+
+    def _new_transactions(self) -> list[dict]:
+        tx = self._rig_data("transactions", None)
+        if not tx:
+            return []
+        new, self._n_tx = list(tx[self._n_tx:]), len(tx)
+        return new
+
+    # ------------------------------------------------------------ lifecycle
+    def run(self) -> RunResult:
+        """Run the plan; never raises for a run that has started (the fault says why)."""
+        start_utc, wall0 = time.time(), time.perf_counter()
+        total = len(self.plan.setup) + len(self.plan.sequence) + len(self.plan.teardown)
+        self._total = total
+        simulated = self._simulated
+        if simulated is None:
+            simulated = bool(self._rig_data("simulated", True))
+        self.emit(D.RunStart(
+            run_id=self.run_id, title=self.plan.title, version=self.plan.version,
+            method_file=self.plan.method_file, method_sha256=self.plan.method_sha256,
+            rig_file=self.plan.rig_file, rig_sha256=self.plan.rig_sha256, simulated=simulated,
+            dut=self.dut, seed=self.seed, start_utc=start_utc, n_steps=total,
+            operator=self.operator_name, equipment=self._rig_data("equipment", []),
+            truth=self._rig_data("truth", {}),
+            resumed_from_step=None if self.resume is None else self.resume.done_steps + 1))
+        status, faults = "completed", []
+        try:
+            self._walk(list(self.plan.setup) + list(self.plan.sequence))
         except (InertestError, KeyboardInterrupt) as e:
-            r.status = "aborted"
-            r.fault = f"{type(e).__name__}: {e}"
-            self.emit("fault", {"error": r.fault})
-        finally:
-            if entered:
-                try:
-                    self._walk(self.plan.teardown)
-                except InertestError as e:
-                    r.fault = (r.fault + "; " if r.fault else "") + f"teardown: {e}"
-                    if r.status == "completed":
-                        r.status = "aborted"
-                finally:
-                    try:
-                        self.rig.safe_state()
-                    except InertestError as e:
-                        r.fault = (r.fault + "; " if r.fault else "") + f"safe state: {e}"
-            self._close_ambient()
-            r.t_virtual = self.rig.clock.now()
-            r.wall = time.perf_counter() - wall0
-            r.stop_utc = time.time()
-        if r.status == "completed":
-            self._evaluate()
-        self.emit("stop", {"status": r.status, "fault": r.fault, "outcome": r.outcome})
-        return r
+            status = "aborted"
+            faults.append(f"{type(e).__name__}: {e}")
+        except Exception as e:  # noqa: BLE001 - any failure ends in teardown and safe state
+            status = "failed"
+            faults.append(f"{type(e).__name__}: {e}")
+        self.stopping = True
+        try:
+            self._walk(self.plan.teardown)
+        except (Exception, KeyboardInterrupt) as e:  # noqa: BLE001
+            faults.append(f"teardown: {_err(e)}")
+            if status == "completed":
+                status = "aborted"
+        try:
+            self.rig.safe_state()
+        except (Exception, KeyboardInterrupt) as e:  # noqa: BLE001
+            faults.append(f"safe state: {_err(e)}")
+        self._close_ambient()
+        t_virtual, wall = self.now(), time.perf_counter() - wall0
+        verdicts = self._evaluate() if status == "completed" else []
+        outcome = overall(verdicts) if status == "completed" else "ABORTED"
+        tail = self._new_transactions()
+        fault = "; ".join(faults + self._faults) or None
+        n_faults = len(self._faults)
+        self.emit(D.RunStop(run_id=self.run_id, status=status, outcome=outcome, fault=fault,
+                            t_virtual=t_virtual, wall=wall, stop_utc=time.time(),
+                            conditions=self.conditions, transactions=tail))
+        if len(self._faults) > n_faults:  # a subscriber failed on the RunStop itself
+            self.result.fault = "; ".join(faults + self._faults)
+        return self.result
 
     def request_pause(self) -> None:
         """Ask for a pause at the next safe point (between steps); a second request aborts."""
@@ -175,42 +268,78 @@ class Executor:
         self.pause_requested = True
 
     def _walk(self, steps: list) -> None:
+        done = self.resume.done_steps if self.resume is not None else 0
         for step in steps:
+            self._n += 1
+            if self._n <= done:
+                self._replay(step)
+                continue
+            if done and self._n == done + 1:
+                self._restore(step)
             if self.pause_requested and step.section != "teardown":
                 self.pause_requested = False
                 where = f"{step.op} at {step.where.file}:{step.where.line}"
                 choice = self.operator.pause(where)
-                self.result.prompts.append({"t": self.rig.clock.now(), "text": f"pause: {where}",
-                                            "confirm": True, "answer": choice})
+                self.prompted(f"pause: {where}", True, choice)
                 if choice != "resume":
+                    from .errors import RunAborted
+
                     raise RunAborted(f"operator aborted the run before {where}")
-            self._n += 1
             if self.progress:
                 self.progress(self._n, self._total, step, self)
-            t0, w0 = self.rig.clock.now(), time.monotonic()  # same clock as driver traces
-            self._sample_ambient()
-            entry = {"n": self._n, "op": step.op, "section": step.section,
-                     "where": f"{step.where.file}:{step.where.line}", "t_start": t0,
-                     "wall_start": w0}
-            try:
-                self.handlers[step.op](step)
-                entry["status"] = "done"
-            except InertestError as e:
-                entry["status"] = "failed"
-                entry["error"] = str(e)
-                raise
-            finally:
-                entry["t_stop"] = self.rig.clock.now()
-                entry["wall_stop"] = time.monotonic()
-                self.result.steps.append(entry)
-                self.emit("step", entry)
+            self._step(self._n, step.op, step, self.handlers.get(step.op)
+                       or handler_for(type(step)).__get__(self))
 
+    def _step(self, n: int, op: str, step: Any, fn: Callable[[Any], None]) -> None:
+        t0, w0 = self.now(), time.monotonic()  # same clock as driver traces
+        status, error = "done", None
+        try:
+            self._sample_ambient()
+            fn(step)
+        except BaseException as e:
+            status, error = "failed", _err(e)
+            raise
+        finally:
+            self.emit(D.StepDone(run_id=self.run_id, n=n, op=op, section=step.section,
+                                 where=f"{step.where.file}:{step.where.line}", t_start=t0,
+                                 t_stop=self.now(), wall_start=w0, wall_stop=time.monotonic(),
+                                 status=status, error=error,
+                                 transactions=self._new_transactions()))
+
+    # ------------------------------------------------------------ resume
+    def _replay(self, step: Any) -> None:
+        fn = replay_for(type(step))
+        if fn is None:
+            return
+        self.replaying = True
+        try:
+            fn(self, step)
+        finally:
+            self.replaying = False
+
+    def _restore(self, next_step: Any) -> None:
+        """Re-establish what the finished steps had set up, before the first unfinished one."""
+        n = self.resume.done_steps
+        for op, step in restore_steps(self.state):
+            step = step.model_copy(update={"section": next_step.section})
+            if isinstance(step, P.Mount):
+                fn = self._remount
+            else:
+                fn = handler_for(type(step)).__get__(self)
+            self._step(n, op, step, fn)
+
+    def _remount(self, s: P.Mount) -> None:
+        text = f"Resuming the run: confirm the DUT is mounted as before ({s.text})"
+        self.prompted(text, True, self.operator.answer(text, True))
+        self.rig.mount(s.fixture, np.array(s.C_b_p, dtype=float).reshape(3, 3))
+
+    # ------------------------------------------------------------ conditions
     def _sample_ambient(self) -> None:
         """CND-30: the actual ambient conditions at every step start, where the rig has them."""
         read = getattr(self.rig, "ambient", None)
         if read is None:
             return
-        acc = self.result.conditions.setdefault("ambient", {})
+        acc = self.conditions.setdefault("ambient", {})
         for name, value in read().items():
             a = acc.setdefault(name, {"min": value, "max": value, "sum": 0.0, "n": 0})
             a["min"], a["max"] = min(a["min"], value), max(a["max"], value)
@@ -219,230 +348,22 @@ class Executor:
 
     def _close_ambient(self) -> None:
         """Mean per condition, and the CND-31 'flag' policy against the nominal profile."""
-        acc = self.result.conditions.get("ambient")
+        acc = self.conditions.get("ambient")
         if not acc:
             return
         nominal = {c.name: c for c in self.plan.conditions}
         for name, a in acc.items():
-            a["mean"] = a.pop("sum") / max(a.pop("n"), 1)
+            if "sum" in a:
+                a["mean"] = a.pop("sum") / max(a.pop("n"), 1)
             c = nominal.get(name)
             if c is not None:
                 a["nominal"], a["tolerance"] = c.nominal, c.tolerance
                 a["within"] = bool(c.nominal - c.tolerance <= a["min"]
                                    and a["max"] <= c.nominal + c.tolerance)
 
-    # ------------------------------------------------------------ handlers
-    def _dev(self, role: str) -> Any:
-        return self.rig.device(role)
-
-    def _need(self, dev: Any, method: str, step: P._Step) -> Callable:
-        fn = getattr(dev, method, None)
-        if fn is None:
-            raise RigError(f"role '{getattr(step, 'role', '?')}' on this rig cannot '{step.op}' "
-                           f"(no {method})", command=step.op)
-        return fn
-
-    def _move(self, s: P.MoveAxis) -> None:
-        self._need(self._dev(s.role), "move_to", s)(s.angle, s.rate, axis=s.axis)
-
-    def _rate(self, s: P.SetRate) -> None:
-        self._need(self._dev(s.role), "set_rate", s)(s.rate, axis=s.axis)
-        if s.hold:
-            self.rig.clock.wait(s.hold)
-
-    def _stop(self, s: P.StopAxis) -> None:
-        self._need(self._dev(s.role), "stop", s)(s.axis) if s.axis is not None else \
-            self._need(self._dev(s.role), "stop", s)()
-
-    def _spin(self, s: P.Spin) -> None:
-        self._need(self._dev(s.role), "set_rate", s)(s.rate)
-        if s.hold:
-            self.rig.clock.wait(s.hold)
-
-    def _excite(self, s: P.Excite) -> None:
-        self._need(self._dev(s.role), "excite", s)(s.kind, dict(s.params))
-        if s.hold:
-            self.rig.clock.wait(s.hold)
-
-    def _temperature(self, s: P.SetTemperature) -> None:
-        self._need(self._dev(s.role), "set_temperature", s)(s.setpoint, s.ramp)
-        self.last_setpoint[s.role] = s.setpoint
-
-    def _soak(self, s: P.SoakUntilStable) -> None:
-        """Soak predicate of 01-equipment §11.4 on the DUT sensor, over a trailing window."""
-        dev = self._dev(s.role)
-        target = s.target if s.target is not None else self.last_setpoint.get(s.role)
-        clock = self.rig.clock
-        t_start = clock.now()
-        dt = max(min(s.window / 20.0, 30.0), 1.0)
-        hist_t: list[float] = []
-        hist_T: list[float] = []
-        tol_air = max(s.tolerance, 1.0)
-        while True:
-            T_out = dev.out_temperature()
-            T_air = dev.air_temperature()
-            now = clock.now()
-            T = T_out if T_out is not None else T_air
-            hist_t.append(now)
-            hist_T.append(T)
-            while hist_t and hist_t[0] < now - s.window:
-                hist_t.pop(0)
-                hist_T.pop(0)
-            if now - t_start >= s.window and target is not None and len(hist_t) >= 3:
-                tt, TT = np.array(hist_t), np.array(hist_T)
-                slope = np.polyfit(tt - tt[0], TT, 1)[0] if np.ptp(tt) > 0 else 0.0
-                if (abs(T_air - target) <= tol_air and np.all(np.abs(TT - target) <= s.tolerance)
-                        and abs(slope) <= 0.05 / 60.0):
-                    self.result.conditions.setdefault("soaks", {})[f"{s.where.line}@{now:.0f}"] = {
-                        "target_K": target, "T_dut_K": T, "T_air_K": T_air,
-                        "soak_s": now - t_start}
-                    guard = getattr(self.rig, "guard_temperature", None)
-                    if guard is not None:  # rig-controlled condition: abort if it drifts (CND-31)
-                        guard(s.role, target, max(tol_air, 2 * s.tolerance))
-                    return
-            if now - t_start > s.timeout:
-                raise RunAborted(f"soak timeout: role '{s.role}' not stable within "
-                                 f"{s.tolerance:g} K of {target - 273.15 if target else float('nan'):.2f} degC "
-                                 f"after {s.timeout / 3600:.2f} h (DUT at {T - 273.15:.2f} degC)")
-            clock.wait(dt)
-
-    def _wait(self, s: P.Wait) -> None:
-        self.rig.clock.wait(s.seconds)
-
-    def _wait_until(self, s: P.WaitUntil) -> None:
-        dev = self._dev(s.role)
-        pred = getattr(dev, s.condition, None)
-        if pred is None:
-            raise RigError(f"role '{s.role}' cannot report '{s.condition}' on this rig",
-                           command="wait_until")
-        t0 = self.rig.clock.now()
-        while not pred():
-            if self.rig.clock.now() - t0 > s.timeout:
-                raise RunAborted(f"wait until {s.role}.{s.condition}: timeout after "
-                                 f"{s.timeout:g} s")
-            self.rig.clock.wait(min(0.1, s.timeout))
-
-    def _prompt(self, s: P.Prompt) -> None:
-        answer = self.operator.answer(s.text, s.confirm)
-        entry = {"t": self.rig.clock.now(), "text": s.text, "confirm": s.confirm,
-                 "answer": answer}
-        self.result.prompts.append(entry)
-        self.emit("prompt", entry)
-
-    def _mount(self, s: P.Mount) -> None:
-        answer = self.operator.answer(s.text, True)
-        self.result.prompts.append({"t": self.rig.clock.now(), "text": s.text, "confirm": True,
-                                    "answer": answer})
-        C = np.array(s.C_b_p).reshape(3, 3)
-        mount = getattr(self.rig, "mount", None)
-        if mount is not None:
-            mount(s.fixture, C)
-        self.mount = (s.fixture, C)
-
-    def _record(self, s: P.Record) -> None:
-        dev = self._dev(s.role)
-        chans = list(dev.channels())
-        if s.channel:
-            chans = [c for c in chans if c == s.channel or c.startswith(s.channel + "_")]
-            if not chans:
-                raise RigError(f"role '{s.role}' has no channel '{s.channel}'", command="record")
-        block = dev.acquire(s.seconds, s.interval, chans)
-        row = self._reduce(s, block)
-        reading = Reading(self._n, s.call, row, block if self.keep_raw else None)
-        self.result.readings.append(reading)
-        if self.frames and not s.series:
-            self.frames[-1].rows.append(row)
-            if "T_dut" in row:
-                self.frames[-1].t_dut.append(row["T_dut"])
-        self.emit("reading", {"n": self._n, "row": row})
-
-    def _reduce(self, s: P.Record, block: SampleBlock) -> dict[str, Any]:
-        row: dict[str, Any] = dict(s.tags)
-        row["t"] = float(block.t[0]) if len(block.t) else self.rig.clock.now()
-        row["n"] = int(len(block.t))
-        for name, x in block.channels.items():
-            x = np.asarray(x, dtype=float)
-            row[name] = float(x.mean())
-            row[f"{name}_u"] = _batch_u(x)
-        kin = self._kinematics(block)
-        row.update(kin if kin else s.nominal)
-        T = block.context.get("T_dut")
-        if T is not None and len(T):
-            row["T_dut"] = float(np.mean(T))
-        return row
-
-    def _kinematics(self, block: SampleBlock) -> dict[str, float]:
-        """Mean f^b and ω^b over the window from the *measured* angles (regressor rule §2.3)."""
-        if self.mount is None:
-            return {}
-        role, C_b_p = self.mount
-        binding = self.plan.role(role)
-        if binding is None or not binding.chain:
-            return {}
-        axes = [np.array(a) for a in binding.chain]
-        angles = [block.context.get(f"angle:{binding.device}:{k}") for k in range(len(axes))]
-        rates = [block.context.get(f"rate:{binding.device}:{k}") for k in range(len(axes))]
-        if any(a is None for a in angles):
-            return {}
-        site = self.plan.site
-        lat, g = site.get("latitude") or 0.0, site.get("gravity") or 9.80665
-        A = np.column_stack(angles)
-        Rt = np.column_stack(rates)
-        if np.ptp(A, axis=0).max(initial=0.0) < 1e-12 and np.abs(Rt).max(initial=0.0) < 1e-12:
-            A, Rt = A[:1], Rt[:1]
-        f, w = K.mean_kinematics(axes, A, Rt, C_b_p, g, lat)
-        return {"f_x": f[0], "f_y": f[1], "f_z": f[2],
-                "omega_x": w[0], "omega_y": w[1], "omega_z": w[2]}
-
-    def _begin_call(self, s: P.BeginCall) -> None:
-        self.frames.append(_Frame(s))
-
-    def _kwargs(self, spec, params: dict) -> dict:
-        site = self.plan.site
-        pool = {**params, "gravity": site.get("gravity"), "gravity_u": site.get("gravity_u"),
-                "latitude": site.get("latitude")}
-        return {k: v for k, v in pool.items() if k in spec.params and v is not None}
-
-    def _end_call(self, s: P.EndCall) -> None:
-        frame = self.frames.pop()
-        b = frame.step
-        est: Estimate | None = None
-        if b.estimator:
-            spec = estimator(b.estimator)
-            if spec.kind == "derived":
-                est = spec.func(frame.inner, **self._kwargs(spec, b.params))
-            else:
-                est = spec.func(frame.rows, **self._kwargs(spec, b.params))
-            if frame.t_dut:
-                est = dataclasses.replace(est, extra={**dict(est.extra),
-                                                      "T_dut": float(np.mean(frame.t_dut))})
-        if est is not None:
-            self._bind(b.target, b.index, est)
-            if self.frames:
-                self.frames[-1].inner.append((b.index, est))
-                self.frames[-1].t_dut.extend(frame.t_dut)
-
-    def _derive(self, s: P.Derive) -> None:
-        spec = estimator(s.estimator)
-        src = [(idx, e) for tgt, idx, e in self.result.estimate_log if tgt == s.source]
-        if not src:
-            raise ProcedureError(f"{s.estimator}: no results in '{s.source}' to work on")
-        est = spec.func(src, **self._kwargs(spec, s.params))
-        self._bind(s.target, s.index, est)
-
-    def _bind(self, target: str | None, index: Any, est: Estimate) -> None:
-        if target is None:
-            return
-        self.result.estimate_log.append((target, index, est))
-        if index is None:
-            self.result.estimates[target] = est
-        else:
-            self.result.estimates.setdefault(target, {})[index] = est
-        self.emit("estimate", {"target": target, "index": index, "procedure": est.procedure})
-
     # ------------------------------------------------------------ verdicts
     def _lookup(self, c: P.CriterionSpec):
-        e = self.result.estimates.get(c.target)
+        e = self.estimates.get(c.target)
         if isinstance(e, dict):
             e = next((v for k, v in e.items()
                       if (isinstance(k, float) and isinstance(c.index, float)
@@ -452,24 +373,29 @@ class Executor:
         p = e.parameters[c.parameter]
         return p.value, p.u
 
-    def _evaluate(self) -> None:
+    def _evaluate(self) -> list[Verdict]:
+        out = []
         for c in self.plan.criteria:
             v, u = self._lookup(c)
-            self.result.verdicts.append(evaluate(c, v, u, self.plan.decision, self.plan.guard_k))
+            try:
+                verdict = evaluate(c, v, u, self.plan.decision, self.plan.guard_k)
+            except Exception as e:  # noqa: BLE001 - a broken validator is that criterion's error
+                verdict = Verdict(c.text, c.target, c.index, c.parameter, v, u,
+                                  (float("nan"), float("nan")), None, self.plan.decision,
+                                  self.plan.guard_k, "ERROR", f"{type(e).__name__}: {e}")
+            out.append(verdict)
+            self.emit(D.VerdictDone(run_id=self.run_id, criterion=_criterion_doc(c, verdict)))
+        return out
 
 
-def _batch_u(x: np.ndarray) -> float:
-    """Standard uncertainty of the mean by batch means (m = 50, or 10 for short records)."""
-    n = len(x)
-    nb = BATCHES if n >= 10 * BATCHES else 10
-    if n >= 2 * nb:
-        m = n // nb
-        means = x[: m * nb].reshape(nb, m).mean(axis=1)
-        u = float(means.std(ddof=1) / math.sqrt(nb))
-    else:
-        u = float(x.std(ddof=1) / math.sqrt(n)) if n > 1 else 0.0
-    if u == 0.0 and n:
-        # a constant record (noise-free model, noise below the ADC step): the estimators need
-        # u > 0, so floor u at the floating-point resolution of the samples
-        u = float(np.finfo(float).eps * max(float(np.abs(x).max()), 1.0))
-    return u
+def _fin(x: float | None) -> float | None:
+    return None if x is None or not np.isfinite(x) else float(x)
+
+
+def _criterion_doc(c: P.CriterionSpec, v: Verdict) -> D.CriterionDoc:
+    return D.CriterionDoc(text=v.text, target=v.target, index=v.index, parameter=v.parameter,
+                          value=_fin(v.value), u=_fin(v.u),
+                          limits=[_fin(v.limits[0]), _fin(v.limits[1])],
+                          pass_band=[_fin(v.pass_band[0]), _fin(v.pass_band[1])]
+                          if v.pass_band else None, decision=v.rule, k=v.k, outcome=v.outcome,
+                          reason=v.reason, unit=c.unit)

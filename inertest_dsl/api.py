@@ -1,0 +1,395 @@
+"""The public Python API: check a method, open a rig, run a method, estimate, read a run.
+
+This module is the one run path: ``inertest run`` / ``demo``, the benches and the verification
+tests all go through :func:`run_method`. It decides the rig (FMU models or drivers), the
+operator policy (automatic answers on a dry run, a person on real equipment), checks the output
+folder before the first command, wires the subscribers (the in-process :class:`RunResult`, the
+record writer, the caller's callbacks), turns SIGTERM and SIGHUP into an abort like Ctrl-C, and
+always closes the rig.
+"""
+
+from __future__ import annotations
+
+import importlib
+import signal
+import threading
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Iterable, Iterator, Mapping
+
+import numpy as np
+
+from . import documents as D
+from . import plan as P
+from .errors import ConfigError, InertestError, MethodCheckError, RunAborted
+from .rigfile import RigFile, load_rig
+
+SIGNALS = tuple(getattr(signal, n) for n in ("SIGTERM", "SIGHUP") if hasattr(signal, n))
+
+
+class UsageError(InertestError):
+    """The run cannot start as asked (a missing DUT field, ``--yes`` on an attended method).
+
+    ``hint`` is the same reason in command-line terms.
+    """
+
+    def __init__(self, message: str, hint: str = "") -> None:
+        super().__init__(message)
+        self.hint = hint or message
+
+
+# ------------------------------------------------------------------ check
+def check_file(path: str | Path, rig: str | Path | RigFile | None = None):
+    """Parse and check a method, optionally against a rig file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.itm`` method.
+    rig : str, Path or RigFile, optional
+        The rig file; without it, binding and envelope checks are skipped and there is no plan.
+
+    Returns
+    -------
+    CheckResult
+        ``.ok``, ``.sink`` (located diagnostics, ``.render()``), ``.plan`` (when bound).
+    """
+    from .check import check_file as _check
+
+    if isinstance(rig, RigFile):
+        return _check(path, rig=rig)
+    return _check(path, rig)
+
+
+# ------------------------------------------------------------------ rigs
+def _rigfile(rig: str | Path | RigFile) -> RigFile:
+    return rig if isinstance(rig, RigFile) else load_rig(rig)
+
+
+def uses_drivers(rigfile: RigFile, path: str = "auto") -> bool:
+    """``path`` resolved: drivers (True) or FMU models (False); auto: drivers if every device
+    has a driver binding."""
+    if path in ("drivers", "fmu"):
+        return path == "drivers"
+    has_driver = [d.driver is not None for d in rigfile.devices.values()]
+    return bool(has_driver) and all(has_driver)
+
+
+def open_rig(rig_file: str | Path | RigFile, path: str = "auto", *, seed: int | None = None,
+             truth_file: str | None = None, time_scale: float = 1.0, build: bool = True,
+             on_mount: Callable[[str, np.ndarray], None] | None = None):
+    """Open the rig a rig file describes.
+
+    Parameters
+    ----------
+    rig_file : str, Path or RigFile
+        The rig file.
+    path : {"auto", "fmu", "drivers"}
+        FMU models (dry run) or real drivers; auto: drivers when every device has a driver.
+    seed : int, optional
+        Noise seed of a simulated rig.
+    truth_file : str, optional
+        Truth TOML overriding the rig file's (simulated rigs).
+    time_scale : float
+        Driver-rig clock scale against an accelerated virtual lab.
+    build : bool
+        Build the FMUs first (FMU rig).
+    on_mount : callable, optional
+        ``on_mount(fixture_role, C_b_p)`` on every remount (a virtual operator).
+
+    Returns
+    -------
+    Rig
+        The bound rig; close it with ``rig.close()``.
+    """
+    rf = _rigfile(rig_file)
+    if uses_drivers(rf, path):
+        if on_mount is None and "virtual_operator" in rf.resources:  # remounts move the model
+            on_mount = importlib.import_module("rigs.simulators.operator_server").remote_mount(
+                rf.resources["virtual_operator"])
+        return importlib.import_module("rigs.drivers.rig").DriverRig(
+            rf, resources=rf.resources, time_scale=time_scale, on_mount=on_mount)
+    if build:
+        importlib.import_module("rigs.fmu.build").build_all()
+    return importlib.import_module("rigs.fmu.rig").FmuRig(
+        rf, seed=1 if seed is None else seed, truth_file=truth_file)
+
+
+# ------------------------------------------------------------------ record writing
+class RecordShim:
+    """Subscriber that writes the run folder (``records.write_run``) when the run stops.
+
+    It keeps its own :class:`RunResult` from the documents it receives; ``folder`` is the
+    written run folder.
+    """
+
+    def __init__(self, plan: P.Plan, out: str | Path) -> None:
+        from .runresult import RunResult
+
+        self.out, self.collected, self.folder = Path(out), RunResult(plan), None
+
+    def __call__(self, doc: Any) -> None:
+        self.collected(doc)
+        if doc.kind != "run_stop":
+            return
+        from .records import write_run
+
+        r, s = self.collected, self.collected.start
+        self.folder = write_run(r, self.out, simulated=s.simulated, dut=s.dut,
+                                operator=s.operator, seed=s.seed, truth=s.truth,
+                                transactions=r.transactions, equipment=s.equipment)
+
+
+# ------------------------------------------------------------------ signals
+@contextmanager
+def _signals_abort(get_executor: Callable[[], Any], interactive: bool) -> Iterator[None]:
+    """SIGTERM/SIGHUP abort the run like Ctrl-C; Ctrl-C pauses an interactive run."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    from .executor import RunInterrupted
+
+    def on_signal(signum, _frame):
+        name = signal.Signals(signum).name
+        ex = get_executor()
+        if ex is not None and ex.stopping:  # teardown and safe state are not interrupted
+            ex._faults.append(f"{name} received during teardown/safe state (ignored)")
+            return
+        raise RunInterrupted(f"{name} received: run aborted")
+
+    def on_sigint(signum, frame):
+        ex = get_executor()
+        if ex is not None and not ex.stopping:
+            ex.request_pause()
+        else:
+            signal.default_int_handler(signum, frame)
+
+    old = {s: signal.signal(s, on_signal) for s in SIGNALS}
+    if interactive:
+        old[signal.SIGINT] = signal.signal(signal.SIGINT, on_sigint)
+    try:
+        yield
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+
+
+# ------------------------------------------------------------------ run
+def _check_plan(method: str | Path | P.Plan, rf: RigFile | None) -> P.Plan:
+    if isinstance(method, P.Plan):
+        return method
+    res = check_file(method, rf)
+    if not res.ok or res.plan is None:
+        raise MethodCheckError(f"{method}: not run: the method has errors (nothing was sent to "
+                               "the rig)", diagnostics=res.sink)
+    return res.plan
+
+
+def run_method(method: str | Path | P.Plan, rig: Any, *, dut: Mapping[str, str],
+               out: str | Path | None = None, seed: int | None = None,
+               truth: str | None = None, callbacks: Iterable[D.Subscriber] = (),
+               path: str = "auto", operator: Any = None, operator_name: str | None = None,
+               yes: bool = False, time_scale: float = 1.0, build: bool = True,
+               keep_raw: bool = True, progress: Callable | None = None,
+               ask: Callable[[str], str] | None = None, run_id: str | None = None,
+               resume: D.ResumeLog | None = None, handle_signals: bool = True,
+               on_open: Callable[[Any], None] | None = None):
+    """Run a method on a rig and return what happened.
+
+    Parameters
+    ----------
+    method : str, Path or Plan
+        The ``.itm`` file (checked first: nothing is sent to the rig when it has errors) or a
+        checked :class:`~inertest_dsl.plan.Plan`.
+    rig : str, Path, RigFile or Rig
+        A rig file (opened here, closed at the end) or an open rig (the caller closes it; then
+        ``method`` must be a Plan or the rig file is taken from ``rig.rigfile``).
+    dut : mapping
+        DUT identity (``serial`` ...); every field the method declares ``required`` must be there.
+    out : str or Path, optional
+        Folder for the run record; checked (writable, enough disk) before the first command.
+    seed : int, optional
+        Noise seed of a simulated rig (recorded).
+    truth : str, optional
+        Truth file overriding the rig file's (simulated rigs).
+    callbacks : iterable of callable
+        Subscribers: ``callback(doc)`` for every run document (:mod:`inertest_dsl.documents`).
+    path : {"auto", "fmu", "drivers"}
+        Which rig a rig file opens as.
+    operator : Operator, optional
+        Who answers prompts; default: automatic on a simulated rig, a person on drivers.
+    operator_name : str, optional
+        The person running the test (recorded).
+    yes : bool
+        Answer every prompt yes on drivers (only for methods that allow unattended runs).
+    time_scale, build :
+        Passed to :func:`open_rig`.
+    keep_raw : bool
+        Keep raw samples in memory (and write ``raw.h5``).
+    progress : callable, optional
+        ``progress(n, total, step, executor)`` before each step.
+    ask : callable, optional
+        ``ask(question) -> reply`` for the default interactive operator.
+    run_id : str, optional
+        Default: a new one (``YYYYmmddTHHMMSSZ-xxxxxxxx``).
+    resume : ResumeLog, optional
+        Continue an interrupted run (see :class:`~inertest_dsl.executor.Executor`).
+    handle_signals : bool
+        Turn SIGTERM/SIGHUP into an abort (main thread only).
+    on_open : callable, optional
+        ``on_open(rig)`` once the rig is open, before the run starts.
+
+    Returns
+    -------
+    RunResult
+        Status, fault, steps, readings, estimates, verdicts; ``folder`` is the run record.
+
+    Raises
+    ------
+    MethodCheckError, UsageError, ConfigError
+        Before anything is sent to the rig. A run that has started never raises: its fault
+        says why it stopped.
+    """
+    from .executor import Executor, RunInterrupted, new_run_id
+    from .operator import Operator
+    from .preflight import check_out_dir
+
+    given_rig = None if isinstance(rig, (str, Path, RigFile)) else rig
+    rf = _rigfile(rig) if given_rig is None else getattr(given_rig, "rigfile", None)
+    plan = _check_plan(method, rf)
+    dut = {str(k): str(v) for k, v in dict(dut).items()}
+    missing = [f for f in plan.dut_required if f not in dut]
+    if missing:
+        raise UsageError(f"the method requires DUT field(s) {', '.join(missing)}",
+                         hint=f"the method requires DUT field(s) {', '.join(missing)}: pass "
+                              + " ".join(f"--dut {m}=..." for m in missing))
+    # drivers: a person answers the prompts and no noise seed applies; an open rig given by
+    # the caller is automatic unless it brings an operator
+    real = uses_drivers(rf, path) if given_rig is None else False
+    if real and yes and not plan.unattended_allowed:
+        raise UsageError("yes=True needs 'unattended allowed' in the method header",
+                         hint="--yes needs 'unattended allowed' in the method header; this "
+                              "method wants an operator at the rig")
+    if operator is None:
+        operator = Operator(interactive=True, assume_yes=yes, ask=ask) if real else Operator()
+    if out is not None:
+        check_out_dir(out, plan, rf, keep_raw=keep_raw)
+    subs: list[D.Subscriber] = []
+    writer = RecordShim(plan, out) if out is not None else None
+    if writer is not None:
+        subs.append(writer)
+    subs.extend(callbacks)
+    holder: dict[str, Any] = {}
+    with _signals_abort(lambda: holder.get("ex"), operator.interactive) if handle_signals \
+            else _nullcontext():
+        try:
+            opened = given_rig or open_rig(rf, path, seed=seed, truth_file=truth,
+                                           time_scale=time_scale, build=build)
+        except RunInterrupted as e:
+            raise RunAborted(f"{e} (while opening the rig)") from None
+        try:
+            if on_open is not None:
+                on_open(opened)
+            ex = Executor(plan, opened, operator, subs, run_id=run_id or None, dut=dut,
+                          seed=None if real else seed, operator_name=operator_name,
+                          keep_raw=keep_raw, progress=progress, resume=resume,
+                          simulated=getattr(opened, "simulated", not real))
+            holder["ex"] = ex
+            result = ex.run()
+        finally:
+            holder.pop("ex", None)
+            if given_rig is None:
+                try:
+                    opened.close()
+                except Exception:  # noqa: BLE001 - closing never hides the run's outcome
+                    pass
+    result.folder = writer.folder if writer is not None else None
+    return result
+
+
+@contextmanager
+def _nullcontext() -> Iterator[None]:
+    yield
+
+
+# ------------------------------------------------------------------ estimate
+def _rows(rows: Any) -> list[dict[str, Any]]:
+    if isinstance(rows, Mapping):  # dict of columns
+        cols = {k: np.asarray(v) for k, v in rows.items()}
+        lengths = {len(v) for v in cols.values()}
+        if len(lengths) > 1:
+            raise ConfigError(f"estimate: columns of unequal length ({sorted(lengths)})")
+        n = lengths.pop() if lengths else 0
+        return [{k: (v[i].item() if hasattr(v[i], "item") else v[i]) for k, v in cols.items()}
+                for i in range(n)]
+    return [dict(r) for r in rows]
+
+
+def estimate(procedure_id: str, rows: Any, **settings: Any):
+    """Run a registered estimator on readings.
+
+    Parameters
+    ----------
+    procedure_id : str
+        e.g. ``"imu.accel_triad_8pos"``.
+    rows : list of mappings or mapping of str to array
+        One row per reading, or a dict of equal-length numpy columns; SI values.
+    **settings
+        The estimator's parameters (SI), e.g. ``gravity=9.81``.
+
+    Returns
+    -------
+    Estimate
+
+    Raises
+    ------
+    ConfigError
+        Unknown estimator or setting (one line).
+    """
+    from .estimates import estimator, estimator_ids
+
+    try:
+        spec = estimator(procedure_id)
+    except KeyError:
+        raise ConfigError(f"unknown estimator '{procedure_id}' (known: "
+                          f"{', '.join(estimator_ids())})") from None
+    unknown = [k for k in settings if k not in spec.params]
+    if unknown:
+        raise ConfigError(f"{procedure_id}: no parameter {', '.join(map(repr, unknown))} "
+                          f"(has: {', '.join(spec.params)})")
+    data = rows if spec.kind == "derived" else _rows(rows)
+    return spec.func(data, **settings)
+
+
+# ------------------------------------------------------------------ read a run
+@dataclass
+class RunRecord:
+    """A run folder read back: ``record`` (record.json) and ``results`` (results.json)."""
+
+    folder: Path
+    record: Any
+    results: Any
+
+    @property
+    def status(self) -> str:
+        return self.record.status
+
+
+def read_run(run_dir: str | Path) -> RunRecord:
+    """Read a run folder (``record.json``, ``results.json``); one-line ConfigError if broken."""
+    from pydantic import ValidationError
+
+    from .records import RecordDoc, ResultsDoc
+
+    folder = Path(run_dir)
+    docs = {}
+    for name, model in (("record", RecordDoc), ("results", ResultsDoc)):
+        f = folder / f"{name}.json"
+        try:
+            docs[name] = model.model_validate_json(f.read_text(encoding="utf-8"))
+        except OSError as e:
+            raise ConfigError(f"{f}: cannot read ({e.strerror})") from None
+        except ValidationError as e:
+            raise ConfigError(f"{f}: not a valid {name}.json ({e.errors()[0]['msg']})") from None
+    return RunRecord(folder, docs["record"], docs["results"])

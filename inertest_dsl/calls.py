@@ -1,0 +1,77 @@
+"""Procedure calls: rows collected per call, estimators run when the call ends, derivations.
+
+An estimator that raises after the data are taken does not end the run: the error goes into an
+``EstimateDone`` document (``error`` set), the readings and raw data stay, and the run goes on;
+a criterion on the missing result is then ``ERROR``, so the run cannot pass.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from . import plan as P
+from .dispatch import register_handler
+from .errors import ProcedureError
+from .estimates import Estimate, estimator
+
+
+@dataclass
+class Frame:
+    """One open procedure call: its rows, its inner results, the DUT temperatures."""
+
+    step: P.BeginCall
+    rows: list[dict] = field(default_factory=list)
+    inner: list[tuple[Any, Estimate]] = field(default_factory=list)
+    t_dut: list[float] = field(default_factory=list)
+
+
+def _kwargs(plan: P.Plan, spec: Any, params: dict) -> dict:
+    site = plan.site
+    pool = {**params, "gravity": site.get("gravity"), "gravity_u": site.get("gravity_u"),
+            "latitude": site.get("latitude")}
+    return {k: v for k, v in pool.items() if k in spec.params and v is not None}
+
+
+@register_handler(P.BeginCall, replay=lambda ex, s: begin_call(ex, s))
+def begin_call(ex: Any, s: P.BeginCall) -> None:
+    ex.frames.append(Frame(s))
+
+
+@register_handler(P.EndCall, replay=lambda ex, s: end_call(ex, s))
+def end_call(ex: Any, s: P.EndCall) -> None:
+    frame = ex.frames.pop()
+    b = frame.step
+    if not b.estimator:
+        return
+    try:
+        spec = estimator(b.estimator)
+        data = frame.inner if spec.kind == "derived" else frame.rows
+        est = spec.func(data, **_kwargs(ex.plan, spec, b.params))
+        if frame.t_dut:
+            est = dataclasses.replace(est, extra={**dict(est.extra),
+                                                  "T_dut": float(np.mean(frame.t_dut))})
+    except Exception as e:  # noqa: BLE001 - any estimator failure is recorded, data kept
+        ex.estimate_failed(b.target, b.index, b.estimator, e)
+        return
+    ex.bind(b.target, b.index, est)
+    if ex.frames:
+        ex.frames[-1].inner.append((b.index, est))
+        ex.frames[-1].t_dut.extend(frame.t_dut)
+
+
+@register_handler(P.Derive, replay=lambda ex, s: derive(ex, s))
+def derive(ex: Any, s: P.Derive) -> None:
+    try:
+        spec = estimator(s.estimator)
+        src = [(idx, e) for tgt, idx, e in ex.estimate_log if tgt == s.source]
+        if not src:
+            raise ProcedureError(f"{s.estimator}: no results in '{s.source}' to work on")
+        est = spec.func(src, **_kwargs(ex.plan, spec, s.params))
+    except Exception as e:  # noqa: BLE001
+        ex.estimate_failed(s.target, s.index, s.estimator, e)
+        return
+    ex.bind(s.target, s.index, est)

@@ -1,0 +1,202 @@
+"""The built-in step handlers: device commands, conditions, records, operator steps.
+
+Each handler is registered for its plan step class through :func:`register_handler`; the
+executor dispatches by step class. Capabilities are checked against the device protocols of
+:mod:`inertest_dsl.rig` (``isinstance``), with a one-line error naming the role when the bound
+device lacks one. The replay functions are what a resumed run does for a finished step: they
+track state and never touch the rig. Procedure calls and estimators are in
+:mod:`inertest_dsl.calls`.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from . import plan as P
+from .dispatch import register_handler
+from .errors import RunAborted
+from .reduction import reduce_record
+from .rig import Acquirer, RateAxis, RotaryAxis, SampleBlock, ThermalChamber
+from .rigcaps import Exciter, predicate, require
+
+
+# ------------------------------------------------------------------ positioners
+def _track_axis(ex: Any, s: Any) -> None:
+    ex.state.axis(s.role, s.axis, s)
+
+
+@register_handler(P.MoveAxis, replay=_track_axis)
+def move(ex: Any, s: P.MoveAxis) -> None:
+    require(ex.rig.device(s.role), RotaryAxis, s.role, "move").move_to(s.angle, s.rate,
+                                                                        axis=s.axis)
+    _track_axis(ex, s)
+
+
+@register_handler(P.SetRate, replay=_track_axis)
+def rate(ex: Any, s: P.SetRate) -> None:
+    require(ex.rig.device(s.role), RateAxis, s.role, "rate").set_rate(s.rate, axis=s.axis)
+    _track_axis(ex, s)
+    if s.hold:
+        ex.rig.clock.wait(s.hold)
+
+
+def _track_stop(ex: Any, s: P.StopAxis) -> None:
+    ex.state.stop(s.role, s.axis)
+
+
+@register_handler(P.StopAxis, replay=_track_stop)
+def stop(ex: Any, s: P.StopAxis) -> None:
+    dev = require(ex.rig.device(s.role), RateAxis, s.role, "stop")
+    dev.stop(s.axis) if s.axis is not None else dev.stop()
+    _track_stop(ex, s)
+
+
+def _track_spin(ex: Any, s: P.Spin) -> None:
+    ex.state.set(("spin", s.role), s)
+
+
+@register_handler(P.Spin, replay=_track_spin)
+def spin(ex: Any, s: P.Spin) -> None:
+    require(ex.rig.device(s.role), RateAxis, s.role, "spin").set_rate(s.rate)
+    _track_spin(ex, s)
+    if s.hold:
+        ex.rig.clock.wait(s.hold)
+
+
+def _track_excite(ex: Any, s: P.Excite) -> None:
+    if s.kind == "off":
+        ex.state.drop(("excite", s.role))
+    else:
+        ex.state.set(("excite", s.role), s)
+
+
+@register_handler(P.Excite, replay=_track_excite)
+def excite(ex: Any, s: P.Excite) -> None:
+    require(ex.rig.device(s.role), Exciter, s.role, "excite").excite(s.kind, dict(s.params))
+    _track_excite(ex, s)
+    if s.hold:
+        ex.rig.clock.wait(s.hold)
+
+
+# ------------------------------------------------------------------ chamber
+def _track_temperature(ex: Any, s: P.SetTemperature) -> None:
+    ex.last_setpoint[s.role] = s.setpoint
+    ex.state.set(("temperature", s.role), s)
+    ex.state.drop(("soak", s.role))  # a soak belongs to the setpoint it reached
+
+
+@register_handler(P.SetTemperature, replay=_track_temperature)
+def temperature(ex: Any, s: P.SetTemperature) -> None:
+    require(ex.rig.device(s.role), ThermalChamber, s.role,
+            "temperature").set_temperature(s.setpoint, s.ramp)
+    _track_temperature(ex, s)
+
+
+def _track_soak(ex: Any, s: P.SoakUntilStable) -> None:
+    ex.state.set(("soak", s.role), s)
+
+
+@register_handler(P.SoakUntilStable, replay=_track_soak)
+def soak(ex: Any, s: P.SoakUntilStable) -> None:
+    """Soak predicate of 01-equipment §11.4 on the DUT sensor, over a trailing window."""
+    dev = require(ex.rig.device(s.role), ThermalChamber, s.role, "soak")
+    target = s.target if s.target is not None else ex.last_setpoint.get(s.role)
+    clock = ex.rig.clock
+    t_start = clock.now()
+    dt = max(min(s.window / 20.0, 30.0), 1.0)
+    hist_t: list[float] = []
+    hist_T: list[float] = []
+    tol_air = max(s.tolerance, 1.0)
+    while True:
+        T_out = dev.out_temperature()
+        T_air = dev.air_temperature()
+        now = clock.now()
+        T = T_out if T_out is not None else T_air
+        hist_t.append(now)
+        hist_T.append(T)
+        while hist_t and hist_t[0] < now - s.window:
+            hist_t.pop(0)
+            hist_T.pop(0)
+        if now - t_start >= s.window and target is not None and len(hist_t) >= 3:
+            tt, TT = np.array(hist_t), np.array(hist_T)
+            slope = np.polyfit(tt - tt[0], TT, 1)[0] if np.ptp(tt) > 0 else 0.0
+            if (abs(T_air - target) <= tol_air and np.all(np.abs(TT - target) <= s.tolerance)
+                    and abs(slope) <= 0.05 / 60.0):
+                ex.conditions.setdefault("soaks", {})[f"{s.where.line}@{ex.now():.0f}"] = {
+                    "target_K": target, "T_dut_K": T, "T_air_K": T_air, "soak_s": now - t_start}
+                ex.guard_temperature(s.role, target, max(tol_air, 2 * s.tolerance))
+                _track_soak(ex, s)
+                return
+        if now - t_start > s.timeout:
+            raise RunAborted(f"soak timeout: role '{s.role}' not stable within "
+                             f"{s.tolerance:g} K of "
+                             f"{target - 273.15 if target else float('nan'):.2f} degC "
+                             f"after {s.timeout / 3600:.2f} h (DUT at {T - 273.15:.2f} degC)")
+        clock.wait(dt)
+
+
+# ------------------------------------------------------------------ waiting
+@register_handler(P.Wait)
+def wait(ex: Any, s: P.Wait) -> None:
+    ex.rig.clock.wait(s.seconds)
+
+
+@register_handler(P.WaitUntil)
+def wait_until(ex: Any, s: P.WaitUntil) -> None:
+    pred = predicate(ex.rig.device(s.role), s.condition, s.role)
+    t0 = ex.rig.clock.now()
+    while not pred():
+        if ex.rig.clock.now() - t0 > s.timeout:
+            raise RunAborted(f"wait until {s.role}.{s.condition}: timeout after {s.timeout:g} s")
+        ex.rig.clock.wait(min(0.1, s.timeout))
+
+
+# ------------------------------------------------------------------ operator
+@register_handler(P.Prompt)
+def prompt(ex: Any, s: P.Prompt) -> None:
+    ex.prompted(s.text, s.confirm, ex.operator.answer(s.text, s.confirm))
+
+
+def _track_mount(ex: Any, s: P.Mount) -> None:
+    ex.mount = (s.fixture, np.array(s.C_b_p, dtype=float).reshape(3, 3))
+    ex.state.set(("mount",), s)
+
+
+@register_handler(P.Mount, replay=_track_mount)
+def mount(ex: Any, s: P.Mount) -> None:
+    ex.prompted(s.text, True, ex.operator.answer(s.text, True))
+    C = np.array(s.C_b_p, dtype=float).reshape(3, 3)
+    ex.rig.mount(s.fixture, C)
+    _track_mount(ex, s)
+
+
+# ------------------------------------------------------------------ records
+def _add_row(ex: Any, s: P.Record, row: dict[str, Any]) -> None:
+    if ex.frames and not s.series:
+        ex.frames[-1].rows.append(row)
+        if "T_dut" in row:
+            ex.frames[-1].t_dut.append(row["T_dut"])
+
+
+def _replay_record(ex: Any, s: P.Record) -> None:
+    _add_row(ex, s, ex.replayed_row(s))
+
+
+@register_handler(P.Record, replay=_replay_record)
+def record(ex: Any, s: P.Record) -> None:
+    dev = require(ex.rig.device(s.role), Acquirer, s.role, "record")
+    chans = list(dev.channels())
+    if s.channel:
+        chans = [c for c in chans if c == s.channel or c.startswith(s.channel + "_")]
+        if not chans:
+            from .errors import RigError
+
+            raise RigError(f"role '{s.role}' has no channel '{s.channel}'", command="record")
+    block = dev.acquire(s.seconds, s.interval, chans)
+    if ex.t_offset:  # a resumed run: samples on the run's time line
+        block = SampleBlock(np.asarray(block.t) + ex.t_offset, block.channels, block.context)
+    row = reduce_record(ex.plan, s, block, ex.mount, ex.now())
+    _add_row(ex, s, row)
+    ex.reading(s, row, block)

@@ -1,0 +1,80 @@
+"""From a record step's samples to one estimator row: channel means, batch-means u, kinematics.
+
+The row holds SI floats: channel means and their standard uncertainty (``<name>_u``), the tags
+written in the method, the mean specific force and angular rate in body axes computed from the
+*measured* positioner angles and rates (30-imu §2.3 regressor rule), and the mean DUT temperature.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from . import kinematics as K
+from . import plan as P
+from .rig import SampleBlock
+
+BATCHES = 50  # batch-means rule (conventions §10: m >= 10); 50 keeps u itself precise
+
+Mount = tuple[str, np.ndarray]  # (fixture role, C_b_p)
+
+
+def reduce_record(plan: P.Plan, step: P.Record, block: SampleBlock, mount: Mount | None,
+                  now: float) -> dict[str, Any]:
+    """The estimator row of one record step (``now``: the rig clock, for an empty block)."""
+    row: dict[str, Any] = dict(step.tags)
+    row["t"] = float(block.t[0]) if len(block.t) else now
+    row["n"] = int(len(block.t))
+    for name, x in block.channels.items():
+        x = np.asarray(x, dtype=float)
+        row[name] = float(x.mean())
+        row[f"{name}_u"] = batch_u(x)
+    kin = mean_kinematics(plan, block, mount)
+    row.update(kin if kin else step.nominal)
+    T = block.context.get("T_dut")
+    if T is not None and len(T):
+        row["T_dut"] = float(np.mean(T))
+    return row
+
+
+def mean_kinematics(plan: P.Plan, block: SampleBlock, mount: Mount | None) -> dict[str, float]:
+    """Mean f^b and ω^b over the window from the *measured* angles (regressor rule §2.3)."""
+    if mount is None:
+        return {}
+    role, C_b_p = mount
+    binding = plan.role(role)
+    if binding is None or not binding.chain:
+        return {}
+    axes = [np.array(a) for a in binding.chain]
+    angles = [block.context.get(f"angle:{binding.device}:{k}") for k in range(len(axes))]
+    rates = [block.context.get(f"rate:{binding.device}:{k}") for k in range(len(axes))]
+    if any(a is None for a in angles):
+        return {}
+    site = plan.site
+    lat, g = site.get("latitude") or 0.0, site.get("gravity") or 9.80665
+    A = np.column_stack(angles)
+    Rt = np.column_stack(rates)
+    if np.ptp(A, axis=0).max(initial=0.0) < 1e-12 and np.abs(Rt).max(initial=0.0) < 1e-12:
+        A, Rt = A[:1], Rt[:1]
+    f, w = K.mean_kinematics(axes, A, Rt, C_b_p, g, lat)
+    return {"f_x": f[0], "f_y": f[1], "f_z": f[2],
+            "omega_x": w[0], "omega_y": w[1], "omega_z": w[2]}
+
+
+def batch_u(x: np.ndarray) -> float:
+    """Standard uncertainty of the mean by batch means (m = 50, or 10 for short records)."""
+    n = len(x)
+    nb = BATCHES if n >= 10 * BATCHES else 10
+    if n >= 2 * nb:
+        m = n // nb
+        means = x[: m * nb].reshape(nb, m).mean(axis=1)
+        u = float(means.std(ddof=1) / math.sqrt(nb))
+    else:
+        u = float(x.std(ddof=1) / math.sqrt(n)) if n > 1 else 0.0
+    if u == 0.0 and n:
+        # a constant record (noise-free model, noise below the ADC step): the estimators need
+        # u > 0, so floor u at the floating-point resolution of the samples
+        u = float(np.finfo(float).eps * max(float(np.abs(x).max()), 1.0))
+    return u

@@ -91,7 +91,7 @@ def executor_transitions() -> None:
     import tomllib
 
     from inertest_dsl.check import check_source
-    from inertest_dsl.executor import Executor, Operator
+    from inertest_dsl.api import run_method
     from inertest_dsl.rigfile import load_rig
     from inertest_dsl.source import SourceText
     from rigs.drivers.rig import DriverRig
@@ -105,7 +105,7 @@ def executor_transitions() -> None:
             drv = DriverRig(rig, resources=lab.resources, time_scale=1000,
                             monitor_period=1e9)
             try:
-                result = Executor(plan, drv, Operator()).run()
+                result = run_method(plan, drv, dut={"serial": "BENCH-1"})
                 trace = drv.transactions()
             finally:
                 drv.close()

@@ -22,7 +22,7 @@ from fmpy import read_model_description  # noqa: E402
 from fmpy.fmi2 import FMU2Slave  # noqa: E402
 
 from inertest_dsl.check import check_file  # noqa: E402
-from inertest_dsl.executor import Executor  # noqa: E402
+from inertest_dsl.api import run_method  # noqa: E402
 from rigs.fmu import build  # noqa: E402
 from rigs.fmu import slave as slave_mod  # noqa: E402
 from rigs.fmu.rig import FmuRig  # noqa: E402
@@ -30,13 +30,14 @@ from rigs.fmu.rig import FmuRig  # noqa: E402
 METHOD = REPO / "bench" / "thermal_triad.itm"
 RIG = REPO / "examples" / "rigs" / "virtual.toml"
 RUNS = 5
+DUT = {"serial": "BENCH-1"}
 
 
 def run_once(plan, rigfile) -> tuple[float, float, int]:
     rig = FmuRig(rigfile, seed=1)
     try:
         t0 = time.perf_counter()
-        r = Executor(plan, rig, keep_raw=False).run()
+        r = run_method(plan, rig, dut=DUT, keep_raw=False, seed=1)
         wall = time.perf_counter() - t0
         assert r.status == "completed", r.fault
         return wall, r.t_virtual, rig.steps
@@ -57,7 +58,7 @@ def capture_steps(plan, rigfile):
     try:
         rig = FmuRig(rigfile, seed=1)
         models = {i.name: i.model for i in rig.instances}
-        Executor(plan, rig, keep_raw=False).run()
+        run_method(plan, rig, dut=DUT, keep_raw=False, seed=1)
         rig.close()
     finally:
         slave_mod.FmuInstance.do_step = orig

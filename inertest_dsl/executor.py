@@ -287,8 +287,20 @@ class Executor:
                     raise RunAborted(f"operator aborted the run before {where}")
             if self.progress:
                 self.progress(self._n, self._total, step, self)
-            self._step(self._n, step.op, step, self.handlers.get(step.op)
-                       or handler_for(type(step)).__get__(self))
+            self._step(self._n, step.op, step, self._handler(step))
+
+    def _handler(self, step: Any) -> Callable[[Any], None]:
+        fn = self.handlers.get(step.op)
+        if fn is not None and type(step) in _step_classes():
+            return fn
+        found = handler_for(type(step))
+        if found is None:
+            def missing(_step: Any) -> None:
+                raise ConfigError(f"no handler for step '{step.op}' "
+                                  f"({type(step).__qualname__}): register one with "
+                                  "inertest_dsl.register_handler")
+            return missing
+        return found.__get__(self)
 
     def _step(self, n: int, op: str, step: Any, fn: Callable[[Any], None]) -> None:
         t0, w0 = self.now(), time.monotonic()  # same clock as driver traces
@@ -325,7 +337,7 @@ class Executor:
             if isinstance(step, P.Mount):
                 fn = self._remount
             else:
-                fn = handler_for(type(step)).__get__(self)
+                fn = self._handler(step)
             self._step(n, op, step, fn)
 
     def _remount(self, s: P.Mount) -> None:

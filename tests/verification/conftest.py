@@ -1,7 +1,8 @@
 """Helpers of the dry-run verification: rig files and truths in tmp dirs, plans, runs, truth maps.
 
 The tests go through the real path: method text -> ``check_source`` against a rig file written to
-a tmp dir -> ``Executor.run()`` on ``FmuRig`` with an injected truth -> estimates vs. truth.
+a tmp dir -> ``inertest_dsl.api.run_method`` on ``FmuRig`` with an injected truth -> estimates vs.
+truth.
 Helpers are reached through the ``kit`` fixture (tests/conftest.py has the same module name).
 """
 
@@ -18,7 +19,8 @@ from scipy import stats as sps
 
 from inertest_dsl import plan as P
 from inertest_dsl.check import check_source
-from inertest_dsl.executor import Executor, Operator, RunResult
+from inertest_dsl.api import run_method
+from inertest_dsl.executor import RunResult
 from inertest_dsl.rigfile import RigFile, load_rig
 from inertest_dsl.source import SourceText
 
@@ -172,7 +174,8 @@ def dry_run(plan: P.Plan, rig: RigFile, truth: Mapping[str, Mapping[str, Any]], 
 
     fr = FmuRig(rig, truth={k: dict(v) for k, v in truth.items()}, seed=seed)
     try:
-        r = Executor(plan, fr, Operator(), keep_raw=keep_raw).run()
+        r = run_method(plan, fr, dut={f: "dry-run" for f in plan.dut_required},
+                       keep_raw=keep_raw, seed=seed)
     finally:
         fr.close()
     assert r.status == "completed", r.fault

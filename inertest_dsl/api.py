@@ -144,7 +144,9 @@ class RecordShim:
 # ------------------------------------------------------------------ signals
 @contextmanager
 def _signals_abort(get_executor: Callable[[], Any], interactive: bool) -> Iterator[None]:
-    """SIGTERM/SIGHUP abort the run like Ctrl-C; Ctrl-C pauses an interactive run."""
+    """SIGTERM, SIGHUP and SIGINT abort the run (teardown, safe state, record); on an
+    interactive run the first Ctrl-C pauses at the next safe point instead. Once teardown has
+    begun, signals are noted in the fault and do not interrupt it."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
@@ -154,20 +156,16 @@ def _signals_abort(get_executor: Callable[[], Any], interactive: bool) -> Iterat
         name = signal.Signals(signum).name
         ex = get_executor()
         if ex is not None and ex.stopping:  # teardown and safe state are not interrupted
-            ex._faults.append(f"{name} received during teardown/safe state (ignored)")
+            ex._faults.append(f"{name} received during teardown/safe state (not interrupted)")
             return
-        raise RunInterrupted(f"{name} received: run aborted")
+        if signum == signal.SIGINT and interactive and ex is not None:
+            if not ex.pause_requested:
+                ex.request_pause()
+                return
+            raise RunInterrupted("SIGINT received twice")
+        raise RunInterrupted(f"{name} received")
 
-    def on_sigint(signum, frame):
-        ex = get_executor()
-        if ex is not None and not ex.stopping:
-            ex.request_pause()
-        else:
-            signal.default_int_handler(signum, frame)
-
-    old = {s: signal.signal(s, on_signal) for s in SIGNALS}
-    if interactive:
-        old[signal.SIGINT] = signal.signal(signal.SIGINT, on_sigint)
+    old = {s: signal.signal(s, on_signal) for s in (*SIGNALS, signal.SIGINT)}
     try:
         yield
     finally:

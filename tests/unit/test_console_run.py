@@ -1,0 +1,76 @@
+"""Console of a run: prompts keep their brackets under rich markup, criteria are shown in the
+criterion's unit, the progress moves inside a long step and says how long is left."""
+
+from __future__ import annotations
+
+import io
+from types import SimpleNamespace
+
+import pytest
+from rich.console import Console
+
+from inertest_dsl import documents as D
+from inertest_dsl.console import ConsoleSummary, PlanProgress, console_ask, in_unit
+from inertest_dsl.operator import Operator
+
+
+def _console(answer: str = "r"):
+    buf = io.StringIO()
+    con = Console(file=buf, force_terminal=False, width=120)
+    con.input = lambda prompt="", **kw: (con.print(prompt, end=""), answer)[1]  # no stdin
+    return con, buf
+
+
+def test_pause_and_mount_questions_keep_their_brackets():
+    con, buf = _console("r")
+    op = Operator(interactive=True, assume_yes=False, ask=console_ask(con))
+    assert op.pause("move at m.itm:3") == "resume"
+    assert "[r]esume or [a]bort?" in buf.getvalue()
+    con, buf = _console("y")
+    op = Operator(interactive=True, assume_yes=False, ask=console_ask(con))
+    assert op.answer("Mount S_z on the head", True) == "y"
+    assert "Mount S_z on the head [y/n]" in buf.getvalue()
+    con, buf = _console("")
+    Operator(interactive=True, assume_yes=False, ask=console_ask(con)).answer("Close the door",
+                                                                             False)
+    assert "Close the door [Enter]" in buf.getvalue()
+
+
+def test_unescaped_markup_would_eat_them():  # the failure the escaping prevents
+    con, buf = _console()
+    con.print("[r]esume or [a]bort? [y/n]", end="")
+    assert buf.getvalue() == "esume or bort? "
+
+
+def test_criterion_value_and_U_in_the_criterion_unit():
+    assert in_unit(5.2013e-3, 2 * 1.3e-6, "mV") == ("5.2013 mV", "0.0026 mV")
+    assert in_unit(1.0013625 / 9.80665, 6.2e-6 / 9.80665, "V/g")[0] == "1.0013625 V/g"
+    assert in_unit(0.5, None, "") == ("0.5", "-")
+
+
+def _crit(value, u, unit, text):
+    return D.VerdictDone(run_id="r", criterion=D.CriterionDoc(
+        text=text, target="acc", parameter="bias_x", value=value, u=u, limits=[-0.02, 0.02],
+        decision="simple", k=2.0, outcome="PASS", unit=unit))
+
+
+def test_summary_table_shows_criteria_in_their_unit():
+    buf = io.StringIO()
+    s = ConsoleSummary(quiet=True, console=Console(file=buf, width=150))
+    s(_crit(5.2013e-3, 1.3e-6, "mV", "acc.bias_x abs <= 20 mV"))
+    s(D.RunStop(run_id="r", status="completed", outcome="PASS", t_virtual=1.0, wall=1.0,
+                stop_utc=0.0))
+    out = buf.getvalue()
+    assert "5.2013 mV" in out and "0.0026 mV" in out and "overall PASS" in out
+
+
+def test_progress_moves_inside_a_long_step_and_says_what_is_left():
+    plan = SimpleNamespace(duration=7200.0 + 600.0)
+    record = SimpleNamespace(t_start=600.0, duration=7200.0)
+    p = PlanProgress(plan)
+    p.start_step(2, 2, record, t_now=600.0)
+    assert p.position(600.0) == pytest.approx(600.0)
+    assert p.position(600.0 + 3600.0) == pytest.approx(4200.0)  # half way through the record
+    assert p.position(1e6) == pytest.approx(7800.0)  # capped at the plan's end
+    text = p.text(600.0 + 3600.0)
+    assert "plan 1.17/2.17 h" in text and "~60 min left" in text

@@ -189,8 +189,7 @@ def test_any_exception_in_safe_state_and_teardown_is_recorded(plan):
 def test_an_estimator_failure_keeps_the_data(plan, tmp_path, monkeypatch):
     from inertest_dsl import estimates
 
-    estimates._load_stdlib()
-    spec = estimates._REGISTRY["accel.tumble_2pos"]
+    spec = estimates.estimator("accel.tumble_2pos")  # loads the registry
 
     def boom(rows, **kw):
         raise ValueError("singular matrix")

@@ -10,7 +10,6 @@ always closes the rig.
 
 from __future__ import annotations
 
-import importlib
 import signal
 import threading
 from contextlib import contextmanager
@@ -23,6 +22,7 @@ import numpy as np
 from . import documents as D
 from . import plan as P
 from .errors import ConfigError, InertestError, MethodCheckError, RunAborted
+from .rig import RunRecordSource
 from .rigfile import RigFile, load_rig
 
 SIGNALS = tuple(getattr(signal, n) for n in ("SIGTERM", "SIGHUP") if hasattr(signal, n))
@@ -68,25 +68,24 @@ def _rigfile(rig: str | Path | RigFile) -> RigFile:
 
 
 def uses_drivers(rigfile: RigFile, path: str = "auto") -> bool:
-    """``path`` resolved: drivers (True) or FMU models (False); auto: drivers if every device
-    has a driver binding."""
-    if path in ("drivers", "fmu"):
-        return path == "drivers"
-    has_driver = [d.driver is not None for d in rigfile.devices.values()]
-    return bool(has_driver) and all(has_driver)
+    """Whether ``path`` opens real drivers (a person answers the prompts) for this rig file."""
+    from .rigopen import resolve_path
+
+    return resolve_path(rigfile, path) == "drivers"
 
 
 def open_rig(rig_file: str | Path | RigFile, path: str = "auto", *, seed: int | None = None,
              truth_file: str | None = None, time_scale: float = 1.0, build: bool = True,
              on_mount: Callable[[str, np.ndarray], None] | None = None):
-    """Open the rig a rig file describes.
+    """Open the rig a rig file describes, through the ``inertest.rigs`` entry points.
 
     Parameters
     ----------
     rig_file : str, Path or RigFile
         The rig file.
-    path : {"auto", "fmu", "drivers"}
-        FMU models (dry run) or real drivers; auto: drivers when every device has a driver.
+    path : str
+        ``auto`` (drivers when every device has a driver binding, else the FMU models),
+        ``fmu``, ``drivers``, ``fake`` or any installed ``inertest.rigs`` name.
     seed : int, optional
         Noise seed of a simulated rig.
     truth_file : str, optional
@@ -103,17 +102,10 @@ def open_rig(rig_file: str | Path | RigFile, path: str = "auto", *, seed: int | 
     Rig
         The bound rig; close it with ``rig.close()``.
     """
-    rf = _rigfile(rig_file)
-    if uses_drivers(rf, path):
-        if on_mount is None and "virtual_operator" in rf.resources:  # remounts move the model
-            on_mount = importlib.import_module("rigs.simulators.operator_server").remote_mount(
-                rf.resources["virtual_operator"])
-        return importlib.import_module("rigs.drivers.rig").DriverRig(
-            rf, resources=rf.resources, time_scale=time_scale, on_mount=on_mount)
-    if build:
-        importlib.import_module("rigs.fmu.build").build_all()
-    return importlib.import_module("rigs.fmu.rig").FmuRig(
-        rf, seed=1 if seed is None else seed, truth_file=truth_file)
+    from .rigopen import open_rig as _open
+
+    return _open(_rigfile(rig_file), path, seed=seed, truth_file=truth_file,
+                 time_scale=time_scale, build=build, on_mount=on_mount)
 
 
 # ------------------------------------------------------------------ record writing
@@ -202,7 +194,7 @@ def run_method(method: str | Path | P.Plan, rig: Any, *, dut: Mapping[str, str],
         checked :class:`~inertest_dsl.plan.Plan`.
     rig : str, Path, RigFile or Rig
         A rig file (opened here, closed at the end) or an open rig (the caller closes it; then
-        ``method`` must be a Plan or the rig file is taken from ``rig.rigfile``).
+        ``method`` must be a checked Plan).
     dut : mapping
         DUT identity (``serial`` ...); every field the method declares ``required`` must be there.
     out : str or Path, optional
@@ -213,8 +205,8 @@ def run_method(method: str | Path | P.Plan, rig: Any, *, dut: Mapping[str, str],
         Truth file overriding the rig file's (simulated rigs).
     callbacks : iterable of callable
         Subscribers: ``callback(doc)`` for every run document (:mod:`inertest_dsl.documents`).
-    path : {"auto", "fmu", "drivers"}
-        Which rig a rig file opens as.
+    path : str
+        Which rig a rig file opens as (see :func:`open_rig`).
     operator : Operator, optional
         Who answers prompts; default: automatic on a simulated rig, a person on drivers.
     operator_name : str, optional
@@ -254,7 +246,10 @@ def run_method(method: str | Path | P.Plan, rig: Any, *, dut: Mapping[str, str],
     from .preflight import check_out_dir
 
     given_rig = None if isinstance(rig, (str, Path, RigFile)) else rig
-    rf = _rigfile(rig) if given_rig is None else getattr(given_rig, "rigfile", None)
+    if given_rig is not None and not isinstance(method, P.Plan):
+        raise UsageError("with an open rig, pass a checked Plan (check_file(method, rig_file)"
+                         ".plan) or pass the rig file instead")
+    rf = _rigfile(rig) if given_rig is None else None
     plan = _check_plan(method, rf)
     dut = {str(k): str(v) for k, v in dict(dut).items()}
     missing = [f for f in plan.dut_required if f not in dut]
@@ -292,7 +287,8 @@ def run_method(method: str | Path | P.Plan, rig: Any, *, dut: Mapping[str, str],
             ex = Executor(plan, opened, operator, subs, run_id=run_id or None, dut=dut,
                           seed=None if real else seed, operator_name=operator_name,
                           keep_raw=keep_raw, progress=progress, resume=resume,
-                          simulated=getattr(opened, "simulated", not real))
+                          simulated=opened.simulated if isinstance(opened, RunRecordSource)
+                          else not real)
             holder["ex"] = ex
             result = ex.run()
         finally:

@@ -173,8 +173,9 @@ def add_commands(sub) -> None:
     r.add_argument("--out", default="runs")
     r.add_argument("--operator")
     r.add_argument("--quiet", action="store_true")
-    r.add_argument("--path", choices=["auto", "fmu", "drivers"], default="auto",
-                   help="FMU models or real drivers (auto: drivers when every device has one)")
+    r.add_argument("--path", default="auto",
+                   help="fmu (FMU models), drivers (real equipment), fake, or any installed "
+                        "rig (auto: drivers when every device has a driver binding)")
     r.add_argument("--time-scale", type=float, default=1.0,
                    help="driver rig clock scale, to match an accelerated virtual lab")
     r.add_argument("--yes", action="store_true",

@@ -91,10 +91,16 @@ class ConsoleSummary:
         self.criteria: list[D.CriterionDoc] = []
 
     def bind_rig(self, rig: Any) -> None:
-        """Show the injected truth of a simulated rig beside the estimates."""
-        truth = getattr(rig, "truth", None)
-        if self.expected is None and truth:
-            self.expected = truth_expected(truth)
+        """Show the injected truth of a simulated rig beside the estimates (TruthLabels)."""
+        from .rig import RunRecordSource, TruthLabels
+
+        if self.expected is not None:
+            return
+        if isinstance(rig, TruthLabels):
+            self.expected = lambda est, name: rig.expected_value(
+                est.procedure, name, est.extra.get("T_dut"))
+        elif isinstance(rig, RunRecordSource) and rig.truth:
+            self.expected = truth_expected(rig.truth)
 
     def __call__(self, doc: Any) -> None:
         if doc.kind == "estimate" and doc.error is None and doc.target is not None:

@@ -34,6 +34,7 @@ from .estimates import Estimate
 from .operator import Operator
 from .reduction import BATCHES, batch_u
 from .replay import RigState, restore_steps
+from .rig import Ambient, ConditionGuard, RunRecordSource
 from .runresult import Reading, RunResult
 from .verdicts import Verdict, evaluate, overall
 
@@ -188,23 +189,24 @@ class Executor:
                                  procedure=procedure, error=f"{type(e).__name__}: {e}"))
 
     # ------------------------------------------------------------ rig record data
-    def _rig_data(self, name: str, default: Any) -> Any:
-        fn = getattr(self.rig, name, None)
-        if fn is None:
+    def _record_data(self, name: str, default: Any) -> Any:
+        """``rig.<name>`` (RunRecordSource) or ``default``; a failure is a fault, not an abort."""
+        if not isinstance(self.rig, RunRecordSource):
             return default
         try:
-            return fn() if callable(fn) else fn
+            value = getattr(self.rig, name)
+            return value() if callable(value) else value
         except Exception as e:  # noqa: BLE001 - record data never stops a run
             self._faults.append(f"rig {name}: {type(e).__name__}: {e}")
             return default
 
     def guard_temperature(self, role: str, target: float, band: float) -> None:
-        guard = getattr(self.rig, "guard_temperature", None)
-        if guard is not None:  # rig-controlled condition: abort if it drifts (CND-31)
-            guard(role, target, band)
+        """A reached chamber condition the rig then watches (CND-31), where it can."""
+        if isinstance(self.rig, ConditionGuard):
+            self.rig.guard_temperature(role, target, band)
 
     def _new_transactions(self) -> list[dict]:
-        tx = self._rig_data("transactions", None)
+        tx = self._record_data("transactions", None)
         if not tx:
             return []
         new, self._n_tx = list(tx[self._n_tx:]), len(tx)
@@ -218,14 +220,14 @@ class Executor:
         self._total = total
         simulated = self._simulated
         if simulated is None:
-            simulated = bool(self._rig_data("simulated", True))
+            simulated = bool(self._record_data("simulated", True))
         self.emit(D.RunStart(
             run_id=self.run_id, title=self.plan.title, version=self.plan.version,
             method_file=self.plan.method_file, method_sha256=self.plan.method_sha256,
             rig_file=self.plan.rig_file, rig_sha256=self.plan.rig_sha256, simulated=simulated,
             dut=self.dut, seed=self.seed, start_utc=start_utc, n_steps=total,
-            operator=self.operator_name, equipment=self._rig_data("equipment", []),
-            truth=self._rig_data("truth", {}),
+            operator=self.operator_name, equipment=self._record_data("equipment", []),
+            truth=self._record_data("truth", {}),
             resumed_from_step=None if self.resume is None else self.resume.done_steps + 1))
         status, faults = "completed", []
         try:
@@ -348,11 +350,10 @@ class Executor:
     # ------------------------------------------------------------ conditions
     def _sample_ambient(self) -> None:
         """CND-30: the actual ambient conditions at every step start, where the rig has them."""
-        read = getattr(self.rig, "ambient", None)
-        if read is None:
+        if not isinstance(self.rig, Ambient):
             return
         acc = self.conditions.setdefault("ambient", {})
-        for name, value in read().items():
+        for name, value in self.rig.ambient().items():
             a = acc.setdefault(name, {"min": value, "max": value, "sum": 0.0, "n": 0})
             a["min"], a["max"] = min(a["min"], value), max(a["max"], value)
             a["sum"] += value

@@ -16,10 +16,10 @@ import numpy as np
 
 from . import plan as P
 from .dispatch import register_handler
-from .errors import RunAborted
+from .errors import RigError, RunAborted
 from .reduction import reduce_record
-from .rig import Acquirer, RateAxis, RotaryAxis, SampleBlock, ThermalChamber
-from .rigcaps import Exciter, predicate, require
+from .rig import (Acquirer, Exciter, RateAxis, RotaryAxis, SampleBlock, ThermalChamber,
+                  predicate, require)
 
 
 # ------------------------------------------------------------------ positioners
@@ -191,8 +191,6 @@ def record(ex: Any, s: P.Record) -> None:
     if s.channel:
         chans = [c for c in chans if c == s.channel or c.startswith(s.channel + "_")]
         if not chans:
-            from .errors import RigError
-
             raise RigError(f"role '{s.role}' has no channel '{s.channel}'", command="record")
     block = dev.acquire(s.seconds, s.interval, chans)
     if ex.t_offset:  # a resumed run: samples on the run's time line

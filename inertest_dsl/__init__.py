@@ -20,7 +20,7 @@ __version__ = "0.1.0"
 
 _API = {
     "check_file": "api", "run_method": "api", "estimate": "api", "open_rig": "api",
-    "read_run": "api", "RunRecord": "api", "UsageError": "api",
+    "read_run": "api", "RunRecord": "records", "UsageError": "api",
     "Executor": "executor", "Operator": "operator", "RunResult": "runresult",
     "register_handler": "dispatch",
     "RunStart": "documents", "StepDone": "documents", "Reading": "documents",

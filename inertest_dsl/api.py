@@ -13,7 +13,6 @@ from __future__ import annotations
 import signal
 import threading
 from contextlib import contextmanager
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Iterable, Iterator, Mapping
 
@@ -106,31 +105,6 @@ def open_rig(rig_file: str | Path | RigFile, path: str = "auto", *, seed: int | 
 
     return _open(_rigfile(rig_file), path, seed=seed, truth_file=truth_file,
                  time_scale=time_scale, build=build, on_mount=on_mount)
-
-
-# ------------------------------------------------------------------ record writing
-class RecordShim:
-    """Subscriber that writes the run folder (``records.write_run``) when the run stops.
-
-    It keeps its own :class:`RunResult` from the documents it receives; ``folder`` is the
-    written run folder.
-    """
-
-    def __init__(self, plan: P.Plan, out: str | Path) -> None:
-        from .runresult import RunResult
-
-        self.out, self.collected, self.folder = Path(out), RunResult(plan), None
-
-    def __call__(self, doc: Any) -> None:
-        self.collected(doc)
-        if doc.kind != "run_stop":
-            return
-        from .records import write_run
-
-        r, s = self.collected, self.collected.start
-        self.folder = write_run(r, self.out, simulated=s.simulated, dut=s.dut,
-                                operator=s.operator, seed=s.seed, truth=s.truth,
-                                transactions=r.transactions, equipment=s.equipment)
 
 
 # ------------------------------------------------------------------ signals
@@ -269,8 +243,11 @@ def run_method(method: str | Path | P.Plan, rig: Any, *, dut: Mapping[str, str],
     if out is not None:
         check_out_dir(out, plan, rf, keep_raw=keep_raw)
     subs: list[D.Subscriber] = []
-    writer = RecordShim(plan, out) if out is not None else None
-    if writer is not None:
+    writer = None
+    if out is not None:  # the run folder: journal as the run goes, record at its end
+        from .records import RunFolderWriter
+
+        writer = RunFolderWriter(plan, out, keep_raw=keep_raw, operator=operator_name)
         subs.append(writer)
     subs.extend(callbacks)
     holder: dict[str, Any] = {}
@@ -357,33 +334,20 @@ def estimate(procedure_id: str, rows: Any, **settings: Any):
 
 
 # ------------------------------------------------------------------ read a run
-@dataclass
-class RunRecord:
-    """A run folder read back: ``record`` (record.json) and ``results`` (results.json)."""
+def read_run(run_dir: str | Path):
+    """Read a run folder: finished, aborted, or killed (then rebuilt from its journal).
 
-    folder: Path
-    record: Any
-    results: Any
+    Returns
+    -------
+    RunRecord
+        ``.record`` (record.json), ``.results`` (results.json), ``.status``, ``.final``,
+        ``.done_steps``, ``.n_steps``.
 
-    @property
-    def status(self) -> str:
-        return self.record.status
+    Raises
+    ------
+    ConfigError
+        Not a run folder, or damaged files (one line).
+    """
+    from .records import read_run as _read
 
-
-def read_run(run_dir: str | Path) -> RunRecord:
-    """Read a run folder (``record.json``, ``results.json``); one-line ConfigError if broken."""
-    from pydantic import ValidationError
-
-    from .records import RecordDoc, ResultsDoc
-
-    folder = Path(run_dir)
-    docs = {}
-    for name, model in (("record", RecordDoc), ("results", ResultsDoc)):
-        f = folder / f"{name}.json"
-        try:
-            docs[name] = model.model_validate_json(f.read_text(encoding="utf-8"))
-        except OSError as e:
-            raise ConfigError(f"{f}: cannot read ({e.strerror})") from None
-        except ValidationError as e:
-            raise ConfigError(f"{f}: not a valid {name}.json ({e.errors()[0]['msg']})") from None
-    return RunRecord(folder, docs["record"], docs["results"])
+    return _read(run_dir)

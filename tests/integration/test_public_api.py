@@ -55,5 +55,5 @@ def test_errors_before_anything_runs(repo_root, virtual_rig_path, tmp_path):
         it.estimate("imu.nope", [])
     with pytest.raises(ConfigError, match="no parameter 'bogus'"):
         it.estimate("imu.accel_triad_8pos", [], bogus=1)
-    with pytest.raises(ConfigError, match="record.json: cannot read"):
+    with pytest.raises(ConfigError, match="not a run folder"):
         it.read_run(tmp_path)

@@ -39,6 +39,7 @@ def cmd_check(args) -> int:
             if res.plan is not None:
                 extra = f", {len(list(res.plan.commands()))} steps, about {_fmt_time(res.plan.duration)}"
             print(f"{path}: ok ({what}{extra}; {n_warn} warning(s))")
+            _print_soak_notes(res.plan, args.rig)
             seen = set()
             for info in res.observability.values():
                 key = (info["procedure"], info["rank"], info["columns"], round(info["condition"], 6),
@@ -62,6 +63,17 @@ def cmd_check(args) -> int:
             print(f"{path}: {n_err} error(s), {n_warn} warning(s)", file=sys.stderr)
             worst = EXIT_ERRORS
     return worst
+
+
+def _print_soak_notes(plan, rig_path) -> None:
+    """Say when soak times are a rough rule because the rig file has no thermal model."""
+    if plan is None or rig_path is None:
+        return
+    from .check.soak_model import plan_notes
+    from .rigfile import load_rig
+
+    for line in plan_notes(plan, load_rig(rig_path)):
+        print(f"  {line}")
 
 
 def _describe(step) -> str:
@@ -126,6 +138,7 @@ def cmd_plan(args) -> int:
     console.print(f"total duration about {_fmt_time(plan.duration)} ({plan.duration:.0f} s), "
                   f"{len(list(plan.commands()))} steps; method sha256 {plan.method_sha256[:12]}…, "
                   f"rig sha256 {plan.rig_sha256[:12]}…")
+    _print_soak_notes(plan, args.rig)
     return EXIT_OK
 
 

@@ -7,6 +7,7 @@ key and, where it can be found, the line.
 from __future__ import annotations
 
 import hashlib
+import math
 import re
 import tomllib
 import warnings
@@ -23,6 +24,11 @@ from .units import UnitError, dims_of_dimension, split_quantity, unit_info
 DEVICE_KINDS = catalogue.DEVICE_KINDS
 POSITIONER_KINDS = catalogue.kinds_of_family("positioner")
 ENVELOPE_KEYS = catalogue.ENVELOPE_KEYS
+
+
+# thermal model of a chamber (air, fixture) and of a DUT's own sensor: key -> dimension
+THERMAL_KEYS = {"chamber": {"start": "temperature", "tau_air": "time", "tau_fixture": "time"},
+                "dut": {"tau": "time"}}
 
 
 def _si(text: Any, dimension: str, where: str) -> float:
@@ -119,6 +125,7 @@ class Device(BaseModel):
     identity: dict[str, str] = Field(default_factory=dict)
     safe_temperature: float | None = None
     sim: dict[str, Any] = Field(default_factory=dict)  # loopback-simulator options
+    thermal: dict[str, float] = Field(default_factory=dict)  # soak-prediction model, SI
 
     @field_validator("envelope", mode="before")
     @classmethod
@@ -159,6 +166,23 @@ class Device(BaseModel):
             except UnitError:
                 raise ValueError(f"noise.{key}: unknown unit {unit!r}") from None
             out[key] = value * (info.factor if info else 1.0)
+        return out
+
+    @field_validator("thermal", mode="before")
+    @classmethod
+    def _thermal(cls, v: Any, info) -> dict:
+        """Chamber ``start``/``tau_air``/``tau_fixture``, a DUT's ``tau`` (docs/rig-files.md)."""
+        if not isinstance(v, dict):
+            raise ValueError("thermal must be a table")
+        keys = THERMAL_KEYS["chamber" if info.data.get("kind") == "climatic_chamber" else "dut"]
+        out = {}
+        for key, val in v.items():
+            if key not in keys:
+                raise ValueError(f"thermal.{key}: unknown key for this kind (known: "
+                                 f"{', '.join(sorted(keys))})")
+            out[key] = _si(val, keys[key], f"thermal.{key}")
+            if keys[key] == "time" and not 0.0 <= out[key] < math.inf:
+                raise ValueError(f"thermal.{key}: {val!r} must be a finite time >= 0")
         return out
 
     @field_validator("settle", mode="before")

@@ -12,6 +12,7 @@ import math
 from .. import plan as P
 from ..rigfile import RigFile
 from .roles import Binding
+from .soak_model import SoakModel
 
 DEFAULT_RATE = math.radians(10.0)  # rad/s, when neither the method nor the rig gives one
 DEFAULT_ACCEL = math.radians(20.0)  # rad/s^2
@@ -40,6 +41,7 @@ class Timing:
         self.setpoint: dict[str, float] = {}
         self.air: dict[str, float] = {}
         self.ramp: dict[str, float] = {}
+        self.thermal = SoakModel(rig, bindings)
 
     def env(self, role: str) -> dict:
         b = self.bindings.get(role)
@@ -111,10 +113,14 @@ def spin(t: Timing, step: P.Spin) -> float:
 def temperature(t: Timing, step: P.SetTemperature) -> float:
     t.setpoint[step.role] = step.setpoint
     t.ramp[step.role] = step.ramp or t.env(step.role).get("ramp") or DEFAULT_RAMP
+    t.thermal.command(step.role, t.t, step.setpoint, t.ramp[step.role])
     return 0.0
 
 
 def soak(t: Timing, step: P.SoakUntilStable) -> float:
+    modelled = t.thermal.soak(step.role, t.t, step)
+    if modelled is not None:  # the rig file's thermal model (soak_model.py)
+        return modelled
     T0 = t.air.get(step.role, DEFAULT_T)
     T1 = t.setpoint.get(step.role, T0)
     ramp = t.ramp.get(step.role, DEFAULT_RAMP)

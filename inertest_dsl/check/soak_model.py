@@ -1,0 +1,196 @@
+"""Predicted soak durations from the thermal model a rig file declares (01-equipment §11).
+
+A chamber role whose device has a ``[devices.X.thermal]`` table with ``tau_fixture`` is modelled
+as a chain of first-order lags driven by the ramped setpoint::
+
+    setpoint (ramp at the commanded rate) -> air (tau_air) -> fixture (tau_fixture)
+                                          -> DUT sensor (the bound DUT's thermal.tau, if any)
+
+The last node is the temperature the executor's soak predicate watches (the DUT's own sensor,
+else the fixture). The soak time is found by running that predicate — every sample of a trailing
+window within the tolerance, the least-squares slope within 0.05 K/min, the air within
+max(tolerance, 1 K) — on the modelled trajectory at the executor's own polling interval. The
+state carries over between steps, so records and moves between soaks let the DUT settle too.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass
+
+from ..rigfile import RigFile
+
+MAX_SLOPE = 0.05 / 60.0  # K/s, the executor's soak slope limit (01-equipment §11.4)
+MAX_POLLS = 50_000  # per soak; beyond it the modelled polls are spaced further apart
+DUT_KINDS = frozenset({"accelerometer", "imu", "gyro"})
+
+
+@dataclass(frozen=True)
+class ThermalChain:
+    """Declared thermal model of one chamber role (SI: K, s)."""
+
+    start: float  # air, fixture and DUT temperature when the run begins
+    tau_air: float  # air behind the ramped setpoint
+    taus: tuple[float, ...]  # fixture, then the DUT sensor (if the DUT declares a lag)
+
+
+def device_of(rig: RigFile, binding):
+    """The rig device of a checker ``Binding`` or a plan ``RoleBinding`` (``None`` if unbound)."""
+    if binding is None:
+        return None
+    dev = getattr(binding, "device", None)
+    if dev is not None and not isinstance(dev, str):
+        return dev
+    return rig.devices.get(getattr(binding, "device_id", None) or dev)
+
+
+def thermal_chain(rig: RigFile, bindings: dict, role: str) -> ThermalChain | None:
+    """The chain of ``role``'s chamber, or ``None`` when its rig file declares no thermal model."""
+    dev = device_of(rig, bindings.get(role))
+    th = getattr(dev, "thermal", None) or {}
+    if "tau_fixture" not in th:
+        return None
+    duts = [d for d in (device_of(rig, x) for x in bindings.values())
+            if d is not None and d.kind in DUT_KINDS]
+    dut_taus = [(getattr(d, "thermal", None) or {}).get("tau", 0.0) for d in duts]
+    taus = (th["tau_fixture"],) + ((max(dut_taus),) if dut_taus and max(dut_taus) > 0 else ())
+    return ThermalChain(th.get("start", 298.15), th.get("tau_air", 0.0), taus)
+
+
+def missing_models(rig: RigFile, bindings: dict, roles: set[str]) -> list[str]:
+    """Chamber roles among ``roles`` whose soaks fall back to 'ramp time + window'."""
+    return sorted(r for r in roles if thermal_chain(rig, bindings, r) is None)
+
+
+def _lag(x: float, ua: float, ub: float, h: float, tau: float) -> float:
+    """Exact first-order lag over ``h`` for an input linear from ``ua`` to ``ub``."""
+    if tau <= 0.0:
+        return ub
+    s = (ub - ua) / h
+    return ub - s * tau + (x - ua + s * tau) * math.exp(-h / tau)
+
+
+class ChamberState:
+    """Ramp generator plus lag chain of one chamber, advanced along the plan's time line."""
+
+    def __init__(self, chain: ThermalChain) -> None:
+        self.chain = chain
+        self.t = 0.0
+        self.setpoint = chain.start  # the active (ramping) setpoint
+        self.target = chain.start
+        self.rate = 0.0  # K/s
+        self.nodes = [chain.start] * (1 + len(chain.taus))  # air, fixture[, DUT]
+        fastest = min((x for x in (chain.tau_air, *chain.taus) if x > 0), default=60.0)
+        self.h_max = max(min(fastest / 4.0, 30.0), 1e-3)
+
+    def command(self, t: float, target: float, rate: float) -> None:
+        """A new setpoint: the ramp restarts from the active setpoint (as a chamber does)."""
+        self.advance(t)
+        self.target, self.rate = target, rate
+
+    def _setpoint_after(self, h: float) -> float:
+        gap = self.target - self.setpoint
+        run = self.rate * h if self.rate > 0 else math.inf
+        return self.target if run >= abs(gap) else self.setpoint + math.copysign(run, gap)
+
+    def _step(self, h: float) -> None:
+        # split at the end of the ramp, so each piece has a linear input
+        gap = abs(self.target - self.setpoint)
+        if self.rate > 0 and 0 < gap < self.rate * h:
+            first = gap / self.rate
+            self._step(first)
+            self._step(h - first)
+            return
+        s0, s1 = self.setpoint, self._setpoint_after(h)
+        ua, ub = s0, s1
+        for i, tau in enumerate((self.chain.tau_air, *self.chain.taus)):
+            x0 = self.nodes[i]
+            x1 = _lag(x0, ua, ub, h, tau)
+            self.nodes[i] = x1
+            ua, ub = x0, x1
+        self.setpoint = s1
+        self.t += h
+
+    def advance(self, t: float) -> None:
+        while self.t < t - 1e-9:
+            self._step(min(self.h_max, t - self.t))
+
+    @property
+    def air(self) -> float:
+        return self.nodes[0]
+
+    @property
+    def watched(self) -> float:
+        return self.nodes[-1]
+
+    def soak(self, t: float, target: float, tolerance: float, window: float,
+             timeout: float) -> float:
+        """Seconds until the executor's soak predicate holds (at most just past ``timeout``)."""
+        self.advance(t)
+        dt = max(min(window / 20.0, 30.0), 1.0)
+        dt = max(dt, timeout / MAX_POLLS)
+        tol_air = max(tolerance, 1.0)
+        hist: deque[tuple[float, float]] = deque()
+        elapsed = 0.0
+        while True:
+            T = self.watched
+            hist.append((elapsed, T))
+            while hist and hist[0][0] < elapsed - window:
+                hist.popleft()
+            if (elapsed >= window and len(hist) >= min(3, 1 + int(window / dt))
+                    and abs(self.air - target) <= tol_air
+                    and all(abs(x - target) <= tolerance for _, x in hist)
+                    and abs(_slope(hist)) <= MAX_SLOPE):
+                return elapsed
+            if elapsed > timeout:
+                return elapsed
+            self.advance(self.t + dt)
+            elapsed += dt
+
+
+def _slope(hist) -> float:
+    n = len(hist)
+    if n < 2:
+        return 0.0
+    mt = sum(t for t, _ in hist) / n
+    mx = sum(x for _, x in hist) / n
+    stt = sum((t - mt) ** 2 for t, _ in hist)
+    return sum((t - mt) * (x - mx) for t, x in hist) / stt if stt > 0 else 0.0
+
+
+class SoakModel:
+    """Thermal state of every modelled chamber role along one plan."""
+
+    def __init__(self, rig: RigFile, bindings: dict) -> None:
+        self.rig, self.bindings = rig, bindings
+        self.states: dict[str, ChamberState | None] = {}
+
+    def _state(self, role: str) -> ChamberState | None:
+        if role not in self.states:
+            chain = thermal_chain(self.rig, self.bindings, role)
+            self.states[role] = ChamberState(chain) if chain is not None else None
+        return self.states[role]
+
+    def command(self, role: str, t: float, setpoint: float, rate: float) -> None:
+        st = self._state(role)
+        if st is not None:
+            st.command(t, setpoint, rate)
+
+    def soak(self, role: str, t: float, step) -> float | None:
+        """Predicted duration of a ``SoakUntilStable`` starting at ``t``; ``None``: no model."""
+        st = self._state(role)
+        if st is None:
+            return None
+        target = step.target if step.target is not None else st.target
+        return st.soak(t, target, step.tolerance, step.window, step.timeout)
+
+
+def plan_notes(plan, rig: RigFile) -> list[str]:
+    """One line per soaked chamber role whose soak times are only 'ramp time + window'."""
+    soaked = {s.role for s in plan.commands() if s.op == "soak"}
+    bindings = {r.role: r for r in plan.roles}
+    return [f"note: soaks of role '{r}' are estimated as ramp time + window: the rig file "
+            f"declares no thermal model for device '{bindings[r].device}' "
+            "([devices.<id>.thermal], docs/rig-files.md)"
+            for r in missing_models(rig, bindings, soaked) if r in bindings]

@@ -12,6 +12,7 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 
 from . import ast as A
 from .source import DiagnosticSink, SourceText, Span
+from .syntax_limits import check_limits
 from .to_ast import ToAst
 
 STATEMENT_STARTS = {"FOR", "IF", "WAIT", "RECORD", "PROMPT", "CONFIRM", "MOUNT", "ORIENT",
@@ -249,13 +250,14 @@ def _prev_token(e: UnexpectedInput) -> Token | None:
 
 
 def _last_leaf(v) -> Token | None:
-    if isinstance(v, Token):
-        return v
-    if isinstance(v, Tree):
-        for c in reversed(v.children):
-            t = _last_leaf(c)
-            if t is not None:
-                return t
+    """The last token under ``v`` (iterative: the stack may hold deeply nested trees)."""
+    todo = [v]
+    while todo:
+        x = todo.pop()
+        if isinstance(x, Token):
+            return x
+        if isinstance(x, Tree):
+            todo.extend(x.children)  # the last child is popped first
     return None
 
 
@@ -264,5 +266,7 @@ def parse_method(src: SourceText, sink: DiagnosticSink) -> A.Method | None:
     n_before = len(sink.errors)
     tree = parse_tree(src, sink)
     if tree is None or len(sink.errors) > n_before:
+        return None
+    if not check_limits(tree, src, sink):
         return None
     return ToAst(src).transform(tree)

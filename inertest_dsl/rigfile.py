@@ -19,11 +19,15 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from . import catalogue
 from .errors import ConfigError
+from .source import decode_utf8, read_bounded
 from .units import UnitError, dims_of_dimension, split_quantity, unit_info
 
 DEVICE_KINDS = catalogue.DEVICE_KINDS
 POSITIONER_KINDS = catalogue.kinds_of_family("positioner")
 ENVELOPE_KEYS = catalogue.ENVELOPE_KEYS
+MAX_AXES = 8  # a positioner with more axes is a typo (and would size every per-axis table)
+MAX_RIG_BYTES = 4 * 2**20
+RESERVED_KEYS = ("path", "sha256", "text")  # filled in by the loader, not keys of the file
 
 
 # thermal model of a chamber (air, fixture) and of a DUT's own sensor: key -> dimension
@@ -42,6 +46,9 @@ def _si(text: Any, dimension: str, where: str) -> float:
         info = unit_info(unit) if unit else None
     except UnitError:
         raise ValueError(f"{where}: unknown unit {unit!r} in {text!r}") from None
+    si = value * info.factor + info.offset if info is not None else value
+    if not math.isfinite(si):
+        raise ValueError(f"{where}: {text!r} is too large (not a finite number)")
     if info is None:
         if dimension == "dimensionless":
             return value
@@ -111,7 +118,7 @@ class Device(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
     kind: Literal[DEVICE_KINDS]  # type: ignore[valid-type]
-    axes: int = 1
+    axes: int = Field(1, ge=0, le=MAX_AXES)
     spindle: Literal["horizontal", "vertical"] | None = None
     axis: tuple[float, float, float] | None = None
     fmu: str | None = None
@@ -166,6 +173,8 @@ class Device(BaseModel):
             except UnitError:
                 raise ValueError(f"noise.{key}: unknown unit {unit!r}") from None
             out[key] = value * (info.factor if info else 1.0)
+            if not math.isfinite(out[key]):
+                raise ValueError(f"noise.{key}: {val!r} is too large (not a finite number)")
         return out
 
     @field_validator("thermal", mode="before")
@@ -266,19 +275,29 @@ def load_rig(path: str | Path) -> RigFile:
     """Read and validate a rig file; raise ``ConfigError`` with one line on any problem."""
     p = Path(path)
     try:
-        raw = p.read_bytes()
+        raw = read_bounded(p, MAX_RIG_BYTES)
+        text = decode_utf8(raw)
     except OSError as e:
         raise ConfigError(f"{path}: cannot read rig file ({e.strerror})") from None
-    text = raw.decode("utf-8", errors="replace")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         m = re.search(r"\(at line (\d+), column \d+\)", str(e))
         where = f"{path}:{m.group(1)}" if m else str(path)
         raise ConfigError(f"{where}: not valid TOML: {e}") from None
+    except RecursionError:
+        raise ConfigError(f"{path}: not valid TOML: arrays or tables nested too deeply") from None
     data = dict(data)
+    for key in RESERVED_KEYS:
+        if key in data:
+            line = locate(text, (key,))
+            raise ConfigError(f"{path}:{line}: {key}: not a rig file key (the loader fills it in)"
+                              if line else f"{path}: {key}: not a rig file key")
     _warn_old_keys(data, str(path), text)
     rig_name = data.pop("name", p.stem)
+    if not isinstance(rig_name, str):
+        raise ConfigError(f"{path}:{locate(text, ('name',))}: name: expected a string, "
+                          f"got {rig_name!r}")
     try:
         rig = RigFile(name=rig_name, path=str(path), sha256=hashlib.sha256(raw).hexdigest(),
                       text=text, **data)
@@ -307,7 +326,36 @@ def load_rig(path: str | Path) -> RigFile:
             line = locate(text, ("roles", role))
             raise ConfigError(f"{path}:{line}: roles.{role}: device '{dev_id}' is not defined "
                               f"(devices: {', '.join(sorted(rig.devices)) or 'none'})")
+    _check_dialects(rig, text, str(path))
     return rig
+
+
+def _check_dialects(rig: RigFile, text: str, path: str) -> None:
+    """An unknown dialect is a mistake of the rig file: say so now, not when the run starts.
+
+    The dialects ship with the drivers (``rigs.dialects``); imported only here and only when
+    installed, so the core stays importable without them.
+    """
+    bound = [(d, dev.driver) for d, dev in rig.devices.items() if dev.driver is not None
+             and isinstance(dev.driver.dialect, str)]
+    if not bound:
+        return
+    try:
+        from rigs.dialects import resolve_dialect
+    except ImportError:
+        return
+    for dev_id, driver in bound:
+        line = locate(text, ("devices", dev_id, "dialect")) or locate(text, ("devices", dev_id))
+        where = f"{path}:{line}" if line else path
+        try:
+            resolve_dialect(driver.model_dump(exclude_none=True), f"{where}: devices.{dev_id}")
+        except ConfigError as e:
+            msg = str(e).splitlines()[0]
+            if "unknown dialect" in msg:
+                shipped = re.search(r"\(shipped: [^)]*\)", msg)
+                msg = (f"{where}: devices.{dev_id}.driver.dialect: unknown dialect "
+                       f"'{driver.dialect}'" + (f" {shipped.group(0)}" if shipped else ""))
+            raise ConfigError(msg) from None
 
 
 class RigFileWarning(FutureWarning):

@@ -2,10 +2,55 @@
 
 from __future__ import annotations
 
+import errno
 import functools
+import os
+import stat
 import unicodedata
 from dataclasses import dataclass, field
 from pathlib import Path
+
+
+MAX_METHOD_BYTES = 4 * 2**20  # a method (or a `use` file) is text a person reviews
+
+
+class InputFileError(OSError):
+    """A file that cannot be an input: not a regular file, too large, or not UTF-8 text.
+
+    An ``OSError`` so that every reader that reports unreadable files reports these too;
+    ``strerror`` is the one-line reason.
+    """
+
+    def __init__(self, reason: str) -> None:
+        super().__init__(errno.EINVAL, reason)
+
+
+def read_bounded(path: str | Path, max_bytes: int) -> bytes:
+    """The bytes of a regular file of at most ``max_bytes`` (never reads a device or a pipe)."""
+    st = os.stat(path)
+    if not stat.S_ISREG(st.st_mode):
+        raise InputFileError("not a regular file")
+    if st.st_size > max_bytes:
+        raise InputFileError(f"file too large ({st.st_size / 2**20:.1f} MiB; at most "
+                             f"{max_bytes / 2**20:.0f} MiB)")
+    with open(path, "rb") as fh:
+        data = fh.read(max_bytes + 1)
+    if len(data) > max_bytes:  # grew while we looked
+        raise InputFileError(f"file too large (more than {max_bytes / 2**20:.0f} MiB)")
+    return data
+
+
+def decode_utf8(data: bytes) -> str:
+    """UTF-8 text, or :class:`InputFileError` saying where the first bad byte is."""
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        if data[:2] in (b"\xff\xfe", b"\xfe\xff"):
+            raise InputFileError("not UTF-8 text (it looks like UTF-16; save it as UTF-8)") from None
+        line = data.count(b"\n", 0, e.start) + 1
+        col = e.start - (data.rfind(b"\n", 0, e.start) + 1) + 1
+        raise InputFileError(f"not UTF-8 text (byte 0x{data[e.start]:02x} at line {line}, "
+                             f"column {col})") from None
 
 
 @dataclass(frozen=True)
@@ -31,9 +76,9 @@ class SourceText:
 
     @staticmethod
     def from_path(path: str | Path) -> "SourceText":
-        p = Path(path)
+        """Read a method file; :class:`InputFileError` (an ``OSError``) when it is unfit."""
         # bytes, not read_text: no newline translation, so the text hashes like the file
-        return SourceText(str(path), p.read_bytes().decode("utf-8"))
+        return SourceText(str(path), decode_utf8(read_bounded(path, MAX_METHOD_BYTES)))
 
     @functools.cached_property
     def lines(self) -> list[str]:

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
-from lark import Token, Transformer, v_args
+from lark import Token, v_args
+from lark.visitors import Transformer_NonRecursive
 
 from . import ast as A
 from .source import SourceText, Span
+from .syntax_limits import split_literal
 
 
 def _span(meta) -> Span:
@@ -25,8 +27,9 @@ def _unquote(tok: Token) -> str:
 
 
 @v_args(meta=True)
-class ToAst(Transformer):
-    """Builds :class:`inertest_dsl.ast.Method` from the parse tree."""
+class ToAst(Transformer_NonRecursive):
+    """Builds :class:`inertest_dsl.ast.Method` from the parse tree (iteratively: no recursion
+    limit on deep input; the nesting limits are checked in parse.py)."""
 
     def __init__(self, src: SourceText) -> None:
         super().__init__()
@@ -339,13 +342,8 @@ class ToAst(Transformer):
 
     # ------------------------------------------------------------ expressions
     def quantity(self, meta, c):
-        text = str(c[0])
-        i = 0
-        while i < len(text) and (text[i].isdigit() or text[i] in ".eE+-"):
-            if text[i] in "eE" and not (i + 1 < len(text) and (text[i + 1].isdigit() or text[i + 1] in "+-")):
-                break
-            i += 1
-        return A.Quantity(_tspan(c[0]), float(text[:i]), text[i:].strip())
+        num, unit = split_literal(str(c[0]))
+        return A.Quantity(_tspan(c[0]), float(num), unit)
 
     def number(self, meta, c):
         t = str(c[0])

@@ -13,6 +13,7 @@ from .criteria import compile_criteria
 from .elaborate import Elaborator, check_type_ref
 from .library import ProcedureDef, load_uses, stdlib
 from .library_file import check_library
+from .limits import check_step_limits
 from .observability import check_observability
 from .plan_build import build_plan
 from .result import CheckResult
@@ -39,6 +40,16 @@ def check_file(method_path: str | Path, rig_path: str | Path | None = None,
 
 def check_source(src: SourceText, rig: RigFile | None) -> CheckResult:
     """Parse and check method text; a plan when every check passes."""
+    try:
+        return _check_source(src, rig)
+    except RecursionError:  # past the per-body limits of syntax_limits.py, through calls
+        sink = DiagnosticSink(src)
+        sink.error("E110", "the method nests too deeply for the checker (blocks inside "
+                           "procedure calls inside blocks ...); flatten it", Span(1, 1, 1, 2))
+        return CheckResult(sink)
+
+
+def _check_source(src: SourceText, rig: RigFile | None) -> CheckResult:
     sink = DiagnosticSink(src)
     method = parse_method(src, sink)
     if method is None:
@@ -75,6 +86,7 @@ def check_source(src: SourceText, rig: RigFile | None) -> CheckResult:
     criteria = compile_criteria(method, elab, crit_scope)
     site = rig.site.model_dump()
     steps = elab.steps["setup"] + elab.steps["sequence"] + elab.steps["teardown"]
+    check_step_limits(steps, rig, bindings, lambda s: ScopedSink(sink, source_of(s, src)))
     obs = check_observability(steps, {}, site, elab,
                               lambda s: ScopedSink(sink, source_of(s, src)))
     result = CheckResult(sink, method, None, obs)

@@ -126,7 +126,11 @@ def load_uses(method: A.Method, src: SourceText, sink: DiagnosticSink) -> dict[s
             sink.error("E290", f"imported file '{use.target}' not found (looked for {path})",
                        use.span)
             continue
-        isrc = SourceText(str(path), path.read_text(encoding="utf-8"))
+        try:
+            isrc = SourceText.from_path(path)
+        except OSError as e:  # not UTF-8, too large ...
+            sink.error("E290", f"cannot read imported file '{use.target}': {e.strerror}", use.span)
+            continue
         m = parse_method(isrc, sink)
         if m is None:
             continue

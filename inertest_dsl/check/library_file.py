@@ -10,6 +10,7 @@ from ..source import DiagnosticSink, SourceText
 from ..units import dims_of_dimension
 from .calls import call
 from .library import ProcedureDef
+from .limits import check_step_limits
 from .observability import check_observability
 from .plan_build import build_plan
 from .result import CheckResult
@@ -43,6 +44,8 @@ def check_library(method: A.Method, src: SourceText, sink: DiagnosticSink, rig: 
                 args.append(A.Arg(p.span, p.name, A.Var(p.span, f"_{proc.id}.{p.name}")))
         call(elab, A.Call(proc.span, proc.id, tuple(args), proc.id_span), scope,
              target=proc.id.replace(".", "_"), index=None)
+    check_step_limits(elab.steps["sequence"], lib_rig, bindings,
+                      lambda s: ScopedSink(sink, source_of(s, src)))
     obs = check_observability(elab.steps["sequence"], {}, lib_rig.site.model_dump(), elab,
                               lambda s: ScopedSink(sink, source_of(s, src)))
     result = CheckResult(sink, method, None, obs, is_library=True)

@@ -23,6 +23,7 @@ from ..rigfile import RigFile
 
 MAX_SLOPE = 0.05 / 60.0  # K/s, the executor's soak slope limit (01-equipment §11.4)
 MAX_POLLS = 50_000  # per soak; beyond it the modelled polls are spaced further apart
+MAX_SUBSTEPS = 2_000  # per advance between two steps of the plan
 DUT_KINDS = frozenset({"accelerometer", "imu", "gyro"})
 
 
@@ -81,13 +82,16 @@ class ChamberState:
         self.target = chain.start
         self.rate = 0.0  # K/s
         self.nodes = [chain.start] * (1 + len(chain.taus))  # air, fixture[, DUT]
+        # the lag updates are exact for a linear input, so steps longer than a tiny time
+        # constant stay stable; a quarter of the fastest one keeps the chain accurate
         fastest = min((x for x in (chain.tau_air, *chain.taus) if x > 0), default=60.0)
-        self.h_max = max(min(fastest / 4.0, 30.0), 1e-3)
+        self.h_max = max(min(fastest / 4.0, 30.0), 1.0)
 
     def command(self, t: float, target: float, rate: float) -> None:
         """A new setpoint: the ramp restarts from the active setpoint (as a chamber does)."""
         self.advance(t)
-        self.target, self.rate = target, rate
+        if math.isfinite(target):
+            self.target, self.rate = target, rate if 0.0 < rate < math.inf else 0.0
 
     def _setpoint_after(self, h: float) -> float:
         gap = self.target - self.setpoint
@@ -113,8 +117,9 @@ class ChamberState:
         self.t += h
 
     def advance(self, t: float) -> None:
+        h = max(self.h_max, (t - self.t) / MAX_SUBSTEPS)  # long gaps: coarser, still exact-ish
         while self.t < t - 1e-9:
-            self._step(min(self.h_max, t - self.t))
+            self._step(min(h, t - self.t))
 
     @property
     def air(self) -> float:
@@ -128,8 +133,9 @@ class ChamberState:
              timeout: float) -> float:
         """Seconds until the executor's soak predicate holds (at most just past ``timeout``)."""
         self.advance(t)
-        dt = max(min(window / 20.0, 30.0), 1.0)
-        dt = max(dt, timeout / MAX_POLLS)
+        dt_run = max(min(window / 20.0, 30.0), 1.0)  # the executor's polling interval
+        dt = max(dt_run, timeout / MAX_POLLS)
+        need = 3 if dt == dt_run else min(3, 1 + int(window / dt))  # readings in the window
         tol_air = max(tolerance, 1.0)
         hist: deque[tuple[float, float]] = deque()
         elapsed = 0.0
@@ -138,7 +144,7 @@ class ChamberState:
             hist.append((elapsed, T))
             while hist and hist[0][0] < elapsed - window:
                 hist.popleft()
-            if (elapsed >= window and len(hist) >= min(3, 1 + int(window / dt))
+            if (elapsed >= window and len(hist) >= need
                     and abs(self.air - target) <= tol_air
                     and all(abs(x - target) <= tolerance for _, x in hist)
                     and abs(_slope(hist)) <= MAX_SLOPE):
@@ -180,8 +186,9 @@ class SoakModel:
     def soak(self, role: str, t: float, step) -> float | None:
         """Predicted duration of a ``SoakUntilStable`` starting at ``t``; ``None``: no model."""
         st = self._state(role)
-        if st is None:
-            return None
+        if st is None or not all(0.0 < v < math.inf for v in (step.tolerance, step.window,
+                                                                step.timeout)):
+            return None  # no model, or a soak E259 rejects
         target = step.target if step.target is not None else st.target
         return st.soak(t, target, step.tolerance, step.window, step.timeout)
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -158,7 +160,7 @@ class Evaluator:
                 return Q(-v.si, v.dims, v.dim, v.unit, v.is_int)
             return self._bad(node, "-", v)
         if isinstance(node, A.BinOp):
-            return self._binop(node, env)
+            return self._finite(node, self._binop(node, env))
         if isinstance(node, A.Index):
             base = self.eval(node.base, env)
             idx = self.eval(node.index, env)
@@ -192,6 +194,13 @@ class Evaluator:
                                     "right of an assignment", node.span)
             return None
         raise AssertionError(node)
+
+    def _finite(self, node: A.Node, v: Value) -> Value:
+        """E259: arithmetic that overflows (or loses its value) is an error, not inf/nan."""
+        if isinstance(v, Q) and not math.isfinite(v.si):
+            self.sink.error("E259", "the value overflows (it is too large for a number)", node.span)
+            return None
+        return v
 
     def _bad(self, node: A.Node, op: str, *vals: Value) -> None:
         kinds = " and ".join(type_name(v) for v in vals)

@@ -14,6 +14,7 @@ from . import ast as A
 from .source import DiagnosticSink, SourceText, Span
 from .syntax_limits import check_limits
 from .to_ast import ToAst
+from .units import suggest_unit
 
 STATEMENT_STARTS = {"FOR", "IF", "WAIT", "RECORD", "PROMPT", "CONFIRM", "MOUNT", "ORIENT",
                     "DURING", "PARALLEL"}
@@ -47,7 +48,7 @@ def _tok_span(tok: Token) -> Span:
 def _describe(tok: Token) -> str:
     if tok.type == "$END":
         return "end of file"
-    return f"'{tok.value}'" if tok.value else tok.type
+    return f"'{tok.value}'" if tok.value else _pretty(tok.type)
 
 
 def _classify(err: UnexpectedInput, src: SourceText, prev: Token | None) -> tuple[str, str, Span]:
@@ -71,9 +72,13 @@ def _classify(err: UnexpectedInput, src: SourceText, prev: Token | None) -> tupl
     unit = _unknown_unit_before(src, tok, prev)
     if unit is not None:
         num, name = unit
-        return ("E102", f"unknown unit '{name.value}' after {num.value}; see language.md §3 for "
-                        "the units inertest knows", _tok_span(name))
-    if (prev is not None and prev.type == "VERSION") or "VERSION" in expected:
+        close = suggest_unit(name.value)
+        hint = f"; did you mean '{num.value} {close}'?" if close else \
+            " (grammar/README.md, Quantities, lists the units)"
+        return "E102", f"unknown unit '{name.value}' after {num.value}{hint}", _tok_span(name)
+    glued = prev is not None and prev.type == "VERSION" and \
+        getattr(prev, "end_pos", None) == getattr(tok, "start_pos", -1)  # 1.0.0.1, 1.2.3x
+    if "VERSION" in expected or glued:
         return "E106", f"bad version {_describe(tok)}: expected a semantic version such as 1.2.0", span
     if tok.type == "LBRACE" and prev is not None and prev.type == "NAME" \
             and prev.value.upper() in SECTION_KEYWORDS:
@@ -98,8 +103,7 @@ def _classify(err: UnexpectedInput, src: SourceText, prev: Token | None) -> tupl
         return "E108", f"missing value: expected a number with its unit before {_describe(tok)}", span
     if "PM" in expected and len(expected) <= 3:
         return "E109", f"missing tolerance: expected '±' before {_describe(tok)}", span
-    names = ", ".join(sorted(_pretty(e) for e in expected)[:8])
-    return "E100", f"unexpected {_describe(tok)}; expected one of: {names}", span
+    return "E100", f"unexpected {_describe(tok)}; expected {_expected_words(expected)}", span
 
 
 _FOLLOWS_NUMBER = {"to", "step", "at", "for", "ramp", "every", "as", "marginal", "and", "or",
@@ -147,11 +151,31 @@ def _after(tok: Token) -> Span:
     return Span(line, col, line, col + 1)
 
 
+_WORDS = {"QUANTITY": "a number with a unit", "NUMBER": "a number", "NAME": "a name",
+          "STRING": "a string", "VERSION": "a version such as 1.2.0", "PM": "'±'",
+          "COMP_OP": "a comparison (<, <=, ==, ...)", "MUL_OP": "'*' or '/'"}
+
+
 def _pretty(term: str) -> str:
-    names = {"RBRACE": "'}'", "LBRACE": "'{'", "LPAR": "'('", "RPAR": "')'", "LSQB": "'['",
-             "RSQB": "']'", "COMMA": "','", "COLON": "':'", "EQUAL": "'='", "DOT": "'.'",
-             "QUANTITY": "quantity", "NUMBER": "number", "NAME": "name", "STRING": "string"}
-    return names.get(term, term.lower())
+    """A terminal in the user's words: its literal text, or what kind of token it is."""
+    if term in _WORDS:
+        return _WORDS[term]
+    for t in parser().terminals:  # keywords and punctuation (also lark's __ANON_n names)
+        if t.name == term and t.pattern.type == "str":
+            return f"'{t.pattern.value}'"
+    return term.lower().strip("_")
+
+
+def _expected_words(expected: set[str]) -> str:
+    """``expected one of`` in user terms; the statement keywords collapse to 'a statement'."""
+    words = set()
+    if len(expected & STATEMENT_STARTS) >= 4:
+        expected = expected - STATEMENT_STARTS - {"NAME"}
+        words.add("a statement")
+    words |= {_pretty(e) for e in expected}
+    ordered = sorted(words, key=lambda w: (not w.startswith("a "), w))
+    more = len(ordered) - 8
+    return ", ".join(ordered[:8]) + (f" (and {more} more)" if more > 0 else "")
 
 
 def _eof_span(src: SourceText) -> Span:

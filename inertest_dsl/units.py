@@ -208,6 +208,60 @@ def from_si(value: float, unit: str, difference: bool = False) -> float:
     return (value - (0.0 if difference else u.offset)) / u.factor
 
 
+@functools.lru_cache(maxsize=1)
+def unit_symbols() -> dict[str, str]:
+    """Every unit name and symbol of the registry -> the symbol to write (``second`` -> ``s``)."""
+    out: dict[str, str] = {"%": "%", "%RH": "%RH", "degC": "degC", "°": "°", "µg": "µg"}
+    for line in _DEFINITIONS.strip().splitlines():
+        parts = [x.strip() for x in line.split("=")]
+        name = parts[0].split(";")[0].strip()
+        alias = parts[-1] if len(parts) >= 3 and _ID.fullmatch(parts[-1]) else None
+        sym = alias or name
+        if sym.startswith(("percent", "relative_")):
+            continue
+        out[name] = sym
+        out[sym] = sym
+    return out
+
+
+_SPELLED = {"sec": "s", "secs": "s", "hr": "h", "hrs": "h", "mins": "min", "degs": "deg",
+            "degF": None, "kelvin": "K", "msec": "ms", "usec": "us"}
+
+
+def suggest_unit(text: str) -> str | None:
+    """The unit symbol closest to an unknown ``text`` (``sec`` -> ``s``), or ``None``."""
+    import difflib
+
+    if text in _SPELLED:
+        return _SPELLED[text]
+    table = unit_symbols()
+    lower = {k.lower(): v for k, v in table.items()}
+    if text.lower() in lower:  # MV, mv -> mV
+        return lower[text.lower()]
+    hit = difflib.get_close_matches(text, list(table), n=1, cutoff=0.6) or \
+        difflib.get_close_matches(text.lower(), list(lower), n=1, cutoff=0.6)
+    if not hit:
+        return None
+    return table.get(hit[0]) or lower.get(hit[0])
+
+
+def regroup_hint(unit: str, want: tuple) -> str | None:
+    """``mV/deg/s`` read as mV/(deg*s); when ``mV/(deg/s)`` has the dimensions ``want``, say so."""
+    if "(" in unit or unit.count("/") < 2:
+        return None
+    parts = unit.split("/")
+    for k in range(2, len(parts)):
+        head, tail = parts[:-k], parts[-k:]
+        candidate = "/".join(head) + "/(" + "/".join(tail) + ")"
+        try:
+            if unit_info(candidate).dims == want:
+                return (f"'{unit}' reads left to right as {'/'.join(head)}/({'*'.join(tail)}); "
+                        f"write {candidate}")
+        except UnitError:
+            continue
+    return None
+
+
 def dimension_of(unit: str) -> str:
     return unit_info(unit).dimension
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from .. import ast as A
 from .. import plan as P
-from ..units import UnitError, temperature_difference, unit_info
+from ..units import UnitError, regroup_hint, temperature_difference, unit_info
 from .values import Evaluator, Q
 
 
@@ -101,8 +101,9 @@ def _is_pct(q: Q) -> bool:
 def _validator(c: A.Criterion, vals: list[Q], marg: Q | None, out_dims, out_unit: str, sink):
     def dim_ok(q: Q, node) -> bool:
         if out_dims is not None and q.dims != out_dims:
+            hint = regroup_hint(q.unit, out_dims)
             sink.error("E242", f"limit {q.show()} has the wrong dimension for an output in "
-                               f"{out_unit}", node.span)
+                               f"{out_unit}" + (f"; {hint}" if hint else ""), node.span)
             return False
         return True
 

@@ -10,7 +10,7 @@ from typing import Any
 from .. import ast as A
 from ..catalogue import PARAM_TYPES
 from ..source import DiagnosticSink, Span
-from ..units import UnitError, dims_of_dimension, temperature_difference, unit_info
+from ..units import UnitError, dims_of_dimension, regroup_hint, temperature_difference, unit_info
 
 DIMENSION_TYPES = ("time", "angle", "angular_rate", "angular_acceleration", "acceleration",
                    "velocity", "length", "temperature", "temperature_rate", "frequency",
@@ -275,8 +275,10 @@ class Evaluator:
                     self.sink.error("E202", f"missing unit: {what} is {a_dim(type_)}, but "
                                             f"{v.show()} has no unit", span)
                     return None
+                hint = regroup_hint(v.unit, dims_of_dimension(type_)) if v.unit else None
                 self.sink.error("E201", f"{what} must be {a_dim(type_)}, got "
-                                        f"{a_dim(v.dim)} ({v.show()})", span)
+                                        f"{a_dim(v.dim)} ({v.show()})"
+                                + (f"; {hint}" if hint else ""), span)
                 return None
             self.sink.error("E201", f"{what} must be {a_dim(type_)}, got {type_name(v)}", span)
             return None

@@ -382,4 +382,6 @@ def rig_schema() -> dict:
     schema["properties"].pop("sha256", None)
     schema["properties"].pop("text", None)  # the file's own text, not a key of it
     schema["title"] = "inertest rig file"
-    return schema
+    from .rig_schema import build
+
+    return build(schema)

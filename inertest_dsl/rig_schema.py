@@ -43,10 +43,10 @@ def build(schema: dict[str, Any]) -> dict[str, Any]:
     for key, dim in DEVICE.items():
         dev[key] = quantity(dim)
     env: dict[str, Any] = {}
-    for key, (dim, shape) in ENVELOPE_KEYS.items():
-        q = quantity(dim)
+    for key, spec in ENVELOPE_KEYS.items():
+        q = quantity(spec.dimension)
         env[key] = {"type": "array", "items": q, "minItems": 2, "maxItems": 2,
-                    "description": f"[min, max]: {q['description']}"} if shape == "range" else q
+                    "description": f"[min, max]: {q['description']}"} if spec.shape == "range" else q
     dev["envelope"] = {"type": "object", "properties": env, "additionalProperties": False,
                        "description": "capability limits, checked before anything moves"}
     dev["noise"] = {"type": "object", "additionalProperties": {

@@ -10,7 +10,8 @@ from typing import Any
 from .. import ast as A
 from ..catalogue import PARAM_TYPES
 from ..source import DiagnosticSink, Span
-from ..units import UnitError, dims_of_dimension, regroup_hint, temperature_difference, unit_info
+from ..units import UnitError, dims_of_dimension, regroup_hint, temperature_difference, \
+    unit_info
 
 DIMENSION_TYPES = ("time", "angle", "angular_rate", "angular_acceleration", "acceleration",
                    "velocity", "length", "temperature", "temperature_rate", "frequency",

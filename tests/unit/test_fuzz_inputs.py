@@ -134,7 +134,7 @@ def mutated_rig(draw) -> bytes:
         elif op == "junk":
             lines.insert(i, draw(JUNK))
         elif op == "dialect":
-            lines.append('[devices.zz]\nkind = "rate_table"\n[devices.zz.driver]\nkind = "scpi"\n'
+            lines.append('[devices.zz]\nkind = "rate_table"\n[devices.zz.driver]\ntransport = "scpi"\n'
                          'resource = "TCPIP::127.0.0.1::1::SOCKET"\ndialect = '
                          + draw(st.sampled_from(['"nope"', '"acutrol"', "5", '""', "{ x = 1 }"])))
         else:

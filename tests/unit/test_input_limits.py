@@ -206,7 +206,7 @@ def test_unreadable_use_file_is_e290(tmp_path, rig):
     ('[devices.t]\nkind = "imu"\nnoise = { accel = "1e999 V" }\n', "not a finite number"),
     ('[site]\nlatitude = "1e400 deg"\n', "not a finite number"),
     ("a = " + "[" * 3000 + "]" * 3000 + "\n", "nested too deeply"),
-    ('[devices.t]\nkind = "rate_table"\n[devices.t.driver]\nkind = "scpi"\n'
+    ('[devices.t]\nkind = "rate_table"\n[devices.t.driver]\ntransport = "scpi"\n'
      'resource = "TCPIP::127.0.0.1::5025::SOCKET"\ndialect = "acutrolx"\n',
      "devices.t.driver.dialect: unknown dialect 'acutrolx' (shipped: "),
     ('[devices.ch]\nkind = "climatic_chamber"\n[devices.ch.thermal]\ntau = "1 min"\n',

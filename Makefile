@@ -4,7 +4,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test bench clean venv
+.PHONY: demo test bench verify clean venv
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -24,6 +24,11 @@ bench: $(STAMP)
 	$(BIN)/python bench/check_speed.py
 	$(BIN)/python bench/dry_run.py
 	$(BIN)/python bench/driver_overhead.py
+
+# longer checks than the suite: one command per line (others add theirs)
+verify: $(STAMP)
+	INERTEST_CRASH_KILLS=60 $(BIN)/python -m pytest -q -p no:xdist tests/integration/test_crash_resume.py
+	INERTEST_CRASH_KILLS=20 INERTEST_CRASH_METHOD=examples/methods/imu_gyro_rates.itm $(BIN)/python -m pytest -q -p no:xdist tests/integration/test_crash_resume.py -k random
 
 clean:
 	rm -rf $(VENV) build *.egg-info

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import hashlib
 from dataclasses import dataclass, field
+from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
@@ -104,15 +105,14 @@ class RunState:
             else:
                 how = f"{seg.stop.status}: {seg.stop.fault}"
             out.append({"after_step": seg.last_step, "how": how,
-                        "at_utc": _iso(seg.stop.stop_utc if seg.stop else seg.last_utc),
-                        "resumed_utc": _iso(nxt.start.start_utc) if nxt else None,
+                        "at_utc": iso(seg.stop.stop_utc if seg.stop else seg.last_utc),
+                        "resumed_utc": iso(nxt.start.start_utc) if nxt else None,
                         "resumed_from_step": nxt.start.resumed_from_step if nxt else None})
         return out
 
 
-def _iso(t: float | None) -> str | None:
-    from datetime import datetime, timezone
-
+def iso(t: float | None) -> str | None:
+    """ISO 8601 UTC time of a POSIX time (None stays None)."""
     return None if t is None else datetime.fromtimestamp(t, timezone.utc).isoformat()
 
 

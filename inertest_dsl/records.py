@@ -26,7 +26,7 @@ from pydantic import BaseModel, Field, ValidationError
 from . import __version__
 from . import record_build as B
 from .documents import (CriterionDoc, EstimateDoc, ParameterDoc, RunStart,  # noqa: F401
-                        estimate_doc)
+                        RunStop, estimate_doc)  # ParameterDoc: re-exported for old imports
 from .errors import ConfigError
 from .journal import JOURNAL, PLAN_FILE, RAW_INDEX, SOURCES_FILE, JournalContents, read_journal, write_atomic
 from .plan import Plan
@@ -96,10 +96,6 @@ def new_run_id(utc: float | None = None) -> str:
     return f"{stamp}-{uuid.uuid4().hex[:8]}"
 
 
-def _iso(t: float | None) -> str | None:
-    return None if t is None else datetime.fromtimestamp(t, timezone.utc).isoformat()
-
-
 def _sha(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
@@ -112,7 +108,7 @@ def build(state: B.RunState, plan: Plan, folder: Path,
     status = state.status
     simulated = start.simulated or B.virtual_lab(start.rig_file)
     end_utc = stop.stop_utc if stop is not None else state.segments[-1].last_utc
-    dates = {"start": _iso(start.start_utc), "end": _iso(end_utc)}
+    dates = {"start": B.iso(start.start_utc), "end": B.iso(end_utc)}
     dut = B.dut_fields(plan, dict(start.dut))
     method = {"file": plan.method_file, "id": B.method_id(plan), "title": plan.title,
               "version": plan.version, "sha256": plan.method_sha256}
@@ -213,8 +209,6 @@ class RecordWriter:
         self.written: Path | None = None
 
     def __call__(self, doc: Any) -> None:
-        from .documents import RunStop
-
         self.state.add(doc, time.time())
         if isinstance(doc, RunStop):
             self.write()
@@ -365,8 +359,7 @@ def documents_from_result(result: Any, run_id: str, *, simulated: bool, dut: dic
                           transactions: list[dict[str, Any]] | None = None,
                           equipment: list[dict[str, Any]] | None = None) -> list[Any]:
     """The document stream of a finished :class:`~inertest_dsl.executor.RunResult`."""
-    from .documents import (EstimateDone, PromptAnswered, Reading, RunStop, StepDone,
-                            VerdictDone)
+    from .documents import EstimateDone, PromptAnswered, Reading, StepDone, VerdictDone
 
     plan = result.plan
     n_steps = len(plan.setup) + len(plan.sequence) + len(plan.teardown)

@@ -146,3 +146,21 @@ def test_context_of_devices_outside_the_method_is_not_kept(tmp_path, docs):
     j(Reading(run_id="RUN-1", n=5, row={"u": 1.0}, block=block))
     with h5py.File(folder / "raw" / "record_0005.h5", "r") as h5:
         assert sorted(h5["context"]) == ["T_dut", "angle.odg5.0"]
+
+
+def test_show_reads_a_killed_run_and_can_write_its_record(tmp_path, docs, capsys):
+    from inertest_dsl.cli import main
+    from inertest_dsl.records import RecordDoc
+
+    plan, stream = docs
+    folder = _journal(tmp_path, plan, stream, n=20)  # killed: no RunStop, no final files
+    assert not (folder / "record.json").exists()
+    assert main(["show", str(folder)]) == 0
+    out = capsys.readouterr().out
+    assert "interrupted" in out and "rebuilt from the journal" in out
+    assert main(["show", str(folder), "--write"]) == 0
+    rec = RecordDoc.model_validate_json((folder / "record.json").read_text())
+    assert rec.status == "interrupted" and rec.interruptions[0]["resumed_utc"] is None
+    assert main(["show", str(tmp_path)]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "not a run folder" in err[0]

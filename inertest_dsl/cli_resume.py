@@ -80,6 +80,7 @@ def cmd_resume(args) -> int:
     from .journal import Journal, read_journal
     from .record_build import sequence_steps
     from .records import RecordWriter, load_plan, read_run, state_of
+    from .rigfile import load_rig
 
     folder = Path(args.run_dir)
     run = read_run(folder)
@@ -118,13 +119,20 @@ def cmd_resume(args) -> int:
                                    fsync_interval=0.5 if start.simulated else 0.0)
     writer = RecordWriter(folder, plan, prior=zip(journal.docs, journal.utc),
                           operator=args.operator)
-    from .api import run_method
+    from . import api
 
-    result = run_method(plan, rig, dut=dict(start.dut), seed=seed, truth=args.truth,
-                        callbacks=[journal_sub, writer], path=args.path,
-                        operator_name=args.operator or start.operator, yes=args.yes,
-                        time_scale=args.time_scale, build=args.build, run_id=start.run_id,
-                        resume=log)
+    opened = None
+    if start.truth and not api.uses_drivers(load_rig(rig), args.path):
+        opened = _simulated_rig(api, rig, args, seed, start.truth)
+    try:
+        result = api.run_method(plan, opened or rig, dut=dict(start.dut), seed=seed,
+                                truth=args.truth, callbacks=[journal_sub, writer],
+                                path=args.path, operator_name=args.operator or start.operator,
+                                yes=args.yes, time_scale=args.time_scale, build=args.build,
+                                run_id=start.run_id, resume=log)
+    finally:
+        if opened is not None:
+            opened.close()
     final = read_run(folder)
     _print_summary(final)
     print(f"run record: {folder}")
@@ -132,6 +140,17 @@ def cmd_resume(args) -> int:
         print(f"run {result.status}: {result.fault}", file=sys.stderr)
         return EXIT_ERRORS
     return EXIT_OK if final.results.outcome in ("PASS", "NONE", "MARGINAL") else EXIT_ERRORS
+
+
+def _simulated_rig(api: Any, rig: str, args: Any, seed: int | None, truth: dict) -> Any:
+    """Open the simulated rig; its injected truth must be the run's (same ``--truth``)."""
+    opened = api.open_rig(rig, args.path, seed=seed, truth_file=args.truth, build=args.build)
+    now = json.loads(json.dumps(getattr(opened, "truth", {}), default=str))
+    if now != json.loads(json.dumps(truth, default=str)):
+        opened.close()
+        raise ConfigError("resume: the simulated rig's truth differs from the run's (pass "
+                          "--truth FILE as the run had it)")
+    return opened
 
 
 def _print_summary(run: Any) -> None:

@@ -34,8 +34,8 @@ RIG = REPO / "examples/rigs/virtual.toml"
 KILLS = int(os.environ.get("INERTEST_CRASH_KILLS", "20"))
 
 
-def _run_args(out: Path) -> list[str]:
-    return ["run", str(METHOD), "--rig", str(RIG), "--dut", "serial=K-1", "--quiet",
+def _run_args(out: Path, rig: Path = RIG) -> list[str]:
+    return ["run", str(METHOD), "--rig", str(rig), "--dut", "serial=K-1", "--quiet",
             "--out", str(out), "--seed", "5"]
 
 
@@ -70,9 +70,9 @@ def _kill_when(pid: int, ready, delay: float) -> None:
     os.waitpid(pid, 0)
 
 
-def _kill_at(out: Path, delay: float) -> Path | None:
+def _kill_at(out: Path, delay: float, rig: Path = RIG) -> Path | None:
     """Start a run, SIGKILL it ``delay`` s after its folder appeared; the folder (or None)."""
-    pid = _child(_run_args(out))
+    pid = _child(_run_args(out, rig))
     _kill_when(pid, lambda: _folder(out) is not None, delay)
     return _folder(out)
 
@@ -271,3 +271,20 @@ def test_a_resume_killed_too_is_resumed_again(reference, tmp_path, capsys):
                                            "restore:soak", "restore:move"}
     _same_before_kill(ref, first)
     assert all(abs(z) <= 4 for z in _z_scores(ref, done).values())
+
+
+def test_resume_refuses_another_truth(tmp_path, repo_root, capsys):
+    import re
+
+    rig = tmp_path / "ak10-only.toml"  # --truth applies to every DUT model: one DUT here
+    text = RIG.read_text()
+    text = re.sub(r"\[devices\.imu1\].*?(?=\[roles\])", "", text, flags=re.S)
+    text = text.replace('imu = "imu1"\n', "").replace("../../rigs", str(repo_root / "rigs"))
+    rig.write_text(text)
+    nominal = (repo_root / "rigs/truth/ak10_nominal.toml").read_text()
+    folder = _kill_at(tmp_path / "k", 0.05, rig)
+    other = tmp_path / "other.toml"
+    other.write_text(nominal.replace("k1 = 0.10197162", "k1 = 0.1021"))
+    rc = main(["resume", str(folder), "--no-build", "--truth", str(other)])
+    err = capsys.readouterr().err
+    assert rc == 1 and "truth differs from the run's" in err, err

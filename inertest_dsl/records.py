@@ -15,9 +15,7 @@ import hashlib
 import json
 import math
 import time
-import uuid
 from dataclasses import dataclass
-from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any, Iterable
 
@@ -90,10 +88,10 @@ def schema(name: str) -> dict:
 
 
 def new_run_id(utc: float | None = None) -> str:
-    """A run id that names its folder: ``20261220T150126Z-1dfed431`` (UTC start + random)."""
-    stamp = datetime.fromtimestamp(time.time() if utc is None else utc,
-                                   timezone.utc).strftime("%Y%m%dT%H%M%SZ")
-    return f"{stamp}-{uuid.uuid4().hex[:8]}"
+    """A run id that names its folder (the executor's: UTC start stamp + 8 random hex)."""
+    from .executor import new_run_id as _new
+
+    return _new(utc)
 
 
 def _sha(path: Path) -> str:

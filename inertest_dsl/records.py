@@ -26,7 +26,8 @@ from . import record_build as B
 from .documents import (CriterionDoc, EstimateDoc, ParameterDoc, RunStart,  # noqa: F401
                         RunStop, estimate_doc)  # ParameterDoc: re-exported for old imports
 from .errors import ConfigError
-from .journal import JOURNAL, PLAN_FILE, RAW_INDEX, SOURCES_FILE, JournalContents, read_journal, write_atomic
+from .journal import (JOURNAL, PLAN_FILE, RAW_INDEX, SOURCES_FILE, JournalContents, read_journal,
+                      write_atomic, write_raw_index)
 from .plan import Plan
 
 
@@ -310,6 +311,10 @@ def rebuild_from_journal(folder: str | Path, *, write: bool = False,
     journal = journal if journal is not None else read_journal(folder)
     state = state_of(journal)
     plan = load_plan(folder)
+    if write:
+        raw = [f"raw/{p.name}" for p in sorted(folder.glob("raw/record_*.h5"))]
+        if raw:
+            write_raw_index(folder, raw)
     record, results = build(state, plan, folder)
     if write:
         write_files(record, results, folder)

@@ -161,6 +161,9 @@ def test_show_reads_a_killed_run_and_can_write_its_record(tmp_path, docs, capsys
     assert main(["show", str(folder), "--write"]) == 0
     rec = RecordDoc.model_validate_json((folder / "record.json").read_text())
     assert rec.status == "interrupted" and rec.interruptions[0]["resumed_utc"] is None
+    assert rec.raw_data is not None and rec.raw_files  # the raw index of the steps done
+    with h5py.File(folder / rec.raw_data.path, "r") as h5:
+        assert sorted(h5) == [f.path.split("/")[1][:-3] for f in rec.raw_files]
     assert main(["show", str(tmp_path)]) == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "not a run folder" in err[0]

@@ -57,7 +57,7 @@ def make_driver(device: dict[str, Any], *, resource: str | None = None, device_i
     """
     from rigs.drivers.ascii_chamber import AsciiChamber
     from rigs.drivers.dmm import Keysight344xxAcquirer
-    from rigs.drivers.imu_stream import ImuStreamAcquirer
+    from rigs.drivers.imu_stream import ImuStreamAcquirer, parse_bind, parse_source
     from rigs.drivers.modbus_chamber import ModbusChamber
     from rigs.drivers.table import ScpiRotaryTable
 
@@ -86,5 +86,13 @@ def make_driver(device: dict[str, Any], *, resource: str | None = None, device_i
         return Keysight344xxAcquirer(res, spec, channel=binding.get("channel", "v"), **common)
     if spec.kind == "imu":
         common.pop("retries", None)
-        return ImuStreamAcquirer(res, spec, **common)
+        where = f"{source}: devices.{device_id}.driver"
+        udp = {"bind": parse_bind(binding.get("bind", "auto"), f"{where}.bind")}
+        if "source" in binding:
+            parse_source(binding["source"], f"{where}.source")  # one-line error, located
+            udp["source"] = binding["source"]
+        elif str(res).startswith("udp-listen:"):
+            raise ConfigError(f"{where}: a udp-listen resource needs source = \"ip[:port]\" "
+                              "of the unit (datagrams from anywhere else are ignored)")
+        return ImuStreamAcquirer(res, spec, **udp, **common)
     raise ConfigError(f"{source}: devices.{device_id}.driver: no driver for kind {spec.kind!r}")

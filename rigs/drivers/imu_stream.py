@@ -10,24 +10,34 @@ acceleration 3×f32 m/s², 0x8020 rate of turn 3×f32 rad/s, 0x0810 temperature 
 skipped; a capture with no valid frame is a ``CommunicationError``.
 
 Resources: ``udp://host:port`` (send one subscribe datagram to the unit/simulator, then
-receive; design default) or ``udp-listen://0.0.0.0:port`` (the unit streams to us).
+receive; design default) or ``udp-listen://[address]:port`` (the unit streams to us; needs
+``source``).
+
+Only datagrams from the unit are accepted: from ``host:port`` of a ``udp://`` resource, or from
+``source`` (``ip`` or ``ip:port``); datagrams from anywhere else, and frames whose packet counter
+does not advance (replays), are ignored and counted (``rejected``, ``replayed``, and an entry of
+``trace`` per acquisition). The socket is bound to the interface that routes to the unit
+(``bind = "auto"``), to all interfaces only with ``bind = "any"``, or to a given local address.
 """
 
 from __future__ import annotations
 
+import ipaddress
 import socket
 import struct
+import time
 from dataclasses import dataclass
 from typing import Any, Sequence
 from urllib.parse import urlparse
 
 import numpy as np
 
-from inertest_dsl.errors import CapabilityError, CommunicationError, DeviceFault
+from inertest_dsl.errors import CapabilityError, CommunicationError, ConfigError, DeviceFault
 from inertest_dsl.rig import SampleBlock
 from rigs.dialects import DialectSpec
 from rigs.drivers.clock import make_clock
 from rigs.drivers.dialect_io import as_dialect
+from rigs.drivers.scpi import TraceEntry
 
 PREAMBLE, BUS_ID, MID_MTDATA2 = 0xFA, 0xFF, 0x36
 XDI_TEMP, XDI_COUNTER, XDI_STF, XDI_ACC, XDI_GYR, XDI_STATUS = 0x0810, 0x1020, 0x1060, 0x4020, 0x8020, 0xE020
@@ -93,35 +103,114 @@ def decode_mtdata2(frame: bytes) -> ImuSample | None:
     return ImuSample(counter, stf / 10_000, tuple(acc), tuple(gyr), temp, status)  # type: ignore[arg-type]
 
 
+def parse_source(text: object, where: str = "source") -> tuple[str, int | None]:
+    """``"ip"`` or ``"ip:port"`` (a host name is resolved) -> ``(ip, port or None)``."""
+    if not isinstance(text, str) or not text.strip():
+        raise ConfigError(f"{where}: expected \"ip\" or \"ip:port\" of the unit, got {text!r}")
+    host, sep, port_text = text.strip().rpartition(":") if ":" in text else (text.strip(), "", "")
+    port: int | None = None
+    if sep:
+        if not port_text.isdigit() or not 1 <= int(port_text) <= 65535:
+            raise ConfigError(f"{where}: port {port_text!r} in {text!r} is not 1..65535")
+        port = int(port_text)
+    try:
+        ip = str(ipaddress.IPv4Address(host))
+    except ValueError:
+        try:
+            ip = socket.gethostbyname(host)
+        except OSError:
+            raise ConfigError(f"{where}: {host!r} is neither an IPv4 address nor a known host "
+                              "name") from None
+    return ip, port
+
+
+def parse_bind(text: object, where: str = "bind") -> str:
+    """``"auto"`` (the interface routing to the unit), ``"any"`` (0.0.0.0) or a local IPv4."""
+    if text in ("auto", "any"):
+        return str(text)
+    try:
+        return str(ipaddress.IPv4Address(str(text)))
+    except ValueError:
+        raise ConfigError(f"{where}: expected \"auto\", \"any\" or a local IPv4 address, "
+                          f"got {text!r}") from None
+
+
+def local_address_for(ip: str) -> str:
+    """The local address the kernel would send from to reach ``ip`` (nothing is sent)."""
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.connect((ip, 9))
+        return s.getsockname()[0]
+
+
+def is_replay(last: int | None, counter: int) -> bool:
+    """A frame whose 16-bit packet counter does not move forward (within half the range)."""
+    if last is None:
+        return False
+    step = (counter - last) % 65536
+    return step == 0 or step >= 32768
+
+
 class ImuStreamAcquirer:
     """Record a digital IMU stream; channels ``acc_x..z`` (m/s²), ``gyr_x..z`` (rad/s), ``temp`` (°C)."""
 
     def __init__(self, resource: str, dialect: str | DialectSpec | dict = "xsens-mti", *,
                  clock: Any = None, time_scale: float = 1.0, rig: str = "",
-                 timeout: float | None = None) -> None:
+                 timeout: float | None = None, source: str | None = None,
+                 bind: str = "auto") -> None:
         self.dialect = as_dialect(dialect)
         self.resource, self.rig = resource, rig or resource
         self.clock = make_clock(clock, time_scale)
         self.timeout = timeout if timeout is not None else self.dialect.io.timeout_s
         self.rate = float(self.dialect.options.get("sample_rate_hz", 100.0))
-        self.dropped = self.bad_frames = 0
+        self.dropped = self.bad_frames = self.rejected = self.replayed = 0
+        self.trace: list[TraceEntry] = []
         self._sock: socket.socket | None = None
         self._last_counter: int | None = None
+        u = urlparse(resource)
+        if u.scheme not in ("udp", "udp-listen"):
+            raise CapabilityError(f"{resource}: expected udp:// or udp-listen://", rig=self.rig)
+        self.bind = parse_bind(bind, f"{self.rig}: driver.bind")
+        if u.scheme == "udp":
+            if not u.hostname or not u.port:
+                raise ConfigError(f"{self.rig}: {resource!r}: expected udp://host:port")
+            self.unit = parse_source(u.hostname, f"{self.rig}: resource")[0], u.port
+            self.source = parse_source(source, f"{self.rig}: driver.source") if source \
+                else self.unit
+        else:
+            if source is None:
+                raise ConfigError(f"{self.rig}: a udp-listen resource needs driver.source = "
+                                  "\"ip[:port]\" of the unit (datagrams from anywhere else "
+                                  "are ignored)")
+            self.unit = None
+            self.source = parse_source(source, f"{self.rig}: driver.source")
+            if u.hostname and u.hostname != "0.0.0.0" and self.bind == "auto":
+                self.bind = parse_bind(u.hostname, f"{self.rig}: resource")
+        self.listen_port = (u.port or 0) if u.scheme == "udp-listen" else 0
+
+    def _bind_address(self) -> str:
+        if self.bind == "any":
+            return "0.0.0.0"
+        if self.bind != "auto":
+            return self.bind
+        try:
+            return local_address_for(self.source[0])
+        except OSError as e:
+            raise CommunicationError(f"{self.rig}: no route to the unit {self.source[0]}: {e}",
+                                     rig=self.rig, command="open", function="route",
+                                     status="unreachable") from None
 
     def open(self) -> "ImuStreamAcquirer":
         if self._sock is not None:
             return self
-        u = urlparse(self.resource)
         s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 22)
-        if u.scheme == "udp-listen":
-            s.bind((u.hostname or "0.0.0.0", u.port or 0))
-        elif u.scheme == "udp":
-            s.bind(("127.0.0.1" if u.hostname in ("127.0.0.1", "localhost") else "0.0.0.0", 0))
-            s.sendto(b"SUBSCRIBE", (u.hostname, u.port))
-        else:
+        try:
+            s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 22)
+            s.bind((self._bind_address(), self.listen_port))
+            if self.unit is not None:
+                s.sendto(b"SUBSCRIBE", self.unit)
+        except BaseException:
             s.close()
-            raise CapabilityError(f"{self.resource}: expected udp:// or udp-listen://", rig=self.rig)
+            raise
         self._sock = s
         return self
 
@@ -130,10 +219,9 @@ class ImuStreamAcquirer:
     def close(self) -> None:
         sock, self._sock = self._sock, None
         if sock is not None:
-            u = urlparse(self.resource)
-            if u.scheme == "udp":
+            if self.unit is not None:
                 try:
-                    sock.sendto(b"UNSUBSCRIBE", (u.hostname, u.port))
+                    sock.sendto(b"UNSUBSCRIBE", self.unit)
                 except OSError:
                     pass
             sock.close()
@@ -143,6 +231,10 @@ class ImuStreamAcquirer:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+    def _from_unit(self, addr: tuple[str, int]) -> bool:
+        ip, port = self.source
+        return addr[0] == ip and (port is None or addr[1] == port)
 
     def channels(self) -> Sequence[str]:
         return list(CHANNELS)
@@ -171,21 +263,39 @@ class ImuStreamAcquirer:
         self._last_counter = None           # frames we discarded are not device drops
         self._sock.settimeout(self.timeout)
         samples: list[tuple[float, ImuSample]] = []
-        t_start, bad = self.clock.now(), 0
+        t_start, bad, rejected, replayed = self.clock.now(), 0, 0, 0
+        w0 = time.monotonic()
+        strangers: set[tuple[str, int]] = set()
         while self.clock.now() - t_start < duration:
             try:
-                frame = self._sock.recv(4096)
+                frame, addr = self._sock.recvfrom(4096)
             except (TimeoutError, socket.timeout):
                 break
+            if not self._from_unit(addr):
+                rejected += 1
+                strangers.add(addr)
+                continue
             s = decode_mtdata2(frame)
             if s is None:
                 bad += 1
+                continue
+            if is_replay(self._last_counter, s.counter):
+                replayed += 1
                 continue
             if self._last_counter is not None:
                 self.dropped += (s.counter - self._last_counter - 1) % 65536
             self._last_counter = s.counter
             samples.append((self.clock.now(), s))
         self.bad_frames += bad
+        self.rejected += rejected
+        self.replayed += replayed
+        ignored = [f"{n} {what}" for n, what in
+                   ((rejected, "datagram(s) from other sources " + ", ".join(
+                       f"{a}:{p}" for a, p in sorted(strangers)[:3])),
+                    (replayed, "replayed frame(s)"), (bad, "bad frame(s)")) if n]
+        self.trace.append(TraceEntry(w0, time.monotonic(), "stream", f"acquire {duration:g} s",
+                                     f"{len(samples)} frames", 0,
+                                     "ignored " + "; ".join(ignored) if ignored else None))
         if not samples:
             raise CommunicationError(f"{self.rig}: no valid IMU frame in {duration:g} s "
                                      f"({bad} bad)", rig=self.rig, command="acquire",

@@ -26,11 +26,12 @@ import shutil
 import subprocess
 import sys
 import tempfile
-import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 
 from inertest_dsl.errors import RigError
+
+from .description import read_description
 
 SRC_ROOT = Path(__file__).resolve().parent
 COMMON = SRC_ROOT / "common"
@@ -96,24 +97,16 @@ def _c_string(s: str) -> str:
 
 def generate_vars_header(model_description: Path) -> str:
     """C header with the variable table of one model description."""
-    root = ET.parse(model_description).getroot()
-    guid = root.get("guid")
-    ident = root.find("CoSimulation").get("modelIdentifier")
+    desc = read_description(model_description)
+    guid, ident = desc.guid, desc.model_identifier
     rows = []
-    for sv in root.find("ModelVariables").findall("ScalarVariable"):
-        typ_el = next(iter(sv))
-        typ = {"Real": "R", "Integer": "I", "Boolean": "B"}.get(typ_el.tag)
+    for v in desc.variables.values():
+        typ = {"Real": "R", "Integer": "I", "Boolean": "B"}.get(v.type)
         if typ is None:
-            raise FmuBuildError(f"{model_description}: unsupported type {typ_el.tag}")
-        caus = {"input": "i", "parameter": "p", "output": "o"}.get(sv.get("causality"), "l")
-        start = typ_el.get("start")
-        if start is None:
-            val = 0.0
-        elif typ == "B":
-            val = 1.0 if start in ("true", "1") else 0.0
-        else:
-            val = float(start)
-        rows.append((int(sv.get("valueReference")), sv.get("name"), typ, caus, val))
+            raise FmuBuildError(f"{model_description}: unsupported type {v.type}")
+        caus = {"input": "i", "parameter": "p", "output": "o"}.get(v.causality, "l")
+        val = 0.0 if v.start is None else float(v.start)
+        rows.append((v.vr, v.name, typ, caus, val))
     rows.sort()
     if [r[0] for r in rows] != list(range(len(rows))):
         raise FmuBuildError(f"{model_description}: value references must be 0..n-1")

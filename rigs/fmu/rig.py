@@ -1,209 +1,40 @@
 """FmuRig: the rig file's devices as FMU co-simulation models on a virtual clock.
 
-The rig-kinematics module here computes the DUT's true specific force and angular rate from the
-positioner truth, the mount, site gravity, latitude and Earth rate (conventions §5–§7) and feeds
-them to the instrument FMU. Long waits are stepped coarsely; record windows step the DUT at its
-sample period in blocks, the equipment FMUs once per block.
+Data flow: the rig file and truth (:mod:`rigs.fmu.truth`) give each FMU its start values; the
+devices (:mod:`rigs.fmu.devices`) turn protocol commands into FMU inputs; this module computes
+the DUT's true specific force and angular rate from the positioner truth, the mount, site
+gravity, latitude and Earth rate (conventions §5–§7), feeds them to the instrument FMU and
+advances time (long waits coarsely); record windows (:mod:`rigs.fmu.window`) step the DUT at its
+sample period. :func:`open_rig` is the ``inertest.rigs`` factory named ``fmu``.
 """
 
 from __future__ import annotations
 
-import math
-import tomllib
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
 from inertest_dsl import kinematics as K
-from inertest_dsl.errors import CapabilityError, ConfigError, RigError
+from inertest_dsl.errors import ConfigError, RigError
 from inertest_dsl.rig import SampleBlock
 from inertest_dsl.rigfile import Device, RigFile
 
+from .devices import FmuChamber, FmuInstrument, FmuPositioner, RoleChannel, VirtualClock
 from .slave import FmuInstance, check_names
+from .truth import expected_value, load_truth
+from .window import acquire_window
+
+__all__ = ["FmuRig", "open_rig", "load_truth", "FmuPositioner", "FmuChamber", "FmuInstrument",
+           "RoleChannel", "VirtualClock"]
 
 COARSE_STEP = 10.0  # s, equipment FMUs during waits (positioner profiles are analytic)
 POLL_STEP = 0.1  # s, while waiting for in-position / rate-stable
-BLOCK = 1.0  # s of samples between equipment steps inside a record window
 DUT_MODELS = {"accel_single_axis", "imu_triads"}
 
 
 def _model_name(binding: str) -> str:
     return Path(binding).name.removesuffix(".fmu")
-
-
-def load_truth(path: str | Path, base: Path | None = None) -> dict[str, Any]:
-    """Read a truth TOML (FMU parameter names -> values); one-line ConfigError on problems."""
-    p = Path(path)
-    if not p.is_absolute() and base is not None and not p.exists():
-        p = base / p
-    try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
-    except OSError as e:
-        raise ConfigError(f"{path}: cannot read truth file ({e.strerror})") from None
-    except tomllib.TOMLDecodeError as e:
-        raise ConfigError(f"{path}: not valid TOML: {e}") from None
-    for k, v in data.items():
-        if not isinstance(v, (int, float, bool)):
-            raise ConfigError(f"{path}: {k}: expected a number, got {v!r}")
-    return data
-
-
-class VirtualClock:
-    """Virtual time of the FMU rig."""
-
-    def __init__(self, rig: "FmuRig") -> None:
-        self._rig = rig
-
-    def now(self) -> float:
-        return self._rig.t
-
-    def wait(self, dt: float) -> None:
-        self._rig.advance(dt)
-
-
-class FmuPositioner:
-    """RotaryAxis + RateAxis over the ``positioner`` FMU."""
-
-    def __init__(self, rig: "FmuRig", dev_id: str, device: Device, fmu: FmuInstance) -> None:
-        self.rig, self.id, self.device, self.fmu = rig, dev_id, device, fmu
-        self.n = max(device.axes, 1)
-        self.axes = _chain_axes(device)
-        names = [f"{p}_{k}" for k in range(1, self.n + 1)
-                 for p in ("true_angle", "true_rate", "meas_angle", "meas_rate")]
-        self._read = fmu.getter(*names)
-        self._status = fmu.getter(*[f"sts_in_position_{k}" for k in range(1, self.n + 1)]
-                                  + [f"sts_rate_stable_{k}" for k in range(1, self.n + 1)])
-        self.state = np.zeros((self.n, 4))
-        self.refresh()
-
-    def refresh(self) -> None:
-        self.state = np.asarray(self._read(), dtype=float).reshape(self.n, 4)
-
-    def moving(self) -> bool:
-        return bool(np.any(np.abs(self.state[:, 1]) > 1e-12))
-
-    def _axis(self, axis: int) -> int:
-        if not 0 <= axis < self.n:
-            raise CapabilityError(f"{self.id}: no axis {axis} (the device has {self.n})",
-                                  rig="fmu", command="axis", status="axis")
-        return axis + 1
-
-    def move_to(self, angle: float, rate: float | None = None, axis: int = 0) -> None:
-        k = self._axis(axis)
-        self.fmu.set(**{f"cmd_mode_{k}": 0, f"cmd_angle_{k}": float(angle),
-                        f"cmd_rate_{k}": float(rate or 0.0)})
-        self.rig.advance_until(lambda: bool(self._status()[axis]), timeout=3600.0,
-                               what=f"{self.id} move to {math.degrees(angle):.4g} deg")
-
-    def set_rate(self, rate: float, axis: int = 0) -> None:
-        k = self._axis(axis)
-        self.fmu.set(**{f"cmd_mode_{k}": 1, f"cmd_rate_{k}": float(rate)})
-        self.rig.advance_until(lambda: bool(self._status()[self.n + axis]), timeout=600.0,
-                               what=f"{self.id} rate {math.degrees(rate):.4g} deg/s")
-
-    def stop(self, axis: int | None = None) -> None:
-        """Decelerate ``axis`` (every axis when None); returns when those axes are at rest."""
-        axes = [self._axis(axis) - 1] if axis is not None else list(range(self.n))
-        for a in axes:
-            self.fmu.set(**{f"cmd_mode_{a + 1}": 2})
-        self.rig.advance_until(lambda: not np.any(np.abs(self.state[axes, 1]) > 1e-12),
-                               timeout=600.0, what=f"{self.id} stop")
-
-    def angle(self, axis: int = 0) -> float:
-        return float(self.state[axis, 2])
-
-    def rate(self, axis: int = 0) -> float:
-        return float(self.state[axis, 3])
-
-    def settled(self) -> bool:
-        return bool(all(self._status()[: self.n]))
-
-    def axis_in_position(self, axis: int) -> bool:
-        return bool(self._status()[axis])
-
-    def in_position(self) -> bool:
-        return self.settled()
-
-    def rate_stable(self) -> bool:
-        return bool(all(self._status()[self.n:]))
-
-    def safe_state(self) -> None:
-        if self.moving():
-            self.stop()
-
-
-class FmuChamber:
-    """ThermalChamber over the ``climatic_chamber`` FMU."""
-
-    def __init__(self, rig: "FmuRig", dev_id: str, device: Device, fmu: FmuInstance) -> None:
-        self.rig, self.id, self.device, self.fmu = rig, dev_id, device, fmu
-        self._read = fmu.getter("true_T_out", "meas_T_air", "meas_T_out", "sts_ramp_done")
-        self.values = list(self._read())
-
-    def refresh(self) -> None:
-        self.values = list(self._read())
-
-    def set_temperature(self, setpoint: float, ramp: float | None = None) -> None:
-        ramp = ramp or self.device.envelope.get("ramp") or 1.0 / 60.0
-        self.fmu.set(cmd_T_set=float(setpoint), cmd_ramp=float(ramp))
-
-    def air_temperature(self) -> float:
-        return float(self.values[1])
-
-    def out_temperature(self) -> float | None:
-        """The DUT's own temperature sensor when it has one (spec 10 §3B), else the fixture."""
-        t = self.rig.dut_sensor_temperature()
-        return float(self.values[2]) if t is None else t
-
-    def true_out(self) -> float:
-        return float(self.values[0])
-
-    def safe_state(self) -> None:
-        self.set_temperature(self.device.safe_temperature or 298.15)
-
-
-class FmuInstrument:
-    """Acquirer over an instrument FMU; ``channels`` may be narrowed by the role binding."""
-
-    def __init__(self, rig: "FmuRig", dev_id: str, device: Device, model: str,
-                 fmu: FmuInstance, fs: float) -> None:
-        self.rig, self.id, self.device, self.model, self.fmu, self.fs = rig, dev_id, device, model, fmu, fs
-        if model == "accel_single_axis":
-            self._names = ["u"]
-            self.set_inputs = fmu.setter("f_ref_b_x", "f_ref_b_y", "f_ref_b_z", "omega_b_x",
-                                         "omega_b_y", "omega_b_z")
-            self.set_temp = fmu.setter("T_case")
-        else:
-            self._names = ["accel_x", "accel_y", "accel_z", "gyro_x", "gyro_y", "gyro_z"]
-            self.set_inputs = fmu.setter("f_x", "f_y", "f_z", "w_x", "w_y", "w_z")
-            self.set_temp = fmu.setter("T")
-        self.read = fmu.getter(*self._names)
-        self.read_T = fmu.getter("T_sensor") if model == "accel_single_axis" else None
-
-    def channels(self) -> Sequence[str]:
-        return list(self._names)
-
-    def acquire(self, duration: float, interval: float | None = None,
-                channels: Sequence[str] | None = None) -> SampleBlock:
-        return self.rig.acquire(self, duration, interval, channels)
-
-
-class RoleChannel:
-    """A role bound to ``device.channel`` (``meter = "ak10.u"``) or a channel group."""
-
-    def __init__(self, inst: FmuInstrument, select: str | None) -> None:
-        self.inst, self.select = inst, select
-
-    def channels(self) -> Sequence[str]:
-        if self.select is None:
-            return self.inst.channels()
-        return [c for c in self.inst.channels() if c == self.select or c.startswith(self.select + "_")]
-
-    def acquire(self, duration: float, interval: float | None = None,
-                channels: Sequence[str] | None = None) -> SampleBlock:
-        chans = list(channels) if channels else self.channels()
-        return self.inst.acquire(duration, interval, chans)
 
 
 class FmuRig:
@@ -221,6 +52,7 @@ class FmuRig:
         self.instruments: dict[str, FmuInstrument] = {}
         self.instances: list[FmuInstance] = []
         self.truth: dict[str, dict[str, Any]] = {}
+        self.injected: dict[str, dict[str, Any]] = {}
         self.mount_role: str | None = None
         self.C_b_p = np.eye(3)
         self.steps = 0
@@ -265,6 +97,7 @@ class FmuRig:
                 tr.update(truth[dev_id])
             check_names(model, tr.keys(), source=str(path or "truth"))
             self.truth[dev_id] = dict(tr)
+            self.injected[dev_id] = {**dev.parameters, **tr}  # rig-file parameters included
             start.update(tr)
             start.setdefault("rng_seed", self.seed * 1000 + i)
             if self.chambers:
@@ -325,6 +158,12 @@ class FmuRig:
         for c in self.chambers.values():
             T_env = float(c.device.parameters.get("par_T_env", T_env))
         return {"temperature": T_env, "pressure": 750 * 133.322387415, "humidity": 0.50}
+
+    def expected_value(self, procedure: str, parameter: str,
+                       T_dut: float | None = None) -> float | None:
+        """The injected model value an estimated ``parameter`` of ``procedure`` estimates (at
+        ``T_dut`` K), or None; works after :meth:`close` (``TruthLabels`` protocol)."""
+        return expected_value(self.injected, procedure, parameter, T_dut)
 
     def guard_temperature(self, role: str, target: float, band: float) -> None:
         """The models hold their setpoints exactly: nothing drifts, nothing to watch."""
@@ -448,71 +287,8 @@ class FmuRig:
 
     def acquire(self, inst: FmuInstrument, duration: float, interval: float | None,
                 channels: Sequence[str] | None) -> SampleBlock:
-        """Step the DUT at its sample period; equipment once per block (zero-order hold)."""
-        h = interval or 1.0 / inst.fs
-        n = max(int(round(duration / h)), 1)
-        names = inst.channels()
-        idx = [names.index(c) for c in (channels or names)]
-        out = np.empty((n, len(names)))
-        t = np.empty(n)
-        meas_angle: dict[str, np.ndarray] = {}
-        meas_rate: dict[str, np.ndarray] = {}
-        for pid in self.positioners:
-            for k in range(self.positioners[pid].n):
-                meas_angle[f"angle:{pid}:{k}"] = np.empty(n)
-                meas_rate[f"rate:{pid}:{k}"] = np.empty(n)
-        T_meas = np.empty(n)
-        per_block = max(int(round(BLOCK / h)), 1)
-        pos = self.positioners.get(self.mount_role or "")
-        i = 0
-        others = [x for x in self.instruments.values() if x is not inst]
-        while i < n:
-            m = min(per_block, n - i)
-            tt = np.arange(m) * h
-            T = self._dut_temperature()
-            inst.set_temp(T)
-            rotating = pos is not None and pos.moving()
-            if rotating:
-                offs = np.outer(tt + h, pos.state[:, 1])
-                f, w = self._pose(offs)
-            else:
-                f, w = self._pose()
-            fmu_step, read, set_in = inst.fmu.do_step, inst.read, inst.set_inputs
-            t0 = self.t
-            if rotating:
-                vals = []
-                for j in range(m):
-                    set_in(*f[j], *w[j])
-                    fmu_step(t0 + j * h, h)
-                    vals.append(read())
-            else:
-                set_in(*f[0], *w[0])
-                vals = []
-                for j in range(m):
-                    fmu_step(t0 + j * h, h)
-                    vals.append(read())
-            out[i:i + m] = vals
-            self.steps += m
-            t[i:i + m] = t0 + tt + h
-            for pid, p in self.positioners.items():
-                for k in range(p.n):
-                    meas_angle[f"angle:{pid}:{k}"][i:i + m] = p.state[k, 2] + p.state[k, 3] * (tt + h)
-                    meas_rate[f"rate:{pid}:{k}"][i:i + m] = p.state[k, 3]
-            Ts = inst.read_T()[0] if inst.read_T is not None else None
-            T_meas[i:i + m] = Ts if Ts is not None else next(
-                (c.out_temperature() for c in self.chambers.values()), T)
-            for o in others:
-                o.fmu.do_step(t0, m * h)
-            self._step_equipment(m * h)
-            self.t = t0 + m * h
-            i += m
-        chans = {names[j]: out[:, j] for j in idx}
-        context = {**meas_angle, **meas_rate, "T_dut": T_meas}
-        return SampleBlock(t=t, channels=chans, context=context)
-
-
-def _chain_axes(dev: Device) -> list[np.ndarray]:
-    return K.default_chain(dev.axes, dev.axis_vector())
+        """One record window (:func:`rigs.fmu.window.acquire_window`)."""
+        return acquire_window(self, inst, duration, interval, channels)
 
 
 def open_rig(rigfile: RigFile, *, seed: int | None = None, truth_file: str | None = None,

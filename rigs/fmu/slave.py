@@ -15,16 +15,15 @@ from __future__ import annotations
 import ctypes
 import difflib
 import tempfile
-import xml.etree.ElementTree as ET
 from collections import deque
 from collections.abc import Callable, Iterable, Mapping
-from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
 from inertest_dsl.errors import ConfigError, RigError
 
 from . import build as _build
+from .description import read_description
 
 _STATUS = ("ok", "warning", "discard", "error", "fatal", "pending")
 _CTYPE = {"Real": ctypes.c_double, "Integer": ctypes.c_int, "Boolean": ctypes.c_int}
@@ -32,6 +31,10 @@ _FN_SET = {"Real": "fmi2SetReal", "Integer": "fmi2SetInteger", "Boolean": "fmi2S
 _FN_GET = {"Real": "fmi2GetReal", "Integer": "fmi2GetInteger", "Boolean": "fmi2GetBoolean"}
 
 Value = float | int | bool
+_FMI_FUNCTIONS = ("fmi2SetReal", "fmi2SetInteger", "fmi2SetBoolean", "fmi2GetReal",
+                  "fmi2GetInteger", "fmi2GetBoolean", "fmi2DoStep", "fmi2SetupExperiment",
+                  "fmi2EnterInitializationMode", "fmi2ExitInitializationMode", "fmi2Terminate",
+                  "fmi2Reset", "fmi2FreeInstance")
 VarInfo = tuple[str, str, Value | None]  # (causality, type, start)
 
 
@@ -52,40 +55,9 @@ def _description_path(model: str | Path) -> Path:
     raise ConfigError(f"unknown FMU model {str(model)!r} (known: {known})")
 
 
-def _parse_start(typ: str, text: str | None) -> Value | None:
-    if text is None:
-        return None
-    if typ == "Real":
-        return float(text)
-    if typ == "Integer":
-        return int(text)
-    if typ == "Boolean":
-        return text in ("true", "1")
-    return text
-
-
-@lru_cache(maxsize=64)
-def _variables_cached(path: str, mtime: float) -> dict[str, tuple[int, str, str, Value | None]]:
-    del mtime  # part of the cache key only
-    p = Path(path)
-    if p.suffix == ".fmu":
-        import zipfile
-
-        with zipfile.ZipFile(p) as zf:
-            root = ET.fromstring(zf.read("modelDescription.xml"))
-    else:
-        root = ET.parse(p).getroot()
-    out = {}
-    for sv in root.find("ModelVariables").findall("ScalarVariable"):
-        el = next(iter(sv))
-        out[sv.get("name")] = (int(sv.get("valueReference")), sv.get("causality", "local"), el.tag,
-                               _parse_start(el.tag, el.get("start")))
-    return out
-
-
 def _variables(model: str | Path) -> dict[str, tuple[int, str, str, Value | None]]:
-    p = _description_path(model)
-    return _variables_cached(str(p), p.stat().st_mtime)
+    d = read_description(_description_path(model))
+    return {n: (v.vr, v.causality, v.type, v.start) for n, v in d.variables.items()}
 
 
 def model_variables(model: str | Path) -> dict[str, VarInfo]:
@@ -96,11 +68,7 @@ def model_variables(model: str | Path) -> dict[str, VarInfo]:
 def _label(model: str | Path) -> str:
     """The modelName of a model description."""
     p = _description_path(model)
-    if p.suffix == ".fmu":
-        return p.stem
-    for _, el in ET.iterparse(p, events=("start",)):
-        return el.get("modelName") or p.parent.name
-    return p.parent.name
+    return p.stem if p.suffix == ".fmu" else read_description(p).model_name or p.parent.name
 
 
 def check_names(model: str | Path, names: Iterable[str], source: str = "start values",
@@ -191,8 +159,8 @@ class FmuInstance:
         # an extracted .fmu lives in a private temporary directory, removed at terminate()
         self._tmp = self._dir if Path(model).suffix == ".fmu" else None
         self._vars = _variables(self._dir)
-        root = ET.parse(self._dir / "modelDescription.xml").getroot()
-        self.model = root.find("CoSimulation").get("modelIdentifier")
+        desc = read_description(self._dir / "modelDescription.xml")
+        self.model = desc.model_identifier
         self.name = instance_name or self.model
         self._start_time = float(start_time)
         self._start_values = dict(start_values or {})
@@ -218,20 +186,17 @@ class FmuInstance:
         self._callbacks = cb  # keep alive
 
         try:
-            self._fmu = FMU2Slave(guid=root.get("guid"), unzipDirectory=str(self._dir),
+            self._fmu = FMU2Slave(guid=desc.guid, unzipDirectory=str(self._dir),
                                   modelIdentifier=self.model, instanceName=self.name)
             self._fmu.instantiate(callbacks=cb)
         except Exception as e:
             raise RigError(f"{self.name}: cannot instantiate FMU {self.model!r}: {e}", rig="fmu",
                            command="instantiate", function="fmi2Instantiate",
                            status="error") from e
-        f = self._fmu._functions
+        # the shared library's FMI functions, as fmpy typed them at load (one C call per use)
+        f = {name: getattr(self._fmu.dll, name) for name in _FMI_FUNCTIONS}
         self._c = self._fmu.component
-        self._fn = {k: f[k] for k in ("fmi2SetReal", "fmi2SetInteger", "fmi2SetBoolean",
-                                      "fmi2GetReal", "fmi2GetInteger", "fmi2GetBoolean",
-                                      "fmi2DoStep", "fmi2SetupExperiment",
-                                      "fmi2EnterInitializationMode", "fmi2ExitInitializationMode",
-                                      "fmi2Terminate", "fmi2Reset", "fmi2FreeInstance")}
+        self._fn = f
         self._do_step = f["fmi2DoStep"]
         self._get_cache: dict[tuple[str, ...], Callable[[], list[Value]]] = {}
         self._set_cache: dict[tuple[str, ...], Callable[..., None]] = {}

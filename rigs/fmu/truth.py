@@ -1,0 +1,71 @@
+"""What the FMU models were given (truth files) and which injected value an estimate estimates.
+
+``load_truth`` reads a truth TOML (FMU parameter names -> values). ``expected_value`` maps an
+estimated parameter (``bias_x`` of ``imu.accel_triad_8pos``, ``scale_factor_x`` of
+``accel.*``) to the model value it estimates, so a console can show "truth" beside a dry-run
+result without knowing any model's parameter names.
+"""
+
+from __future__ import annotations
+
+import re
+import tomllib
+from pathlib import Path
+from typing import Any, Mapping
+
+from inertest_dsl.errors import ConfigError
+
+TRIAD_KEYS = ("K_11", "B_a_1", "S_11", "B_w_1", "accel_sigma")  # an imu_triads truth
+
+
+def load_truth(path: str | Path, base: Path | None = None) -> dict[str, Any]:
+    """Read a truth TOML (FMU parameter names -> values); one-line ConfigError on problems."""
+    p = Path(path)
+    if not p.is_absolute() and base is not None and not p.exists():
+        p = base / p
+    try:
+        data = tomllib.loads(p.read_text(encoding="utf-8"))
+    except OSError as e:
+        raise ConfigError(f"{path}: cannot read truth file ({e.strerror})") from None
+    except tomllib.TOMLDecodeError as e:
+        raise ConfigError(f"{path}: not valid TOML: {e}") from None
+    for k, v in data.items():
+        if not isinstance(v, (int, float, bool)):
+            raise ConfigError(f"{path}: {k}: expected a number, got {v!r}")
+    return data
+
+
+def expected_value(truth: Mapping[str, Mapping[str, Any]], procedure: str, parameter: str,
+                   T_dut: float | None = None) -> float | None:
+    """The injected value ``parameter`` of ``procedure`` estimates, where the mapping is direct.
+
+    Triad procedures (``imu.*``) read ``B_a_i``/``K_ij`` (accelerometers) or ``B_w_i``/``S_ij``
+    (gyros); single-axis accelerometer procedures read ``k1``, ``K0``, the temperature
+    coefficients and misalignments, evaluated at ``T_dut`` K (the estimate's mean DUT
+    temperature), except ``thermal.*`` results, which are at the reference temperature ``T_H``.
+    """
+    for t in truth.values():
+        triad = any(k in t for k in TRIAD_KEYS)
+        if triad != procedure.startswith("imu."):
+            continue
+        if triad:
+            m = re.fullmatch(r"(bias|scale_factor|cross_coupling)_([xyz])([xyz])?", parameter)
+            if not m:
+                return None
+            kind, i, j = m.group(1), "xyz".index(m.group(2)) + 1, m.group(3)
+            accel = not procedure.startswith("imu.gyro")
+            if kind == "bias":
+                return t.get(f"B_a_{i}" if accel else f"B_w_{i}", 0.0)
+            jj = i if kind == "scale_factor" else "xyz".index(j) + 1
+            return t.get(f"K_{i}{jj}" if accel else f"S_{i}{jj}", 1.0 if i == jj else 0.0)
+        k1, K0 = t.get("k1", 0.1), t.get("K0", 0.0)
+        a, b = t.get("bias_tempco", 0.0), t.get("scale_factor_tempco_rel", 0.0)
+        T_H = t.get("T_H", 298.15)
+        at_TH = procedure.startswith("thermal.") or T_dut is None
+        dT = 0.0 if at_TH else float(T_dut) - T_H
+        return {"bias_x": k1 * K0 + a * dT, "scale_factor_x": k1 * (1 + b * dT),
+                "cross_coupling_xy": k1 * t.get("delta_o", 0.0),
+                "cross_coupling_xz": -k1 * t.get("delta_p", 0.0),
+                "bias_tempco_x": a, "scale_factor_tempco_rel_x": b,
+                "scale_factor_tempco_x": k1 * b}.get(parameter)
+    return None

@@ -1,0 +1,88 @@
+"""A record window on the FMU rig: the DUT stepped at its sample period, the equipment per block.
+
+Inside a window the instrument FMU runs at its own sample period with the true kinematics of
+each sample (vectorised over the block when the positioner turns); the positioner and chamber
+FMUs are stepped once per block (zero-order hold), so a long record costs one C call per sample.
+The context carries the *measured* angles and rates and the DUT temperature, never the truth.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Sequence
+
+import numpy as np
+
+from inertest_dsl.rig import SampleBlock
+
+from .devices import FmuInstrument
+
+if TYPE_CHECKING:
+    from .rig import FmuRig
+
+BLOCK = 1.0  # s of samples between equipment steps inside a record window
+
+
+def acquire_window(rig: "FmuRig", inst: FmuInstrument, duration: float,
+                   interval: float | None, channels: Sequence[str] | None) -> SampleBlock:
+    """Step the DUT at its sample period; equipment once per block (zero-order hold)."""
+    h = interval or 1.0 / inst.fs
+    n = max(int(round(duration / h)), 1)
+    names = inst.channels()
+    idx = [names.index(c) for c in (channels or names)]
+    out = np.empty((n, len(names)))
+    t = np.empty(n)
+    meas_angle: dict[str, np.ndarray] = {}
+    meas_rate: dict[str, np.ndarray] = {}
+    for pid in rig.positioners:
+        for k in range(rig.positioners[pid].n):
+            meas_angle[f"angle:{pid}:{k}"] = np.empty(n)
+            meas_rate[f"rate:{pid}:{k}"] = np.empty(n)
+    T_meas = np.empty(n)
+    per_block = max(int(round(BLOCK / h)), 1)
+    pos = rig.positioners.get(rig.mount_role or "")
+    i = 0
+    others = [x for x in rig.instruments.values() if x is not inst]
+    while i < n:
+        m = min(per_block, n - i)
+        tt = np.arange(m) * h
+        T = rig._dut_temperature()
+        inst.set_temp(T)
+        rotating = pos is not None and pos.moving()
+        if rotating:
+            offs = np.outer(tt + h, pos.state[:, 1])
+            f, w = rig._pose(offs)
+        else:
+            f, w = rig._pose()
+        fmu_step, read, set_in = inst.fmu.do_step, inst.read, inst.set_inputs
+        t0 = rig.t
+        if rotating:
+            vals = []
+            for j in range(m):
+                set_in(*f[j], *w[j])
+                fmu_step(t0 + j * h, h)
+                vals.append(read())
+        else:
+            set_in(*f[0], *w[0])
+            vals = []
+            for j in range(m):
+                fmu_step(t0 + j * h, h)
+                vals.append(read())
+        out[i:i + m] = vals
+        rig.steps += m
+        t[i:i + m] = t0 + tt + h
+        for pid, p in rig.positioners.items():
+            for k in range(p.n):
+                meas_angle[f"angle:{pid}:{k}"][i:i + m] = p.state[k, 2] + p.state[k, 3] * (tt + h)
+                meas_rate[f"rate:{pid}:{k}"][i:i + m] = p.state[k, 3]
+        Ts = inst.read_T()[0] if inst.read_T is not None else None
+        T_meas[i:i + m] = Ts if Ts is not None else next(
+            (c.out_temperature() for c in rig.chambers.values()), T)
+        for o in others:
+            o.fmu.do_step(t0, m * h)
+        rig._step_equipment(m * h)
+        rig.t = t0 + m * h
+        i += m
+    chans = {names[j]: out[:, j] for j in idx}
+    context = {**meas_angle, **meas_rate, "T_dut": T_meas}
+    return SampleBlock(t=t, channels=chans, context=context)
+

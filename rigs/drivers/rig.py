@@ -24,6 +24,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
+from inertest_dsl import catalogue
 from inertest_dsl.errors import CapabilityError, ConfigError, InertestError, RigError
 from inertest_dsl.rig import SampleBlock
 from inertest_dsl.rigfile import POSITIONER_KINDS, RigFile
@@ -154,8 +155,7 @@ class DriverRig:
         raises bare ``Exception``); each failure becomes a ``safe_state`` entry of
         :meth:`transactions`; then one ``RigError`` lists them all (``status="incomplete"``).
         """
-        order = sorted(self.drivers, key=lambda d: (self.kinds[d] in POSITIONER_KINDS,
-                                                    self.kinds[d] == "climatic_chamber"))
+        order = catalogue.safe_state_order(self.kinds)
         errors: list[str] = []
         for dev_id in order:
             t0 = time.monotonic()
@@ -172,7 +172,7 @@ class DriverRig:
     def _make_safe(self, dev_id: str, drv: Any) -> list[str]:
         """One device's safe state; the list of what failed (never raises an ``Exception``)."""
         failures: list[str] = []
-        if self.kinds[dev_id] == "climatic_chamber":
+        if catalogue.family(self.kinds[dev_id]) == "chamber":
             standby = self.rigfile.devices[dev_id].safe_temperature or 298.15
             try:
                 drv.set_temperature(standby)  # standby setpoint, control stays on

@@ -118,7 +118,7 @@ def test_replay_rule():
     ({"resource": "udp-listen://0.0.0.0:5000"}, r"udp-listen resource needs source"),
 ])
 def test_bad_udp_options_are_one_line_config_errors(binding, message):
-    device = {"kind": "imu", "driver": {"kind": "udp", "dialect": "xsens-mti",
+    device = {"kind": "imu", "driver": {"transport": "udp", "dialect": "xsens-mti",
                                         "resource": "udp://10.0.0.8:5000", **binding}}
     with pytest.raises(ConfigError, match=message) as e:
         make_driver(device, device_id="imu1", source="rig.toml")

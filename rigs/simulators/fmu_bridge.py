@@ -26,6 +26,7 @@ class FmuBridge:
     def __init__(self, rig: FmuRig) -> None:
         self.rig = rig
         self.lock = threading.RLock()
+        self.closed = False  # after close() no server thread may touch the freed FMUs
         self.clock: Any = None
         self.inst = next(iter(rig.instruments.values()), None)
         self.fs = self.inst.fs if self.inst is not None else 100.0
@@ -51,6 +52,8 @@ class FmuBridge:
     def sync(self, t: float | None = None) -> None:
         t = self.now() if t is None else t
         with self.lock:
+            if self.closed:
+                raise RuntimeError("the FMU bridge is closed")
             rig = self.rig
             while rig.t < t - 1e-9:
                 h = min((1.0 / self.fs) if self.sampling else COARSE, t - rig.t)
@@ -91,7 +94,11 @@ class FmuBridge:
         return out
 
     def close(self) -> None:
-        self.rig.close()
+        """Free the FMUs once no server thread is inside them; later requests fail cleanly
+        (a handler of a timed-out request can still be queued on a device's lock)."""
+        with self.lock:
+            self.closed = True
+            self.rig.close()
 
 
 class _Bridged:

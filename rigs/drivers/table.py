@@ -235,6 +235,7 @@ class ScpiRotaryTable(LineDriver):
             else:
                 since = None
             if now - start > timeout:
+                self._interlock_cause(axis, "move_to")
                 raise DeviceFault(f"{self.rig}: not in position within {timeout:g} s "
                                   f"(error {err:.3g} rad)", rig=self.rig, command="move_to",
                                   function="settle", status="settle_timeout")
@@ -287,6 +288,7 @@ class ScpiRotaryTable(LineDriver):
             else:
                 since = None
             if now - start > timeout:
+                self._interlock_cause(axis, "set_rate")
                 raise DeviceFault(f"{self.rig}: rate not stable within {timeout:g} s "
                                   f"({w:.6g} vs {target:.6g} rad/s)", rig=self.rig,
                                   command="set_rate", function="settle", status="settle_timeout")
@@ -332,6 +334,14 @@ class ScpiRotaryTable(LineDriver):
                     log.warning("%s: safe_state %s (axis %d) failed: %s", self.rig, what, k, exc)
                     failures.append(f"axis {k} {what}: {type(exc).__name__}: {exc}")
         return failures
+
+    def _interlock_cause(self, axis: int, command: str) -> None:
+        """A motion that never completes because the interlock opened (an e-stop) is an
+        InterlockError, not a settle fault."""
+        if self.interlocks_closed(axis) is False:
+            raise InterlockError(f"{self.rig}: interlocks open (axis {axis} stopped during "
+                                 f"{command})", rig=self.rig, command=command,
+                                 function="interlock_status", status="open")
 
     def _interlock_open(self, axis: int) -> bool:
         try:

@@ -1,98 +1,290 @@
-"""``inertest estimate``: a procedure's estimator on a CSV of readings, without a method."""
+"""``inertest estimate``: a procedure's estimator on a CSV of readings, without a method.
+
+Never a wrong number with exit 0: the CSV's units are checked against each column's dimension
+(:mod:`inertest_dsl.tables`), ``--set`` values against each parameter's type and dimension
+(:mod:`inertest_dsl.estimate_params`), an estimator failure is a one-line error, and a result
+that is not finite is reported as ``null`` with the flag ``non_finite`` and exit 1.
+"""
 
 from __future__ import annotations
 
 import json
+import math
 import sys
 from typing import Any
 
+import numpy as np
+
 from .console import report
-from .errors import ConfigError
-from .tables import read_csv
-from .units import UnitError, split_quantity, unit_info
+from .errors import ConfigError, InertestError, ProcedureError
+from .estimate_params import parse_settings, spec_param_types
+from .estimates import Estimate, EstimatorSpec, ParameterEstimate, estimator, estimator_ids
+from .tables import read_raw, resolve_dimension, table_rows
 
 EXIT_OK, EXIT_ERRORS, EXIT_USAGE = 0, 1, 2
 
 
-def cmd_estimate(args, rest: list[str]) -> int:
-    from .estimates import estimator, estimator_ids
+def _overview() -> str:
+    lines = ["inertest estimate PROCEDURE --data FILE.csv [--set name=value ...] [--json]", "",
+             "estimators (inertest estimate PROCEDURE --help for columns and parameters):"]
+    for pid in estimator_ids():
+        spec = estimator(pid)
+        what = "[from inner results per temperature] " if spec.kind == "derived" else ""
+        lines.append(f"  {pid:<30} {what}{spec.summary}")
+    return "\n".join(lines)
 
+
+def _help(spec: EstimatorSpec) -> str:
+    types = spec_param_types(spec)
+    out = [f"inertest estimate {spec.id} --data FILE.csv [--set name=value ...] [--json]", "",
+           spec.doc, ""]
+    if spec.kind == "derived":
+        out += ["CSV of inner results, one row per temperature (header 'name [unit]'; values "
+                "converted to SI):",
+                f"  {'T':<20} (required) temperature of the inner results, e.g. 'T [degC]'",
+                f"  {'<param>':<20} (required) each inner parameter to fit, in its unit "
+                "(bias_x [V], scale_factor_x [V/(m/s^2)] ...)",
+                f"  {'<param>_u':<20} (optional) its standard uncertainty, same unit "
+                "(all absent or all zero: exact values)"]
+    else:
+        out.append("CSV columns (header 'name [unit]'; values converted to SI; 'channel' = the "
+                   "unit set by --set unit=..., default V):")
+        for k, c in spec.columns.items():
+            need = "required" if c.required else "optional"
+            dim = f" [{c.dimension}]" if c.dimension not in (None, "dimensionless") else \
+                (" (text)" if c.dimension is None else "")
+            out.append(f"  {k:<20} ({need}){dim} {c.description}")
+    out += ["", "parameters (--set name=value, with a unit where it has a dimension; lists as "
+            "a,b,c; mappings as name=value±u;name2=...):"]
+    for k, p in spec.params.items():
+        t = types[k]
+        kind = t.kind + (f" [{t.dimension.name}]" if t.dimension is not None else "")
+        out.append(f"  {k:<20} ({kind}) {p.description}")
+    out += ["", "outputs:"]
+    out += [f"  {k:<32} {v}" for k, v in spec.outputs.items()]
+    return "\n".join(out)
+
+
+def cmd_estimate(args) -> int:
+    if args.procedure is None:
+        print(_overview())
+        return EXIT_OK if args.help else EXIT_USAGE
     try:
         spec = estimator(args.procedure)
     except KeyError:
-        print(f"error: unknown estimator '{args.procedure}' (known: {', '.join(estimator_ids())})",
-              file=sys.stderr)
+        print(f"error: unknown estimator '{args.procedure}' (known: {', '.join(estimator_ids())};"
+              " inertest estimate --help lists them)", file=sys.stderr)
         return EXIT_USAGE
     if args.help:
-        print(f"inertest estimate {spec.id} --data FILE.csv [--set name=value ...] [--json]\n")
-        print(spec.doc + "\n")
-        print("CSV columns (header 'name [unit]'; values converted to SI):")
-        for k, v in spec.columns.items():
-            print(f"  {k:<18} {v.description}")
-        print("\nparameters (--set name=value, with a unit where it has one):")
-        for k, v in spec.params.items():
-            print(f"  {k:<18} {v}")
-        print("\noutputs:")
-        for k, v in spec.outputs.items():
-            print(f"  {k:<28} {v}")
+        print(_help(spec))
         return EXIT_OK
     if not args.data:
-        print("error: --data FILE.csv is required", file=sys.stderr)
+        print(f"error: --data FILE.csv is required (inertest estimate {spec.id} --help lists the "
+              "columns)", file=sys.stderr)
         return EXIT_USAGE
+    kwargs = parse_settings(spec, list(args.set or []), list(args.fix or []))
+    channel = kwargs.get("unit", "V") if "unit" in spec.params else "V"
+    raw = read_raw(args.data)
     if spec.kind == "derived":
-        print(f"error: {spec.id} works on earlier results, not on readings; run it from a "
-              "method", file=sys.stderr)
-        return EXIT_USAGE
-    rows = read_csv(args.data)
-    kwargs = {}
-    for item in args.set or []:
-        k, sep, v = item.partition("=")
-        if not sep:
-            raise ConfigError(f"--set {item!r}: expected name=value")
-        if k not in spec.params:
-            raise ConfigError(f"--set {k}: {spec.id} has no parameter '{k}' "
-                              f"(has: {', '.join(spec.params)})")
-        kwargs[k] = _value(v, f"--set {k}")
-    est = spec.func(rows, **kwargs)
+        data: Any = inner_results(raw, spec)
+        rows: list = []
+    else:
+        dims = {k: (None if c.dimension is None else resolve_dimension(c.dimension, channel))
+                for k, c in spec.columns.items()}
+        rows, dropped = table_rows(raw, dims, unknown="drop")
+        if dropped:
+            print(f"note: {args.data}: column(s) {', '.join(dropped)} are not inputs of {spec.id};"
+                  " ignored", file=sys.stderr)
+        missing = [k for k, c in spec.columns.items() if c.required
+                   and any(k not in r for r in rows)]
+        if missing:
+            raise ConfigError(f"{args.data}: {spec.id} needs the column(s) {', '.join(missing)} "
+                              "in every row")
+        if not rows:
+            raise ConfigError(f"{args.data}: no readings below the header")
+        data = rows
+    est = run_estimator(spec, data, kwargs)
+    bad = sorted(p.name for p in est.parameters.values()
+                 if not (math.isfinite(p.value) and math.isfinite(p.u)))
     if args.json:
-        print(json.dumps({"procedure": est.procedure,
-                          "parameters": {p.name: {"value": p.value, "unit": p.unit, "u": p.u}
-                                         for p in est.parameters.values()},
-                          "flags": list(est.flags), "residual_rms": est.residual_rms}, indent=2))
+        print(json.dumps(result_document(spec, est, rows, kwargs, bad), indent=2,
+                         allow_nan=False))
     else:
         for p in est.parameters.values():
+            if p.name in bad:
+                print(f"{p.name:<28} {'(not finite)':>14}   {p.unit}  non_finite")
+                continue
             v, u, unit = report(p.value, p.u, p.unit)
             print(f"{p.name:<28} {v:>14} ± {u:<8} {unit}  {' '.join(p.flags)}")
         if est.flags:
             print("flags:", ", ".join(est.flags))
+    for w in est.warnings:
+        print(f"warning: {w}", file=sys.stderr)
+    if bad:
+        print(f"error: {spec.id}: no finite result for {', '.join(bad)}", file=sys.stderr)
+        return EXIT_ERRORS
     return EXIT_OK
 
 
-def _value(text: str, where: str) -> Any:
-    t = text.strip()
-    if t.lower() in ("true", "false"):
-        return t.lower() == "true"
-    q = split_quantity(t)
-    if q is None:
-        return t
-    value, unit = q
-    if not unit:
-        return value
+def run_estimator(spec: EstimatorSpec, data: Any, kwargs: dict) -> Estimate:
+    """Call the estimator; any failure becomes a one-line ProcedureError."""
     try:
-        info = unit_info(unit)
-    except UnitError:
-        raise ConfigError(f"{where}: unknown unit '{unit}'") from None
-    return value * info.factor + info.offset
+        est = spec.func(data, **kwargs)
+    except InertestError:
+        raise
+    except Exception as e:  # numerical failures on hostile data are errors, not tracebacks
+        msg = f"{type(e).__name__}: {e}".replace("\n", " ")
+        raise ProcedureError(f"{spec.id} cannot estimate from these data ({msg}; estimator in "
+                             f"{spec.module})") from None
+    if not isinstance(est, Estimate):
+        raise ProcedureError(f"{spec.id} ({spec.module}) returned {type(est).__name__}, not an "
+                             "Estimate")
+    return est
 
+
+def inner_results(raw, spec: EstimatorSpec) -> list[tuple[tuple[float, int], Estimate]]:
+    """A derived estimator's input from a CSV: one row per temperature, ``T`` and each inner
+    parameter with its ``_u``; units of parameters the estimator knows are checked."""
+    from .tables import parse_header
+
+    cols = parse_header(raw)
+    names = [n for n, _ in cols]
+    if "T" not in names:
+        raise ConfigError(f"{raw.path}:{raw.header_line}: {spec.id} needs a column 'T' (the "
+                          "temperature of each inner result, e.g. 'T [degC]')")
+    dims: dict[str, Any] = {"T": resolve_dimension("temperature")}
+    units = dict(cols)
+    for n in names:
+        if n == "T":
+            continue
+        base = n[:-2] if n.endswith("_u") else n
+        if base in spec.outputs:
+            dims[n] = resolve_dimension(spec.outputs[base])
+        else:
+            if not units[n]:
+                raise ConfigError(f"{raw.path}:{raw.header_line}: column '{n}' has no unit; give "
+                                  f"the inner parameter's unit, e.g. '{n} [V]'")
+            dims[n] = "any"
+    for n in names:
+        if n.endswith("_u") and n[:-2] not in names:
+            raise ConfigError(f"{raw.path}:{raw.header_line}: column '{n}' has no column "
+                              f"'{n[:-2]}' to belong to")
+        if n.endswith("_u") and units[n] and units[n[:-2]]:
+            a, b = resolve_unit_dims(units[n]), resolve_unit_dims(units[n[:-2]])
+            if a != b:
+                raise ConfigError(f"{raw.path}:{raw.header_line}: column '{n}' [{units[n]}] is "
+                                  f"not in a unit of '{n[:-2]}' [{units[n[:-2]]}]")
+    rows, _ = table_rows(raw, dims)
+    params = [n for n in names if n != "T" and not n.endswith("_u")]
+    if not params:
+        raise ConfigError(f"{raw.path}: no inner parameter columns besides T")
+    out = []
+    for i, ((line, _), r) in enumerate(zip(raw.records, rows)):
+        if "T" not in r:
+            raise ConfigError(f"{raw.path}:{line}: no temperature in column 'T'")
+        ps = {}
+        for n in params:
+            if n not in r:
+                raise ConfigError(f"{raw.path}:{line}: no value in column '{n}'")
+            u = r.get(n + "_u", 0.0)
+            if u < 0:
+                raise ConfigError(f"{raw.path}:{line}: column '{n}_u' is negative")
+            unit = spec.outputs.get(n) or _si_label(units[n])
+            ps[n] = ParameterEstimate(n, float(r[n]), float(u), unit)
+        out.append(((float(r["T"]), i),
+                    Estimate("csv", ps, extra={"T_dut": float(r["T"])})))
+    if not out:
+        raise ConfigError(f"{raw.path}: no inner results below the header")
+    return out
+
+
+def resolve_unit_dims(unit: str) -> tuple:
+    from .units import unit_info
+
+    return unit_info(unit).dims
+
+
+def _si_label(unit: str) -> str:
+    from .units import si_unit_of_dimension, unit_info
+
+    info = unit_info(unit)
+    return si_unit_of_dimension(info.dimension) or (unit if info.factor == 1.0 else info.si_unit)
+
+
+def _finite(x: Any) -> Any:
+    if isinstance(x, (float, np.floating)):
+        return float(x) if math.isfinite(x) else None
+    if isinstance(x, np.ndarray):
+        return [_finite(v) for v in x.tolist()]
+    if isinstance(x, (list, tuple)):
+        return [_finite(v) for v in x]
+    return x
+
+
+def fit_statistics(spec: EstimatorSpec, est: Estimate, rows: list, kwargs: dict) -> dict:
+    """dof, chi2 and condition number of the fit, as far as they can be told from the data."""
+    stats: dict[str, Any] = {"dof": None, "chi2": None, "condition": None}
+    if spec.kind == "derived":
+        fits = est.extra.get("fits") or {}
+        if fits:
+            stats["dof"] = int(sum(f.get("dof", 0) for f in fits.values()))
+            stats["chi2"] = float(sum(f.get("chi2", 0.0) for f in fits.values()))
+        return stats
+    if spec.design is not None and rows:
+        from .check.observability import analyse
+
+        try:
+            dkw = {k: v for k, v in kwargs.items() if k in spec.params}
+            A, names = spec.design(rows, **dkw)
+            rank, cond, _ = analyse(np.asarray(A, float), list(names))
+            stats["condition"] = cond
+            stats["dof"] = int(np.asarray(A).shape[0] - rank)
+        except Exception:  # the estimate stands; the statistics are optional
+            pass
+    res = np.asarray(est.residuals, dtype=float)
+    chans = [k for k, c in spec.columns.items() if c.dimension == "channel"
+             and not k.endswith("_u") and rows and all(k in r for r in rows)]
+    if res.size and chans and all(all(k + "_u" in r for r in rows) for k in chans):
+        U = np.array([[r[k + "_u"] for k in chans] for r in rows], float)
+        R = res.reshape(len(rows), -1) if res.size == U.size else None
+        if R is not None and R.shape == U.shape and np.all(U > 0):
+            stats["chi2"] = float(np.sum((R / U) ** 2))
+    return stats
+
+
+def result_document(spec: EstimatorSpec, est: Estimate, rows: list, kwargs: dict,
+                    bad: list[str]) -> dict:
+    """The ``--json`` document: strictly valid JSON (non-finite numbers are null + flagged)."""
+    params = {}
+    for p in est.parameters.values():
+        flags = list(p.flags) + (["non_finite"] if p.name in bad else [])
+        params[p.name] = {"value": _finite(p.value), "u": _finite(p.u),
+                          "U": _finite(p.U), "unit": p.unit,
+                          "dof": _finite(p.dof) if p.dof is not None else None, "flags": flags}
+    doc = {"procedure": est.procedure, "parameters": params,
+           "flags": list(est.flags) + (["non_finite"] if bad else []),
+           "warnings": list(est.warnings), **{k: _finite(v) for k, v in
+                                              fit_statistics(spec, est, rows, kwargs).items()},
+           "residuals": _finite(np.asarray(est.residuals, float)),
+           "residual_rms": _finite(est.residual_rms)}
+    if est.cov_names and est.covariance is not None:
+        doc["covariance"] = {"names": list(est.cov_names),
+                             "matrix": _finite(np.asarray(est.covariance, float))}
+    return doc
 
 
 def add_estimate_command(sub) -> None:
     """Register the ``estimate`` subcommand on the CLI's subparsers."""
     e = sub.add_parser("estimate", add_help=False,
                        help="estimate a procedure's parameters from a CSV of readings")
-    e.add_argument("procedure")
+    e.add_argument("procedure", nargs="?")
     e.add_argument("--data")
     e.add_argument("--set", action="append", metavar="NAME=VALUE")
+    e.add_argument("--fix", action="append", metavar="PARAM=VALUE±U",
+                   help="hold an output parameter fixed (same as --set fixed=...)")
     e.add_argument("--json", action="store_true")
     e.add_argument("-h", "--help", action="store_true")
-    e.set_defaults(func=lambda a: cmd_estimate(a, []))
+    e.set_defaults(func=cmd_estimate)
+
+
+__all__ = ["add_estimate_command", "cmd_estimate", "inner_results", "result_document"]

@@ -116,8 +116,30 @@ class Column:
     required: bool = False
 
 
+@dataclass(frozen=True)
+class Param:
+    """One keyword parameter of an estimator.
+
+    Attributes
+    ----------
+    description : str
+        What it sets, with its default, for ``inertest estimate ID --help``.
+    dimension : str or None
+        Dimension of a numeric parameter (``acceleration``, ``angle``, ``temperature``,
+        ``temperature_difference``, ``dimensionless``); None: taken from the function's
+        signature and a ``[unit]`` in the description.
+    """
+
+    description: str
+    dimension: str | None = None
+
+
 def _column(value: str | Column) -> Column:
     return value if isinstance(value, Column) else Column(str(value))
+
+
+def _param(value: str | Param) -> Param:
+    return value if isinstance(value, Param) else Param(str(value))
 
 
 @dataclass(frozen=True)
@@ -136,8 +158,9 @@ class EstimatorSpec:
     columns : mapping of str to Column
         CSV input columns (a plain description string registers a text column of unknown
         dimension), for ``inertest estimate ID --help`` and the CSV reader's unit check.
-    params : mapping of str to str
-        Keyword parameters -> description with unit.
+    params : mapping of str to Param
+        Keyword parameters (a plain description string is accepted: its dimension is then read
+        from a ``[unit]`` in it).
     design : callable or None
         ``design(rows, **params) -> (A, names)`` for the nominal plan (observability check).
     kind : str
@@ -150,7 +173,7 @@ class EstimatorSpec:
     func: Callable[..., Estimate]
     outputs: Mapping[str, str]
     columns: Mapping[str, Column] = field(default_factory=dict)
-    params: Mapping[str, str] = field(default_factory=dict)
+    params: Mapping[str, Param] = field(default_factory=dict)
     design: Callable[..., tuple[np.ndarray, Sequence[str]]] | None = None
     kind: str = "readings"
     doc: str = ""
@@ -158,10 +181,13 @@ class EstimatorSpec:
 
     @property
     def summary(self) -> str:
-        """The first sentence of the docstring, on one line."""
+        """The docstring's first sentence on one line (at most about 100 characters)."""
+        import re
+
         text = " ".join(self.doc.split())
-        end = text.find(". ")
-        return text if end < 0 else text[:end + 1]
+        m = re.search(r"[.](\s+(?=[A-Z(])|$)", text)
+        first = text[:m.start() + 1] if m else text
+        return first if len(first) <= 100 else first[:first.rfind(" ", 0, 97)] + " …"
 
 
 _REGISTRY: dict[str, EstimatorSpec] = {}
@@ -169,7 +195,7 @@ _REGISTRY: dict[str, EstimatorSpec] = {}
 
 def register_estimator(id: str, *, outputs: Mapping[str, str],
                        columns: Mapping[str, str | Column] | None = None,
-                       params: Mapping[str, str] | None = None,
+                       params: Mapping[str, str | Param] | None = None,
                        design: Callable[..., tuple[np.ndarray, Sequence[str]]] | None = None,
                        kind: str = "readings") -> Callable[[Callable[..., Estimate]], Callable[..., Estimate]]:
     """Decorator: register ``func`` as the estimator ``id``.
@@ -188,7 +214,8 @@ def register_estimator(id: str, *, outputs: Mapping[str, str],
                               f"{module}")
         _REGISTRY[id] = EstimatorSpec(id=id, func=func, outputs=dict(outputs),
                                       columns={k: _column(v) for k, v in (columns or {}).items()},
-                                      params=dict(params or {}), design=design, kind=kind,
+                                      params={k: _param(v) for k, v in (params or {}).items()},
+                                      design=design, kind=kind,
                                       doc=(func.__doc__ or "").strip(), module=module)
         return func
 

@@ -14,7 +14,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from inertest_dsl.errors import ProcedureError
-from inertest_dsl.estimates import Estimate, register_estimator
+from inertest_dsl.estimates import Column, Estimate, Param, register_estimator
 
 from . import stats
 from ._linfit import LinearFit, base_with_gravity
@@ -22,16 +22,19 @@ from ._result import Builder, param, stat_param
 from ._rows import G_N, check_rows, col, deg, has, readings, specific_force, weighting
 
 _COMMON_PARAMS = {
-    "gravity": "site gravity g [m/s^2], default 9.80665",
-    "gravity_u": "standard uncertainty of g [m/s^2], default 0",
+    "gravity": Param("site gravity g [m/s^2], default 9.80665", "acceleration"),
+    "gravity_u": Param("standard uncertainty of g [m/s^2], default 0", "acceleration"),
     "weights": "'auto' (relative when n - p >= 3, else absolute), 'absolute' or 'relative'",
     "unit": "output unit of the channel, default 'V'",
 }
 _COLS = {
-    "u": "channel mean [V]", "u_u": "standard uncertainty of the mean [V]",
-    "angle": "head angle theta of the mount [rad]", "mounting": "'S_z' (default) or 'S_y'",
-    "f_x": "nominal specific force, body x [m/s^2]", "f_y": "... body y [m/s^2]",
-    "f_z": "... body z [m/s^2]",
+    "u": Column("channel mean", "channel", True),
+    "u_u": Column("standard uncertainty of the mean (needed without residual dof)", "channel"),
+    "angle": Column("head angle theta of the mount (or the f_* columns)", "angle"),
+    "mounting": Column("'S_z' (default) or 'S_y'"),
+    "f_x": Column("nominal specific force, body x (with f_y, f_z: instead of the tags)",
+                  "acceleration"),
+    "f_y": Column("... body y", "acceleration"), "f_z": Column("... body z", "acceleration"),
 }
 
 
@@ -107,7 +110,8 @@ def _design_6pos(rows: Sequence[Mapping[str, Any]], gravity: float = G_N, **_: A
              "cross_coupling_xy": "V/(m/s^2)", "cross_coupling_xz": "V/(m/s^2)",
              "misalignment_xz": "rad", "misalignment_xy": "rad", "nonlin_2_x": "1/(m/s^2)",
              "cross_square_pp_x": "1/(m/s^2)", "sigma_hat": "V"},
-    columns={**_COLS, "position": "1..6 (textbook order) or +x_up, -x_up, ... (10-accel §2.2)"},
+    columns={**_COLS, "position": Column("1..6 (textbook order) or +x_up, -x_up, ... "
+                                         "(10-accel §2.2), instead of mounting + angle")},
     design=_design_6pos,
     params={**_COMMON_PARAMS, "K_oo_zero": "instrument declares K_oo = 0: even-term extension"})
 def cross_coupling_6pos(rows: Sequence[Mapping[str, Any]], *, gravity: float = G_N,
@@ -226,11 +230,13 @@ def _design_seq(rows: Sequence[Mapping[str, Any]], gravity: float = G_N, harmoni
              "vibropendulous_x": "V/(m/s^2)^2", "head_zero_error": "rad",
              "scale_factor_rot": "V/(m/s^2)", **{f"fourier_C{k}": "V" for k in range(5)},
              "sigma_hat": "V", "rms_residual": "V"},
-    columns={**_COLS, "angle": "head reading alpha of mount S_z [rad] (alpha = 0: +y up)"},
+    columns={**_COLS, "angle": Column("head reading alpha of mount S_z (alpha = 0: +y up), or "
+                                      "the f_x, f_y columns", "angle")},
     design=_design_seq,
     params={**_COMMON_PARAMS, "harmonics": "2 (full model, default) or 1 (reduced, alpha0 known)",
-            "alpha0_known": "head zero from a level [rad] (reduced model; comparison)",
-            "alpha0_known_u": "its standard uncertainty [rad]",
+            "alpha0_known": Param("head zero from a level [rad] (reduced model; comparison)",
+                                  "angle"),
+            "alpha0_known_u": Param("its standard uncertainty [rad]", "angle"),
             "convention": "'spec' (default) or 'textbook' (alpha_spec = alpha_textbook + 180 deg)"})
 def sequential_rotations(rows: Sequence[Mapping[str, Any]], *, gravity: float = G_N,
                          gravity_u: float = 0.0, weights: str = "auto", harmonics: int = 2,

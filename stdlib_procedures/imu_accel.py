@@ -16,7 +16,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from inertest_dsl.errors import ProcedureError
-from inertest_dsl.estimates import Estimate, register_estimator
+from inertest_dsl.estimates import Column, Estimate, Param, register_estimator
 
 from . import stats
 from ._linfit import LinearFit
@@ -69,14 +69,20 @@ def channel_columns(j: str, triad: str, blocks: Sequence[str], squares: str, R: 
 
 
 def regressors(rows, proc: str, blocks: Sequence[str], gravity: float, latitude: float | None):
-    if {"linear", "products", "squares"} & set(blocks) or any(r.get("axis") is None for r in rows):
+    if {"linear", "products", "squares"} & set(blocks):
         f = specific_force(rows, proc, gravity)
-    else:  # rate-table series: body +m up (or down for '-m'); f is not a regressor here
+    elif all(r.get("axis") is not None for r in rows):
+        # rate-table series: body +m up (or down for '-m'); f is not a regressor here
         f = np.zeros((len(rows), 3))
         for i, r in enumerate(rows):
             s = str(r.get("axis")).strip().lower()
             if s.lstrip("+-") in AXES:
                 f[i, AXES.index(s.lstrip("+-"))] = -gravity if s.startswith("-") else gravity
+    elif has(rows, "f_x", "f_y", "f_z") or (has(rows, "angle")
+                                            and all(r.get("mounting") is not None for r in rows)):
+        f = specific_force(rows, proc, gravity)
+    else:  # attitude not given and not needed (rate and bias blocks only): no f regressor
+        f = np.zeros((len(rows), 3))
     R = {"f": f, "q": np.column_stack([f[:, 0] * f[:, 1], f[:, 1] * f[:, 2], f[:, 2] * f[:, 0]]),
          "s": f**2}
     if "rate" in blocks:
@@ -249,11 +255,15 @@ _ACC_OUT = {**{f"bias_{j}": "V" for j in AXES},
             **{nm: "rad" for nm in _MIS}}
 _PROD_OUT = {f"cross_product_{j}_{p}": "V/(m/s^2)^2" for j in AXES for p in _PROD}
 _SQ_OUT = {f"square_{j}_{m}{m}": "V/(m/s^2)^2" for j in AXES for m in AXES if _STRUCT_ZERO[j] != m + m}
-_COLS = {**{f"accel_{j}": f"channel {j} mean [V]" for j in AXES},
-         **{f"accel_{j}_u": f"standard uncertainty of accel_{j} [V]" for j in AXES},
-         "mounting": "dividing-head mounting A, B or C (30-imu §2.1)", "angle": "head angle [rad]",
-         "f_x": "nominal specific force, body x [m/s^2]", "f_y": "... y [m/s^2]", "f_z": "... z [m/s^2]"}
-_PARAMS = {"gravity": "site gravity [m/s^2], default 9.80665", "gravity_u": "u(g) [m/s^2], default 0",
+_COLS = {**{f"accel_{j}": Column(f"channel {j} mean", "channel", True) for j in AXES},
+         **{f"accel_{j}_u": Column(f"standard uncertainty of accel_{j}", "channel") for j in AXES},
+         "mounting": Column("dividing-head mounting A, B or C (30-imu §2.1), with angle"),
+         "angle": Column("head angle (or the f_* columns)", "angle"),
+         "f_x": Column("nominal specific force, body x (with f_y, f_z: instead of the tags)",
+                       "acceleration"),
+         "f_y": Column("... y", "acceleration"), "f_z": Column("... z", "acceleration")}
+_PARAMS = {"gravity": Param("site gravity [m/s^2], default 9.80665", "acceleration"),
+           "gravity_u": Param("u(g) [m/s^2], default 0", "acceleration"),
            "weights": "'auto' (absolute when <ch>_u given), 'absolute' or 'relative'",
            "unit": "output unit of the channels, default 'V'"}
 
@@ -271,13 +281,18 @@ _GYRO_OUT = {**{f"bias_{j}": "V" for j in AXES},
                                 **{f"square_{j}_{m}{m}": "V/(m/s^2)^2" for j in AXES for m in AXES},
                                 **{k: v for k, v in _GYRO_OUT.items() if k not in _ACC_OUT}},
     columns={
-        **_COLS, "gyro_x": "gyro channel means [V] (triad='gyro')", "omega_x": "mean rate [rad/s]",
-        "t": "reading time [s] (drift_term)", "axis": "rate-table series axis", "rate": "table rate [rad/s]"},
+        **{k: Column(c.description, c.dimension) for k, c in _COLS.items()},
+        **{f"gyro_{j}": Column(f"gyro channel {j} mean (triad='gyro')", "channel") for j in AXES},
+        **{f"gyro_{j}_u": Column(f"standard uncertainty of gyro_{j}", "channel") for j in AXES},
+        **{f"omega_{j}": Column(f"mean inertial rate, body {j}", "angular_rate") for j in AXES},
+        "t": Column("reading time (drift_term)", "time"),
+        "axis": Column("rate-table series axis ('x', '-x' = down, ...)"),
+        "rate": Column("table rate (with axis)", "angular_rate")},
     design=triad_design,
-    params={**_PARAMS, "triad": "'accel' or 'gyro'", "blocks": "regressor blocks (see module doc)",
+    params={**_PARAMS, "triad": "'accel' or 'gyro'", "blocks": "regressor blocks, a list of bias, linear, products, squares, rate, drift",
             "squares": "'none', 'structural' or 'full'", "drift_term": "add the regressor t",
-            "latitude": "site latitude [rad] (Earth rate, gyro)",
-            "fixed": "{name: (value, u)} fixed parameters"})
+            "latitude": Param("site latitude [rad] (Earth rate, gyro)", "angle"),
+            "fixed": "outputs held fixed: name=value±u;name2=... (or --fix NAME=VALUE±U)"})
 def general_lsq(rows, *, triad: str = "accel", blocks: Sequence[str] | None = None,
                 squares: str = "none", gravity: float = G_N, gravity_u: float = 0.0,
                 latitude: float | None = None, weights: str = "auto", drift_term: bool = False,

@@ -17,22 +17,28 @@ import numpy as np
 from scipy import stats as sps
 
 from inertest_dsl.errors import ProcedureError
-from inertest_dsl.estimates import Estimate, register_estimator
+from inertest_dsl.estimates import Column, Estimate, Param, register_estimator
 
 from ._rows import AXES, check_rows, readings
 from .imu_accel import _MIS, _kname, fit_triad, triad_design
 
 
-def _series(rows, w: np.ndarray) -> list[str]:
+def _series(rows, w: np.ndarray, f: np.ndarray | None = None) -> list[str]:
+    """Series label per run: the body axis up (``x``) or down (``xdown``) during the run, from
+    the ``axis`` tag or else the specific force; from the rate vector alone only the spin axis
+    is known (a negative rate is the same series, not an axis-down one)."""
     labels = []
-    for r, wi in zip(rows, w):
+    for i, (r, wi) in enumerate(zip(rows, w)):
         ax = r.get("axis")
+        fi = None if f is None else f[i]
         if ax is not None:
             s = str(ax).strip().lower()
             labels.append(s.lstrip("+-") + ("down" if s.startswith("-") else ""))
+        elif fi is not None and np.any(fi != 0):
+            k = int(np.argmax(np.abs(fi)))
+            labels.append(AXES[k] + ("down" if fi[k] < 0 else ""))
         else:
-            k = int(np.argmax(np.abs(wi)))
-            labels.append(AXES[k] + ("down" if wi[k] < 0 else ""))
+            labels.append(AXES[int(np.argmax(np.abs(wi)))])
     return labels
 
 
@@ -49,12 +55,17 @@ _OUT = {**{f"bias_{j}": "V" for j in AXES},
 
 @register_estimator(
     "imu.gyro_triad_rates", outputs=_OUT, design=_design,
-    columns={**{f"gyro_{j}": f"gyro channel {j} mean [V]" for j in AXES},
-             **{f"gyro_{j}_u": "its standard uncertainty [V]" for j in AXES},
-             "axis": "body axis along the spin axis, up ('x', 'y', 'z'; '-x' = down)",
-             "rate": "table rate [rad/s]", "omega_x": "mean inertial rate, body x [rad/s]",
-             "omega_y": "... y [rad/s]", "omega_z": "... z [rad/s]"},
-    params={"latitude": "site latitude [rad] (required without omega_* columns)",
+    columns={**{f"gyro_{j}": Column(f"gyro channel {j} mean", "channel", True) for j in AXES},
+             **{f"gyro_{j}_u": Column("its standard uncertainty", "channel") for j in AXES},
+             "axis": Column("body axis along the spin axis, up ('x', 'y', 'z'; '-x' = down); "
+                            "with rate, or the omega_* columns"),
+             "rate": Column("table rate (with axis)", "angular_rate"),
+             "omega_x": Column("mean inertial rate, body x (with omega_y, omega_z: instead of "
+                               "axis + rate)", "angular_rate"),
+             "omega_y": Column("... y", "angular_rate"), "omega_z": Column("... z", "angular_rate"),
+             **{f"f_{j}": Column(f"specific force, body {j} (optional: names the series by the "
+                                 "up axis)", "acceleration") for j in AXES}},
+    params={"latitude": Param("site latitude [rad] (required without omega_* columns)", "angle"),
             "weights": "'auto' (absolute when <ch>_u given), 'absolute' or 'relative'",
             "rate_scale_u": "relative standard uncertainty of the table rate scale, default 0",
             "unit": "output unit of the channels, default 'V'"})
@@ -66,7 +77,7 @@ def gyro_triad_rates(rows, *, latitude: float | None = None, weights: str = "aut
     b, info = fit_triad(rows, proc, triad="gyro", blocks=("bias", "rate"), latitude=latitude,
                         weights=weights, unit=unit, rate_scale_u=rate_scale_u)
     W = info["R"]["w"]
-    labels = _series(rows, W)
+    labels = _series(rows, W, info["R"]["f"])
     order = list(dict.fromkeys(labels))
     chi2: dict[str, float] = {}
     bias_series: dict[str, dict[str, float]] = {}
@@ -99,7 +110,10 @@ def gyro_triad_rates(rows, *, latitude: float | None = None, weights: str = "aut
             Bs.append(series_bias(y))
             Vs.append(np.linalg.inv((Am * wm[:, None]).T @ Am)[0, 0])
         B = fit.coef(y)[info["names"][j].index(f"bias_{j}")]
-        chi2[j] = float(np.sum((np.array(Bs) - B) ** 2 / np.array(Vs)))
+        # numerical floor: with noise-free readings the variances and the differences are both
+        # rounding, and their ratio is noise; differences below ~1e3 eps of the readings count 0
+        floor = (1e3 * np.finfo(float).eps * max(float(np.max(np.abs(y))), 1e-300)) ** 2
+        chi2[j] = float(np.sum((np.array(Bs) - B) ** 2 / np.maximum(np.array(Vs), floor)))
         bias_series[j] = dict(zip(order, map(float, Bs)))
     dof = len(order) - 1
     b.extra.update(chi2=chi2, chi2_dof=dof, series=order, bias_series=bias_series)

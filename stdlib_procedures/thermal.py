@@ -19,17 +19,20 @@ import numpy as np
 from scipy import stats as sps
 
 from inertest_dsl.errors import ProcedureError
-from inertest_dsl.estimates import Estimate, register_estimator
+from inertest_dsl.estimates import Column, Estimate, Param, register_estimator
 
 from ._result import Builder
 
 _PARAMS = {
-    "nominal": "nominal temperature T_H [K], default 298.15",
-    "T_u": "standard uncertainty of each measured temperature [K], default 0.5",
+    "nominal": Param("nominal temperature T_H [K], default 298.15", "temperature"),
+    "T_u": Param("standard uncertainty of each measured temperature [K], default 0.5",
+                 "temperature_difference"),
     "weights": "'auto' (relative when n - p >= 3, else absolute), 'absolute' or 'relative'",
-    "nominal_tol": "points within this of T_H count as T_H repeats [K], default 1",
+    "nominal_tol": Param("points within this of T_H count as T_H repeats [K], default 1",
+                         "temperature_difference"),
 }
-_COLS = {"<T_K>": "inner Estimate per temperature; extra['T_dut'] [K] overrides the key"}
+_COLS = {"T": Column("temperature of the inner results (extra['T_dut'] of a run)", "temperature",
+                     True)}
 
 
 def _points(estimates: Any, proc: str) -> list[tuple[float, Estimate]]:
@@ -67,7 +70,15 @@ class _Fit:
         self.basis, n = basis, len(v)
         if mode not in ("auto", "absolute", "relative"):
             raise ProcedureError(f"{proc}: weights must be 'auto', 'absolute' or 'relative'")
-        if np.all(u == 0):
+        self.exact = bool(np.all(u == 0))
+        if self.exact and n - p > 0:
+            # exact inner values (no u): unit weights, scatter from the residuals - never u = 1
+            # in the parameter's unit
+            self.w = np.ones(n)
+            c = self.solve(v, dT)
+            r = v - basis(dT) @ c
+            self.cov, self.dof = np.eye(n) * float(np.sum(r**2)) / (n - p), n - p
+        elif self.exact:
             self.w, self.cov, self.dof = np.ones(n), np.zeros((n, n)), None
         elif np.any(u <= 0):
             raise ProcedureError(f"{proc}: every inner estimate needs u > 0 (or all u = 0)")
@@ -81,7 +92,7 @@ class _Fit:
             self.chi2 = float(np.sum(self.w * r**2))
             s2 = 1.0 if absolute else self.chi2 / (n - p)
             self.cov, self.dof = np.diag(s2 / self.w), (None if absolute else n - p)
-        self.absolute = self.dof is None
+        self.absolute = self.dof is None and not self.exact
         self.residuals = v - basis(dT) @ self.solve(v, dT)
         self.chi2 = float(np.sum(self.w * self.residuals**2))
 
@@ -175,7 +186,8 @@ _LIN_OUT = {"bias": "V", "scale_factor": "V/(m/s^2)", "bias_tempco": "V/K",
 
 @register_estimator("thermal.accel_linear", kind="derived", columns=_COLS, design=_design_linear,
                     outputs={**{f"{k}_{c}": u for k, u in _LIN_OUT.items() for c in "xyz"}},
-                    params={**_PARAMS, "min_delta_T": "smallest allowed max |dT| [K], default 10"})
+                    params={**_PARAMS, "min_delta_T": Param("smallest allowed max |dT| [K], default 10",
+                                                              "temperature_difference")})
 def accel_linear(estimates: Any, *, nominal: float = 298.15, T_u: float = 0.5,
                  weights: str = "auto", nominal_tol: float = 1.0, min_delta_T: float = 10.0) -> Estimate:
     """u0(T) = u0_H + alpha dT, k(T) = k_H + beta dT (eq. 2.80); beta_rel = beta / k_H."""
@@ -256,16 +268,31 @@ def _design_cubic(rows: Any, nominal: float = 298.15, degree: int = 3, **_: Any)
 
 
 def _pick_degree(proc: str, v, u, dT, weights: str, degree: int) -> int:
-    """Lowest degree d whose next-higher term (fitted at degree d + 1) is not significant."""
-    for d in range(1, degree):
-        f = _Fit(proc, _poly_basis(d + 1), v, u, dT, weights, d + 2)
-        X = _poly_basis(d + 1)(dT) * np.sqrt(f.w)[:, None]
-        dof = len(v) - d - 2
-        s2 = 1.0 if f.absolute else (f.chi2 / dof if dof > 0 else np.inf)
-        cov = np.linalg.pinv(X.T @ X) * s2
-        if abs(f.solve(v, dT)[-1]) < 2 * np.sqrt(cov[-1, -1]):
+    """Lowest degree whose higher terms are not significant, by backward elimination: from
+    ``degree`` down, drop the top term while it is below 2u in the fit of that degree.
+
+    The u of a term comes from the inner u (absolute weights), else from the residual scatter;
+    with exact inner values and no residual degrees of freedom nothing can be tested, so the
+    full degree is kept.
+    """
+    for d in range(degree, 1, -1):
+        f = _Fit(proc, _poly_basis(d), v, u, dT, weights, d + 1)
+        X = _poly_basis(d)(dT) * np.sqrt(f.w)[:, None]
+        dof = len(v) - d - 1
+        if f.absolute:
+            s2 = 1.0
+        elif dof > 0:
+            s2 = f.chi2 / dof
+        else:
             return d
-    return degree
+        top = f.solve(v, dT)[-1]
+        u_top = np.sqrt(max(np.linalg.pinv(X.T @ X)[-1, -1] * s2, 0.0))
+        # a term at rounding level of the data is not significant even when the scatter is 0
+        tiny = 1e3 * np.finfo(float).eps * max(float(np.max(np.abs(v))), 1e-300) \
+            / max(float(np.max(np.abs(dT))) ** d, 1e-300)
+        if abs(top) >= 2 * u_top and abs(top) > tiny:
+            return d
+    return 1
 
 
 @register_estimator("thermal.accel_cubic", kind="derived", columns=_COLS, design=_design_cubic,

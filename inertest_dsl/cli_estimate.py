@@ -165,16 +165,14 @@ def inner_results(raw, spec: EstimatorSpec) -> list[tuple[tuple[float, int], Est
                 raise ConfigError(f"{raw.path}:{raw.header_line}: column '{n}' has no unit; give "
                                   f"the inner parameter's unit, e.g. '{n} [V]'")
             dims[n] = "any"
+    rows, _ = table_rows(raw, dims)  # checks every unit first
     for n in names:
         if n.endswith("_u") and n[:-2] not in names:
             raise ConfigError(f"{raw.path}:{raw.header_line}: column '{n}' has no column "
                               f"'{n[:-2]}' to belong to")
-        if n.endswith("_u") and units[n] and units[n[:-2]]:
-            a, b = resolve_unit_dims(units[n]), resolve_unit_dims(units[n[:-2]])
-            if a != b:
-                raise ConfigError(f"{raw.path}:{raw.header_line}: column '{n}' [{units[n]}] is "
-                                  f"not in a unit of '{n[:-2]}' [{units[n[:-2]]}]")
-    rows, _ = table_rows(raw, dims)
+        if n.endswith("_u") and resolve_unit_dims(units[n]) != resolve_unit_dims(units[n[:-2]]):
+            raise ConfigError(f"{raw.path}:{raw.header_line}: column '{n}' [{units[n]}] is "
+                              f"not in a unit of '{n[:-2]}' [{units[n[:-2]]}]")
     params = [n for n in names if n != "T" and not n.endswith("_u")]
     if not params:
         raise ConfigError(f"{raw.path}: no inner parameter columns besides T")
@@ -201,7 +199,7 @@ def inner_results(raw, spec: EstimatorSpec) -> list[tuple[tuple[float, int], Est
 def resolve_unit_dims(unit: str) -> tuple:
     from .units import unit_info
 
-    return unit_info(unit).dims
+    return unit_info(unit).dims if unit else ()
 
 
 def _si_label(unit: str) -> str:

@@ -21,7 +21,7 @@ from .units import UnitError, dims_of_dimension, si_unit_of_dimension, split_qua
 
 MAX_BYTES = 64 * 1024 * 1024
 _HEAD = re.compile(r"\s*([A-Za-z_][A-Za-z_0-9]*)\s*(?:\[(.*)\])?\s*")
-_NUMBER = re.compile(r"[-+]?(\d+(\.\d*)?|\.\d+)([eE][-+]?\d+)?")
+_NUMBER = re.compile(r"[-+]?([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][-+]?[0-9]+)?")
 _EXAMPLE_UNIT = {"angle": "deg", "angular_rate": "deg/s", "temperature": "degC",
                  "temperature_difference": "K", "time": "s", "acceleration": "m/s^2"}
 
@@ -72,8 +72,9 @@ def convert(value: float, unit: str, dim: Dimension | None, where: str) -> float
     except UnitError:
         raise ConfigError(f"{where}: unknown unit '{unit}'") from None
     if dim is not None and info.dims != dim.dims:
-        raise ConfigError(f"{where}: unit '{unit}' is not a unit of {dim.name.replace('_', ' ')} "
-                          f"(e.g. {dim.example or 'no unit'})")
+        what = f"the channel output ({dim.example})" if "channel" in dim.name else \
+            f"{dim.name.replace('_', ' ')} (e.g. {dim.example or 'no unit'})"
+        raise ConfigError(f"{where}: unit '{unit}' is not a unit of {what}")
     si = value * info.factor + (0.0 if dim is not None and dim.difference else info.offset)
     if not math.isfinite(si):
         raise ConfigError(f"{where}: {value:g} {unit} is not a finite number in SI units")
@@ -210,8 +211,10 @@ def table_rows(raw: RawTable, dims: Mapping[str, Dimension | None | str],
             plan.append((name, unit, "any" if unit else "raw"))
         else:
             if not unit and d.dims:
-                raise ConfigError(f"{where} has no unit; it is {_article(d.name)} "
-                                  f"{d.name.replace('_', ' ')}: write '{name} [{d.example}]'")
+                what = "in the channel's output unit" if "channel" in d.name else \
+                    f"{_article(d.name)} {d.name.replace('_', ' ')}"
+                raise ConfigError(f"{where} has no unit; it is {what}: write "
+                                  f"'{name} [{d.example}]'")
             if unit:
                 convert(1.0, unit, d, where)
             plan.append((name, unit, d))

@@ -21,7 +21,6 @@ from .estimates import EstimatorSpec
 from .tables import Dimension, convert, resolve_dimension
 from .units import UnitError, si_unit_of_dimension, split_quantity, unit_info
 
-_QTY = re.compile(r"\s*([-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][-+]?[0-9]+)?)\s*(.*?)\s*")
 _BRACKET = re.compile(r"\[([^\]]+)\]")
 _CHOICES = re.compile(r"'([A-Za-z_][\w-]*)'")
 _TRUE, _FALSE = ("true", "yes", "on", "1"), ("false", "no", "off", "0")

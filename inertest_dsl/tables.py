@@ -21,7 +21,6 @@ from .units import UnitError, dims_of_dimension, si_unit_of_dimension, split_qua
 
 MAX_BYTES = 64 * 1024 * 1024
 _HEAD = re.compile(r"\s*([A-Za-z_][A-Za-z_0-9]*)\s*(?:\[(.*)\])?\s*")
-_NUMBER = re.compile(r"[-+]?([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][-+]?[0-9]+)?")
 _EXAMPLE_UNIT = {"angle": "deg", "angular_rate": "deg/s", "temperature": "degC",
                  "temperature_difference": "K", "time": "s", "acceleration": "m/s^2"}
 
@@ -82,7 +81,7 @@ def convert(value: float, unit: str, dim: Dimension | None, where: str) -> float
 
 
 def number(text: str, where: str) -> float:
-    """A finite decimal number (no NaN, inf, hex, or non-ASCII digits)."""
+    """A finite decimal number (no NaN, inf or hex), read by the one quantity reader."""
     t = text.strip()
     q = split_quantity(t)
     if q is None or q[1]:

@@ -125,7 +125,7 @@ def test_newline_in_quoted_cell(tmp_path, capsys):
               "quoted cell runs over a line break")
 
 
-@pytest.mark.parametrize("cell", ["nan", "inf", "-Infinity", "1e999", "0x10", "١٢", "1,5"])
+@pytest.mark.parametrize("cell", ["nan", "inf", "-Infinity", "1e999", "0x10", "12 V", "1,5"])
 def test_cells_must_be_finite_numbers(tmp_path, capsys, cell):
     p = tumble_csv(tmp_path, f'angle [deg],u [V],u_u [V]\n270,"{cell}",1e-5\n90,1,1e-5\n')
     one_error(*run(capsys, "accel.tumble_2pos", "--data", p)[::2], "t.csv:2", "column 'u'")

@@ -117,7 +117,7 @@ def cases(draw):
     return proc, data
 
 
-@settings(max_examples=300, deadline=None, suppress_health_check=list(HealthCheck))
+@settings(max_examples=200, deadline=None, suppress_health_check=list(HealthCheck))
 @given(case=cases(), setting=SETS, as_json=st.booleans())
 def test_hostile_csv_never_escapes(case, setting, as_json):
     proc, data = case

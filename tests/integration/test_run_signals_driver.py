@@ -1,0 +1,102 @@
+"""SIGTERM to ``inertest run --path drivers`` mid-run: the same abort as a dry run (teardown,
+safe state, a record whose fault names the signal), asserted on the simulators' own state.
+
+The subprocess serves the FMU-backed virtual lab in-process, then runs the real CLI against it
+with a probe subscriber that says when the chamber step is done (the run is then in its soak).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+METHOD = """method "signal drill on drivers"
+version 1.0.0
+purpose "a long soak to be signalled"
+unattended allowed
+dut accelerometer { model "AK-10" serial required }
+rig { head : dividing_head(axes: 1)  chamber : climatic_chamber  meter : voltmeter }
+setup { mount dut on head: z along spindle, y along zero_mark }
+sequence {
+  head.move 90 deg
+  chamber.temperature 40 degC ramp 5 K/min
+  chamber.soak until stable within 0.1 K over 30 min timeout 10 h
+  record meter for 10 s as position(angle: 90 deg)
+}
+teardown { head.move 0 deg }
+"""
+SCRIPT = """
+import json, sys, tomllib
+from pathlib import Path
+import inertest_dsl.api as api
+from inertest_dsl.cli import main
+from inertest_dsl.rigfile import load_rig
+from rigs.simulators.fmu_bridge import FmuBridge
+from rigs.simulators.lab import Lab
+from tests.integration.lab_support import THERMAL_RIG
+
+tmp = Path(sys.argv[1])
+src = tmp / "lab.toml"
+src.write_text(THERMAL_RIG)
+rig = load_rig(src)
+bridge = FmuBridge.from_rig(rig, seed=2)
+devices = tomllib.loads(rig.text)["devices"]
+run_method = api.run_method
+
+def probe(doc):
+    if doc.kind == "step_done" and doc.op == "temperature":
+        print("MID-RUN", flush=True)
+
+api.run_method = lambda *a, callbacks=(), **kw: run_method(*a, callbacks=(*callbacks, probe), **kw)
+with Lab.from_config(devices, time_scale=40, physics=bridge.physics_for(devices)) as lab:
+    bridge.attach(lab.clock)
+    bound = tmp / "bound.toml"
+    bound.write_text(rig.text + "\\n[resources]\\n" + "".join(
+        f'{k} = "{v}"\\n' for k, v in lab.resources.items()))
+    rc = main(["run", sys.argv[2], "--rig", str(bound), "--path", "drivers", "--time-scale",
+               "40", "--dut", "serial=S1", "--yes", "--quiet", "--out", str(tmp / "runs")])
+    state = {"rate": lab.hosts["odg5"].read("rate"), "setpoint": lab.hosts["ch1"].read("setpoint")}
+    print("STATE " + json.dumps(state), flush=True)
+bridge.close()
+sys.exit(rc)
+"""
+
+
+def test_sigterm_mid_driver_run_reaches_the_safe_state_and_records(tmp_path):
+    from rigs.fmu.build import build_all
+
+    build_all()
+    method = tmp_path / "m.itm"
+    method.write_text(METHOD)
+    script = tmp_path / "drill.py"
+    script.write_text(SCRIPT)
+    env = {**os.environ, "PYTHONPATH": str(REPO)}  # the script uses tests.integration.lab_support
+    proc = subprocess.Popen([sys.executable, str(script), str(tmp_path), str(method)], cwd=REPO,
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        line = proc.stdout.readline()
+        assert line.strip() == "MID-RUN", line + proc.stderr.read()
+        proc.send_signal(signal.SIGTERM)
+        stdout, stderr = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 1, stderr
+    assert "Traceback" not in stderr
+    assert stderr.strip().splitlines()[-1] == "run aborted: RunInterrupted: SIGTERM received"
+    state = json.loads(next(ln for ln in stdout.splitlines() if ln.startswith("STATE "))[6:])
+    assert abs(state["rate"]) < 1e-6 and state["setpoint"] == pytest.approx(298.15, abs=0.01)
+    folder = next((tmp_path / "runs").iterdir())
+    record = json.loads((folder / "record.json").read_text())
+    assert record["status"] == "aborted" and "SIGTERM" in record["fault"]
+    soak = next(s for s in record["steps"] if s["op"] == "soak")
+    assert soak["status"] == "failed"
+    assert [s["status"] for s in record["steps"] if s["section"] == "teardown"] == ["done"]
+    assert any(t["kind"] == "safe_state" for t in record["transactions"])

@@ -163,7 +163,7 @@ class CriterionSpec(BaseModel):
     target: str
     index: float | str | None = None
     parameter: str
-    validator: Literal["within", "within_percent", "abs_le", "between", "le", "ge"]
+    validator: str  # a name in the open registry of inertest_dsl.verdicts (register_validator)
     args: dict[str, float]
     marginal: float | None = None  # width of the marginal band, SI (or fraction for %)
     marginal_percent: bool = False

@@ -19,6 +19,12 @@ _VALIDATORS: dict[str, Validator] = {}
 
 
 def register_validator(name: str) -> Callable[[Validator], Validator]:
+    """Register ``fn(criterion) -> (limits, pass_band or None)`` as validator ``name``.
+
+    ``CriterionSpec.validator`` names a registered validator; an unregistered name evaluates
+    to ``ERROR`` ("unknown validator"), never to an exception.
+    """
+
     def deco(fn: Validator) -> Validator:
         _VALIDATORS[name] = fn
         return fn

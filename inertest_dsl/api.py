@@ -122,7 +122,7 @@ def _signals_abort(get_executor: Callable[[], Any], interactive: bool) -> Iterat
         name = signal.Signals(signum).name
         ex = get_executor()
         if ex is not None and ex.stopping:  # teardown and safe state are not interrupted
-            ex._faults.append(f"{name} received during teardown/safe state (not interrupted)")
+            ex.note_fault(f"{name} received during teardown/safe state (not interrupted)")
             return
         if signum == signal.SIGINT and interactive and ex is not None:
             if not ex.pause_requested:

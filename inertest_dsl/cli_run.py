@@ -79,11 +79,10 @@ def _cmd_run(args) -> int:
         rtf = result.t_virtual / max(result.wall, 1e-9)
         print(f"{len(result.steps)} steps, virtual {result.t_virtual:.0f} s, wall "
               f"{result.wall:.2f} s, real-time factor {rtf:,.0f}×")
-    if result.folder is not None:
-        print(f"run record: {result.folder}")
-    else:
+    if result.folder is None or not (result.folder / "record.json").is_file():
         print(f"error: the run record was not written ({result.fault})", file=sys.stderr)
         return EXIT_ERRORS
+    print(f"run record: {result.folder}")
     if result.status != "completed":
         print(f"run {result.status}: {result.fault}", file=sys.stderr)
         return EXIT_ERRORS

@@ -146,6 +146,10 @@ class Executor:
                     self._faults.append(f"subscriber {name} failed on {doc.kind}: "
                                         f"{type(e).__name__}: {e}")
 
+    def note_fault(self, text: str) -> None:
+        """Add ``text`` to the run's fault without stopping it (a signal during teardown)."""
+        self._faults.append(text)
+
     def now(self) -> float:
         """Run time, s: the rig clock (plus the interrupted part of a resumed run)."""
         return self.rig.clock.now() + self.t_offset

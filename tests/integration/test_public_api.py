@@ -57,3 +57,22 @@ def test_errors_before_anything_runs(repo_root, virtual_rig_path, tmp_path):
         it.estimate("imu.accel_triad_8pos", [], bogus=1)
     with pytest.raises(ConfigError, match="not a run folder"):
         it.read_run(tmp_path)
+
+
+def test_a_record_that_cannot_be_written_is_an_error_not_a_pass(repo_root, virtual_rig_path,
+                                                                 tmp_path, capsys, monkeypatch):
+    from inertest_dsl import records
+    from inertest_dsl.cli import main
+
+    def full(*a, **k):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(records, "write_files", full)
+    rc = main(["run", str(repo_root / "examples/methods/imu_accel_8pos.itm"), "--rig",
+               str(virtual_rig_path), "--dut", "serial=1", "--quiet", "--out", str(tmp_path)])
+    err = capsys.readouterr().err
+    assert rc == 1
+    assert err.startswith("error: the run record was not written") and "No space left" in err
+    assert err.count("\n") == 1
+    folder = next(tmp_path.iterdir())
+    assert (folder / "journal.jsonl").is_file()  # the journal still has the whole run

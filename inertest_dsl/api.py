@@ -121,15 +121,15 @@ def _signals_abort(get_executor: Callable[[], Any], interactive: bool) -> Iterat
     def on_signal(signum, _frame):
         name = signal.Signals(signum).name
         ex = get_executor()
-        if ex is not None and ex.stopping:  # teardown and safe state are not interrupted
-            ex.note_fault(f"{name} received during teardown/safe state (not interrupted)")
-            return
-        if signum == signal.SIGINT and interactive and ex is not None:
+        if ex is None:  # opening the rig: nothing has run yet
+            raise RunInterrupted(f"{name} received")
+        if signum == signal.SIGINT and interactive and not ex.stopping:
             if not ex.pause_requested:
                 ex.request_pause()
                 return
-            raise RunInterrupted("SIGINT received twice")
-        raise RunInterrupted(f"{name} received")
+            ex.interrupt("SIGINT received twice")
+            return
+        ex.interrupt(f"{name} received")
 
     old = {s: signal.signal(s, on_signal) for s in (*SIGNALS, signal.SIGINT)}
     try:

@@ -119,6 +119,8 @@ class Executor:
         self.t_offset = float(resume.t_virtual) if resume is not None else 0.0
         self._faults: list[str] = []  # estimator and subscriber failures of a run that goes on
         self._sub_failures: dict[int, int] = {}
+        self._emitting = False
+        self._pending: str | None = None
         self._n_tx = 0
         self._n = 0
         self.handlers: dict[str, Callable[[Any], None]] = {}
@@ -134,17 +136,40 @@ class Executor:
 
     # ------------------------------------------------------------ documents
     def emit(self, doc: Any) -> None:
-        """Send ``doc`` to every subscriber; a failing subscriber is recorded, never fatal."""
-        for sub in self.subscribers:
-            try:
-                sub(doc)
-            except Exception as e:  # noqa: BLE001 - a subscriber must not kill the run
-                n = self._sub_failures.get(id(sub), 0)
-                self._sub_failures[id(sub)] = n + 1
-                if n == 0:
-                    name = getattr(sub, "__qualname__", type(sub).__name__)
-                    self._faults.append(f"subscriber {name} failed on {doc.kind}: "
-                                        f"{type(e).__name__}: {e}")
+        """Send ``doc`` to every subscriber; a failing subscriber is recorded, never fatal.
+
+        A signal arriving meanwhile takes effect once every subscriber has the document.
+        """
+        self._emitting = True
+        try:
+            for sub in self.subscribers:
+                try:
+                    sub(doc)
+                except Exception as e:  # noqa: BLE001 - a subscriber must not kill the run
+                    n = self._sub_failures.get(id(sub), 0)
+                    self._sub_failures[id(sub)] = n + 1
+                    if n == 0:
+                        name = getattr(sub, "__qualname__", type(sub).__name__)
+                        self._faults.append(f"subscriber {name} failed on {doc.kind}: "
+                                            f"{type(e).__name__}: {e}")
+        finally:
+            self._emitting = False
+        if self._pending is not None and not self.stopping:
+            reason, self._pending = self._pending, None
+            raise RunInterrupted(reason)
+
+    def interrupt(self, reason: str) -> None:
+        """Abort the run now, like Ctrl-C (called from a signal handler).
+
+        During teardown and the safe state it is only noted; while a document is being handed
+        to the subscribers it waits until every subscriber has it.
+        """
+        if self.stopping:
+            self.note_fault(f"{reason} during teardown/safe state (not interrupted)")
+        elif self._emitting:
+            self._pending = reason
+        else:
+            raise RunInterrupted(reason)
 
     def note_fault(self, text: str) -> None:
         """Add ``text`` to the run's fault without stopping it (a signal during teardown)."""

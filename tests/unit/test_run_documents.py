@@ -245,3 +245,37 @@ def test_an_unhandled_step_class_fails_that_step(plan):
     r, _, rig = _run(p2)
     assert r.status == "aborted" and "no handler for step 'unknown'" in r.fault
     assert rig.safe_state_calls == 1
+
+
+def test_a_signal_during_a_document_waits_until_every_subscriber_has_it(plan):
+    rig = FakeRig.from_plan(plan, seed=1)
+    after: list = []
+    holder = {}
+
+    def signalled(doc):  # what a SIGTERM handler does when it lands inside a subscriber
+        if doc.kind == "step_done" and doc.n == 2:
+            holder["ex"].interrupt("SIGTERM received")
+
+    ex = Executor(plan, rig, Operator(), [signalled, after.append])
+    holder["ex"] = ex
+    r = ex.run()
+    assert r.status == "aborted" and r.fault.startswith("RunInterrupted: SIGTERM received")
+    steps = [d.n for d in after if d.kind == "step_done" and d.section != "teardown"]
+    assert steps == [1, 2]  # the later subscriber got step 2, and step 3 never ran
+    assert [d.section for d in after if d.kind == "step_done"][-1] == "teardown"
+    assert rig.safe_state_calls == 1
+
+
+def test_a_signal_during_teardown_is_noted_not_obeyed(plan):
+    rig = FakeRig.from_plan(plan, seed=1)
+    holder = {}
+
+    def late(doc):
+        if doc.kind == "step_done" and doc.section == "teardown":
+            holder["ex"].interrupt("SIGHUP received")
+
+    ex = Executor(plan, rig, Operator(), [late])
+    holder["ex"] = ex
+    r = ex.run()
+    assert r.status == "completed" and "SIGHUP received during teardown" in r.fault
+    assert rig.safe_state_calls == 1

@@ -20,7 +20,7 @@ import numpy as np
 
 from . import documents as D
 from . import plan as P
-from .errors import ConfigError, InertestError, MethodCheckError, RunAborted
+from .errors import ConfigError, InertestError, MethodCheckError, RigError, RunAborted
 from .rig import RunRecordSource
 from .rigfile import RigFile, load_rig
 
@@ -258,6 +258,10 @@ def run_method(method: str | Path | P.Plan, rig: Any, *, dut: Mapping[str, str],
                                            time_scale=time_scale, build=build)
         except RunInterrupted as e:
             raise RunAborted(f"{e} (while opening the rig)") from None
+        except InertestError:
+            raise
+        except Exception as e:  # noqa: BLE001 - a VISA backend's bare Exception: one line
+            raise RigError(f"the rig could not be opened: {type(e).__name__}: {e}") from None
         try:
             if on_open is not None:
                 on_open(opened)

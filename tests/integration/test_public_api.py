@@ -76,3 +76,19 @@ def test_a_record_that_cannot_be_written_is_an_error_not_a_pass(repo_root, virtu
     assert err.count("\n") == 1
     folder = next(tmp_path.iterdir())
     assert (folder / "journal.jsonl").is_file()  # the journal still has the whole run
+
+
+def test_a_bare_exception_opening_the_rig_is_one_line(repo_root, virtual_rig_path, tmp_path,
+                                                      capsys, monkeypatch):
+    from inertest_dsl import rigopen
+    from inertest_dsl.cli import main
+
+    def refused(*a, **k):
+        raise Exception("could not connect: [Errno 111] Connection refused")
+
+    monkeypatch.setattr(rigopen, "open_rig", refused)
+    rc = main(["run", str(repo_root / "examples/methods/imu_accel_8pos.itm"), "--rig",
+               str(virtual_rig_path), "--dut", "serial=1", "--quiet", "--out", str(tmp_path)])
+    err = capsys.readouterr().err
+    assert rc == 1 and err == ("error: the rig could not be opened: Exception: could not "
+                               "connect: [Errno 111] Connection refused\n")

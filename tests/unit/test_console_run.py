@@ -74,3 +74,22 @@ def test_progress_moves_inside_a_long_step_and_says_what_is_left():
     assert p.position(1e6) == pytest.approx(7800.0)  # capped at the plan's end
     text = p.text(600.0 + 3600.0)
     assert "plan 1.17/2.17 h" in text and "~60 min left" in text
+
+
+def test_the_bar_follows_the_rig_clock_between_steps():
+    from inertest_dsl.console import ProgressDisplay
+
+    plan = SimpleNamespace(duration=7800.0)
+    record = SimpleNamespace(t_start=600.0, duration=7200.0, section="sequence", op="record")
+    clock = {"t": 600.0}
+    ex = SimpleNamespace(now=lambda: clock["t"])
+    buf = io.StringIO()
+    d = ProgressDisplay(plan, console=Console(file=buf, width=160, force_terminal=True))
+    with d:
+        d.callback(2, 2, record, ex)
+        task = d.progress.tasks[0]
+        assert task.completed == pytest.approx(600.0)
+        clock["t"] = 600.0 + 3600.0  # an hour into the 2-h record: no callback, only a refresh
+        d.progress.refresh()
+        assert task.completed == pytest.approx(4200.0)
+        assert "~60 min left" in task.fields["info"]

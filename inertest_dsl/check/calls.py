@@ -13,7 +13,7 @@ from .. import ast as A
 from .. import catalogue
 from .. import plan as P
 from ..source import SourceText, Span
-from .scope import Scope, ScopedSink
+from .scope import Frame, Scope, ScopedSink
 from .values import ROLE_TYPES, Evaluator, Q, ResultRef, RoleRef, type_name
 
 
@@ -22,11 +22,11 @@ def call(elab, c: A.Call, scope: Scope, target: str | None,
     """Elaborate a procedure call; returns (procedure id, outputs) or None after an error."""
     pdef = elab.procedures.get(c.callee)
     if pdef is None:
-        close = difflib.get_close_matches(c.callee, list(elab.procedures), n=1, cutoff=0.6)
-        hint = f"; did you mean '{close[0]}'?" if close else ""
-        scope.sink.error("E210", f"unknown procedure '{c.callee}'{hint}", c.callee_span)
+        scope.sink.error("E210", f"unknown procedure '{c.callee}'{_nearest(c.callee, elab)}",
+                         c.callee_span)
         return None
     proc = pdef.proc
+    _check_estimator(elab, pdef, c, scope)
     outputs = {o.name: o.unit for o in proc.outputs}
     ev = elab.ev(scope)
     first = c.args[0] if c.args else None
@@ -50,12 +50,43 @@ def call(elab, c: A.Call, scope: Scope, target: str | None,
                                                    and all(isinstance(x, Q) for x in v))}
     elab.emit(scope, c.span, P.BeginCall, id=cid, procedure=proc.id,
               estimator=proc.estimator, target=target, index=index, params=params)
+    chain = (*scope.chain, Frame(scope.source, c.span, proc.id))
     inner = Scope(env={**elab.globals, **bound}, source=pdef.source,
-                  sink=ScopedSink(elab.sink, pdef.source), section=scope.section, call=cid,
-                  depth=scope.depth + 1)
+                  sink=ScopedSink(elab.sink, pdef.source, chain), section=scope.section,
+                  call=cid, depth=scope.depth + 1, chain=chain)
     elab.block(proc.body, inner)
     elab.emit(scope, c.span, P.EndCall, id=cid)
     return (proc.id, outputs)
+
+
+def _nearest(name: str, elab) -> str:
+    """``; did you mean 'a'? (nearest known: a, b, c)`` from the known procedure ids."""
+    close = difflib.get_close_matches(name, list(elab.procedures), n=3, cutoff=0.4)
+    if not close:
+        return ""
+    best = difflib.SequenceMatcher(None, name, close[0]).ratio() >= 0.6
+    hint = f"; did you mean '{close[0]}'?" if best else ""
+    return hint + (f" (nearest known: {', '.join(close)})" if len(close) > 1 or not best else "")
+
+
+def _check_estimator(elab, pdef, c: A.Call, scope: Scope) -> None:
+    """The procedure's estimator is registered (E217); outputs need an estimator (E218)."""
+    proc = pdef.proc
+    at = (pdef.source.name, proc.id_span.line)
+    declared = () if at == (scope.source.name, c.callee_span.line) else \
+        (f"declared at {at[0]}:{at[1]}:{proc.id_span.column}",)
+    if proc.estimator:
+        known = elab.estimator_ids()
+        if proc.estimator not in known:
+            close = difflib.get_close_matches(proc.estimator, known, n=1, cutoff=0.6)
+            hint = f"; did you mean '{close[0]}'?" if close else ""
+            scope.sink.error("E217", f"procedure '{proc.id}' names estimator "
+                                     f"'{proc.estimator}', which no installed procedure plugin "
+                                     f"registers{hint}", c.callee_span, *declared)
+    elif proc.outputs:
+        names = ", ".join(o.name for o in proc.outputs)
+        scope.sink.error("E218", f"procedure '{proc.id}' declares outputs ({names}) but no "
+                                 "estimator to compute them", c.callee_span, *declared)
 
 
 def _derive(elab, c: A.Call, proc: A.Procedure, src_ref: ResultRef, scope: Scope,
@@ -122,7 +153,7 @@ def bind_args(elab, c: A.Call, proc: A.Procedure, scope: Scope,
             continue
         given[name] = (arg, ev.eval(arg.value, scope.env))
     out: dict = {}
-    psink = ScopedSink(elab.sink, proc_src)
+    psink = ScopedSink(elab.sink, proc_src, (*scope.chain, Frame(scope.source, c.span, proc.id)))
     rejected = not ok  # a misnamed or misplaced argument is likely the "missing" one
     for p in declared:
         if p.name in given:

@@ -78,6 +78,7 @@ def build_spin(elab, scope, s, role, vals, axis, spans) -> None:
     level = vals["level"]
     b = elab.bindings.get(role.role)
     env = b.device.envelope if b else {}
+    unbound = b is None or b.placeholder  # E230/E231 said so: no radius to ask for
     if not isinstance(level, Q):
         scope.sink.error("E201", "'spin' needs a rate (rpm, deg/s) or an acceleration (g)",
                          s.span)
@@ -86,6 +87,8 @@ def build_spin(elab, scope, s, role, vals, axis, spans) -> None:
         rate = level.si
     elif level.dims == dims_of_dimension("acceleration"):
         radius = env.get("radius")
+        if not radius and unbound:
+            return
         if not radius:
             scope.sink.error("E234", f"'spin {level.show()}' needs the radius of role "
                                      f"'{role.role}' in the rig file envelope", s.span)
@@ -183,7 +186,7 @@ STEP_RULES: dict[type, StepRule] = {
     **_rules(),
     P.Wait: StepRule(None, T.wait),
     P.WaitUntil: StepRule(None, T.wait_until),
-    P.Record: StepRule(None, T.record),
+    P.Record: StepRule(E.record, T.record),
 }
 NO_RULES = StepRule(None, None)
 
@@ -196,6 +199,8 @@ def device_command(elab, s: A.DeviceCmd, scope) -> None:
     if role is None:
         return
     cmd = COMMANDS.get(s.op)
+    if C.kind(role.kind) is None:  # an unknown role kind: E233 said so
+        return
     if cmd is None or role.kind not in C.roles_with_verb(s.op):
         scope.sink.error("E221", f"role '{role.role}' ({role.kind}) has no command '{s.op}'",
                          s.span)

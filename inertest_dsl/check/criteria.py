@@ -31,6 +31,8 @@ def compile_criteria(method: A.Method, elab, scope) -> list[P.CriterionSpec]:
             continue
         name, idx_node, param = ref
         info = elab.results.get(name)
+        if info is None and name in elab.failed:  # its call failed: that error is enough
+            continue
         if info is None:
             sink.error("E240", f"criterion on '{name}', which no statement assigns (results: "
                                f"{', '.join(elab.results) or 'none'})", c.ref.span)

@@ -19,6 +19,7 @@ import numpy as np
 from .. import ast as A
 from .. import catalogue
 from .. import plan as P
+from ..estimates import estimator_ids
 from ..rigfile import RigFile
 from ..source import DiagnosticSink, SourceText, Span
 from . import calls, commands, pose
@@ -53,7 +54,15 @@ class Elaborator:
         self.count = 0
         self.too_many = False
         self.globals: dict = {}
+        self.failed: set[str] = set()  # result names whose call failed (no cascades)
         self._where: dict[tuple, P.Where] = {}
+        self._estimators: list[str] | None = None
+
+    def estimator_ids(self) -> list[str]:
+        """Registered estimator ids (looked up once per check)."""
+        if self._estimators is None:
+            self._estimators = estimator_ids()
+        return self._estimators
 
     # ------------------------------------------------------------ helpers
     def where(self, scope: Scope, span: Span) -> P.Where:
@@ -131,12 +140,25 @@ class Elaborator:
             outputs = calls.call(self, s.value, scope, target=s.name, index=index)
             if outputs is None:
                 scope.env[s.name] = None
+                self.failed.add(s.name)
                 return
             proc_id, outs = outputs
             info = self.results.get(s.name)
             if info is None:
                 info = self.results[s.name] = ResultInfo(proc_id, outs, s.index is not None)
+            if index is not None and scope.call is None:
+                # a method's results are what criteria and the record see: one per index.
+                # (Inside a procedure, repeats feed its estimator: a hysteresis point.)
+                first = next((sp for k, sp in zip(info.keys, info.spans) if _same_key(k, index)),
+                             None)
+                if first is not None:
+                    shown = iv.show() if isinstance(iv, Q) else repr(index)
+                    when = "on more than one pass of this loop" if first == s.span else \
+                        f"more than once (first at line {first.line})"
+                    scope.sink.error("E219", f"'{s.name}[{shown}]' is assigned {when}: each "
+                                             "index holds one result", s.index.span)
             info.keys.append(index)
+            info.spans.append(s.span)
             scope.env[s.name] = ResultRef(s.name, outs, s.index is not None)
             return
         if s.index is not None:
@@ -272,7 +294,9 @@ class Elaborator:
         if role is None or d is None:
             return
         kind = catalogue.kind(role.kind)
-        if kind is None or not kind.records:
+        if kind is None:  # an unknown role kind: E233 said so
+            return
+        if not kind.records:
             scope.sink.error("E221", f"role '{role.role}' ({role.kind}) cannot record; record "
                                      "from a channel role", s.span)
             return
@@ -312,6 +336,12 @@ class Elaborator:
         scope.sink.warning("W257", "'parallel' runs its statements in order on this interpreter",
                            s.span)
         self.block(s.body, scope)
+
+
+def _same_key(a, b) -> bool:
+    if isinstance(a, float) and isinstance(b, float):
+        return abs(a - b) <= 1e-9 * max(1.0, abs(a), abs(b))
+    return a == b
 
 
 class _Missing:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from .. import catalogue as C
 from .. import plan as P
 from ..rigfile import RigFile
 from ..source import Span
@@ -128,4 +129,33 @@ def excite(c: EnvelopeCheck, step: P.Excite) -> None:
         c.limit("E209", "sound level", lvl, "sound_level", "level")
 
 
-__all__ = ["EnvelopeCheck", "EnvelopeChecker", "excite", "move", "rate", "spin", "temperature"]
+def record(c: EnvelopeCheck, step: P.Record) -> None:
+    """The DUT's own envelope: what it sees while it records, and a usable sample rate."""
+    env = c.env
+    for key in ("sample_rate", "input_range", "rate_range"):
+        v = env.get(key)
+        if v is not None and not v > 0:
+            dim = C.ENVELOPE_KEYS[key].dimension
+            c.sink.error("E236", f"role '{c.role}' records from device '{c.device_id}', whose "
+                                 f"{key} {display(v, dim)} ({c.where(key)}) must be positive",
+                         c.whole)
+    n = step.nominal
+    if not n:
+        return
+    lim = env.get("input_range")
+    if lim and lim > 0:
+        f = max(abs(n.get("f_x", 0.0)), abs(n.get("f_y", 0.0)), abs(n.get("f_z", 0.0)))
+        if f > lim * (1 + 1e-9):
+            c.limit("E235", "the DUT's specific force", f, "acceleration", "input_range",
+                    None, "input range")
+    lim = env.get("rate_range")
+    if lim and lim > 0:
+        w = max(abs(n.get("omega_x", 0.0)), abs(n.get("omega_y", 0.0)),
+                abs(n.get("omega_z", 0.0)))
+        if w > lim * (1 + 1e-9):
+            c.limit("E235", "the DUT's angular rate", w, "angular_rate", "rate_range", None,
+                    "rate range")
+
+
+__all__ = ["EnvelopeCheck", "EnvelopeChecker", "excite", "move", "rate", "record", "spin",
+           "temperature"]

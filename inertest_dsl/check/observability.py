@@ -89,9 +89,7 @@ def check_observability(steps: list, plan_params: dict, site: dict, elab, sink_f
             continue
         try:
             spec = estimator(s.estimator)
-        except KeyError:
-            sink_for(s).warning("W216", f"estimator '{s.estimator}' is not registered; its "
-                                        "observability is not checked", _span(s))
+        except KeyError:  # E217 at the call
             continue
         if spec.design is None or not rows.get(s.id):
             continue

@@ -39,6 +39,8 @@ def mount(elab, s: A.Mount, scope) -> None:
     role = elab.role_of(scope, s.fixture, s.span)
     if role is None:
         return
+    if catalogue.kind(role.kind) is None:  # an unknown role kind: E233 said so
+        return
     if catalogue.family(role.kind) != "positioner":
         scope.sink.error("E221", f"cannot mount on role '{role.role}' ({role.kind}): mount on a "
                                  "positioner", s.span)

@@ -19,6 +19,7 @@ class Binding:
     device_id: str
     device: Device
     channel: str | None = None
+    placeholder: bool = False  # not bound (E230/E231 said so): a stand-in of the role's kind
 
     @property
     def device_kind(self) -> str:
@@ -29,7 +30,9 @@ def bind_roles(roles: tuple[A.Role, ...], rig: RigFile,
                sink: DiagnosticSink) -> dict[str, Binding]:
     """Check every declared role is bound to a device that can fill it (E230–E233).
 
-    Returns role name -> :class:`Binding` for the roles that are bound.
+    Returns role name -> :class:`Binding`. A role that cannot be bound gets a placeholder
+    binding of its declared kind (no envelope), so that its one error does not cascade into
+    every statement that uses the role.
     """
     known = C.role_kinds()
     out: dict[str, Binding] = {}
@@ -42,12 +45,14 @@ def bind_roles(roles: tuple[A.Role, ...], rig: RigFile,
         if target is None:
             sink.error("E230", f"role '{role.name}' is not bound by the rig file {rig.path} "
                                f"(add '{role.name} = \"<device>\"' under [roles])", role.span)
+            _placeholder(out, role)
             continue
         dev_id, _, channel = target.partition(".")
         dev = rig.devices[dev_id]
         if dev.kind not in C.devices_for_role(role.kind):
             sink.error("E231", f"role '{role.name}' needs a {role.kind}, but device '{dev_id}' "
                                f"({rig.where('devices', dev_id)}) is a {dev.kind}", role.span)
+            _placeholder(out, role)
             continue
         for arg in role.args:
             if arg.name == "axes" and isinstance(arg.value, A.Number):
@@ -67,22 +72,35 @@ def bind_roles(roles: tuple[A.Role, ...], rig: RigFile,
     return out
 
 
+def _placeholder(out: dict[str, Binding], role: A.Role) -> None:
+    dev = _synthetic_device(role)
+    if dev is not None:
+        out[role.name] = Binding(role.name, role.kind, f"({role.name})", dev, None, True)
+
+
+def _synthetic_device(r: A.Role) -> Device | None:
+    """An envelope-free device of the role's kind, with the axes and spindle it asks for."""
+    kind = C.kind(r.kind)
+    if kind is None or not kind.role_kind and r.kind not in C.ALIASES:
+        return None
+    axes = next((int(a.value.value) for a in r.args if a.name == "axes"
+                 and isinstance(a.value, A.Number)), 1)
+    spindle = next((a.value.name for a in r.args if a.name == "spindle"
+                    and isinstance(a.value, A.Var)), None)
+    try:
+        return Device(kind=kind.name, axes=axes, spindle=spindle)
+    except Exception:  # bad axes or spindle: bind_roles and the checks report them
+        return None
+
+
 def synthetic_rig(roles: tuple[A.Role, ...]) -> RigFile:
     """Without a rig file: one envelope-free device per role, so names and units still check."""
     devices, bind = {}, {}
     for r in roles:
-        kind = C.kind(r.kind)
-        if kind is None or not kind.role_kind and r.kind not in C.ALIASES:
-            continue  # an unknown kind is reported by bind_roles
-        axes = next((int(a.value.value) for a in r.args if a.name == "axes"
-                     and isinstance(a.value, A.Number)), 1)
-        spindle = next((a.value.name for a in r.args if a.name == "spindle"
-                        and isinstance(a.value, A.Var)), None)
-        try:
-            devices[r.name] = Device(kind=kind.name, axes=axes, spindle=spindle)
-        except Exception:  # bad axes or spindle: bind_roles and the checks report them
-            continue
-        bind[r.name] = r.name
+        dev = _synthetic_device(r)
+        if dev is not None:
+            devices[r.name] = dev
+            bind[r.name] = r.name
     return RigFile(name="(no rig file)", devices=devices, roles=bind, path="(no rig file)")
 
 

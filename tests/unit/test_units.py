@@ -8,6 +8,7 @@ import pytest
 
 from inertest_dsl import units as U
 from inertest_dsl.check import check_source
+from inertest_dsl.estimates import register_estimator
 from inertest_dsl.parse import parser
 from inertest_dsl.source import SourceText
 
@@ -15,6 +16,13 @@ PI = math.pi
 DEG = PI / 180.0
 G0 = 9.80665  # standard gravity, m/s^2 (CGPM 1901)
 MMHG = 13.5951 * G0 * 1000 * 1e-3  # conventional mmHg: 13.5951 g/cm^3 * g0 * 1 mm = Pa
+
+
+# outputs need an estimator (E218): a stand-in for the criteria-unit test below
+@register_estimator("tests.units_probe",
+                    outputs={"temp": "K", "sens": "V/(m/s^2)", "gsens": "V/(rad/s)"})
+def _probe(rows):  # pragma: no cover - never run, only checked
+    raise NotImplementedError
 
 # unit text -> (SI factor, dimension name or None for a compound without a name)
 TABLE = {
@@ -131,6 +139,7 @@ parameters {
   temps : list[temperature] = [-40 degC, 25 degC]
 }
 procedure t.probe(meter: channel)
+  estimator tests.units_probe
   outputs { temp: "K", sens: "V/(m/s^2)", gsens: "V/(rad/s)" }
 {
   record meter for 1 s as zero

@@ -22,6 +22,7 @@ MMHG = 13.5951 * G0 * 1000 * 1e-3  # conventional mmHg: 13.5951 g/cm^3 * g0 * 1 
 @register_estimator("tests.units_probe",
                     outputs={"temp": "K", "sens": "V/(m/s^2)", "gsens": "V/(rad/s)"})
 def _probe(rows):  # pragma: no cover - never run, only checked
+    """Test stand-in: outputs in K, V/(m/s^2) and V/(rad/s) for the criteria-unit test."""
     raise NotImplementedError
 
 # unit text -> (SI factor, dimension name or None for a compound without a name)

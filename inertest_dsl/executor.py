@@ -122,6 +122,10 @@ class Executor:
         self._emitting = False
         self._pending: str | None = None
         self._n_tx = 0
+        # the rig does not change during a run: its optional parts are looked up once
+        self._records = isinstance(rig, RunRecordSource)
+        self._ambient = isinstance(rig, Ambient)
+        self._guard = isinstance(rig, ConditionGuard)
         self._n = 0
         self.handlers: dict[str, Callable[[Any], None]] = {}
         missing = set()
@@ -220,7 +224,7 @@ class Executor:
     # ------------------------------------------------------------ rig record data
     def _record_data(self, name: str, default: Any) -> Any:
         """``rig.<name>`` (RunRecordSource) or ``default``; a failure is a fault, not an abort."""
-        if not isinstance(self.rig, RunRecordSource):
+        if not self._records:
             return default
         try:
             value = getattr(self.rig, name)
@@ -231,7 +235,7 @@ class Executor:
 
     def guard_temperature(self, role: str, target: float, band: float) -> None:
         """A reached chamber condition the rig then watches (CND-31), where it can."""
-        if isinstance(self.rig, ConditionGuard):
+        if self._guard:
             self.rig.guard_temperature(role, target, band)
 
     def _new_transactions(self) -> list[dict]:
@@ -379,7 +383,7 @@ class Executor:
     # ------------------------------------------------------------ conditions
     def _sample_ambient(self) -> None:
         """CND-30: the actual ambient conditions at every step start, where the rig has them."""
-        if not isinstance(self.rig, Ambient):
+        if not self._ambient:
             return
         acc = self.conditions.setdefault("ambient", {})
         for name, value in self.rig.ambient().items():

@@ -169,11 +169,19 @@ def solve_orientation(axes: list[np.ndarray], C_b_p: np.ndarray, targets: list[t
     """
     from scipy.optimize import least_squares
 
+    n = len(axes)
+    if n == 0 or not targets:
+        return None
+    # 'lm' needs at least as many residuals as variables: a gravity-only target (3 residuals)
+    # on a 4- or 5-axis chain is under-determined; zero rows leave the solution unchanged
+    pad = np.zeros(max(0, n - 3 * len(targets)))
+
     def residual(phi: np.ndarray) -> np.ndarray:
         C = chain(axes, list(phi), C_b_p)
-        return np.concatenate([C @ b - l for b, l in targets])
+        return np.concatenate([C @ b - l for b, l in targets] + [pad])
 
-    n = len(axes)
+    if len(start) != n:
+        raise ValueError(f"{len(start)} start angles for a chain of {n} axes")
     starts = [np.asarray(start, dtype=float)]
     for k in range(4):
         starts.append(np.asarray(start, dtype=float) + np.full(n, k * np.pi / 2))

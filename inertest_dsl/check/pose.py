@@ -121,6 +121,12 @@ def orient(elab, s: A.Orient, scope) -> None:
         return
     angles, _ = elab.timing.state(role)
     axes = chain_axes(dev)
+    if len(axes) != len(angles):
+        scope.sink.error("E270", f"'orient' cannot solve the pose on role '{role}': its "
+                                 f"positioner has {dev.axes} axes and only 1-, 2- and 3-axis "
+                                 "positioners have a kinematic chain; set its axes with 'move' "
+                                 "steps instead", s.span)
+        return
     if len(axes) == 1 and len(targets) == 1:
         b, d = targets[0]
         phi = K.solve_single_axis_up(axes[0], C_b_p, b if d[2] > 0 else -b)

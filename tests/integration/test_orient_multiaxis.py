@@ -6,6 +6,7 @@ import math
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from inertest_dsl.check import check_source
 from inertest_dsl.executor import Executor
@@ -115,3 +116,31 @@ def test_dry_run_reads_the_orientation(tmp_path):
     truth = fmu.truth["imu1"]
     expected = truth["B_a_1"] + truth["K_11"] * G
     assert abs(row["accel_x"] - expected) < 5 * row["accel_x_u"] + 1e-6
+
+
+# --- regression: a positioner without a kinematic chain made scipy's 'lm' raise ValueError
+# (its start pose had more angles than the orientation gives residuals)
+@pytest.mark.parametrize("n_axes", [4, 7, 8])
+@pytest.mark.parametrize("orient", ["x up", "{ -y: up, x: east }"])
+def test_orient_on_a_positioner_without_a_chain_is_a_located_error(tmp_path, n_axes, orient):
+    p = tmp_path / "rig.toml"
+    p.write_text(RIG.replace("axes = 2", f"axes = {n_axes}"))
+    method = _method(orient).replace("axes: 2", f"axes: {n_axes}")
+    res = check_source(SourceText("m.itm", method), load_rig(p))
+    assert not res.ok
+    text = res.sink.render()
+    assert "m.itm:9:3: error E270" in text and f"{n_axes} axes" in text, text
+
+
+def test_solve_orientation_with_fewer_residuals_than_axes():
+    """A redundant chain (gravity-only target: 3 residuals, 4 or 5 axes) is solved, not raised."""
+    from inertest_dsl import kinematics as K
+
+    chain = [np.array(v, float) for v in ([0, 0, 1], [1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 0, 0])]
+    for n in (4, 5):
+        phi = K.solve_orientation(chain[:n], np.eye(3),
+                                  [(np.array([1.0, 0, 0]), np.array([0, 0, 1.0]))], [0.0] * n)
+        assert phi is not None and len(phi) == n
+        assert np.allclose(K.chain(chain[:n], phi, np.eye(3)) @ [1, 0, 0], [0, 0, 1], atol=1e-9)
+    with pytest.raises(ValueError, match="start angles"):
+        K.solve_orientation(chain[:2], np.eye(3), [(np.eye(3)[0], np.eye(3)[2])], [0.0] * 3)

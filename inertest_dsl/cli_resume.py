@@ -110,6 +110,10 @@ def cmd_resume(args) -> int:
     log = resume_log(state, sequence_steps(plan))
     if log.done_steps == 0 and not state.steps:
         print(f"resume {start.run_id}: nothing was done yet; starting from step 1")
+    elif state.done_steps() >= log.done_steps == sequence_steps(plan):
+        print(f"resume {start.run_id}: the sequence was complete (steps 1..{state.done_steps()} "
+              f"of {start.n_steps} done, stopped in the teardown); running the teardown again "
+              f"from its start (step {log.done_steps + 1})")
     else:
         print(f"resume {start.run_id}: steps 1..{log.done_steps} of {start.n_steps} were done; "
               f"continuing with step {log.done_steps + 1}")
@@ -160,7 +164,8 @@ def _print_summary(run: Any) -> None:
     print(f"{r.run_id}: {r.status}, steps {run.done_steps}/{run.n_steps} done"
           + ("" if run.final else " (rebuilt from the journal)"))
     for i in r.interruptions:
-        print(f"  interrupted after step {i['after_step']} at {i['at_utc']} ({i['how']})"
+        during = f" in the {i['during']}" if i.get("during") else ""
+        print(f"  interrupted after step {i['after_step']}{during} at {i['at_utc']} ({i['how']})"
               + (f"; resumed {i['resumed_utc']} from step {i['resumed_from_step']}"
                  if i["resumed_utc"] else "; not resumed"))
     for e in run.results.estimates:

@@ -164,7 +164,10 @@ class ResumeLog(BaseModel):
     The executor replays steps ``1..done_steps`` without touching the rig (record steps take
     their rows from ``readings``, estimators are recomputed from those rows, prompts are not asked
     again), then re-establishes the state physics demands (setpoints, soaks, axis positions and
-    rates, the mount) before it continues with step ``done_steps + 1``.
+    rates, the mount) before it continues with step ``done_steps + 1``. ``done_steps`` is at
+    most the setup and sequence steps: a run stopped in its teardown had completed its sequence,
+    so its resume restores nothing and runs the whole teardown again (which puts the rig into
+    a known state whichever teardown step was cut), then the safe state, estimates and verdicts.
     """
 
     model_config = ConfigDict(frozen=True)

@@ -309,8 +309,8 @@ class Executor:
             if self._n <= done:
                 self._replay(step)
                 continue
-            if done and self._n == done + 1:
-                self._restore(step)
+            if done and self._n == done + 1 and step.section != "teardown":
+                self._restore(step)  # a completed sequence needs none: teardown sets its own
             if self.pause_requested and step.section != "teardown":
                 self.pause_requested = False
                 where = f"{step.op} at {step.where.file}:{step.where.line}"

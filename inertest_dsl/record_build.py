@@ -93,8 +93,13 @@ class RunState:
             k += 1
         return k
 
-    def interruptions(self) -> list[dict[str, Any]]:
-        """Each stretch that ended before the run did (killed, aborted), and its resume."""
+    def interruptions(self, plan: P.Plan | None = None) -> list[dict[str, Any]]:
+        """Each stretch that ended before the run did (killed, aborted), and its resume.
+
+        With ``plan``, each also says ``during`` which section the run was stopped in: a run
+        stopped in ``teardown`` had completed its sequence, and its resume runs the teardown
+        again from its start (the steps after ``after_step`` are then not the next ones).
+        """
         out = []
         for k, seg in enumerate(self.segments):
             nxt = self.segments[k + 1] if k + 1 < len(self.segments) else None
@@ -105,6 +110,7 @@ class RunState:
             else:
                 how = f"{seg.stop.status}: {seg.stop.fault}"
             out.append({"after_step": seg.last_step, "how": how,
+                        **({} if plan is None else {"during": section_after(plan, seg.last_step)}),
                         "at_utc": iso(seg.stop.stop_utc if seg.stop else seg.last_utc),
                         "resumed_utc": iso(nxt.start.start_utc) if nxt else None,
                         "resumed_from_step": nxt.start.resumed_from_step if nxt else None})
@@ -117,8 +123,15 @@ def iso(t: float | None) -> str | None:
 
 
 def sequence_steps(plan: P.Plan) -> int:
-    """Steps a resume can continue after: setup and sequence (teardown always runs)."""
+    """Steps a resume can continue after: setup and sequence (teardown always runs whole)."""
     return len(plan.setup) + len(plan.sequence)
+
+
+def section_after(plan: P.Plan, done: int) -> str:
+    """The section of the step after ``done`` completed steps: where a run was stopped."""
+    if done < len(plan.setup):
+        return "setup"
+    return "sequence" if done < sequence_steps(plan) else "teardown"
 
 
 def _key(index: Any) -> Any:

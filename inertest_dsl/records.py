@@ -154,15 +154,15 @@ def build(state: B.RunState, plan: Plan, folder: Path,
                     "actual": actual},
         seed=start.seed, truth=start.truth, status=status,
         fault=stop.fault if stop is not None else
-        f"interrupted after step {state.done_steps(B.sequence_steps(plan))} of {start.n_steps} "
-        "(the journal ends without a RunStop)",
+        f"interrupted after step {state.done_steps()} of {start.n_steps}, in the "
+        f"{B.section_after(plan, state.done_steps())} (the journal ends without a RunStop)",
         virtual_time_s=t_virtual, wall_time_s=wall, steps=steps,
         prompts=[p.model_dump(exclude={"run_id", "kind"}) for p in state.prompts],
         raw_data=FileRef(path=RAW_INDEX, sha256=_sha(folder / RAW_INDEX))
         if (folder / RAW_INDEX).is_file() else None,
         raw_files=[FileRef(path=f"raw/{p.name}", sha256=_sha(p)) for p in raw],
         journal=JOURNAL if (folder / JOURNAL).is_file() else None,
-        interruptions=state.interruptions(), transactions=trace,
+        interruptions=state.interruptions(plan), transactions=trace,
         equipment=start.equipment)
     return record, results
 
@@ -319,7 +319,7 @@ def rebuild_from_journal(folder: str | Path, *, write: bool = False,
     if write:
         write_files(record, results, folder)
     return RunRecord(folder, record, results, final=False,
-                     done_steps=state.done_steps(B.sequence_steps(plan)),
+                     done_steps=state.done_steps(),
                      n_steps=state.start.n_steps, torn=journal.torn)
 
 

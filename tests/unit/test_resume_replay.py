@@ -165,3 +165,60 @@ def test_resume_without_a_reading_is_an_abort(plan):
     r, _ = _run(plan, rig, resume=log)
     assert r.status == "aborted" and "journal has no reading for step" in r.fault
     assert rig.safe_state_calls == 1 and not rig.commands("acquire")
+
+
+def _cut(docs, k):
+    """The journal of a run killed while step k + 1 ran: everything up to step k's StepDone."""
+    if k == 0:
+        return docs[:1]  # the RunStart alone: killed inside the very first step
+    i = max(i for i, d in enumerate(docs) if d.kind == "step_done" and d.n == k)
+    return docs[:i + 1]
+
+
+@pytest.mark.parametrize("where", ["first step", "after the last sequence step",
+                                   "inside the teardown"])
+def test_a_journal_cut_in_the_teardown_or_first_step_resumes_to_the_same_estimates(plan, where):
+    """The journal -> ResumeLog -> executor path for the cuts at the ends of the run: a run
+    stopped in its teardown had completed its sequence, so its resume restores nothing, runs the
+    whole teardown again, and the record says the run was stopped in the teardown."""
+    from inertest_dsl.cli_resume import resume_log as journal_resume_log
+    from inertest_dsl.record_build import RunState, sequence_steps
+
+    n_seq, total = sequence_steps(plan), len(list(plan.commands()))
+    assert total - n_seq >= 2  # the cut "inside the teardown" is after its first step
+    k = {"first step": 0, "after the last sequence step": n_seq,
+         "inside the teardown": n_seq + 1}[where]
+    full, full_docs = _run(plan, _rig(plan))
+    assert full.status == "completed", full.fault
+    cut = _cut(full_docs, k)
+    state = RunState()
+    for d in cut:
+        state.add(d)
+    assert state.done_steps() == k
+    log = journal_resume_log(state, n_seq)
+    assert log.done_steps == min(k, n_seq)  # a teardown is never continued half-way
+    rig = _rig(plan)
+    resumed, docs = _run(plan, rig, resume=log)
+    assert resumed.status == "completed", resumed.fault
+    assert docs[0].resumed_from_step == min(k, n_seq) + 1
+    steps = [d for d in docs if d.kind == "step_done"]
+    if k >= n_seq:  # nothing to re-establish: the teardown sets its own state, from its start
+        assert not any(d.op.startswith("restore:") for d in steps)
+        assert [d.n for d in steps] == list(range(n_seq + 1, total + 1))
+        assert {d.section for d in steps} == {"teardown"}
+        assert not rig.commands("acquire")
+    else:
+        assert [d.n for d in steps] == list(range(1, total + 1))
+    assert rig.safe_state_calls == 1
+    got = {**_estimates(cut), **_estimates(docs)}
+    want = _estimates(full_docs)
+    assert set(got) == set(want)
+    for key, e in want.items():
+        for name, p in e.parameters.items():
+            assert got[key].parameters[name].value == pytest.approx(p.value, rel=1e-9, abs=1e-15)
+    for d in docs:
+        state.add(d)
+    assert state.status == "completed" and state.done_steps() == total
+    (cut_at,) = state.interruptions(plan)
+    assert cut_at["after_step"] == k and cut_at["resumed_from_step"] == min(k, n_seq) + 1
+    assert cut_at["during"] == ("setup" if k == 0 else "teardown")

@@ -76,6 +76,26 @@ def _fsync_dir(path: Path) -> None:
         os.close(fd)
 
 
+def _drop_torn_tail(path: Path) -> None:
+    """Cut a line torn by a kill off the end of a journal before it is appended to (else the
+    next document would be glued to it and the journal damaged in the middle)."""
+    with open(path, "rb+") as f:
+        size = f.seek(0, os.SEEK_END)
+        keep = size
+        while keep > 0:
+            f.seek(max(0, keep - 4096))
+            chunk = f.read(keep - max(0, keep - 4096))
+            i = chunk.rfind(b"\n")
+            if i >= 0:
+                keep = max(0, keep - 4096) + i + 1
+                break
+            keep = max(0, keep - 4096)
+        if keep < size:
+            f.truncate(keep)
+            f.flush()
+            os.fsync(f.fileno())
+
+
 def write_atomic(path: Path, data: bytes) -> None:
     """Write ``data`` to ``path`` via a temporary name: the file is whole or absent."""
     tmp = path.with_name(f".{path.name}.tmp")
@@ -158,6 +178,7 @@ class Journal:
                 raise ConfigError(f"{self.folder}: no {JOURNAL} to resume")
             self.raw_files = sorted(f"{RAW_DIR}/{p.name}"
                                     for p in (self.folder / RAW_DIR).glob("record_*.h5"))
+            _drop_torn_tail(self.folder / JOURNAL)
             self._f = open(self.folder / JOURNAL, "a", encoding="utf-8")
             return
         if self.folder.exists():

@@ -288,3 +288,70 @@ def test_resume_refuses_another_truth(tmp_path, repo_root, capsys):
     rc = main(["resume", str(folder), "--no-build", "--truth", str(other)])
     err = capsys.readouterr().err
     assert rc == 1 and "truth differs from the run's" in err, err
+
+
+def _journal_cut(ref_folder: Path, dest: Path, keep) -> Path:
+    """A copy of the finished reference run as a kill would have left it: the journal up to the
+    last line ``keep(doc)`` accepts, no final files (they are written after the RunStop)."""
+    import json
+    import shutil
+
+    folder = dest / ref_folder.name
+    shutil.copytree(ref_folder, folder)
+    for name in ("record.json", "results.json", "raw.h5"):
+        (folder / name).unlink(missing_ok=True)
+    lines = (folder / JOURNAL).read_text(encoding="utf-8").splitlines(keepends=True)
+    docs = read_journal(folder).docs
+    last = max(i for i, d in enumerate(docs) if keep(d))
+    assert len(lines) == len(docs)
+    (folder / JOURNAL).write_text("".join(lines[:last + 1]) + lines[last + 1][:40],  # torn
+                                  encoding="utf-8")
+    return folder
+
+
+def test_a_run_killed_inside_its_teardown_is_resumed(reference, tmp_path, capsys):
+    """Cut after the first teardown step: the sequence was complete, so the resume replays it
+    (no rig command, the same rows), runs the whole teardown again and then the safe state,
+    and gives the reference's estimates and verdicts exactly; the record says where it was cut."""
+    from inertest_dsl.record_build import sequence_steps
+
+    ref, _ = reference
+    plan = check_file(METHOD, RIG).plan
+    n_seq, total = sequence_steps(plan), len(list(plan.commands()))
+    assert total > n_seq + 1, "the method needs two teardown steps for this test"
+    folder = _journal_cut(ref.folder, tmp_path,
+                          lambda d: isinstance(d, StepDone) and d.n == n_seq + 1)
+    killed = read_run(folder)
+    assert killed.status == "interrupted" and killed.done_steps == n_seq + 1
+    assert "in the teardown" in killed.record.fault
+    assert main(["resume", str(folder), "--no-build"]) == 0, capsys.readouterr().err
+    out = capsys.readouterr().out
+    assert "the sequence was complete" in out and f"(step {n_seq + 1})" in out, out
+    done = read_run(folder)
+    assert done.final and done.status == "completed" and done.done_steps == total
+    (cut,) = done.record.interruptions
+    assert cut["after_step"] == killed.done_steps == n_seq + 1 and cut["during"] == "teardown"
+    assert cut["resumed_from_step"] == n_seq + 1
+    resumed = [s for s in done.record.steps if s["n"] > n_seq]
+    assert not any(s["op"].startswith("restore:") for s in done.record.steps)
+    assert {s["section"] for s in resumed} == {"teardown"}
+    assert all(abs(z) < 1e-6 for z in _z_scores(ref, done).values())
+    assert [(c.text, c.outcome) for c in done.results.criteria] == \
+        [(c.text, c.outcome) for c in ref.results.criteria]
+    assert done.results.outcome == ref.results.outcome
+
+
+def test_a_run_killed_at_its_first_step_is_resumed(reference, tmp_path, capsys):
+    """Cut right after the RunStart (killed inside step 1): the resume runs everything."""
+    ref, _ = reference
+    folder = _journal_cut(ref.folder, tmp_path, lambda d: isinstance(d, RunStart))
+    killed = read_run(folder)
+    assert killed.status == "interrupted" and killed.done_steps == 0
+    assert main(["resume", str(folder), "--no-build"]) == 0, capsys.readouterr().err
+    assert "nothing was done yet; starting from step 1" in capsys.readouterr().out
+    done = read_run(folder)
+    assert done.final and done.status == "completed" and done.done_steps == ref.done_steps
+    (cut,) = done.record.interruptions
+    assert cut["after_step"] == 0 and cut["resumed_from_step"] == 1 and cut["during"] == "setup"
+    assert all(abs(z) <= 4 for z in _z_scores(ref, done).values())  # fresh noise: within 4u
+    assert len(done.results.criteria) == len(ref.results.criteria)

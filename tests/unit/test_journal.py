@@ -95,7 +95,8 @@ def test_a_kill_after_any_byte_leaves_a_readable_folder(tmp_path, docs):
         assert run.done_steps >= last_done  # never goes backwards as the journal grows
         last_done = run.done_steps
         assert run.record.fault.startswith(f"interrupted after step {run.done_steps} of")
-    assert last_done == len(plan.setup) + len(plan.sequence)
+    # every step, teardown included (the resume point, capped at the sequence, is ResumeLog's)
+    assert last_done == len(plan.setup) + len(plan.sequence) + len(plan.teardown)
 
 
 def test_raw_files_units_metadata_and_used_devices_only(tmp_path, docs):

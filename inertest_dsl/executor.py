@@ -16,6 +16,7 @@ without emitting anything, re-establishes the state physics demands (``restore:*
 
 from __future__ import annotations
 
+import inspect
 import time
 import uuid
 from datetime import datetime, timezone
@@ -124,6 +125,7 @@ class Executor:
         self._n_tx = 0
         # the rig does not change during a run: its optional parts are looked up once
         self._records = isinstance(rig, RunRecordSource)
+        self._tx_cursor = self._records and _takes_since(rig)
         self._ambient = isinstance(rig, Ambient)
         self._guard = isinstance(rig, ConditionGuard)
         self._n = 0
@@ -239,10 +241,18 @@ class Executor:
             self.rig.guard_temperature(role, target, band)
 
     def _new_transactions(self) -> list[dict]:
-        tx = self._record_data("transactions", None)
-        if not tx:
+        """The rig's transactions since the last call (``RunRecordSource`` cursor)."""
+        if not self._records:
             return []
-        new, self._n_tx = list(tx[self._n_tx:]), len(tx)
+        try:
+            if self._tx_cursor:
+                new = list(self.rig.transactions(since=self._n_tx))
+            else:  # a rig written before the cursor: the whole list, sliced here
+                new = list(self.rig.transactions()[self._n_tx:])
+        except Exception as e:  # noqa: BLE001 - record data never stops a run
+            self._faults.append(f"rig transactions: {type(e).__name__}: {e}")
+            return []
+        self._n_tx += len(new)
         return new
 
     # ------------------------------------------------------------ lifecycle
@@ -445,3 +455,12 @@ def _criterion_doc(c: P.CriterionSpec, v: Verdict) -> D.CriterionDoc:
                           pass_band=[_fin(v.pass_band[0]), _fin(v.pass_band[1])]
                           if v.pass_band else None, decision=v.rule, k=v.k, outcome=v.outcome,
                           reason=v.reason, unit=c.unit)
+
+
+def _takes_since(rig: Any) -> bool:
+    """Whether ``rig.transactions`` accepts the ``since`` cursor of ``RunRecordSource``."""
+    try:
+        params = inspect.signature(rig.transactions).parameters
+    except (TypeError, ValueError):
+        return False
+    return "since" in params or any(p.kind is p.VAR_KEYWORD for p in params.values())

@@ -177,8 +177,12 @@ class RunRecordSource(Protocol):
     def equipment(self) -> list[dict[str, Any]]:
         """REC-15/16: one entry per device (``device``, ``kind``/``model``, identity, ...)."""
 
-    def transactions(self) -> list[dict[str, Any]]:
-        """Every command sent and reply received, in time order (empty where there are none)."""
+    def transactions(self, since: int = 0) -> list[dict[str, Any]]:
+        """Every command sent and reply received, in time order (empty where there are none).
+
+        ``since`` is a cursor: the entries after the first ``since`` of the full list, so a
+        caller that keeps the count it has seen reads only what is new (cost of the new part).
+        """
 
 
 @runtime_checkable

@@ -310,9 +310,9 @@ class FakeRig:
         return [{"device": name, "kind": kind, "model": "fake", "simulated": True}
                 for kind, table in kinds for name in table]
 
-    def transactions(self) -> list[dict[str, Any]]:
+    def transactions(self, since: int = 0) -> list[dict[str, Any]]:
         return [{"device": dev, "kind": kind, "command": kind, "args": dict(args)}
-                for kind, dev, args in self.log]
+                for kind, dev, args in self.log[since:]]
 
     def commands(self, *kinds: str) -> list[tuple[str, str, dict]]:
         return [c for c in self.log if not kinds or c[0] in kinds]

@@ -77,6 +77,10 @@ class DriverRig:
         self.simulated = bool(simulated)  # True when bound to the loopback lab's simulators
         self.truth: dict[str, dict[str, Any]] = {}  # real equipment hides nothing to compare
         self.events: list[dict[str, Any]] = []  # rig-level entries of the transaction trace
+        self._merged: list[dict[str, Any]] = []  # the transaction trace collected so far
+        self._trace_seen: dict[tuple[str, int], int] = {}  # entries read per driver trace
+        self._events_seen = 0
+        self._holders: list[tuple[tuple[str, int], Any]] | None = None
         self.drivers: dict[str, Any] = {}
         self.tripped: str | None = None
         self.on_mount = on_mount
@@ -285,16 +289,34 @@ class DriverRig:
             out.append(entry)
         return out
 
-    def transactions(self) -> list[dict[str, Any]]:
-        """Every command and reply of every driver, in time order."""
-        out = []
-        for dev_id, drv in self.drivers.items():
-            for tr in _traces(drv):
-                out.append({"device": dev_id, "t_start": tr.t_start, "t_end": tr.t_end,
-                            "kind": tr.kind, "command": tr.command, "reply": tr.reply,
-                            "attempt": tr.attempt, "error": tr.error})
-        out += [dict(e) for e in self.events]
-        return sorted(out, key=lambda e: e["t_start"])
+    def transactions(self, since: int = 0) -> list[dict[str, Any]]:
+        """Every command and reply of every driver, in time order; from entry ``since`` on.
+
+        The merged trace grows incrementally: each call converts and sorts only the entries
+        the drivers recorded since the previous call (the executor asks after every step).
+        """
+        self._collect_transactions()
+        return [dict(e) for e in self._merged[since:]]
+
+    def _collect_transactions(self) -> None:
+        if self._holders is None:  # the drivers are fixed once the rig is open
+            self._holders = [((dev_id, n), holder) for dev_id, drv in self.drivers.items()
+                             for n, holder in enumerate(_trace_holders(drv))]
+        fresh: list[dict[str, Any]] = []
+        for key, holder in self._holders:
+            dev_id = key[0]
+            dropped = getattr(holder, "trace_dropped", 0)  # a bounded trace trims its front
+            start = max(0, self._trace_seen.get(key, 0) - dropped)
+            new = holder.trace[start:]
+            for tr in new:
+                fresh.append({"device": dev_id, "t_start": tr.t_start, "t_end": tr.t_end,
+                              "kind": tr.kind, "command": tr.command, "reply": tr.reply,
+                              "attempt": tr.attempt, "error": tr.error})
+            self._trace_seen[key] = dropped + start + len(new)
+        fresh += [dict(e) for e in self.events[self._events_seen:]]
+        self._events_seen = len(self.events)
+        fresh.sort(key=lambda e: e["t_start"])
+        self._merged += fresh
 
 
 class _Tracked:
@@ -371,13 +393,14 @@ class _MonitoredClock:
         return self.inner.to_wall(dt)
 
 
-def _traces(drv: Any) -> list:
-    seen = []
+def _trace_holders(drv: Any) -> list:
+    """The objects of a driver that keep a ``trace`` list (each list once)."""
+    holders: list = []
     for holder in (drv, getattr(drv, "transport", None), getattr(getattr(drv, "io", None), "t", None)):
         tr = getattr(holder, "trace", None) if holder is not None else None
-        if isinstance(tr, list) and tr not in seen:
-            seen.append(tr)
-    return [e for t in seen for e in t]
+        if isinstance(tr, list) and all(tr is not h.trace for h in holders):
+            holders.append(holder)
+    return holders
 
 
 def open_rig(rigfile: RigFile, *, seed: int | None = None, truth_file: str | None = None,

@@ -99,6 +99,7 @@ class ScpiTransport:
         self.rig = rig or resource
         self.trace: list[TraceEntry] = []
         self.trace_limit = trace_limit
+        self.trace_dropped = 0  # entries trimmed off the front of ``trace`` (kept bounded)
         self._rm = resource_manager_
         self._res: Any = None
         self._lock = threading.RLock()
@@ -219,4 +220,6 @@ class ScpiTransport:
                 error: str | None) -> None:
         self.trace.append(TraceEntry(t0, time.monotonic(), kind, command, reply, attempt, error))
         if len(self.trace) > self.trace_limit:
-            del self.trace[: len(self.trace) - self.trace_limit]
+            excess = len(self.trace) - self.trace_limit
+            del self.trace[:excess]
+            self.trace_dropped += excess

@@ -168,7 +168,7 @@ class FmuRig:
     def guard_temperature(self, role: str, target: float, band: float) -> None:
         """The models hold their setpoints exactly: nothing drifts, nothing to watch."""
 
-    def transactions(self) -> list[dict[str, Any]]:
+    def transactions(self, since: int = 0) -> list[dict[str, Any]]:
         """No instrument traffic on a co-simulation."""
         return []
 

@@ -91,16 +91,16 @@ class ConsoleSummary:
         self.criteria: list[D.CriterionDoc] = []
 
     def bind_rig(self, rig: Any) -> None:
-        """Show the injected truth of a simulated rig beside the estimates (TruthLabels)."""
-        from .rig import RunRecordSource, TruthLabels
+        """Show the injected truth of a simulated rig beside the estimates.
 
-        if self.expected is not None:
-            return
-        if isinstance(rig, TruthLabels):
+        Only a rig that labels its truth (``TruthLabels``) can say which injected value an
+        estimate estimates; the console never guesses from model parameter names.
+        """
+        from .rig import TruthLabels
+
+        if self.expected is None and isinstance(rig, TruthLabels):
             self.expected = lambda est, name: rig.expected_value(
                 est.procedure, name, est.extra.get("T_dut"))
-        elif isinstance(rig, RunRecordSource) and rig.truth:
-            self.expected = truth_expected(rig.truth)
 
     def __call__(self, doc: Any) -> None:
         if doc.kind == "estimate" and doc.error is None and doc.target is not None:
@@ -250,19 +250,3 @@ class ProgressDisplay:
 
     def __exit__(self, *exc: Any) -> None:
         self.progress.__exit__(*exc)
-
-
-def print_summary(result: Any, truth: dict, quiet: bool) -> None:
-    """The summary of a finished :class:`RunResult` (replays its documents)."""
-    s = ConsoleSummary(quiet, expected=truth_expected(truth) if truth else None)
-    for doc in result.documents:
-        if doc.kind != "run_stop":
-            s(doc)
-    s.print(result.outcome)
-
-
-def truth_expected(truth: dict) -> Expected:
-    """Interim: injected truth from the FMU truth names, until simulated rigs label it."""
-    from ._truth_labels import truth_value
-
-    return lambda est, name: truth_value(est, name, truth)

@@ -93,3 +93,46 @@ def test_the_bar_follows_the_rig_clock_between_steps():
         d.progress.refresh()
         assert task.completed == pytest.approx(4200.0)
         assert "~60 min left" in task.fields["info"]
+
+
+def _summary_of(rig) -> dict[str, list[str]]:
+    """The estimates table printed at RunStop, as cells per parameter row."""
+    from inertest_dsl.estimates import Estimate, ParameterEstimate
+
+    est = Estimate("accel.tumble_4pos", {
+        "bias_x": ParameterEstimate("bias_x", 2.4e-3, 1.0e-5, "V"),
+        "scale_factor_x": ParameterEstimate("scale_factor_x", 0.1020, 1.0e-5, "V/(m/s^2)")},
+        extra={"T_dut": 233.15})
+    buf = io.StringIO()
+    s = ConsoleSummary(console=Console(file=buf, width=150))
+    s.bind_rig(rig)
+    s(D.EstimateDone(run_id="r", target="acc", procedure=est.procedure, live=est))
+    s(D.RunStop(run_id="r", status="completed", outcome="NONE", t_virtual=1.0, wall=1.0,
+                stop_utc=0.0))
+    out = buf.getvalue()
+    assert "injected truth" in out and "|Δ|/u" in out
+    rows = [[c.strip() for c in line.split("│")[1:-1]] for line in out.splitlines()
+            if line.startswith("│")]
+    return {r[1]: r for r in rows}
+
+
+def test_summary_shows_the_truth_the_rig_labels_at_the_estimates_temperature():
+    asked = []
+
+    class LabellingRig:
+        def expected_value(self, procedure, parameter, T_dut=None):
+            asked.append((procedure, parameter, T_dut))
+            return 2.38e-3 if parameter == "bias_x" else None
+
+    rows = _summary_of(LabellingRig())
+    assert asked == [("accel.tumble_4pos", "bias_x", 233.15),
+                     ("accel.tumble_4pos", "scale_factor_x", 233.15)]
+    assert rows["bias_x"][5:] == ["0.002380", "2.00"]  # |2.400 - 2.380| mV / 0.010 mV
+    assert rows["scale_factor_x"][5:] == ["", ""]  # the rig labels no truth for it
+
+
+def test_summary_does_not_guess_truth_from_model_parameter_names():
+    rig = SimpleNamespace(simulated=True, truth={"dut": {"k1": 0.1, "K0": 0.024}},
+                          equipment=lambda: [], transactions=lambda since=0: [])
+    rows = _summary_of(rig)  # truth recorded, but not labelled: nothing to compare with
+    assert rows["bias_x"][5:] == ["", ""] and rows["scale_factor_x"][5:] == ["", ""]

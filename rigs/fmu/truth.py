@@ -14,7 +14,9 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from inertest_dsl.errors import ConfigError
+from inertest_dsl.source import decode_utf8, read_bounded
 
+MAX_TRUTH_BYTES = 2**20  # a truth file is a few dozen parameters; more is the wrong file
 TRIAD_KEYS = ("K_11", "B_a_1", "S_11", "B_w_1", "accel_sigma")  # an imu_triads truth
 
 
@@ -24,8 +26,8 @@ def load_truth(path: str | Path, base: Path | None = None) -> dict[str, Any]:
     if not p.is_absolute() and base is not None and not p.exists():
         p = base / p
     try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
-    except OSError as e:
+        data = tomllib.loads(decode_utf8(read_bounded(p, MAX_TRUTH_BYTES)))
+    except OSError as e:  # includes not a regular file, too large, not UTF-8 (InputFileError)
         raise ConfigError(f"{path}: cannot read truth file ({e.strerror})") from None
     except tomllib.TOMLDecodeError as e:
         raise ConfigError(f"{path}: not valid TOML: {e}") from None

@@ -56,3 +56,26 @@ def test_the_fmu_rig_exposes_it(tmp_path):
     # k1 is a [parameters] value of the rig file, not in a truth file: it was injected all the same
     assert rig.expected_value("accel.tumble_4pos", "scale_factor_x") == pytest.approx(0.10197162)
     assert rig.expected_value("accel.tumble_4pos", "bias_x") == pytest.approx(2.5, rel=1e-6)
+
+
+def _truth_error(path) -> str:
+    from inertest_dsl.errors import ConfigError
+
+    with pytest.raises(ConfigError) as exc:
+        load_truth(path)
+    msg = str(exc.value)
+    assert "\n" not in msg and msg.startswith(f"{path}: cannot read truth file (")
+    return msg
+
+
+def test_a_truth_file_that_is_not_a_small_utf8_file_is_one_line(tmp_path):
+    assert "not a regular file" in _truth_error("/dev/zero")  # never read (it has no end)
+    assert "not a regular file" in _truth_error(tmp_path)
+    huge = tmp_path / "huge.toml"
+    with open(huge, "wb") as fh:
+        fh.truncate(64 * 2**20)  # sparse: costs no disk
+    assert "too large" in _truth_error(huge)
+    latin = tmp_path / "latin1.toml"
+    latin.write_bytes("# température\nk1 = 0.1\n".encode("latin-1"))
+    assert "not UTF-8 text (byte 0xe9 at line 1, column 7)" in _truth_error(latin)
+    assert "No such file" in _truth_error(tmp_path / "missing.toml")

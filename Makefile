@@ -17,8 +17,11 @@ venv: $(STAMP)
 demo: $(STAMP)
 	$(BIN)/inertest demo
 
+# two phases: everything in parallel, then the wall-clock lab tests alone so that the suite's
+# own parallel workers cannot starve the time-scaled simulators they talk to
 test: $(STAMP)
-	$(BIN)/python -m pytest -n 2 tests
+	$(BIN)/python -m pytest -n 2 -m "not wallclock" tests
+	$(BIN)/python -m pytest -p no:xdist -m wallclock tests
 
 bench: $(STAMP)
 	$(BIN)/python bench/check_speed.py

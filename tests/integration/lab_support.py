@@ -119,7 +119,7 @@ def plan_for(method: str, rig):
 
 
 @contextlib.contextmanager
-def virtual_lab(rig, time_scale: float, seed: int = 2, timeout: float = 2.0):
+def virtual_lab(rig, time_scale: float, seed: int = 2, timeout: float = 5.0):
     """FMU-backed simulators for every device, and a DriverRig bound to them."""
     bridge = FmuBridge.from_rig(rig, seed=seed)
     devices = tomllib.loads(rig.text)["devices"]

@@ -13,6 +13,9 @@ from rigs.dialects import load_dialect
 from rigs.simulators import Lab
 from rigs.simulators.testing import port_is_closed
 
+# wall-clock timing against time-scaled simulators: run in make test's serial phase
+pytestmark = pytest.mark.wallclock
+
 MODBUS = ["watlow-f4", "watlow-f4t", "csz"]
 ASCII = ["espec", "thermotron", "watlow-f4t-scpi"]
 SCALE = 200.0

@@ -11,6 +11,9 @@ from rigs.drivers.imu_stream import decode_mtdata2, encode_mtdata2
 from rigs.simulators import Lab
 from rigs.simulators.testing import port_is_closed
 
+# wall-clock timing against time-scaled simulators: run in make test's serial phase
+pytestmark = pytest.mark.wallclock
+
 SCALE = 10.0
 
 

@@ -12,6 +12,9 @@ from inertest_dsl.records import write_run
 from tests.integration.lab_support import (IMU_RIG, THERMAL_METHOD, THERMAL_RIG, plan_for,
                                            virtual_lab, write_rig)
 
+# wall-clock timing against time-scaled simulators: run in make test's serial phase
+pytestmark = pytest.mark.wallclock
+
 METHOD = """
 method "fault drill"
 version 1.0.0

@@ -12,6 +12,9 @@ from inertest_dsl.rig import RateAxis, RotaryAxis
 from rigs.simulators import Lab
 from rigs.simulators.testing import port_is_closed
 
+# wall-clock timing against time-scaled simulators: run in make test's serial phase
+pytestmark = pytest.mark.wallclock
+
 TABLES = ["acutrol", "aerosmith"]
 SCALE = 100.0
 

@@ -16,6 +16,9 @@ from pathlib import Path
 
 import pytest
 
+# wall-clock timing against time-scaled simulators: run in make test's serial phase
+pytestmark = pytest.mark.wallclock
+
 REPO = Path(__file__).resolve().parents[2]
 METHOD = """method "signal drill on drivers"
 version 1.0.0
@@ -41,6 +44,7 @@ from inertest_dsl.rigfile import load_rig
 from rigs.simulators.fmu_bridge import FmuBridge
 from rigs.simulators.lab import Lab
 from tests.integration.lab_support import THERMAL_RIG
+
 
 tmp = Path(sys.argv[1])
 src = tmp / "lab.toml"

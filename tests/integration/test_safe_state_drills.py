@@ -21,6 +21,9 @@ from inertest_dsl.rigfile import load_rig
 from rigs.drivers.rig import DriverRig
 from tests.integration.lab_support import THERMAL_RIG, virtual_lab, write_rig
 
+# wall-clock timing against time-scaled simulators: run in make test's serial phase
+pytestmark = pytest.mark.wallclock
+
 SCALE = 40.0
 BARE = "could not connect: [Errno 111] Connection refused"
 

@@ -12,6 +12,9 @@ from rigs.fmu.rig import FmuRig
 from tests.integration.lab_support import (IMU_METHOD, IMU_RIG, THERMAL_METHOD, THERMAL_RIG, plan_for,
                            virtual_lab, write_rig)
 
+# wall-clock timing against time-scaled simulators: run in make test's serial phase
+pytestmark = pytest.mark.wallclock
+
 
 def _both(tmp_path, rig_text, method, time_scale):
     rig = write_rig(tmp_path, rig_text)

@@ -142,9 +142,8 @@ def test_kills_at_random_points_then_resume(reference, tmp_path, capsys):
     seen: dict[str, int] = {}
     failures: list[str] = []
     zs: list[float] = []
-    spare = [rng.uniform(0, 0.8 * span) for _ in range(KILLS)]  # for kills that came too late
     i = -1
-    while delays:
+    while delays and i < 3 * KILLS:
         i += 1
         delay = delays.pop(0)
         out = tmp_path / f"k{i:02d}"
@@ -154,9 +153,10 @@ def test_kills_at_random_points_then_resume(reference, tmp_path, capsys):
         seen[doing] = seen.get(doing, 0) + 1
         killed = read_run(folder)  # every kill leaves a folder inertest reads
         assert killed.run_id == folder.name
-        if doing == "finished":
-            if spare:
-                delays.append(spare.pop())
+        if doing == "finished":  # this run was faster than the reference: aim inside its span
+            fast = [d for d in read_journal(folder).of(StepDone)]
+            span = min(span, max(d.wall_stop for d in fast) - min(d.wall_start for d in fast))
+            delays.append(rng.uniform(0, 0.8 * span))
             continue
         assert killed.status == "interrupted" and not killed.final
         assert main(["resume", str(folder), "--no-build"]) == 0, capsys.readouterr().err

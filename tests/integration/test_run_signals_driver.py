@@ -12,6 +12,7 @@ import os
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -87,6 +88,9 @@ def test_sigterm_mid_driver_run_reaches_the_safe_state_and_records(tmp_path):
     try:
         line = proc.stdout.readline()
         assert line.strip() == "MID-RUN", line + proc.stderr.read()
+        # the soak (>= 45 s wall at x40) starts right after the temperature step: give the run a
+        # moment to enter it, or a fast signal lands between the steps and no soak is recorded
+        time.sleep(1.0)
         proc.send_signal(signal.SIGTERM)
         stdout, stderr = proc.communicate(timeout=120)
     finally:

@@ -75,8 +75,7 @@ def check_unchanged(folder: Path, start: RunStart, then: Any, now: Any,
 
 
 def cmd_resume(args) -> int:
-    from .check import check_file
-    from .cli_run import _parse_dut
+    from .cli_run import _parse_dut, checked_plan
     from .journal import Journal, read_journal
     from .record_build import sequence_steps
     from .records import RecordWriter, load_plan, read_run, state_of
@@ -97,14 +96,9 @@ def cmd_resume(args) -> int:
         if not Path(p).is_file():
             raise ConfigError(f"resume: the run's {what} file {p} is not here (run from the "
                               f"folder the run started in, or pass {flag} PATH)")
-    res = check_file(method, rig)
-    if res.sink.items:
-        print(res.sink.render(), file=sys.stderr)
-    if not res.ok or res.plan is None:
-        print(f"{method}: not resumed: the method has errors (nothing was sent to the rig)",
-              file=sys.stderr)
+    plan = checked_plan(method, rig, "resumed")
+    if plan is None:
         return EXIT_ERRORS
-    plan = res.plan
     given = _parse_dut(args.dut)
     check_unchanged(folder, start, then, plan, given)
     log = resume_log(state, sequence_steps(plan))

@@ -25,6 +25,20 @@ def _rig_module(name: str):
     return importlib.import_module(name)
 
 
+def checked_plan(method: str, rig: str | None, verb: str):
+    """Check ``method`` against ``rig``, print its diagnostics; the Plan, or None on errors."""
+    from . import api
+
+    res = api.check_file(method, rig)
+    if res.sink.items:
+        print(res.sink.render(), file=sys.stderr)
+    if not res.ok or res.plan is None:
+        print(f"{method}: not {verb}: the method has errors (nothing was sent to the rig)",
+              file=sys.stderr)
+        return None
+    return res.plan
+
+
 def _parse_dut(items: list[str]) -> dict[str, str]:
     out = {}
     for it in items or []:
@@ -50,14 +64,9 @@ def _cmd_run(args) -> int:
     from . import api
     from .console import ConsoleSummary, ProgressDisplay, console_ask
 
-    res = api.check_file(args.method, args.rig)
-    if res.sink.items:
-        print(res.sink.render(), file=sys.stderr)
-    if not res.ok or res.plan is None:
-        print(f"{args.method}: not run: the method has errors (nothing was sent to the rig)",
-              file=sys.stderr)
+    plan = checked_plan(args.method, args.rig, "run")
+    if plan is None:
         return EXIT_ERRORS
-    plan = res.plan
     dut = _parse_dut(args.dut)
     quiet = getattr(args, "quiet", False)
     display = ProgressDisplay(plan) if not quiet and sys.stdout.isatty() else None

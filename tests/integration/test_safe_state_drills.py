@@ -139,3 +139,54 @@ def test_safe_state_with_the_lab_stalled_past_the_timeout(tmp_path):
             drv.close()
         proc.terminate()
         proc.wait(timeout=20)
+
+
+KILL_METHOD = """method "lab killed drill"
+version 1.0.0
+purpose "a long soak during which the lab dies"
+unattended allowed
+dut accelerometer { model "AK-10" serial required }
+rig { head : dividing_head(axes: 1)  chamber : climatic_chamber  meter : voltmeter }
+setup { mount dut on head: z along spindle, y along zero_mark }
+sequence {
+  head.move 90 deg
+  chamber.temperature 40 degC ramp 5 K/min
+  chamber.soak until stable within 0.1 K over 30 min timeout 10 h
+  record meter for 10 s as position(angle: 90 deg)
+}
+teardown { head.move 0 deg }
+"""
+
+
+def test_lab_killed_mid_run_ends_in_a_record_with_the_fault(tmp_path, capsys):
+    """SIGKILL of the whole lab mid-soak: one-line error, exit 1, a record naming the fault, and
+    every device's safe state attempted and recorded (nothing answers, so each one failed)."""
+    import json
+    import threading
+
+    from inertest_dsl.cli import main
+
+    proc, rig = _lab_process(tmp_path)
+    method = tmp_path / "m.itm"
+    method.write_text(KILL_METHOD, encoding="utf-8")
+    killer = threading.Timer(3.0, lambda: os.kill(proc.pid, signal.SIGKILL))
+    killer.start()
+    try:
+        rc = main(["run", str(method), "--rig", rig.path, "--path", "drivers", "--time-scale",
+                   str(SCALE), "--dut", "serial=K1", "--yes", "--quiet",
+                   "--out", str(tmp_path / "runs")])
+    finally:
+        killer.cancel()
+        proc.kill()
+        proc.wait(timeout=20)
+    err = capsys.readouterr().err
+    assert rc == 1, err
+    assert "Traceback" not in err
+    assert err.strip().splitlines()[-1].startswith("run aborted: ")
+    folder = next((tmp_path / "runs").iterdir())
+    record = json.loads((folder / "record.json").read_text())
+    assert record["status"] in ("aborted", "failed") and record["fault"]
+    assert "safe state" in record["fault"]
+    safe = {t["device"]: t for t in record["transactions"] if t["kind"] == "safe_state"}
+    assert {"odg5", "ch1"} <= set(safe), safe
+    assert safe["odg5"]["reply"] == safe["ch1"]["reply"] == "failed"

@@ -159,3 +159,21 @@ def port_closed(port: int) -> bool:
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
         s.settimeout(0.2)
         return s.connect_ex(("127.0.0.1", port)) != 0
+
+
+# a long soak on the thermal lab rig, for drills that interrupt a driver run mid-soak
+SOAK_DRILL_METHOD = """method "soak drill on drivers"
+version 1.0.0
+purpose "a long soak to be signalled"
+unattended allowed
+dut accelerometer { model "AK-10" serial required }
+rig { head : dividing_head(axes: 1)  chamber : climatic_chamber  meter : voltmeter }
+setup { mount dut on head: z along spindle, y along zero_mark }
+sequence {
+  head.move 90 deg
+  chamber.temperature 40 degC ramp 5 K/min
+  chamber.soak until stable within 0.1 K over 30 min timeout 10 h
+  record meter for 10 s as position(angle: 90 deg)
+}
+teardown { head.move 0 deg }
+"""

@@ -17,25 +17,13 @@ from pathlib import Path
 
 import pytest
 
+from tests.integration.lab_support import SOAK_DRILL_METHOD
+
 # wall-clock timing against time-scaled simulators: run in make test's serial phase
 pytestmark = pytest.mark.wallclock
 
 REPO = Path(__file__).resolve().parents[2]
-METHOD = """method "signal drill on drivers"
-version 1.0.0
-purpose "a long soak to be signalled"
-unattended allowed
-dut accelerometer { model "AK-10" serial required }
-rig { head : dividing_head(axes: 1)  chamber : climatic_chamber  meter : voltmeter }
-setup { mount dut on head: z along spindle, y along zero_mark }
-sequence {
-  head.move 90 deg
-  chamber.temperature 40 degC ramp 5 K/min
-  chamber.soak until stable within 0.1 K over 30 min timeout 10 h
-  record meter for 10 s as position(angle: 90 deg)
-}
-teardown { head.move 0 deg }
-"""
+METHOD = SOAK_DRILL_METHOD
 SCRIPT = """
 import json, sys, tomllib
 from pathlib import Path

@@ -19,7 +19,7 @@ import pytest
 from inertest_dsl.errors import RigError
 from inertest_dsl.rigfile import load_rig
 from rigs.drivers.rig import DriverRig
-from tests.integration.lab_support import THERMAL_RIG, virtual_lab, write_rig
+from tests.integration.lab_support import SOAK_DRILL_METHOD, THERMAL_RIG, virtual_lab, write_rig
 
 # wall-clock timing against time-scaled simulators: run in make test's serial phase
 pytestmark = pytest.mark.wallclock
@@ -141,21 +141,6 @@ def test_safe_state_with_the_lab_stalled_past_the_timeout(tmp_path):
         proc.wait(timeout=20)
 
 
-KILL_METHOD = """method "lab killed drill"
-version 1.0.0
-purpose "a long soak during which the lab dies"
-unattended allowed
-dut accelerometer { model "AK-10" serial required }
-rig { head : dividing_head(axes: 1)  chamber : climatic_chamber  meter : voltmeter }
-setup { mount dut on head: z along spindle, y along zero_mark }
-sequence {
-  head.move 90 deg
-  chamber.temperature 40 degC ramp 5 K/min
-  chamber.soak until stable within 0.1 K over 30 min timeout 10 h
-  record meter for 10 s as position(angle: 90 deg)
-}
-teardown { head.move 0 deg }
-"""
 
 
 def test_lab_killed_mid_run_ends_in_a_record_with_the_fault(tmp_path, capsys):
@@ -168,7 +153,7 @@ def test_lab_killed_mid_run_ends_in_a_record_with_the_fault(tmp_path, capsys):
 
     proc, rig = _lab_process(tmp_path)
     method = tmp_path / "m.itm"
-    method.write_text(KILL_METHOD, encoding="utf-8")
+    method.write_text(SOAK_DRILL_METHOD, encoding="utf-8")
     killer = threading.Timer(3.0, lambda: os.kill(proc.pid, signal.SIGKILL))
     killer.start()
     try:

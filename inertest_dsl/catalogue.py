@@ -215,25 +215,21 @@ def _k(name: str, family: Family, serves=(), **kw) -> DeviceKind:
                       else frozenset(serves), **kw)
 
 
+def _table(name: str, serves: set[str]) -> DeviceKind:
+    """A rotary/rate table: every table kind has the same verbs, envelope and FMU model."""
+    return _k(name, "positioner", serves, verbs=_TABLE_VERBS, param_types=_TABLE_PARAMS,
+              envelope=_POS_ENV, fmu=_POSITIONER_FMU, dialect_class="rate_table")
+
+
 KINDS: dict[str, DeviceKind] = {k.name: k for k in (
     _k("dividing_head", "positioner", {"rotary_table"}, verbs=("move", "stop"),
        param_types=("rotary_axis", "positioner"), envelope=_POS_ENV, fmu=_POSITIONER_FMU,
        dialect_class="rate_table"),
-    _k("rotary_table", "positioner", {"dividing_head", "table_1axis", "rate_table"},
-       verbs=_TABLE_VERBS, param_types=_TABLE_PARAMS, envelope=_POS_ENV, fmu=_POSITIONER_FMU,
-       dialect_class="rate_table"),
-    _k("table_1axis", "positioner", {"rotary_table", "dividing_head", "rate_table"},
-       verbs=_TABLE_VERBS, param_types=_TABLE_PARAMS, envelope=_POS_ENV, fmu=_POSITIONER_FMU,
-       dialect_class="rate_table"),
-    _k("table_2axis", "positioner", {"rotary_table", "rate_table"}, verbs=_TABLE_VERBS,
-       param_types=_TABLE_PARAMS, envelope=_POS_ENV, fmu=_POSITIONER_FMU,
-       dialect_class="rate_table"),
-    _k("table_3axis", "positioner", {"rotary_table", "rate_table", "table_2axis"},
-       verbs=_TABLE_VERBS, param_types=_TABLE_PARAMS, envelope=_POS_ENV, fmu=_POSITIONER_FMU,
-       dialect_class="rate_table"),
-    _k("rate_table", "positioner", {"rotary_table", "table_1axis"}, verbs=_TABLE_VERBS,
-       param_types=_TABLE_PARAMS, envelope=_POS_ENV, fmu=_POSITIONER_FMU,
-       dialect_class="rate_table"),
+    _table("rotary_table", {"dividing_head", "table_1axis", "rate_table"}),
+    _table("table_1axis", {"rotary_table", "dividing_head", "rate_table"}),
+    _table("table_2axis", {"rotary_table", "rate_table"}),
+    _table("table_3axis", {"rotary_table", "rate_table", "table_2axis"}),
+    _table("rate_table", {"rotary_table", "table_1axis"}),
     _k("centrifuge", "centrifuge", verbs=("spin", "stop"), param_types=("centrifuge",),
        envelope=("rate", "acceleration", "radius")),
     _k("shaker", "exciter", verbs=_EXCITE, param_types=("shaker",), envelope=_SHAKE_ENV),

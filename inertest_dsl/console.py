@@ -1,6 +1,6 @@
 """Console output of a run: a progress bar while it runs, estimates and verdicts when it stops.
 
-Estimates are shown in the customary report units of conventions §12, rounded per §11.4;
+Estimates are shown in customary report units, rounded to the resolution of U;
 criteria in the unit the method wrote them in. Everything here is a subscriber or a callback of
 the run; nothing here knows a rig's model names (a simulated rig says which injected value a
 parameter estimates).
@@ -31,7 +31,7 @@ def _rounded(v: float, uu: float) -> tuple[str, str]:
 
 
 def report(value: float, u: float, si_unit: str) -> tuple[str, str, str]:
-    """(value, u, unit) strings in the customary report unit, rounded per conventions §11.4."""
+    """(value, u, unit) strings in the customary report unit, rounded to the resolution of U."""
     unit = REPORT_UNITS.get(si_unit.replace(" ", ""), si_unit)
     try:
         f = unit_info(unit).factor if unit else 1.0

@@ -30,7 +30,7 @@ Row = Mapping[str, Any]
 
 @dataclass(frozen=True)
 class ParameterEstimate:
-    """One estimated parameter as the uncertainty record of conventions §11.
+    """One estimated parameter as an uncertainty record.
 
     Attributes
     ----------

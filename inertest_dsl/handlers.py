@@ -100,7 +100,7 @@ def _track_soak(ex: Any, s: P.SoakUntilStable) -> None:
 
 @register_handler(P.SoakUntilStable, replay=_track_soak)
 def soak(ex: Any, s: P.SoakUntilStable) -> None:
-    """Soak predicate of 01-equipment §11.4 on the DUT sensor, over a trailing window."""
+    """Soak predicate on the DUT sensor over a trailing window (docs/execution.md)."""
     dev = require(ex.rig.device(s.role), ThermalChamber, s.role, "soak")
     target = s.target if s.target is not None else ex.last_setpoint.get(s.role)
     clock = ex.rig.clock

@@ -1,4 +1,4 @@
-"""Frames and kinematics of conventions §4–§7: rotations, TRIAD, positioner chains, f^b, ω^b.
+"""Frames and kinematics: rotations, TRIAD, positioner chains, f^b, ω^b.
 
 ENU level frame, active right-handed rotations, C_b^l maps body to level.
 """
@@ -20,7 +20,7 @@ BODY_AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
 
 
 def rot(axis: np.ndarray | tuple[float, float, float], angle: float) -> np.ndarray:
-    """Rodrigues: active rotation by ``angle`` about unit vector ``axis`` (conventions §5.3)."""
+    """Rodrigues: active rotation by ``angle`` about unit vector ``axis``."""
     n = np.asarray(axis, dtype=float)
     n = n / np.linalg.norm(n)
     c, s = math.cos(angle), math.sin(angle)
@@ -47,7 +47,7 @@ def body_axis(name: str, negative: bool = False) -> np.ndarray | None:
 
 
 def triad(b1: np.ndarray, b2: np.ndarray, l1: np.ndarray, l2: np.ndarray) -> np.ndarray:
-    """C mapping body vectors b1, b2 onto l1, l2 (both pairs orthogonal), conventions §5.4."""
+    """C mapping body vectors b1, b2 onto l1, l2 (both pairs orthogonal)."""
     B = np.column_stack([b1, b2, np.cross(b1, b2)])
     L = np.column_stack([l1, l2, np.cross(l1, l2)])
     return L @ B.T
@@ -59,7 +59,7 @@ def orthogonal(a: np.ndarray, b: np.ndarray, tol: float = 1e-9) -> bool:
 
 def chain(axes: list[np.ndarray], angles: list[float], C_b_p: np.ndarray,
           C_t_l: np.ndarray | None = None) -> np.ndarray:
-    """C_b^l = C_t^l R(e1, φ1) ... R(en, φn) C_b^p (conventions §5.6)."""
+    """C_b^l = C_t^l R(e1, φ1) ... R(en, φn) C_b^p."""
     C = np.eye(3) if C_t_l is None else np.array(C_t_l)
     for e, phi in zip(axes, angles):
         C = C @ rot(e, phi)
@@ -77,7 +77,7 @@ def earth_rate_level(latitude: float) -> np.ndarray:
 
 def body_rate(C_b_l: np.ndarray, C_b_p: np.ndarray, axes: list[np.ndarray], angles: list[float],
               rates: list[float], latitude: float) -> np.ndarray:
-    """ω_ib^b = C_l^b ω_ie^l + table-induced rate (conventions §5.6, §7)."""
+    """ω_ib^b = C_l^b ω_ie^l + table-induced rate."""
     w = C_b_l.T @ earth_rate_level(latitude)
     n = len(axes)
     table = np.zeros(3)
@@ -91,7 +91,7 @@ def body_rate(C_b_l: np.ndarray, C_b_p: np.ndarray, axes: list[np.ndarray], angl
 
 def solve_single_axis_up(e: np.ndarray, C_b_p: np.ndarray, up_body: np.ndarray,
                          C_t_l: np.ndarray | None = None, eps: float = 1e-6) -> float | None:
-    """Head angle that puts body vector ``up_body`` up (conventions §5.9 item 2), or None."""
+    """Head angle that puts body vector ``up_body`` up, or None."""
     Ct = np.eye(3) if C_t_l is None else C_t_l
     w = Ct.T @ np.array([0.0, 0.0, 1.0])
     v = C_b_p @ (up_body / np.linalg.norm(up_body))
@@ -116,7 +116,7 @@ def rot_batch(axis, angles: np.ndarray) -> np.ndarray:
 
 
 def default_chain(n_axes: int, axis: tuple[float, float, float]) -> list[np.ndarray]:
-    """Axes of a positioner's default chain at zero, outermost first (conventions §5.6)."""
+    """Axes of a positioner's default chain at zero, outermost first."""
     if n_axes == 2:
         return [np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0])]
     if n_axes == 3:
@@ -161,7 +161,7 @@ def mean_kinematics(axes: list[np.ndarray], angles: np.ndarray, rates: np.ndarra
 
 def solve_orientation(axes: list[np.ndarray], C_b_p: np.ndarray, targets: list[tuple[np.ndarray, np.ndarray]],
                       start: list[float], tol: float = 1e-9) -> list[float] | None:
-    """Axis angles that bring body vectors onto level directions (conventions §5.9 item 3).
+    """Axis angles that bring body vectors onto level directions.
 
     ``targets`` are (body vector, level direction) pairs: one pair is a gravity-only target,
     two pairs a full orientation. Damped Gauss-Newton from the current pose and a few other

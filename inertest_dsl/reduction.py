@@ -2,7 +2,7 @@
 
 The row holds SI floats: channel means and their standard uncertainty (``<name>_u``), the tags
 written in the method, the mean specific force and angular rate in body axes computed from the
-*measured* positioner angles and rates (30-imu §2.3 regressor rule), and the mean DUT temperature.
+*measured* positioner angles and rates, and the mean DUT temperature.
 """
 
 from __future__ import annotations

@@ -205,7 +205,7 @@ class Device(BaseModel):
         return _si(v, "temperature", "safe_temperature")
 
     def axis_vector(self) -> tuple[float, float, float]:
-        """Positioner axis in the base frame at zero (conventions §5.6 defaults)."""
+        """Positioner axis in the base frame at zero."""
         if self.axis is not None:
             return self.axis
         if self.kind == "dividing_head" or self.spindle == "horizontal":

@@ -1,4 +1,4 @@
-"""Helpers that turn numbers into :class:`Estimate` records (conventions §11).
+"""Helpers that turn numbers into :class:`Estimate` records.
 
 * :func:`param` builds a ParameterEstimate and adds ``not_significant`` when |value| < 2u.
 * :func:`jacobian` / :func:`propagate` do the delta method by central differences.
@@ -17,7 +17,7 @@ from inertest_dsl.estimates import Estimate, ParameterEstimate
 
 def param(name: str, value: float, u: float, unit: str = "", dof: float | None = None,
           flags: Sequence[str] = ()) -> ParameterEstimate:
-    """A parameter record; ``not_significant`` is added when |value| < 2u (conventions §11.5)."""
+    """A parameter record; ``not_significant`` is added when |value| < 2u."""
     fl = list(dict.fromkeys(flags))
     if np.isfinite(u) and abs(value) < 2.0 * u and "not_significant" not in fl:
         fl.append("not_significant")

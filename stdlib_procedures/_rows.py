@@ -2,7 +2,7 @@
 
 Row conventions are those of ``inertest_dsl.estimates``. Kinematics: the columns ``f_x, f_y,
 f_z`` / ``omega_x, omega_y, omega_z`` are used when every row has them; otherwise they are derived
-from the tags the stdlib plans write (``10-accelerometers.md`` §2.2, ``30-imu.md`` §2.1).
+from the tags the stdlib plans write.
 """
 
 from __future__ import annotations
@@ -74,8 +74,8 @@ def readings(rows: Sequence[Mapping[str, Any]], ch: str, proc: str) -> tuple[np.
 
 def weighting(u: np.ndarray | None, n: int, p: int, proc: str, mode: str = "auto",
               policy: str = "accel") -> tuple[np.ndarray | None, bool]:
-    """Weights and absolute flag. ``policy='accel'`` (10-accelerometers §2.3): relative weights
-    when n - p >= 3, else absolute; ``policy='absolute'`` (30-imu Part 3): absolute whenever u is
+    """Weights and absolute flag. ``policy='accel'``: relative weights
+    when n - p >= 3, else absolute; ``policy='absolute'``: absolute whenever u is
     given. Without u the fit is unweighted with sigma from the residuals."""
     if mode not in ("auto", "absolute", "relative"):
         raise ProcedureError(f"{proc}: weights must be 'auto', 'absolute' or 'relative'; got {mode!r}")

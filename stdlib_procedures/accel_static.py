@@ -1,4 +1,4 @@
-"""Static gravity-field estimators of a single accelerometer (``10-accelerometers.md`` 3A).
+"""Static gravity-field estimators of a single accelerometer.
 
 ``accel.tumble_2pos``, ``accel.cross_coupling_6pos``, ``accel.sequential_rotations``. The IA is
 body x (channel suffix ``_x``), PA = y, OA = z. Readings: column ``u`` (+ ``u_u``); geometry from
@@ -110,8 +110,8 @@ def _design_6pos(rows: Sequence[Mapping[str, Any]], gravity: float = G_N, **_: A
              "cross_coupling_xy": "V/(m/s^2)", "cross_coupling_xz": "V/(m/s^2)",
              "misalignment_xz": "rad", "misalignment_xy": "rad", "nonlin_2_x": "1/(m/s^2)",
              "cross_square_pp_x": "1/(m/s^2)", "sigma_hat": "V"},
-    columns={**_COLS, "position": Column("1..6 (textbook order) or +x_up, -x_up, ... "
-                                         "(10-accel §2.2), instead of mounting + angle")},
+    columns={**_COLS, "position": Column("1..6 (textbook order) or +x_up, -x_up, ..., "
+                                         "instead of mounting + angle")},
     design=_design_6pos,
     params={**_COMMON_PARAMS, "K_oo_zero": "instrument declares K_oo = 0: even-term extension"})
 def cross_coupling_6pos(rows: Sequence[Mapping[str, Any]], *, gravity: float = G_N,

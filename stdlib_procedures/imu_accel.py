@@ -1,12 +1,12 @@
-"""IMU triads: the ``imu.general_lsq`` core and the accelerometer-triad schemes (``30-imu.md``).
+"""IMU triads: the ``imu.general_lsq`` core and the accelerometer-triad schemes.
 
 Vector mode of ``imu.general_lsq``: each channel ``j`` of one triad is linear in its parameters,
 ``U_jp = phi_j(p)^T theta_j``, with the regressor blocks (in this order) bias ``1``, linear
 ``f_x, f_y, f_z``, products ``f_x f_y, f_y f_z, f_z f_x``, squares ``f_x^2, f_y^2, f_z^2``, rate
 ``omega_x, omega_y, omega_z`` (gyro) and drift ``t``. Readings are the columns ``accel_x`` ... /
 ``gyro_x`` ... with ``<ch>_u``; kinematics from ``f_*`` / ``omega_*`` or the tags ``mounting``
-(A/B/C) + ``angle`` (rad) of 30-imu §2.1. Covariance with absolute weights ``(Phi^T W Phi)^-1``
-when the ``_u`` columns exist (30-imu Part 3, step 4), else sigma-hat from the residuals.
+(A/B/C) + ``angle`` (rad). Covariance with absolute weights ``(Phi^T W Phi)^-1``
+when the ``_u`` columns exist, else sigma-hat from the residuals.
 """
 
 from __future__ import annotations
@@ -257,7 +257,7 @@ _PROD_OUT = {f"cross_product_{j}_{p}": "V/(m/s^2)^2" for j in AXES for p in _PRO
 _SQ_OUT = {f"square_{j}_{m}{m}": "V/(m/s^2)^2" for j in AXES for m in AXES if _STRUCT_ZERO[j] != m + m}
 _COLS = {**{f"accel_{j}": Column(f"channel {j} mean", "channel", True) for j in AXES},
          **{f"accel_{j}_u": Column(f"standard uncertainty of accel_{j}", "channel") for j in AXES},
-         "mounting": Column("dividing-head mounting A, B or C (30-imu §2.1), with angle"),
+         "mounting": Column("dividing-head mounting A, B or C, with angle"),
          "angle": Column("head angle (or the f_* columns)", "angle"),
          "f_x": Column("nominal specific force, body x (with f_y, f_z: instead of the tags)",
                        "acceleration"),
@@ -297,7 +297,7 @@ def general_lsq(rows, *, triad: str = "accel", blocks: Sequence[str] | None = No
                 squares: str = "none", gravity: float = G_N, gravity_u: float = 0.0,
                 latitude: float | None = None, weights: str = "auto", drift_term: bool = False,
                 fixed: Mapping[str, tuple[float, float]] | None = None, unit: str = "V") -> Estimate:
-    """Any-plan LS calibration of one triad (30-imu Part 3, vector mode)."""
+    """Any-plan LS calibration of one triad."""
     blocks = tuple(blocks) if blocks else (("bias", "linear") if triad == "accel" else ("bias", "rate"))
     b, _ = fit_triad(rows, "imu.general_lsq", triad=triad, blocks=blocks, squares=squares,
                      gravity=gravity, gravity_u=gravity_u, latitude=latitude, weights=weights,

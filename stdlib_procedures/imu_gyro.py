@@ -1,4 +1,4 @@
-"""Gyro triad on a rate table: ``imu.gyro_triad_rates`` (``30-imu.md`` Part 4, §4.3).
+"""Gyro triad on a rate table: ``imu.gyro_triad_rates``.
 
 Stacked fit of ``imu.general_lsq`` (gyro triad, blocks {bias, rate}) over all runs, with the
 Earth rate in the regressors. Rows: ``gyro_x, gyro_y, gyro_z`` (+ ``_u``) and either

@@ -1,8 +1,8 @@
-"""Data-processing library functions ``stats.*`` (spec ``40-data-processing.md``).
+"""Data-processing library functions ``stats.*``.
 
 Pure numpy/scipy: gross-error tests (``outliers_tg``, ``outliers_3sigma``), least squares
 (``lsq_line``, ``lsq_matrix`` / ``lsq_rows``, ``lsq_poly``) and the static observability check
-(``observability``) shared by every estimator (conventions §11.1, §11.6; ``30-imu.md`` Part 3).
+(``observability``) shared by every estimator.
 """
 
 from __future__ import annotations

@@ -1,12 +1,12 @@
-"""Temperature models of bias and scale factor (``10-accelerometers.md`` 3B), derived estimators.
+"""Temperature models of bias and scale factor, derived estimators.
 
 The first argument maps the temperature index to the inner procedure's Estimate (default inner
 procedure ``accel.tumble_2pos``): ``{T_K: Estimate}``, or a sequence of ``(key, Estimate)`` pairs
 when a temperature repeats (key = T in K, or a tuple whose first item is T). The fit uses the
 measured instrument temperature ``extra["T_dut"]`` when the inner Estimate has it, else the key.
 Every ``bias_<ch>`` / ``scale_factor_<ch>`` present in all inner estimates is fitted against
-``dT = T - nominal`` with the inner u as weights. Slope names carry the channel suffix
-(conventions §12): ``bias_tempco_x``, ``bias_tempco_below_x``, ``tempco_poly_bias_x_2``.
+``dT = T - nominal`` with the inner u as weights. Slope names carry the channel suffix:
+``bias_tempco_x``, ``bias_tempco_below_x``, ``tempco_poly_bias_x_2``.
 """
 
 from __future__ import annotations

@@ -122,7 +122,7 @@ def _structure(method: A.Method, sink: DiagnosticSink, is_library: bool) -> None
                            "'unattended forbidden'", next(sp for n, sp in method.sections
                                                           if n == "unattended"))
     if "purpose" not in seen:
-        sink.warning("W263", "the method states no purpose (02-method-documents MTH/PRG-20)", head)
+        sink.warning("W263", "the method states no purpose", head)
     if method.dut is not None:
         names = {f.name for f in method.dut.fields}
         if "model" not in names:

@@ -234,7 +234,7 @@ def _operands(elab, s: A.DeviceCmd, scope) -> dict | None:
                 ok = False
             if node.qualifier is None:
                 scope.sink.error("E272", "amplitude without qualifier: write pk, pkpk or rms "
-                                         "(conventions §3.5)", node.span)
+                                         "(grammar/README.md)", node.span)
                 ok = False
             vals[name] = v
             vals["qualifier"] = node.qualifier

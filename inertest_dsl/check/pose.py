@@ -109,7 +109,7 @@ def orient(elab, s: A.Orient, scope) -> None:
         if len(targets) == 2 and not (K.orthogonal(targets[0][0], targets[1][0])
                                       and K.orthogonal(targets[0][1], targets[1][1])):
             scope.sink.error("E271", "the two axes and the two directions must be orthogonal "
-                                     "pairs (conventions §5.4)", s.span)
+                                     "pairs", s.span)
             return
         if len(targets) > 2:
             scope.sink.error("E271", "name one axis (gravity-only) or two axes (full "

@@ -1,4 +1,4 @@
-"""Predicted soak durations from the thermal model a rig file declares (01-equipment §11).
+"""Predicted soak durations from the thermal model a rig file declares.
 
 A chamber role whose device has a ``[devices.X.thermal]`` table with ``tau_fixture`` is modelled
 as a chain of first-order lags driven by the ramped setpoint::

@@ -5,7 +5,7 @@ The same executor and plan run here as on the FMU rig. What this rig adds for re
 * the wall clock (optionally time-scaled to match an accelerated simulator);
 * a **safety monitor** that polls interlocks, alarm/error queues and the envelope while the
   method waits, and raises before anything else is commanded;
-* a **safe state** in the order of 01-equipment §2.3 (exciters, positioners, chambers): every
+* a **safe state** in catalogue order (exciters, positioners, chambers): every
   device is attempted whatever an earlier one raised, every failure is put in the transaction
   trace, then one :class:`RigError` names them all;
 * table angles and rates, and the DUT temperature, measured around every acquisition, so the
@@ -153,7 +153,7 @@ class DriverRig:
             self.on_mount(fixture_role, C_b_p)
 
     def safe_state(self) -> None:
-        """Exciters first, then positioners, then chambers (01-equipment §2.3).
+        """Exciters first, then positioners, then chambers.
 
         Every device is attempted even when an earlier one fails, whatever it raises (pyvisa-py
         raises bare ``Exception``); each failure becomes a ``safe_state`` entry of

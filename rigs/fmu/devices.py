@@ -127,7 +127,7 @@ class FmuChamber:
         return float(self.values[1])
 
     def out_temperature(self) -> float | None:
-        """The DUT's own temperature sensor when it has one (spec 10 §3B), else the fixture."""
+        """The DUT's own temperature sensor when it has one, else the fixture."""
         t = self.rig.dut_sensor_temperature()
         return float(self.values[2]) if t is None else t
 

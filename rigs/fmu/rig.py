@@ -3,7 +3,7 @@
 Data flow: the rig file and truth (:mod:`rigs.fmu.truth`) give each FMU its start values; the
 devices (:mod:`rigs.fmu.devices`) turn protocol commands into FMU inputs; this module computes
 the DUT's true specific force and angular rate from the positioner truth, the mount, site
-gravity, latitude and Earth rate (conventions §5–§7), feeds them to the instrument FMU and
+gravity, latitude and Earth rate, feeds them to the instrument FMU and
 advances time (long waits coarsely); record windows (:mod:`rigs.fmu.window`) step the DUT at its
 sample period. :func:`open_rig` is the ``inertest.rigs`` factory named ``fmu``.
 """

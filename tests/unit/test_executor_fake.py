@@ -18,22 +18,9 @@ from inertest_dsl.records import RecordDoc, write_run
 from inertest_dsl.rigfile import load_rig
 from inertest_dsl.source import SourceText
 from rigs.fake import FakeRig
+from tests.fake_methods import fake_rig_header
 
-HEADER = """method "executor lifecycle"
-version 1.0.0
-purpose "fake rig"
-
-dut accelerometer {
-  model "AK-10"
-  serial required
-}
-
-rig {
-  head    : dividing_head(axes: 1, spindle: horizontal)
-  chamber : climatic_chamber
-  meter   : voltmeter
-}
-"""
+HEADER = fake_rig_header("executor lifecycle")
 BASIC = HEADER + """
 setup {
   prompt "Mount the AK-10 on the head"

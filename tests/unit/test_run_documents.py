@@ -20,22 +20,9 @@ from inertest_dsl.records import RecordDoc, ResultsDoc
 from inertest_dsl.rigfile import load_rig
 from inertest_dsl.source import SourceText
 from rigs.fake import FakeRig
+from tests.fake_methods import fake_rig_header
 
-METHOD = """method "documents"
-version 1.0.0
-purpose "fake rig"
-
-dut accelerometer {
-  model "AK-10"
-  serial required
-}
-
-rig {
-  head    : dividing_head(axes: 1, spindle: horizontal)
-  chamber : climatic_chamber
-  meter   : voltmeter
-}
-
+METHOD = fake_rig_header("documents") + """
 setup {
   prompt "Mount the AK-10"
   mount dut on head: z along spindle, y along zero_mark

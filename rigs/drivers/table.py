@@ -82,9 +82,6 @@ class ScpiRotaryTable(LineDriver):
         self.poll = s.poll_s
         self.rate_tolerance = rate_tolerance
         self.rate_window = 1.0          # device s between the angle reads of a derived rate
-        # ... and at least this much wall time: a query's round trip jitters by ~1 ms on a busy
-        # host, which on a x100 simulator would be a 10 % rate error over a 1 device-s window
-        self.rate_window_wall = 0.1
         self.rate_max, self.accel_max, self.angle_limits = rate_max, accel_max, angle_limits
         self.modes: dict[int, str | None] = {k: None for k in range(self.axes)}
         self.targets: dict[int, float | None] = {k: None for k in range(self.axes)}
@@ -259,8 +256,7 @@ class ScpiRotaryTable(LineDriver):
         if self.io.has("read_rate"):
             return self.io.ask_value("read_rate", axis=self._ax(axis))
         a0, t0 = self._stamped_angle(axis)
-        scale = float(getattr(self.clock, "time_scale", 1.0))
-        self.clock.wait(max(self.rate_window, self.rate_window_wall * scale))
+        self.clock.wait(self.rate_window)
         a1, t1 = self._stamped_angle(axis)
         d, dt = a1 - a0, t1 - t0
         want = self.target_rates[axis]

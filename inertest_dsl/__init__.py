@@ -20,6 +20,7 @@ __version__ = "0.1.0"
 
 _API = {
     "check_file": "api", "run_method": "api", "estimate": "api", "open_rig": "api",
+    "plan_devices": "api",
     "read_run": "api", "RunRecord": "records", "UsageError": "api",
     "Executor": "executor", "Operator": "operator", "RunResult": "runresult",
     "register_handler": "dispatch",

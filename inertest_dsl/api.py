@@ -14,7 +14,7 @@ import signal
 import threading
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, Callable, Iterable, Iterator, Mapping
+from typing import Any, Callable, Collection, Iterable, Iterator, Mapping
 
 import numpy as np
 
@@ -75,7 +75,8 @@ def uses_drivers(rigfile: RigFile, path: str = "auto") -> bool:
 
 def open_rig(rig_file: str | Path | RigFile, path: str = "auto", *, seed: int | None = None,
              truth_file: str | None = None, time_scale: float = 1.0, build: bool = True,
-             on_mount: Callable[[str, np.ndarray], None] | None = None):
+             on_mount: Callable[[str, np.ndarray], None] | None = None,
+             devices: Collection[str] | None = None):
     """Open the rig a rig file describes, through the ``inertest.rigs`` entry points.
 
     Parameters
@@ -95,6 +96,8 @@ def open_rig(rig_file: str | Path | RigFile, path: str = "auto", *, seed: int | 
         Build the FMUs first (FMU rig).
     on_mount : callable, optional
         ``on_mount(fixture_role, C_b_p)`` on every remount (a virtual operator).
+    devices : collection of str, optional
+        Only these devices are needed (:func:`plan_devices`); a rig may leave others closed.
 
     Returns
     -------
@@ -104,7 +107,12 @@ def open_rig(rig_file: str | Path | RigFile, path: str = "auto", *, seed: int | 
     from .rigopen import open_rig as _open
 
     return _open(_rigfile(rig_file), path, seed=seed, truth_file=truth_file,
-                 time_scale=time_scale, build=build, on_mount=on_mount)
+                 time_scale=time_scale, build=build, on_mount=on_mount, devices=devices)
+
+
+def plan_devices(plan: P.Plan) -> frozenset[str]:
+    """The rig-file devices a plan's roles bind (what :func:`run_method` opens)."""
+    return frozenset(r.device for r in plan.roles)
 
 
 # ------------------------------------------------------------------ signals
@@ -255,7 +263,8 @@ def run_method(method: str | Path | P.Plan, rig: Any, *, dut: Mapping[str, str],
             else _nullcontext():
         try:
             opened = given_rig or open_rig(rf, path, seed=seed, truth_file=truth,
-                                           time_scale=time_scale, build=build)
+                                           time_scale=time_scale, build=build,
+                                           devices=plan_devices(plan))
         except RunInterrupted as e:
             raise RunAborted(f"{e} (while opening the rig)") from None
         except InertestError:

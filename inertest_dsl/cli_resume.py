@@ -121,7 +121,7 @@ def cmd_resume(args) -> int:
 
     opened = None
     if start.truth and not api.uses_drivers(load_rig(rig), args.path):
-        opened = _simulated_rig(api, rig, args, seed, start.truth)
+        opened = _simulated_rig(api, rig, args, seed, start.truth, api.plan_devices(plan))
     try:
         result = api.run_method(plan, opened or rig, dut=dict(start.dut), seed=seed,
                                 truth=args.truth, callbacks=[journal_sub, writer],
@@ -140,9 +140,11 @@ def cmd_resume(args) -> int:
     return EXIT_OK if final.results.outcome in ("PASS", "NONE", "MARGINAL") else EXIT_ERRORS
 
 
-def _simulated_rig(api: Any, rig: str, args: Any, seed: int | None, truth: dict) -> Any:
+def _simulated_rig(api: Any, rig: str, args: Any, seed: int | None, truth: dict,
+                   devices: frozenset[str]) -> Any:
     """Open the simulated rig; its injected truth must be the run's (same ``--truth``)."""
-    opened = api.open_rig(rig, args.path, seed=seed, truth_file=args.truth, build=args.build)
+    opened = api.open_rig(rig, args.path, seed=seed, truth_file=args.truth, build=args.build,
+                          devices=devices)
     now = json.loads(json.dumps(getattr(opened, "truth", {}), default=str))
     if now != json.loads(json.dumps(truth, default=str)):
         opened.close()

@@ -15,7 +15,8 @@ from __future__ import annotations
 
 from importlib import metadata
 from pathlib import Path
-from typing import Any, Callable, Protocol
+import inspect
+from typing import Any, Callable, Collection, Protocol
 
 import numpy as np
 
@@ -45,11 +46,16 @@ class RigFactory(Protocol):
         Build missing models first (FMU rig).
     on_mount : callable, optional
         ``on_mount(fixture_role, C_b_p)`` called on every remount (a virtual operator).
+    devices : collection of str, optional
+        The devices the run's plan binds. A factory that declares this keyword may leave other
+        devices closed (the FMU rig does not instantiate an unbound DUT); it must open at least
+        these. Factories without it are called without it.
     """
 
     def __call__(self, rigfile: RigFile, *, seed: int | None = None,
                  truth_file: str | None = None, time_scale: float = 1.0, build: bool = True,
-                 on_mount: OnMount | None = None) -> Rig: ...
+                 on_mount: OnMount | None = None,
+                 devices: Collection[str] | None = None) -> Rig: ...
 
 
 def _entry_points() -> dict[str, metadata.EntryPoint]:
@@ -68,6 +74,14 @@ def _load(ep: metadata.EntryPoint) -> RigFactory:
     return factory
 
 
+def _accepts(factory: Callable[..., Any], name: str) -> bool:
+    try:
+        params = inspect.signature(factory).parameters
+    except (TypeError, ValueError):
+        return False
+    return name in params or any(p.kind is p.VAR_KEYWORD for p in params.values())
+
+
 def rig_factories() -> dict[str, RigFactory]:
     """Every installed rig factory by name (group ``inertest.rigs``), loaded."""
     return {name: _load(ep) for name, ep in sorted(_entry_points().items())}
@@ -84,7 +98,8 @@ def resolve_path(rigfile: RigFile, path: str = "auto") -> str:
 
 def open_rig(rigfile: RigFile | str | Path, path: str = "auto", *, seed: int | None = None,
              truth_file: str | None = None, time_scale: float = 1.0, build: bool = True,
-             on_mount: OnMount | None = None) -> Rig:
+             on_mount: OnMount | None = None,
+             devices: Collection[str] | None = None) -> Rig:
     """Open the rig a rig file describes, through the factory registered for ``path``.
 
     Parameters
@@ -93,8 +108,9 @@ def open_rig(rigfile: RigFile | str | Path, path: str = "auto", *, seed: int | N
         A loaded rig file or its path.
     path : str
         ``auto``, ``fmu``, ``drivers``, ``fake`` or any installed ``inertest.rigs`` name.
-    seed, truth_file, time_scale, build, on_mount :
-        Passed to the factory (see :class:`RigFactory`).
+    seed, truth_file, time_scale, build, on_mount, devices :
+        Passed to the factory (see :class:`RigFactory`); ``devices`` only to a factory that
+        declares it.
 
     Returns
     -------
@@ -115,8 +131,11 @@ def open_rig(rigfile: RigFile | str | Path, path: str = "auto", *, seed: int | N
         raise ConfigError(f"no rig '{name}' in entry-point group '{GROUP}' (installed: {known})")
     ep = eps[name]
     factory = _load(ep)
+    kw: dict[str, Any] = {}
+    if devices is not None and _accepts(factory, "devices"):
+        kw["devices"] = frozenset(devices)
     rig: Any = factory(rf, seed=seed, truth_file=truth_file, time_scale=time_scale, build=build,
-                       on_mount=on_mount)
+                       on_mount=on_mount, **kw)
     if not isinstance(rig, Rig):
         missing = [m for m in ("clock", "device", "safe_state", "close", "mount", "ambient",
                                "guard_temperature", "simulated", "truth", "equipment",

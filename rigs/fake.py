@@ -320,7 +320,8 @@ class FakeRig:
 
 def open_rig(rigfile: Any, *, seed: int | None = None, truth_file: str | None = None,
              time_scale: float = 1.0, build: bool = True,
-             on_mount: Callable[[str, np.ndarray], None] | None = None) -> FakeRig:
+             on_mount: Callable[[str, np.ndarray], None] | None = None,
+             devices: Any = None) -> FakeRig:
     """``inertest.rigs`` factory: a FakeRig with one device per device the roles bind."""
     roles: dict[str, tuple[str, str]] = {}
     options: dict[str, dict[str, Any]] = {}

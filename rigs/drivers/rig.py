@@ -405,7 +405,8 @@ def _trace_holders(drv: Any) -> list:
 
 def open_rig(rigfile: RigFile, *, seed: int | None = None, truth_file: str | None = None,
              time_scale: float = 1.0, build: bool = True,
-             on_mount: Callable[[str, np.ndarray], None] | None = None) -> DriverRig:
+             on_mount: Callable[[str, np.ndarray], None] | None = None,
+             devices: Any = None) -> DriverRig:
     """``inertest.rigs`` factory ``drivers``: every device through its driver binding.
 
     A rig file bound to the virtual lab (``inertest lab serve --fmu --write-rig``) names the

@@ -11,11 +11,12 @@ sample period. :func:`open_rig` is the ``inertest.rigs`` factory named ``fmu``.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any, Callable, Collection, Mapping, Sequence
 
 import numpy as np
 
 from inertest_dsl import kinematics as K
+from inertest_dsl.catalogue import family
 from inertest_dsl.errors import ConfigError, RigError
 from inertest_dsl.rig import SampleBlock
 from inertest_dsl.rigfile import Device, RigFile
@@ -37,11 +38,22 @@ def _model_name(binding: str) -> str:
     return Path(binding).name.removesuffix(".fmu")
 
 
+def _opens(dev_id: str, dev: Device, devices: Collection[str] | None) -> bool:
+    """Whether a run opens this device: every device when the plan's set is unknown; else the
+    devices the plan binds, plus every positioner and chamber, because those carry or surround
+    the DUT whether or not the method commands them (an unbound DUT is simply not mounted, an
+    unbound shaker or centrifuge is idle and carries nothing)."""
+    if devices is None or dev_id in devices:
+        return True
+    return family(dev.kind) in ("positioner", "chamber")
+
+
 class FmuRig:
     """All FMU-bound devices of a rig file, co-simulated on one virtual clock."""
 
     def __init__(self, rig: RigFile, truth: Mapping[str, Mapping[str, Any]] | None = None,
-                 seed: int = 1, truth_file: str | None = None) -> None:
+                 seed: int = 1, truth_file: str | None = None,
+                 devices: Collection[str] | None = None) -> None:
         self.rigfile, self.seed = rig, seed
         self.simulated = True
         self.on_mount: Callable[[str, np.ndarray], None] | None = None  # e.g. a test's observer
@@ -51,6 +63,7 @@ class FmuRig:
         self.chambers: dict[str, FmuChamber] = {}
         self.instruments: dict[str, FmuInstrument] = {}
         self.instances: list[FmuInstance] = []
+        self.unopened: set[str] = set()  # FMU-bound devices this run's plan does not use
         self.truth: dict[str, dict[str, Any]] = {}
         self.injected: dict[str, dict[str, Any]] = {}
         self.mount_role: str | None = None
@@ -67,6 +80,9 @@ class FmuRig:
             items.sort(key=lambda x: _model_name(x[1][1].fmu or "") in DUT_MODELS)
             for i, (dev_id, dev) in items:
                 if dev.fmu is None:
+                    continue
+                if not _opens(dev_id, dev, devices):
+                    self.unopened.add(dev_id)
                     continue
                 self._add(dev_id, dev, i, truth, truth_file, base)
         except Exception:
@@ -130,6 +146,9 @@ class FmuRig:
                 return table[dev_id]
         if dev_id in self.instruments:
             return RoleChannel(self.instruments[dev_id], sel)
+        if dev_id in self.unopened:
+            raise RigError(f"device '{dev_id}' of role '{role}' was not opened: the run's plan "
+                           f"does not bind it", rig="fmu", command="device")
         raise RigError(f"device '{dev_id}' of role '{role}' has no FMU binding", rig="fmu",
                        command="device")
 
@@ -293,12 +312,15 @@ class FmuRig:
 
 def open_rig(rigfile: RigFile, *, seed: int | None = None, truth_file: str | None = None,
              time_scale: float = 1.0, build: bool = True,
-             on_mount: Callable[[str, np.ndarray], None] | None = None) -> FmuRig:
-    """``inertest.rigs`` factory ``fmu``: build the models if asked, then co-simulate them."""
+             on_mount: Callable[[str, np.ndarray], None] | None = None,
+             devices: Collection[str] | None = None) -> FmuRig:
+    """``inertest.rigs`` factory ``fmu``: build the models if asked, then co-simulate them
+    (only ``devices`` and the positioners and chambers, when given; see :func:`_opens`)."""
     if build:
         from .build import build_all
 
         build_all()
-    rig = FmuRig(rigfile, seed=1 if seed is None else seed, truth_file=truth_file)
+    rig = FmuRig(rigfile, seed=1 if seed is None else seed, truth_file=truth_file,
+                 devices=devices)
     rig.on_mount = on_mount
     return rig

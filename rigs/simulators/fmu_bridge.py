@@ -18,6 +18,7 @@ from rigs.fmu import build
 from rigs.fmu.rig import FmuRig
 
 COARSE = 1.0  # s: equipment step while nothing samples the instrument
+HOLD = 30.0  # s of lab time: fine steps continue this long after the last sample request
 
 
 class FmuBridge:
@@ -31,6 +32,7 @@ class FmuBridge:
         self.inst = next(iter(rig.instruments.values()), None)
         self.fs = self.inst.fs if self.inst is not None else 100.0
         self.sampling = False
+        self.sample_until = -1.0  # lab time up to which the instrument is stepped at 1/fs
         self.keep = int(self.fs * 30)  # samples kept (30 s)
         self.times: list[float] = []
         self.values: list[list[float]] = []
@@ -55,10 +57,14 @@ class FmuBridge:
             if self.closed:
                 raise RuntimeError("the FMU bridge is closed")
             rig = self.rig
+            # fine steps only while someone samples: a soak between records is stepped
+            # coarsely, so that a x100 lab does not need 10^4 model steps per wall second
+            # through hours of soak (it fell behind under load and the queries timed out)
             while rig.t < t - 1e-9:
-                h = min((1.0 / self.fs) if self.sampling else COARSE, t - rig.t)
+                fine = self.sampling and rig.t < self.sample_until
+                h = min((1.0 / self.fs) if fine else COARSE, t - rig.t)
                 rig.advance(h, h)
-                if self.inst is not None and self.sampling:
+                if self.inst is not None and fine:
                     self.times.append(rig.t)
                     self.values.append(list(self.inst.read()))
             if len(self.times) > 2 * self.keep:
@@ -69,6 +75,9 @@ class FmuBridge:
         with self.lock:
             if not self.sampling:
                 self.sampling = True
+            if self.sample_until < self.rig.t:  # the first request after a pause: from here
+                self.sample_until = self.rig.t
+            self.sample_until = max(self.sample_until, t + HOLD)
             self.sync(t)
             i = bisect.bisect_left(self.times, t - 1e-9)
             return self.values[i] if i < len(self.times) else list(self.inst.read())

@@ -19,9 +19,12 @@ demo: $(STAMP)
 
 # two phases: everything in parallel, then the wall-clock lab tests alone so that the suite's
 # own parallel workers cannot starve the time-scaled simulators they talk to
+# one suite at a time per machine (flock, when the machine has it): several checkouts testing
+# at once on 2 cores starved each other's time-scaled simulators (load 22, hour-long suites)
+LOCK := $(shell command -v flock >/dev/null 2>&1 && echo flock /tmp/inertest-make-test.lock)
 test: $(STAMP)
-	$(BIN)/python -m pytest -n 2 -m "not wallclock" tests
-	$(BIN)/python -m pytest -p no:xdist -m wallclock tests
+	$(LOCK) sh -c '$(BIN)/python -m pytest -n 2 -m "not wallclock" tests && \
+	  $(BIN)/python -m pytest -p no:xdist -m wallclock tests'
 
 bench: $(STAMP)
 	$(BIN)/python bench/check_speed.py

@@ -6,16 +6,20 @@ STAMP := $(VENV)/.installed
 
 .PHONY: demo test bench verify clean venv
 
+# pip's and setuptools' chatter goes to $(VENV)/setup.log (shown only when something fails)
 $(STAMP): pyproject.toml
-	$(PY) -m venv $(VENV)
-	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -e '.[test,drivers]'
-	touch $(STAMP)
+	@$(PY) -m venv $(VENV)
+	@echo "set-up: virtual environment $(VENV) ($$($(BIN)/python -V))"
+	@$(BIN)/pip install --quiet --upgrade pip > $(VENV)/setup.log 2>&1 || { cat $(VENV)/setup.log; exit 1; }
+	@$(BIN)/pip install --quiet -e '.[test,drivers]' >> $(VENV)/setup.log 2>&1 || { cat $(VENV)/setup.log; exit 1; }
+	@echo "set-up: installed $$($(BIN)/inertest --version) with the test and driver extras (log: $(VENV)/setup.log)"
+	@touch $(STAMP)
 
 venv: $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/inertest demo
+	@$(BIN)/inertest fmu build --summary
+	@$(BIN)/inertest demo
 
 # two phases: everything in parallel, then the wall-clock lab tests alone so that the suite's
 # own parallel workers cannot starve the time-scaled simulators they talk to

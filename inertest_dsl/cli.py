@@ -1,4 +1,5 @@
-"""``inertest`` command line: check, plan, schema, run, estimate, fmu, lab, demo.
+"""``inertest`` command line: check, plan, schema, run, estimate, report, catalog,
+history, list, describe, fmu, lab, demo.
 
 Exit codes: 0 clean, 1 errors (diagnostics or a failed run), 2 usage.
 """
@@ -159,7 +160,12 @@ def cmd_schema(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="inertest", description=__doc__.splitlines()[0])
+    from . import __version__
+
+    p = argparse.ArgumentParser(
+        prog="inertest", description="Check, plan and run test methods for inertial instruments; "
+                                     "estimate, report, catalog and compare the results.")
+    p.add_argument("--version", action="version", version=f"inertest {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
     c = sub.add_parser("check", help="check methods (syntax, names, units, rig envelope)")
     c.add_argument("methods", nargs="+")
@@ -179,9 +185,12 @@ def build_parser() -> argparse.ArgumentParser:
         cli_run.add_commands(sub)
     except ImportError:  # execution spine not installed
         pass
-    from . import cli_resume
+    from . import cli_catalog, cli_list, cli_report, cli_resume
 
     cli_resume.add_commands(sub)
+    cli_report.add_commands(sub)
+    cli_catalog.add_commands(sub)
+    cli_list.add_commands(sub)
     return p
 
 

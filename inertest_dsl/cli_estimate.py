@@ -8,6 +8,7 @@ that is not finite is reported as ``null`` with the flag ``non_finite`` and exit
 
 from __future__ import annotations
 
+import inspect
 import json
 import math
 import sys
@@ -17,6 +18,7 @@ import numpy as np
 
 from .console import report
 from .errors import ConfigError, InertestError, ProcedureError
+from .discover import plain
 from .estimate_params import parse_settings, spec_param_types
 from .estimates import Estimate, EstimatorSpec, ParameterEstimate, estimator, estimator_ids
 from .tables import read_raw, resolve_dimension, table_rows
@@ -30,14 +32,14 @@ def _overview() -> str:
     for pid in estimator_ids():
         spec = estimator(pid)
         what = "[from inner results per temperature] " if spec.kind == "derived" else ""
-        lines.append(f"  {pid:<30} {what}{spec.summary}")
+        lines.append(f"  {pid:<30} {what}{plain(spec.summary)}")
     return "\n".join(lines)
 
 
 def _help(spec: EstimatorSpec) -> str:
     types = spec_param_types(spec)
     out = [f"inertest estimate {spec.id} --data FILE.csv [--set name=value ...] [--json]", "",
-           spec.doc, ""]
+           plain(inspect.cleandoc(spec.doc)), ""]
     if spec.kind == "derived":
         out += ["CSV of inner results, one row per temperature (header 'name [unit]'; values "
                 "converted to SI):",

@@ -118,13 +118,15 @@ def cmd_resume(args) -> int:
     writer = RecordWriter(folder, plan, prior=zip(journal.docs, journal.utc),
                           operator=args.operator)
     from . import api
+    from .report import ReportWriter
 
     opened = None
     if start.truth and not api.uses_drivers(load_rig(rig), args.path):
         opened = _simulated_rig(api, rig, args, seed, start.truth, api.plan_devices(plan))
     try:
         result = api.run_method(plan, opened or rig, dut=dict(start.dut), seed=seed,
-                                truth=args.truth, callbacks=[journal_sub, writer],
+                                truth=args.truth,
+                                callbacks=[journal_sub, writer, ReportWriter(folder)],
                                 path=args.path, operator_name=args.operator or start.operator,
                                 yes=args.yes, time_scale=args.time_scale, build=args.build,
                                 run_id=start.run_id, resume=log)
@@ -134,6 +136,10 @@ def cmd_resume(args) -> int:
     final = read_run(folder)
     _print_summary(final)
     print(f"run record: {folder}")
+    if not args.no_catalog:
+        from .catalog import add_run, catalog_url
+
+        add_run(folder, catalog_url(args.catalog, folder.parent))
     if result.status != "completed":
         print(f"run {result.status}: {result.fault}", file=sys.stderr)
         return EXIT_ERRORS
@@ -208,6 +214,10 @@ def add_commands(sub) -> None:
                    help="answer every prompt (only for methods that say 'unattended allowed')")
     r.add_argument("--no-build", dest="build", action="store_false",
                    help="do not (re)build the FMUs first")
+    r.add_argument("--catalog", metavar="URL",
+                   help="catalog to add the run to (default: the run folder's parent's "
+                        "catalog.sqlite)")
+    r.add_argument("--no-catalog", action="store_true", help="do not add the run to a catalog")
     r.set_defaults(func=cmd_resume)
     s = sub.add_parser("show", help="what a run folder holds (finished, aborted or killed)")
     s.add_argument("run_dir")

@@ -92,6 +92,12 @@ def _cmd_run(args) -> int:
         print(f"error: the run record was not written ({result.fault})", file=sys.stderr)
         return EXIT_ERRORS
     print(f"run record: {result.folder}")
+    if (result.folder / "report.html").is_file():
+        print(f"report: {result.folder / 'report.html'}")
+    if not getattr(args, "no_catalog", False):
+        from .catalog import add_run, catalog_url
+
+        add_run(result.folder, catalog_url(getattr(args, "catalog", None), args.out))
     if result.status != "completed":
         print(f"run {result.status}: {result.fault}", file=sys.stderr)
         return EXIT_ERRORS
@@ -156,8 +162,18 @@ def cmd_lab_serve(args) -> int:
 def cmd_fmu(args) -> int:
     build = _rig_module("rigs.fmu.build")
     models = args.models or None
+    t0 = time.time()
     paths = [build.build_fmu(m, force=args.force) for m in models] if models else build.build_all()
-    for p in (paths.values() if isinstance(paths, dict) else paths):
+    paths = list(paths.values() if isinstance(paths, dict) else paths)
+    if getattr(args, "summary", False):
+        made = [p.stem for p in paths if p.stat().st_mtime >= t0 - 1]
+        kept = [p.stem for p in paths if p.stem not in made]
+        where = paths[0].parent if paths else "-"
+        print(f"set-up: FMUs in {where}: "
+              + "; ".join(x for x in (f"built {', '.join(made)}" if made else "",
+                                      f"up to date {', '.join(kept)}" if kept else "") if x))
+        return EXIT_OK
+    for p in paths:
         print(p)
     return EXIT_OK
 
@@ -166,21 +182,32 @@ def cmd_demo(args) -> int:
     ns = argparse.Namespace(method=str(REPO / "examples/methods/imu_accel_8pos.itm"),
                             rig=str(REPO / "examples/rigs/virtual.toml"), dut=["serial=DEMO-001"],
                             truth=None, seed=args.seed, out=args.out, operator="demo",
-                            build=True, quiet=False)
+                            build=True, quiet=False, catalog=None, no_catalog=False)
     print("inertest demo: dry run of imu.accel_triad_8pos on the bundled virtual rig\n")
     return cmd_run(ns)
 
 
 def add_commands(sub) -> None:
-    r = sub.add_parser("run", help="run a method (dry run on an FMU rig)")
-    r.add_argument("method")
-    r.add_argument("--rig", required=True)
-    r.add_argument("--dut", action="append", default=[], metavar="NAME=VALUE")
-    r.add_argument("--truth", help="truth file (TOML) overriding the rig file's")
-    r.add_argument("--seed", type=int, default=1)
-    r.add_argument("--out", default="runs")
-    r.add_argument("--operator")
-    r.add_argument("--quiet", action="store_true")
+    r = sub.add_parser(
+        "run", help="run a method (dry run on an FMU rig, or on real equipment)",
+        description="Check the method against the rig file, then run it. The run folder "
+                    "OUT/RUN_ID gets the journal, the raw data, record.json, results.json and "
+                    "report.html; the run is added to the catalog. Nothing is sent to the rig "
+                    "when the check finds errors.")
+    r.add_argument("method", help="the method file (.itm)")
+    r.add_argument("--rig", required=True, help="the rig file (TOML) to run on")
+    r.add_argument("--dut", action="append", default=[], metavar="NAME=VALUE",
+                   help="a DUT identity field, e.g. --dut serial=123 (repeat for more)")
+    r.add_argument("--truth", metavar="FILE",
+                   help="truth file (TOML) overriding the rig file's (simulated rigs)")
+    r.add_argument("--seed", type=int, default=1,
+                   help="noise seed of a simulated rig (default 1; recorded)")
+    r.add_argument("--out", default="runs", metavar="DIR",
+                   help="where run folders go (default: runs)")
+    r.add_argument("--operator", metavar="NAME",
+                   help="the person running the test (recorded; default: the login name)")
+    r.add_argument("--quiet", action="store_true",
+                   help="no progress display and no result tables")
     r.add_argument("--path", default="auto",
                    help="fmu (FMU models), drivers (real equipment), fake, or any installed "
                         "rig (auto: drivers when every device has a driver binding)")
@@ -188,6 +215,10 @@ def add_commands(sub) -> None:
                    help="driver rig clock scale, to match an accelerated virtual lab")
     r.add_argument("--yes", action="store_true",
                    help="answer every prompt (only for methods that say 'unattended allowed')")
+    r.add_argument("--catalog", metavar="URL",
+                   help="catalog to add the run to: a SQLAlchemy URL or a SQLite file "
+                        "(default: OUT/catalog.sqlite)")
+    r.add_argument("--no-catalog", action="store_true", help="do not add the run to a catalog")
     r.set_defaults(func=cmd_run)
     lab = sub.add_parser("lab", help="the virtual lab: protocol simulators on loopback")
     lsub = lab.add_subparsers(dest="lab_command", required=True)
@@ -205,8 +236,10 @@ def add_commands(sub) -> None:
     f = sub.add_parser("fmu", help="FMU models")
     fsub = f.add_subparsers(dest="fmu_command", required=True)
     b = fsub.add_parser("build", help="build the FMUs from their C sources")
-    b.add_argument("models", nargs="*")
-    b.add_argument("--force", action="store_true")
+    b.add_argument("models", nargs="*", help="models to build (default: all)")
+    b.add_argument("--force", action="store_true", help="rebuild even when up to date")
+    b.add_argument("--summary", action="store_true",
+                   help="one line saying what was built instead of the FMU paths")
     b.set_defaults(func=cmd_fmu)
     d = sub.add_parser("demo", help="the main job: dry-run the 8-position IMU calibration")
     d.add_argument("--seed", type=int, default=1)

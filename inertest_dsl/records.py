@@ -220,7 +220,8 @@ class RecordWriter:
 
 
 class RunFolderWriter:
-    """Subscriber that keeps a run folder: the journal as the run goes, the record at its end.
+    """Subscriber that keeps a run folder: the journal as the run goes, the record and the
+    report (``report.html``) at its end.
 
     The folder is ``out/RUN_ID``, created at ``RunStart`` (``folder`` is None before). Dry runs
     (a simulated RunStart) fsync the journal every 0.5 s, real runs after every document.
@@ -248,7 +249,10 @@ class RunFolderWriter:
             self.folder = self.out / doc.run_id
             journal = Journal.for_plan(self.folder, self.plan,
                                        fsync_interval=0.5 if doc.simulated else 0.0)
-            self._subs = [journal, RecordWriter(self.folder, self.plan, operator=self.operator)]
+            from .report import ReportWriter
+
+            self._subs = [journal, RecordWriter(self.folder, self.plan, operator=self.operator),
+                          ReportWriter(self.folder)]
         if not self.keep_raw and getattr(doc, "block", None) is not None:
             doc = doc.model_copy(update={"block": None})
         for sub in self._subs:

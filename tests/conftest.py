@@ -2,11 +2,16 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
+
+# Runs write report.html; the suite's many runs skip its figures (~0.3 s each), the report
+# tests draw them (tests/integration/test_report.py sets the variable back).
+os.environ.setdefault("INERTEST_REPORT_FIGURES", "0")
 
 
 @pytest.fixture(scope="session")

@@ -26,6 +26,6 @@ def test_method_on_the_real_rig(tmp_path):
     rc = main(["run", method, "--rig", rig, "--path", "drivers", "--out", str(tmp_path),
                "--dut", f"serial={os.environ.get('INERTEST_SERIAL', 'bench')}"])
     assert rc == 0
-    folder = next(tmp_path.iterdir())
+    folder = next(p for p in tmp_path.iterdir() if p.is_dir())
     record = json.loads((folder / "record.json").read_text())
     assert record["simulated"] is False and record["transactions"]

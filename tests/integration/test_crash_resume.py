@@ -54,7 +54,8 @@ def _child(argv: list[str]) -> int:
 
 
 def _folder(out: Path) -> Path | None:
-    runs = [p for p in out.iterdir() if not p.name.startswith(".")] if out.exists() else []
+    runs = [p for p in out.iterdir() if p.is_dir() and not p.name.startswith(".")] \
+        if out.exists() else []
     return runs[0] if runs else None
 
 

@@ -54,7 +54,7 @@ def test_lab_serve_and_run_through_drivers(tmp_path):
                               str(tmp_path / "runs")], capture_output=True, text=True,
                              timeout=120)
         assert run.returncode == 0, run.stdout + run.stderr
-        folder = next((tmp_path / "runs").iterdir())
+        folder = next(p for p in (tmp_path / "runs").iterdir() if p.is_dir())
         record = json.loads((folder / "record.json").read_text())
         assert record["simulated"] is True  # drivers, but against the virtual lab (issue 7.17)
         assert record["transactions"]
@@ -96,7 +96,7 @@ def test_virtual_lab_remounts_reach_the_model(tmp_path):
                               "serial=S2", "--quiet", "--out", str(tmp_path / "runs")],
                              input="y\n" * 10, capture_output=True, text=True, timeout=180)
         assert run.returncode == 0, run.stdout + run.stderr
-        folder = next((tmp_path / "runs").iterdir())
+        folder = next(p for p in (tmp_path / "runs").iterdir() if p.is_dir())
         results = json.loads((folder / "results.json").read_text())
         params = {p["name"]: p for p in results["estimates"][0]["parameters"]}
         truth = {"scale_factor_x": 0.10211, "scale_factor_y": 0.10187, "scale_factor_z": 0.10203,

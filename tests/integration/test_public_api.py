@@ -74,7 +74,7 @@ def test_a_record_that_cannot_be_written_is_an_error_not_a_pass(repo_root, virtu
     assert rc == 1
     assert err.startswith("error: the run record was not written") and "No space left" in err
     assert err.count("\n") == 1
-    folder = next(tmp_path.iterdir())
+    folder = next(p for p in tmp_path.iterdir() if p.is_dir())
     assert (folder / "journal.jsonl").is_file()  # the journal still has the whole run
 
 

@@ -16,7 +16,7 @@ def test_dry_run_record_has_conditions_and_equipment(tmp_path):
                str(REPO / "examples/rigs/virtual.toml"), "--dut", "serial=R1", "--quiet",
                "--out", str(tmp_path)])
     assert rc == 0
-    folder = next(tmp_path.iterdir())
+    folder = next(p for p in tmp_path.iterdir() if p.is_dir())
     record = RecordDoc.model_validate_json((folder / "record.json").read_text())
     assert record.simulated and record.dut["serial"] == "R1"
     ambient = record.conditions["actual"]["ambient"]

@@ -22,7 +22,7 @@ def test_run_examples_exit_0(repo_root, virtual_rig_path, tmp_path, capsys, meth
                "--dut", "serial=T-1", "--quiet", "--out", str(tmp_path), "--seed", "4"])
     out = capsys.readouterr()
     assert rc == 0, out.err
-    folders = list(tmp_path.iterdir())
+    folders = [p for p in tmp_path.iterdir() if p.is_dir()]  # beside catalog.sqlite
     assert len(folders) == 1 and f"run record: {folders[0]}" in out.out
     rec = RecordDoc.model_validate_json((folders[0] / "record.json").read_text())
     assert rec.status == "completed" and rec.seed == 4 and rec.dut["serial"] == "T-1"

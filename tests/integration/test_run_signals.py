@@ -77,7 +77,7 @@ def test_signal_mid_run_aborts_with_teardown_safe_state_and_record(tmp_path, sig
     assert proc.returncode == 1, stderr
     assert "Traceback" not in stderr
     assert stderr.strip().splitlines() == [f"run aborted: RunInterrupted: {name} received"]
-    folder = next(out.iterdir())
+    folder = next(p for p in out.iterdir() if p.is_dir())
     record = json.loads((folder / "record.json").read_text())
     assert record["status"] == "aborted" and name in record["fault"]
     steps = record["steps"]

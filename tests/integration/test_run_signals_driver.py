@@ -89,7 +89,7 @@ def test_sigterm_mid_driver_run_reaches_the_safe_state_and_records(tmp_path):
     assert stderr.strip().splitlines()[-1] == "run aborted: RunInterrupted: SIGTERM received"
     state = json.loads(next(ln for ln in stdout.splitlines() if ln.startswith("STATE "))[6:])
     assert abs(state["rate"]) < 1e-6 and state["setpoint"] == pytest.approx(298.15, abs=0.01)
-    folder = next((tmp_path / "runs").iterdir())
+    folder = next(p for p in (tmp_path / "runs").iterdir() if p.is_dir())
     record = json.loads((folder / "record.json").read_text())
     assert record["status"] == "aborted" and "SIGTERM" in record["fault"]
     soak = next(s for s in record["steps"] if s["op"] == "soak")

@@ -168,7 +168,7 @@ def test_lab_killed_mid_run_ends_in_a_record_with_the_fault(tmp_path, capsys):
     assert rc == 1, err
     assert "Traceback" not in err
     assert err.strip().splitlines()[-1].startswith("run aborted: ")
-    folder = next((tmp_path / "runs").iterdir())
+    folder = next(p for p in (tmp_path / "runs").iterdir() if p.is_dir())
     record = json.loads((folder / "record.json").read_text())
     assert record["status"] in ("aborted", "failed") and record["fault"]
     assert "safe state" in record["fault"]

@@ -59,6 +59,15 @@ class ReportData:
     def results(self):
         return self.run.results
 
+    @property
+    def channel_unit(self) -> str:
+        """The DUT's output unit (``V`` for ``output voltage``), as its raw channels carry it."""
+        from ..journal import OUTPUT_UNITS
+
+        out = self.record.dut.get("output", "voltage")
+        out = out[0] if isinstance(out, list) and out else out
+        return OUTPUT_UNITS.get(str(out), "output unit")
+
     def estimates_of(self, family: str) -> Iterator[EstimateData]:
         """Estimates whose procedure id starts with ``family`` (``noise.``)."""
         return (e for e in self.estimates if e.doc.procedure.startswith(family))

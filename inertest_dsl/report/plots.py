@@ -63,10 +63,10 @@ def readings_and_residuals(run: ReportData) -> Iterator[Figure]:
         if drawn >= MAX_ESTIMATE_FIGURES:
             return
         drawn += 1
-        yield _readings_figure(e)
+        yield _readings_figure(e, run.channel_unit)
 
 
-def _readings_figure(e: EstimateData) -> Figure:
+def _readings_figure(e: EstimateData, unit: str) -> Figure:
     plt = _plt()
     cols = channel_columns(e.rows)
     n = len(e.rows)
@@ -77,7 +77,7 @@ def _readings_figure(e: EstimateData) -> Figure:
         y = np.array([r.get(c, np.nan) for r in e.rows], float)
         u = np.array([r.get(f"{c}_u", 0.0) for r in e.rows], float)
         ax1.errorbar(x, y, yerr=2 * np.nan_to_num(u), fmt="o", ms=3, capsize=2, label=c)
-    ax1.set_ylabel("channel mean (output unit)")
+    ax1.set_ylabel(f"channel mean [{unit}]")
     if cols:
         ax1.legend(fontsize=7, ncols=min(len(cols), 6), loc="best")
     if res.size and res.size % n == 0:
@@ -89,7 +89,7 @@ def _readings_figure(e: EstimateData) -> Figure:
         if m > 1:
             ax2.legend(fontsize=7, ncols=min(m, 6), loc="best")
         ax2.axhline(0.0, color="k", lw=0.6)
-        ax2.set_ylabel("residual (output unit)")
+        ax2.set_ylabel(f"residual [{unit}]")
     elif res.size:
         ax2.plot(np.arange(1, res.size + 1), res, "o-", ms=3, lw=0.8)
         ax2.set_ylabel("residual")
@@ -274,7 +274,8 @@ def noise_from_raw(run: ReportData) -> Iterator[Figure]:
                 if tau.size:
                     yield _plot_curve(f"{ch} (from the raw record)",
                                       {"kind": "allan", "x": tau, "y": sig, "x_label": "tau [s]",
-                                       "y_label": "Allan deviation (output unit)"}, e.key)
+                                       "y_label": f"Allan deviation [{run.channel_unit}]"},
+                                      e.key)
                 from scipy.signal import welch
 
                 f, p = welch(x, fs=1.0 / dt, nperseg=min(1024, x.size))
@@ -282,4 +283,4 @@ def noise_from_raw(run: ReportData) -> Iterator[Figure]:
                 yield _plot_curve(f"{ch} (from the raw record)",
                                   {"kind": "psd", "x": f[keep], "y": p[keep],
                                    "x_label": "frequency [Hz]",
-                                   "y_label": "PSD (output unit^2/Hz)"}, e.key)
+                                   "y_label": f"PSD [{run.channel_unit}^2/Hz]"}, e.key)

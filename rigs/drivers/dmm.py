@@ -1,6 +1,6 @@
 """Keysight 34465A/34470A (and other SCPI DMMs through a dialect) as an ``Acquirer``.
 
-Timed capture per QCoDeS (protocols.md §3): ``TRIG:SOUR BUS``, ``TRIG:COUN 1``,
+Timed capture as QCoDeS does it: ``TRIG:SOUR BUS``, ``TRIG:COUN 1``,
 ``SAMP:SOUR TIM``, ``SAMP:TIM dt``, ``SAMP:COUN N``, ``INIT``, ``*TRG``, ``FETC?``. The
 host stamps t0 at ``*TRG`` on the run clock; sample k is at t0 + k·dt. Errors are read from
 ``SYST:ERR?`` after configuration (``DeviceFault``); ``FETC?`` waits for the capture, so

@@ -1,6 +1,6 @@
 """Digital IMU output: Xsens MTi Xbus ``MTData2`` frames over UDP, as an ``Acquirer``.
 
-Frame (protocols.md §5): preamble ``0xFA``, bus id ``0xFF``, MID ``0x36``, LEN (``0xFF`` →
+Frame: preamble ``0xFA``, bus id ``0xFF``, MID ``0x36``, LEN (``0xFF`` →
 2-byte extended length), items ``{XDI u16, size u8, data}``, checksum such that the sum of
 all bytes after the preamble, checksum included, is 0 mod 256 (unverified). Payloads are
 big-endian: 0x1020 packet counter u16, 0x1060 SampleTimeFine u32 (10 kHz), 0x4020

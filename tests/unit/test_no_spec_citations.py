@@ -44,3 +44,31 @@ def test_the_pattern_finds_a_citation():
     assert SPEC.search("soak predicate of 01-equipment §11.4")
     assert SPEC.search("(conventions §5.4)") and SPEC.search("spec ``40-data-processing.md``")
     assert not SPEC.search("docs/execution.md")
+
+
+MD = re.compile(r"(?<![\w/.-])((?:[\w-]+/)*[\w-]+\.md)\b")
+SHIPPED = {p.relative_to(REPO).as_posix() for p in REPO.rglob("*.md")
+           if ".venv" not in p.parts and "_build" not in p.parts}
+
+
+def _resolves(name: str) -> bool:
+    return name in SHIPPED or any(s.endswith("/" + name) for s in SHIPPED)
+
+
+def test_every_cited_document_ships_with_the_repository():
+    """A string or a doc naming a ``.md`` file names one that is in the repository."""
+    hits = [f"{p.relative_to(REPO)}:{line}: {m}"
+            for pkg in ("inertest_dsl", "stdlib_procedures", "rigs", "bench")
+            for p in sorted((REPO / pkg).rglob("*.py"))
+            for line, s in _strings(p) for m in MD.findall(s) if not _resolves(m)]
+    docs = [REPO / "README.md", REPO / "grammar" / "README.md", *sorted((REPO / "docs").glob("*.md"))]
+    hits += [f"{d.relative_to(REPO)}:{n}: {m}" for d in docs
+             for n, text in enumerate(d.read_text(encoding="utf-8").splitlines(), 1)
+             for m in MD.findall(text) if not _resolves(m)]
+    assert not hits, "\n".join(hits)
+
+
+def test_the_md_pattern():
+    assert MD.findall("see docs/rig-files.md and (protocols.md §3)") == ["docs/rig-files.md",
+                                                                       "protocols.md"]
+    assert not _resolves("protocols.md") and _resolves("docs/language.md")

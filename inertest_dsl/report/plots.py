@@ -284,3 +284,35 @@ def noise_from_raw(run: ReportData) -> Iterator[Figure]:
                                   {"kind": "psd", "x": f[keep], "y": p[keep],
                                    "x_label": "frequency [Hz]",
                                    "y_label": f"PSD [{run.channel_unit}^2/Hz]"}, e.key)
+
+
+@register_figure("derived", order=15)
+def derived_inputs(run: ReportData) -> Iterator[Figure]:
+    """Per derived estimate (a thermal model ...): the inner results it fits against their index."""
+    for cmd, _ in run.commands():
+        if not isinstance(cmd, P.Derive):
+            continue
+        inner = [e for e in run.estimates
+                 if e.doc.target == cmd.source and isinstance(e.doc.index, float)]
+        if len(inner) < 2:
+            continue
+        names = [p.name for p in inner[0].doc.parameters
+                 if all(any(q.name == p.name for q in e.doc.parameters) for e in inner)][:4]
+        if not names:
+            continue
+        kelvin = inner[0].doc.index_unit == "K"
+        plt = _plt()
+        fig, axes = plt.subplots(len(names), 1, figsize=(7.0, 1.8 * len(names) + 0.6),
+                                 sharex=True, squeeze=False)
+        x = np.array([e.doc.index - (273.15 if kelvin else 0.0) for e in inner])
+        for ax, name in zip(axes[:, 0], names):
+            ps = [next(q for q in e.doc.parameters if q.name == name) for e in inner]
+            y = np.array([np.nan if q.value is None else q.value for q in ps])
+            u = np.array([0.0 if q.u is None else q.u for q in ps])
+            ax.errorbar(x, y, yerr=2 * u, fmt="o", ms=4, capsize=3)
+            ax.set_ylabel(f"{name} [{ps[0].unit}]", fontsize=7)
+        axes[-1][0].set_xlabel(f"{cmd.source} index [{'degC' if kelvin else 'SI'}]")
+        target = cmd.target if cmd.index is None else f"{cmd.target}[{cmd.index}]"
+        yield Figure(title=f"Inner results of {target} ({cmd.estimator})", svg=svg(fig),
+                     caption=f"The {len(inner)} results of {cmd.source} that {cmd.estimator} "
+                             "fits, with k=2 bars.", section=target)

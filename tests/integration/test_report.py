@@ -193,3 +193,8 @@ def test_the_report_renders_in_headless_chromium(demo_run, tmp_path):
     assert not broken and not errors, (broken, errors)
     assert banner.startswith("SIMULATED")
     assert shot.stat().st_size > 50_000
+    # --pdf prints the same file with the installed Chromium
+    pdf = tmp_path / "protocol.pdf"
+    assert main(["report", str(demo_run), "-o", str(tmp_path / "protocol.html"), "--pdf",
+                 str(pdf), "--no-figures"]) == 0
+    assert pdf.read_bytes()[:5] == b"%PDF-" and pdf.stat().st_size > 20_000

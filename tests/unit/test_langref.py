@@ -4,21 +4,28 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
 from inertest_dsl import langref
 
 REPO = Path(__file__).resolve().parents[2]
 
 
-def test_language_reference_is_in_sync_with_the_code():
+@pytest.fixture(scope="module")
+def rendered() -> str:
+    return langref.render()
+
+
+def test_language_reference_is_in_sync_with_the_code(rendered):
     text = (REPO / "docs" / "language.md").read_text(encoding="utf-8")
-    assert text == langref.render(), \
+    assert text == rendered, \
         "docs/language.md is stale: python -m inertest_dsl.langref > docs/language.md"
 
 
-def test_every_emitted_code_is_listed_with_an_example_or_its_message():
+def test_every_emitted_code_is_listed_with_an_example_or_its_message(rendered):
     uses = langref.code_uses()
     assert {"E102", "E201", "E272", "W264"} <= set(uses)  # parse table, calls, warnings
-    text = langref.render()
+    text = rendered
     for code in uses:
         assert f"| {code} |" in text and f"### {code}\n" in text
     sample = langref.sample_for("E272")

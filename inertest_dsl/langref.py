@@ -171,7 +171,11 @@ def example(code: str, path: Path) -> str | None:
         rig = (path.parent / m.group(1)).resolve() if m else REPO / "examples/rigs/virtual.toml"
         diags = check_source(src, load_rig(rig)).sink.errors
     hits = [d for d in diags if d.code == code]
-    return min(hits, key=lambda d: (d.span.line, d.span.column)).render() if hits else None
+    if not hits:
+        return None
+    # the rig file's absolute path is the checkout's: the reference shows it from the repo root
+    return min(hits, key=lambda d: (d.span.line, d.span.column)).render() \
+        .replace(str(REPO) + "/", "")
 
 
 def _types() -> str:

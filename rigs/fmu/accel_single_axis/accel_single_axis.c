@@ -14,6 +14,7 @@
 #include "fmu_common.h"
 #include "noise.h"
 #include "dyn2.h"
+#include "accel_vibration.h"
 
 typedef struct {
     Rng rng;
@@ -25,6 +26,7 @@ typedef struct {
     int powered;
     int damaged;
     double v_int, v_err;   /* delta_v_pulses: integrated velocity and its last white error */
+    VibState vib;          /* shaker and acoustic inputs (accel_vibration.c) */
 } State;
 
 size_t model_state_size(void) { return sizeof(State); }
@@ -69,6 +71,19 @@ static double inputs(Instance *m, double x[4], double *ai_out) {
     return RV(ang_acc_sens) * dot3(no, wd) + RV(anisoinertia) * dot3(ni, w) * dot3(np, w);
 }
 
+/* shaker / acoustic excitation over the step (accel_vibration.c): adds its part to *q; a
+ * vibration peak above damage_level damages the part like a static over-range */
+static int shaker_acoustic(Instance *m, State *s, const double x[4], double h, double t_end,
+                           double *q) {
+    double y[4];
+    for (int k = 0; k < 4; k++) y[k] = s->x[k] + s->filt[k].e;
+    if (!(IV(dyn_model) != 0 && RV(f0) > 0.0)) for (int k = 0; k < 4; k++) y[k] = x[k];
+    if (!vib_step(&s->vib, m, dfun, x, y, h, t_end)) return 0;
+    *q += s->vib.q_end;
+    if (RV(damage_level) > 0.0 && s->vib.peak_ai > RV(damage_level)) s->damaged = 1;
+    return 1;
+}
+
 static double poly_tc(double dT, double c1, double c2, double c3, double below, double above) {
     return c1 * dT + c2 * dT * dT + c3 * dT * dT * dT + (dT < 0.0 ? below : above) * dT;
 }
@@ -95,16 +110,19 @@ static void evaluate(Instance *m, double h, double t_end) {
     int dyn = IV(dyn_model) != 0 && RV(f0) > 0.0;
     int nl_after = IV(nl_placement) == 1;
     int n_before = IV(noise_placement) == 1;
-    double w0 = 2.0 * FMU_PI * RV(f0), q;
+    double w0 = 2.0 * FMU_PI * RV(f0), q, q_mean;
     if (!nl_after) {
         double dval = dfun(m, x[0], x[1], x[2], x[3]) + extra + (n_before ? n : 0.0);
         if (dyn) {
             dyn2_retarget(&s->filt[0], s->x[0], dval);
+            Dyn2 before = s->filt[0];
             dyn2_step(&s->filt[0], w0, RV(xi), h);
+            q_mean = vib_static_mean(before, s->filt[0], dval, w0, RV(xi), h, 1);
             s->x[0] = dval;
             q = dval + s->filt[0].e;
         } else {
             q = dval;
+            q_mean = dval;
         }
     } else {
         double y[4];
@@ -119,12 +137,15 @@ static void evaluate(Instance *m, double h, double t_end) {
             }
         }
         q = dfun(m, y[0], y[1], y[2], y[3]) + extra + (n_before ? n : 0.0);
+        q_mean = q;
     }
+    int vib_on = shaker_acoustic(m, s, x, h, t_end, &q);
     RV(q_ind) = q;
 
     double y = n_before ? q : q + n;
     int sat = 0;
     if (RV(range) > 0.0 && fabs(y) > RV(range)) { y = copysign(RV(range), y); sat = 1; }
+    if (vib_on && RV(range) > 0.0 && fabs(y) + s->vib.peak_q > RV(range)) sat = 1;
 
     const double dT = s->T_inst - RV(T_H);
     const double B[3] = {RV(B_b_x), RV(B_b_y), RV(B_b_z)};
@@ -149,6 +170,7 @@ static void evaluate(Instance *m, double h, double t_end) {
         rel += RV(supply_sens_sf_rel) * (Vs - RV(V_nom));
     }
     double u = u0 + k1 * rel * y;
+    vib_outputs(&s->vib, m, u0, k1 * rel, q_mean, n_before ? 0.0 : n, h, t_end, on);
     if (RV(u_max) > RV(u_min)) {
         if (u > RV(u_max)) { u = RV(u_max); sat = 1; }
         if (u < RV(u_min)) { u = RV(u_min); sat = 1; }
@@ -180,6 +202,7 @@ int model_init(Instance *m) {
     noise_init(&s->n, &s->rng, RV(allan_N), RV(allan_B), RV(allan_tau_B), RV(allan_K), RV(allan_R));
     s->T_inst = RV(T_case);
     s->powered = 0;
+    vib_init(&s->vib, m);
     /* filters start in steady state at the initial inputs */
     double x[4], ai;
     double extra = inputs(m, x, &ai);

@@ -23,6 +23,10 @@
     <Unit name="rad/s"><BaseUnit rad="1" s="-1"/></Unit>
     <Unit name="rad/s2"><BaseUnit rad="1" s="-2"/></Unit>
     <Unit name="s"><BaseUnit s="1"/></Unit>
+    <Unit name="1/s"><BaseUnit s="-1"/></Unit>
+    <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/></Unit>
+    <Unit name="m2"><BaseUnit m="2"/></Unit>
+    <Unit name="kg"><BaseUnit kg="1"/></Unit>
   </UnitDefinitions>
   <LogCategories>
     <Category name="logStatusError"/>
@@ -410,6 +414,210 @@
     <ScalarVariable name="q_ind" valueReference="94" causality="output" variability="continuous" description="indicated acceleration before noise">
       <Real unit="m/s2"/>
     </ScalarVariable>
+    <!-- index 96 -->
+    <ScalarVariable name="vib_kind" valueReference="95" causality="input" variability="discrete" description="shaker excitation: 0 off, 1 sine or log sweep, 2 random, 3 half-sine, 4 terminal-peak sawtooth, 5 trapezoid shock">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <!-- index 97 -->
+    <ScalarVariable name="vib_t0" valueReference="96" causality="input" variability="continuous" description="start time of the excitation (phase zero, sweep start, pulse start)">
+      <Real unit="s" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 98 -->
+    <ScalarVariable name="vib_freq" valueReference="97" causality="input" variability="continuous" description="dwell frequency or log-sweep start frequency">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 99 -->
+    <ScalarVariable name="vib_sweep_k" valueReference="98" causality="input" variability="continuous" description="log sweep rate k: f = vib_freq exp(k (t - vib_t0)); 0 for a dwell">
+      <Real unit="1/s" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 100 -->
+    <ScalarVariable name="vib_amp" valueReference="99" causality="input" variability="continuous" description="true table acceleration at the control point: peak (sine, shock) or rms (random)">
+      <Real unit="m/s2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 101 -->
+    <ScalarVariable name="vib_dir_b_x" valueReference="100" causality="input" variability="continuous" description="shaker axis in body axes, x">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 102 -->
+    <ScalarVariable name="vib_dir_b_y" valueReference="101" causality="input" variability="continuous" description="shaker axis in body axes, y">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 103 -->
+    <ScalarVariable name="vib_dir_b_z" valueReference="102" causality="input" variability="continuous" description="shaker axis in body axes, z">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 104 -->
+    <ScalarVariable name="vib_cross_b_x" valueReference="103" causality="input" variability="continuous" description="in-phase transverse acceleration per unit axial, body axes, x">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 105 -->
+    <ScalarVariable name="vib_cross_b_y" valueReference="104" causality="input" variability="continuous" description="in-phase transverse acceleration per unit axial, body axes, y">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 106 -->
+    <ScalarVariable name="vib_cross_b_z" valueReference="105" causality="input" variability="continuous" description="in-phase transverse acceleration per unit axial, body axes, z">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 107 -->
+    <ScalarVariable name="vib_fix_fn" valueReference="106" causality="input" variability="continuous" description="fixture resonance between table and DUT (0: rigid)">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 108 -->
+    <ScalarVariable name="vib_fix_q" valueReference="107" causality="input" variability="continuous" description="fixture resonance quality factor">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 109 -->
+    <ScalarVariable name="vib_ctrl_gain" valueReference="108" causality="input" variability="continuous" description="control channel: measured over true level">
+      <Real start="1.0"/>
+    </ScalarVariable>
+    <!-- index 110 -->
+    <ScalarVariable name="vib_ctrl_phase" valueReference="109" causality="input" variability="continuous" description="control channel phase error">
+      <Real unit="rad" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 111 -->
+    <ScalarVariable name="vib_ctrl_noise" valueReference="110" causality="input" variability="continuous" description="control channel noise density, (m/s2)/sqrt(Hz)">
+      <Real unit="m/s2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 112 -->
+    <ScalarVariable name="vib_pulse_T" valueReference="111" causality="input" variability="continuous" description="shock pulse duration">
+      <Real unit="s" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 113 -->
+    <ScalarVariable name="vib_psd_n" valueReference="112" causality="input" variability="discrete" description="random: number of PSD breakpoints (0: flat between vib_band_lo and vib_band_hi)">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <!-- index 114 -->
+    <ScalarVariable name="vib_psd_f_1" valueReference="113" causality="input" variability="continuous" description="random: PSD breakpoint frequency 1">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 115 -->
+    <ScalarVariable name="vib_psd_S_1" valueReference="114" causality="input" variability="continuous" description="random: one-sided PSD at breakpoint 1, (m/s2)^2/Hz (shape; scaled to vib_amp rms)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 116 -->
+    <ScalarVariable name="vib_psd_f_2" valueReference="115" causality="input" variability="continuous" description="random: PSD breakpoint frequency 2">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 117 -->
+    <ScalarVariable name="vib_psd_S_2" valueReference="116" causality="input" variability="continuous" description="random: one-sided PSD at breakpoint 2, (m/s2)^2/Hz (shape; scaled to vib_amp rms)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 118 -->
+    <ScalarVariable name="vib_psd_f_3" valueReference="117" causality="input" variability="continuous" description="random: PSD breakpoint frequency 3">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 119 -->
+    <ScalarVariable name="vib_psd_S_3" valueReference="118" causality="input" variability="continuous" description="random: one-sided PSD at breakpoint 3, (m/s2)^2/Hz (shape; scaled to vib_amp rms)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 120 -->
+    <ScalarVariable name="vib_psd_f_4" valueReference="119" causality="input" variability="continuous" description="random: PSD breakpoint frequency 4">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 121 -->
+    <ScalarVariable name="vib_psd_S_4" valueReference="120" causality="input" variability="continuous" description="random: one-sided PSD at breakpoint 4, (m/s2)^2/Hz (shape; scaled to vib_amp rms)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 122 -->
+    <ScalarVariable name="vib_psd_f_5" valueReference="121" causality="input" variability="continuous" description="random: PSD breakpoint frequency 5">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 123 -->
+    <ScalarVariable name="vib_psd_S_5" valueReference="122" causality="input" variability="continuous" description="random: one-sided PSD at breakpoint 5, (m/s2)^2/Hz (shape; scaled to vib_amp rms)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 124 -->
+    <ScalarVariable name="vib_psd_f_6" valueReference="123" causality="input" variability="continuous" description="random: PSD breakpoint frequency 6">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 125 -->
+    <ScalarVariable name="vib_psd_S_6" valueReference="124" causality="input" variability="continuous" description="random: one-sided PSD at breakpoint 6, (m/s2)^2/Hz (shape; scaled to vib_amp rms)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 126 -->
+    <ScalarVariable name="vib_band_lo" valueReference="125" causality="input" variability="continuous" description="random: lower band edge of a flat PSD">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 127 -->
+    <ScalarVariable name="vib_band_hi" valueReference="126" causality="input" variability="continuous" description="random: upper band edge of a flat PSD">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 128 -->
+    <ScalarVariable name="ac_kind" valueReference="127" causality="input" variability="discrete" description="acoustic input: 0 off, 1 band noise, 2 decaying tone">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <!-- index 129 -->
+    <ScalarVariable name="ac_p" valueReference="128" causality="input" variability="continuous" description="acoustic pressure P = P_min 10^(L/20) at the DUT (rms)">
+      <Real unit="Pa" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 130 -->
+    <ScalarVariable name="ac_f_lo" valueReference="129" causality="input" variability="continuous" description="acoustic band lower edge">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 131 -->
+    <ScalarVariable name="ac_f_hi" valueReference="130" causality="input" variability="continuous" description="acoustic band upper edge">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 132 -->
+    <ScalarVariable name="ac_slope" valueReference="131" causality="input" variability="continuous" description="acoustic PSD exponent (0 white, -1 pink)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 133 -->
+    <ScalarVariable name="ac_tone_f" valueReference="132" causality="input" variability="continuous" description="acoustic tone frequency">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 134 -->
+    <ScalarVariable name="ac_tone_decay" valueReference="133" causality="input" variability="continuous" description="acoustic tone decay rate alpha">
+      <Real unit="1/s" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 135 -->
+    <ScalarVariable name="ac_tone_phase" valueReference="134" causality="input" variability="continuous" description="acoustic tone phase beta">
+      <Real unit="rad" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 136 -->
+    <ScalarVariable name="ac_t0" valueReference="135" causality="input" variability="continuous" description="acoustic start time">
+      <Real unit="s" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 137 -->
+    <ScalarVariable name="delay" valueReference="136" causality="parameter" variability="fixed" initial="exact" description="measurement delay tau_d of the vibration response (ADC, filter, processing)">
+      <Real unit="s" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 138 -->
+    <ScalarVariable name="acoustic_area" valueReference="137" causality="parameter" variability="fixed" initial="exact" description="exposed surface S for the acoustic equivalent acceleration">
+      <Real unit="m2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 139 -->
+    <ScalarVariable name="acoustic_mass" valueReference="138" causality="parameter" variability="fixed" initial="exact" description="instrument mass m for the acoustic equivalent acceleration">
+      <Real unit="kg" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 140 -->
+    <ScalarVariable name="acoustic_peak_factor" valueReference="139" causality="parameter" variability="fixed" initial="exact" description="tone peak = sqrt(2) S P / m instead of the textbook's S P / m">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <!-- index 141 -->
+    <ScalarVariable name="u_mean" valueReference="140" causality="output" variability="continuous" description="output averaged over the step (integrating channel, before clipping)">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 142 -->
+    <ScalarVariable name="u_dre" valueReference="141" causality="output" variability="continuous" description="tracking-filter phasor of u at the drive frequency, real part (output units)">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 143 -->
+    <ScalarVariable name="u_dim" valueReference="142" causality="output" variability="continuous" description="tracking-filter phasor of u at the drive frequency, imaginary part">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 144 -->
+    <ScalarVariable name="u_ctrl_re" valueReference="143" causality="output" variability="continuous" description="control accelerometer phasor (sine) or rms (random), real part">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- index 145 -->
+    <ScalarVariable name="u_ctrl_im" valueReference="144" causality="output" variability="continuous" description="control accelerometer phasor, imaginary part">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- index 146 -->
+    <ScalarVariable name="u_freq" valueReference="145" causality="output" variability="continuous" description="drive frequency of the tracking filter">
+      <Real unit="Hz"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -417,12 +625,24 @@
       <Unknown index="93"/>
       <Unknown index="94"/>
       <Unknown index="95"/>
+      <Unknown index="141"/>
+      <Unknown index="142"/>
+      <Unknown index="143"/>
+      <Unknown index="144"/>
+      <Unknown index="145"/>
+      <Unknown index="146"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="92"/>
       <Unknown index="93"/>
       <Unknown index="94"/>
       <Unknown index="95"/>
+      <Unknown index="141"/>
+      <Unknown index="142"/>
+      <Unknown index="143"/>
+      <Unknown index="144"/>
+      <Unknown index="145"/>
+      <Unknown index="146"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,0 +1,38 @@
+/* Shaker and acoustic inputs of the accelerometer model (10-accelerometers §1.7, §1.9, §3E):
+ * the excitation the rig forwards from the shaker / acoustic FMUs is synthesised and integrated
+ * here, sub-stepped inside one doStep (common/vib.h). Every input defaults to "off": a model
+ * that never sees an excitation runs none of this code and its outputs are unchanged. */
+#ifndef ACCEL_VIBRATION_H
+#define ACCEL_VIBRATION_H
+
+#include "fmu_common.h"
+#include "vib.h"
+
+typedef double (*DFun)(Instance *m, double aie, double ai, double ap, double ao);
+
+typedef struct {
+    Rng rng;
+    ExactPath ex;          /* sine / sweep / acoustic tone */
+    Dyn2 fr;               /* sampled path: random / shock / acoustic band noise */
+    double xr;
+    Lines lv, la;          /* random vibration lines, acoustic lines */
+    double lv_t0, la_t0;
+    int lv_kind, la_kind, used;
+    double q_end, q_mean;  /* addition to q at the step end, and its mean over the step */
+    cplx phasor;           /* tracking-filter phasor of q at the drive frequency */
+    double peak_ai;        /* peak |a_i| over the step (damage) and of q (saturation) */
+    double peak_q;
+} VibState;
+
+void vib_init(VibState *v, Instance *m);
+/* advance over [t_end - h, t_end]; x: static projections (a_ie, a_i, a_p, a_o) of the step,
+ * y: the filtered ones (nl after dynamics); returns nonzero when anything was integrated */
+int vib_step(VibState *v, Instance *m, DFun d, const double x[4], const double y[4],
+             double h, double t_end);
+/* mean of the static ZOH path over a step from (e0, ed0) to f (input x held) */
+double vib_static_mean(Dyn2 before, Dyn2 after, double x, double w, double xi, double h, int dyn);
+/* the new outputs: step mean of u, DUT and control phasors, drive frequency */
+void vib_outputs(VibState *v, Instance *m, double u0, double k1rel, double q_mean_static,
+                 double n, double h, double t_end, int on);
+
+#endif

@@ -94,6 +94,8 @@ ENVELOPE_KEYS: dict[str, EnvelopeKey] = {k.name: k for k in (
     EnvelopeKey("frequency", "frequency", "range"),
     EnvelopeKey("force", "force", "max"),
     EnvelopeKey("displacement", "length", "max"),
+    EnvelopeKey("velocity", "velocity", "max"),
+    EnvelopeKey("moving_mass", "mass", "max"),
     EnvelopeKey("field", "magnetic_field", "max"),
     EnvelopeKey("level", "sound_level", "max"),
     EnvelopeKey("sample_rate", "frequency", "max"),
@@ -203,7 +205,7 @@ class DeviceKind:
 
 
 _POS_ENV = ("angle", "rate", "accel", "angle_accuracy")
-_SHAKE_ENV = ("frequency", "acceleration", "force", "displacement")
+_SHAKE_ENV = ("frequency", "acceleration", "force", "displacement", "velocity", "moving_mass")
 _TABLE_VERBS = ("move", "rate", "stop")
 _TABLE_PARAMS = ("rotary_axis", "positioner", "rate_axis")
 _EXCITE = ("sine", "sweep", "random", "shock", "off")

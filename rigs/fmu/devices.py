@@ -145,7 +145,8 @@ class FmuInstrument:
                  fmu: FmuInstance, fs: float) -> None:
         self.rig, self.id, self.device, self.model, self.fmu, self.fs = rig, dev_id, device, model, fmu, fs
         if model == "accel_single_axis":
-            self._names = ["u"]
+            # the vibration channels (u_mean, u_dre, ...) only when the rig file lists them
+            self._names = [c for c in device.channels if c == "u" or c.startswith("u_")] or ["u"]
             self.set_inputs = fmu.setter("f_ref_b_x", "f_ref_b_y", "f_ref_b_z", "omega_b_x",
                                          "omega_b_y", "omega_b_z")
             self.set_temp = fmu.setter("T_case")
@@ -155,6 +156,17 @@ class FmuInstrument:
             self.set_temp = fmu.setter("T")
         self.read = fmu.getter(*self._names)
         self.read_T = fmu.getter("T_sensor") if model == "accel_single_axis" else None
+        self._extra_names = frozenset(fmu.variables())
+        self._extra_last: dict = {}
+
+    def set_extra(self, values: dict) -> None:
+        """Exciter inputs (field, supply, extra acceleration) the model has; unchanged ones
+        are not sent again."""
+        new = {k: v for k, v in values.items()
+               if k in self._extra_names and self._extra_last.get(k) != v}
+        if new:
+            self.fmu.set(**new)
+            self._extra_last.update(new)
 
     def channels(self) -> Sequence[str]:
         return list(self._names)

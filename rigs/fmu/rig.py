@@ -21,7 +21,9 @@ from inertest_dsl.errors import ConfigError, RigError
 from inertest_dsl.rig import SampleBlock
 from inertest_dsl.rigfile import Device, RigFile
 
+from . import vibration  # noqa: F401 - registers the shaker and acoustic exciters
 from .devices import FmuChamber, FmuInstrument, FmuPositioner, RoleChannel, VirtualClock
+from .exciters import EXCITERS, FmuExciter, make_exciter
 from .slave import FmuInstance, check_names
 from .truth import expected_value, load_truth
 from .window import acquire_window
@@ -62,6 +64,7 @@ class FmuRig:
         self.positioners: dict[str, FmuPositioner] = {}
         self.chambers: dict[str, FmuChamber] = {}
         self.instruments: dict[str, FmuInstrument] = {}
+        self.exciters: dict[str, FmuExciter] = {}
         self.instances: list[FmuInstance] = []
         self.unopened: set[str] = set()  # FMU-bound devices this run's plan does not use
         self.truth: dict[str, dict[str, Any]] = {}
@@ -104,6 +107,16 @@ class FmuRig:
                     start.setdefault(f"par_accel_max_{k}", dev.envelope["accel"])
         elif model == "climatic_chamber":
             start.setdefault("par_rng_seed", self.seed * 1000 + i)
+        elif model in EXCITERS:
+            start = {k: v for k, v in start.items() if not isinstance(v, str)}  # psd_* profiles
+            if truth and dev_id in truth:  # equipment truth
+                check_names(model, truth[dev_id].keys(), source="truth")
+                start.update(truth[dev_id])
+                self.truth[dev_id] = dict(truth[dev_id])
+            self.injected[dev_id] = dict(start)
+            self.exciters[dev_id] = make_exciter(self, dev_id, dev, model, start,
+                                                 self.seed * 1000 + i)
+            return
         elif model in DUT_MODELS:
             tr: dict[str, Any] = {}
             path = truth_file or dev.truth
@@ -120,9 +133,9 @@ class FmuRig:
                 T0 = next(iter(self.chambers.values())).true_out()
                 start.setdefault("T_case" if model == "accel_single_axis" else "T", T0)
         else:
+            known = ", ".join(["positioner", "climatic_chamber", *EXCITERS, *sorted(DUT_MODELS)])
             raise ConfigError(f"{self.rigfile.path}: devices.{dev_id}.fmu: unknown model "
-                              f"'{model}' (models: positioner, climatic_chamber, "
-                              f"accel_single_axis, imu_triads)")
+                              f"'{model}' (models: {known})")
         fmu = FmuInstance(model, start, dev_id)
         self.instances.append(fmu)
         if model == "positioner":
@@ -141,7 +154,7 @@ class FmuRig:
                            command="device")
         dev_id = target[0]
         sel = target[1] if len(target) > 1 else None
-        for table in (self.positioners, self.chambers):
+        for table in (self.positioners, self.chambers, self.exciters):
             if dev_id in table:
                 return table[dev_id]
         if dev_id in self.instruments:
@@ -194,7 +207,8 @@ class FmuRig:
     def safe_state(self) -> None:
         """Positioners to rest, then chambers to standby; every device is attempted."""
         errors = []
-        for dev_id, dev in [*self.positioners.items(), *self.chambers.items()]:
+        for dev_id, dev in [*self.exciters.items(), *self.positioners.items(),
+                            *self.chambers.items()]:
             try:
                 dev.safe_state()
             except Exception as e:  # noqa: BLE001 - the other devices must still be made safe
@@ -241,6 +255,13 @@ class FmuRig:
             pos.state[None, :, 0] + angles_offset
         return K.pose_batch(pos.axes, angs, pos.state[:, 1], self.C_b_p, g, lat, self._tilt(pos))
 
+    def body_attitude(self) -> np.ndarray:
+        """C_b^l of the DUT now (true pose)."""
+        pos = self.positioners.get(self.mount_role or "")
+        if pos is None:
+            return self.C_b_p
+        return K.chain(pos.axes, list(pos.state[:, 0]), self.C_b_p, self._tilt(pos))
+
     def _tilt(self, pos: FmuPositioner) -> np.ndarray:
         p = pos.device.parameters
         tx, ty = float(p.get("par_tilt_x", 0.0)), float(p.get("par_tilt_y", 0.0))
@@ -264,13 +285,20 @@ class FmuRig:
             return
         f, w = self._pose()
         T = self._dut_temperature()
-        key = (id(f), T)
+        key = (id(f), T, tuple(e.version for e in self.exciters.values()))
         if key == self._inputs_key:
             return
         self._inputs_key = key
+        extra: dict[str, Any] = {}
+        if self.exciters:
+            C_b_l = self.body_attitude()
+            for e in self.exciters.values():
+                extra.update(e.dut_inputs(C_b_l))
         for inst in self.instruments.values():
             inst.set_inputs(*f[0], *w[0])
             inst.set_temp(T)
+            if extra:
+                inst.set_extra(extra)
 
     # ------------------------------------------------------------ time
     def _step_equipment(self, h: float) -> None:
@@ -280,7 +308,10 @@ class FmuRig:
         for c in self.chambers.values():
             c.fmu.do_step(self.t, h)
             c.refresh()
-        self.steps += len(self.positioners) + len(self.chambers)
+        for e in self.exciters.values():
+            e.fmu.do_step(self.t, h)
+            e.refresh()
+        self.steps += len(self.positioners) + len(self.chambers) + len(self.exciters)
 
     def advance(self, dt: float, h_max: float = COARSE_STEP) -> None:
         end = self.t + dt

@@ -188,14 +188,13 @@ static void sampled_step(VibState *v, Instance *m, DFun d, const double x[4], do
                         RV(vib_psd_S_5), RV(vib_psd_S_6)};
         int np = IV(vib_psd_n) < 0 ? 0 : (IV(vib_psd_n) > 6 ? 6 : IV(vib_psd_n));
         double lo = np > 0 ? bf[0] : RV(vib_band_lo), hi = np > 0 ? bf[np - 1] : RV(vib_band_hi);
-        lines_init(&v->lv, &v->rng, lo, hi, np, bf, bs, 0.0, RV(vib_amp));
+        lines_init(&v->lv, &v->rng, lo, hi, np, bf, bs, 0.0, 1.0);
         v->lv_t0 = RV(vib_t0);
     }
     v->lv_kind = kind;
     if (acn && (v->la_kind != 1 || v->la_t0 != RV(ac_t0))) {
         double S = RV(acoustic_mass) > 0.0 ? RV(acoustic_area) / RV(acoustic_mass) : 0.0;
-        lines_init(&v->la, &v->rng, RV(ac_f_lo), RV(ac_f_hi), 0, NULL, NULL, RV(ac_slope),
-                   S * RV(ac_p));
+        lines_init(&v->la, &v->rng, RV(ac_f_lo), RV(ac_f_hi), 0, NULL, NULL, RV(ac_slope), S);
         v->la_t0 = RV(ac_t0);
     }
     v->la_kind = IV(ac_kind);
@@ -217,7 +216,7 @@ static void sampled_step(VibState *v, Instance *m, DFun d, const double x[4], do
     double tm0 = t0s + 0.5 * dt;
     if (rnd && v->lv.n) {
         for (int i = 0; i < v->lv.n; i++) {
-            proj(m, v->lv.amp[i] * fixture_T(m, v->lv.f[i]), P[i]);
+            proj(m, RV(vib_amp) * v->lv.amp[i] * fixture_T(m, v->lv.f[i]), P[i]);
             double w = 2.0 * FMU_PI * v->lv.f[i], th = w * (tm0 - RV(vib_t0)) + v->lv.ph[i];
             c[i] = cos(th); s[i] = sin(th); cr[i] = cos(w * dt); sr[i] = sin(w * dt);
         }
@@ -261,7 +260,7 @@ static void sampled_step(VibState *v, Instance *m, DFun d, const double x[4], do
                     sa[i] = sa[i] * car[i] + ca[i] * sar[i];
                     ca[i] = cn;
                 }
-                r += sum;
+                r += RV(ac_p) * sum;
             }
         }
         if (dyn) {

@@ -1,0 +1,280 @@
+"""Shaker and acoustic exciters of the FMU rig, and what they feed the DUT models.
+
+:class:`FmuShaker` (Exciter over the ``shaker`` FMU) and :class:`FmuAcoustic` (Exciter over the
+``acoustic_chamber`` FMU) turn ``sine``/``sweep``/``random``/``shock``/``level``/``off`` into FMU
+commands. The equipment FMUs resolve the controller, plant and limits to amplitudes; the time
+history at the DUT is synthesised inside the instrument FMU (``accel_single_axis``, sub-stepped in
+C), so the rig only forwards a compact description after each equipment step: the drive law, the
+true table level, the shaker axis in body axes (from the positioner pose: a vertical shaker
+vibrates along *up*, a slip table along its declared level-frame ``axis``), the transverse motion,
+the fixture resonance and the control-channel errors.
+
+A sine or sweep command returns when the controller reports the level reached (the shaker
+``sine_dwell`` semantics); a limit hit on the way is a :class:`RigError`, and the run's safe
+state switches the excitation off. Random profiles are device parameters
+``psd_<name> = "f1 S1, f2 S2, ..."`` (Hz, g^2/Hz, log-log interpolation).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Any, Mapping
+
+import numpy as np
+
+from inertest_dsl.errors import ConfigError, RigError
+from inertest_dsl.rigfile import Device
+
+from .exciters import FmuExciter, register_exciter
+from .slave import FmuInstance
+
+if TYPE_CHECKING:
+    from .rig import FmuRig
+
+LEVEL_TIMEOUT = 60.0  # s of virtual time for the controller to reach the level
+PSD_PREFIX = "psd_"  # device parameter psd_<name> = "f1 S1, f2 S2, ..." (Hz, g^2/Hz)
+G_N = 9.80665
+_MODE = {"sine": 1, "sweep": 2, "random": 3, "shock": 4}
+_SHOCK = {"half_sine": 3, "terminal_peak_sawtooth": 4, "sawtooth": 4, "trapezoid": 5}
+
+
+def parse_psd(text: str, where: str) -> list[tuple[float, float]]:
+    """``"20 0.01, 80 0.04, 2000 0.04"`` (Hz, g^2/Hz) -> [(Hz, (m/s^2)^2/Hz)], 2..6 points."""
+    pts = []
+    for item in text.split(","):
+        parts = item.split()
+        if len(parts) != 2:
+            raise ConfigError(f"{where}: expected 'frequency_Hz psd_g2_per_Hz' pairs separated "
+                              f"by commas, got {item.strip()!r}")
+        try:
+            f, s = float(parts[0]), float(parts[1])
+        except ValueError:
+            raise ConfigError(f"{where}: not a number in {item.strip()!r}") from None
+        if not (f > 0 and s > 0):
+            raise ConfigError(f"{where}: frequencies and PSD values must be positive")
+        pts.append((f, s * G_N ** 2))
+    if not 2 <= len(pts) <= 6 or any(b[0] <= a[0] for a, b in zip(pts, pts[1:])):
+        raise ConfigError(f"{where}: 2 to 6 breakpoints with increasing frequency")
+    return pts
+
+
+def psd_moments(pts: list[tuple[float, float]], n: int = 4000) -> tuple[float, float, float]:
+    """(a_rms, v_rms, x_rms) of a PSD with log-log interpolation between breakpoints."""
+    f = np.geomspace(pts[0][0], pts[-1][0], n)
+    lf, ls = np.log([p[0] for p in pts]), np.log([p[1] for p in pts])
+    S = np.exp(np.interp(np.log(f), lf, ls))
+    w = 2 * np.pi * f
+    return (float(np.sqrt(np.trapezoid(S, f))), float(np.sqrt(np.trapezoid(S / w ** 2, f))),
+            float(np.sqrt(np.trapezoid(S / w ** 4, f))))
+
+
+def random_rms(params: Mapping[str, Any], pts: list[tuple[float, float]]) -> float:
+    """The commanded rms of a random profile: its ``at`` level, or the profile's own rms."""
+    amp = params.get("amplitude")
+    if amp is None:
+        return psd_moments(pts)[0]
+    a = float(amp)
+    q = params.get("qualifier")
+    return a / 3.0 if q == "pk" else a / 6.0 if q == "pkpk" else a  # pk: the 3-sigma clip
+
+
+def _peak(params: Mapping[str, Any]) -> float:
+    a = float(params.get("amplitude") or 0.0)
+    q = params.get("qualifier")
+    return a * math.sqrt(2) if q == "rms" else a / 2 if q == "pkpk" else a
+
+
+@register_exciter("shaker")
+class FmuShaker(FmuExciter):
+    """Exciter over the ``shaker`` FMU (01-equipment §5): sine, sweep, random, shock."""
+
+    kinds = ("sine", "sweep", "random", "shock")
+    settle_timeout = LEVEL_TIMEOUT
+
+    def __init__(self, rig: "FmuRig", dev_id: str, device: Device, fmu: FmuInstance,
+                 start: Mapping[str, Any]) -> None:
+        self._read = fmu.getter("true_a", "meas_a", "cur_freq", "cross_1", "cross_2",
+                                "ctrl_gain", "sts_level_reached", "sts_alarm", "disp_pk",
+                                "vel_pk", "force_pk")
+        horizontal = device.spindle == "horizontal"
+        axis = np.array(device.axis if device.axis is not None else
+                        ((1.0, 0.0, 0.0) if horizontal else (0.0, 0.0, 1.0)), dtype=float)
+        self.axis_l = axis / np.linalg.norm(axis)
+        ref = np.array([0.0, 0.0, 1.0]) if abs(self.axis_l[2]) < 0.9 else np.array([0.0, 1.0, 0.0])
+        p1 = np.cross(self.axis_l, ref)
+        p1 /= np.linalg.norm(p1)
+        self.perp = (p1, np.cross(self.axis_l, p1))
+        self.cmd: dict[str, Any] = {"vib_kind": 0}
+        self.values: list[float] = []
+        self.log: list[dict[str, Any]] = []
+        super().__init__(rig, dev_id, device, fmu, start)
+
+    @classmethod
+    def start_values(cls, device: Device, seed: int) -> dict[str, Any]:
+        """Envelope limits as the model's limits (the controller holds the drive at them)."""
+        env = device.envelope
+        out: dict[str, Any] = {"par_rng_seed": seed}
+        for key, par in (("force", "par_F_max"), ("displacement", "par_x_max"),
+                         ("velocity", "par_v_max")):
+            if key in env:
+                out[par] = float(env[key])
+        return out
+
+    # ---------------------------------------------------------------- commands
+    def _command(self, kind: str, set_: dict[str, Any], dut: dict[str, Any],
+                 params: Mapping[str, Any]) -> None:
+        t0 = self.rig.t
+        self.fmu.set(cmd_mode=_MODE[kind], cmd_t0=t0, **set_)
+        self.cmd = {"vib_t0": t0, "vib_sweep_k": 0.0, "vib_psd_n": 0, "vib_pulse_T": 0.0,
+                    **dut}
+        self.version += 1
+        self.log.append({"t": t0, "kind": kind, **{k: v for k, v in params.items()
+                                                    if isinstance(v, (int, float, str))}})
+
+    def _sine(self, params: Mapping[str, Any]) -> None:
+        f = float(params["frequency"])
+        self._command("sine", {"cmd_freq": f, "cmd_level": _peak(params), "cmd_sweep_k": 0.0,
+                               "cmd_f_end": 0.0}, {"vib_kind": 1, "vib_freq": f}, params)
+        self._settle("sine: level")
+
+    def _sweep(self, params: Mapping[str, Any]) -> None:
+        f1, f2 = float(params["f_start"]), float(params["f_stop"])
+        k = math.log(2.0) * float(params["sweep_rate"]) * (1.0 if f2 >= f1 else -1.0)
+        self._command("sweep", {"cmd_freq": f1, "cmd_sweep_k": k, "cmd_f_end": f2,
+                                "cmd_level": _peak(params)},
+                      {"vib_kind": 1, "vib_freq": f1, "vib_sweep_k": k}, params)
+        self._settle("sweep: level")
+
+    def _random(self, params: Mapping[str, Any]) -> None:
+        name = str(params.get("profile", ""))
+        text = self.device.parameters.get(PSD_PREFIX + name)
+        if not isinstance(text, str):
+            raise RigError(f"{self.id}: no random profile '{name}' (declare "
+                           f"parameters.{PSD_PREFIX}{name} in the rig file)", rig="fmu",
+                           command="random", status="profile")
+        pts = parse_psd(text, f"devices.{self.id}.parameters.{PSD_PREFIX}{name}")
+        rms = random_rms(params, pts)
+        dut: dict[str, Any] = {"vib_kind": 2, "vib_psd_n": len(pts)}
+        for i, (f, s) in enumerate(pts, 1):
+            dut[f"vib_psd_f_{i}"], dut[f"vib_psd_S_{i}"] = f, s
+        self._command("random", {"cmd_level": rms, "cmd_freq": 0.0}, dut, params)
+        self.rig.advance(0.01, 0.01)
+
+    def _shock(self, params: Mapping[str, Any]) -> None:
+        shape = str(params.get("shape", "half_sine"))
+        if shape not in _SHOCK:
+            raise RigError(f"{self.id}: unknown shock shape '{shape}' (known: "
+                           f"{', '.join(sorted(_SHOCK))})", rig="fmu", command="shock",
+                           status="shape")
+        T = float(params["duration"])
+        self._command("shock", {"cmd_level": float(params["peak"]), "cmd_freq": 0.0},
+                      {"vib_kind": _SHOCK[shape], "vib_pulse_T": T}, params)
+        self.rig.advance(3.0 * T + 0.01, max(T, 1e-3))
+        self.off()
+
+    def settled(self) -> bool:
+        if len(self.values) > 7 and self.values[7]:
+            raise RigError(f"{self.id}: a shaker limit was reached (force, stroke, velocity or "
+                           f"amplifier) at {self.values[2]:.4g} Hz; level held at "
+                           f"{self.values[1]:.4g} m/s^2", rig="fmu", command="excite",
+                           status="limit")
+        return bool(self.values[6])
+
+    def off(self) -> None:
+        self.fmu.set(cmd_mode=0, cmd_level=0.0, cmd_t0=self.rig.t)
+        if self.cmd.get("vib_kind"):
+            _to_duts(self.rig, {"vib_kind": 0})
+        self.cmd = {"vib_kind": 0}
+        self.active = False
+        self.version += 1
+
+    # ---------------------------------------------------------------- rig side
+    def refresh(self) -> None:
+        v = list(self._read())
+        if not self.values or v[0] != self.values[0] or v[5] != self.values[5]:
+            self.version += 1
+        self.values = v
+
+    def dut_inputs(self, C_b_l: np.ndarray) -> dict[str, float]:
+        v: dict[str, Any] = {k: self.cmd.get(k, 0) for k in ("vib_kind", "vib_t0", "vib_freq",
+                                                            "vib_sweep_k", "vib_psd_n",
+                                                            "vib_pulse_T")}
+        if not v["vib_kind"]:
+            return {}  # another shaker of the rig may be driving the DUT
+        v.update({k: x for k, x in self.cmd.items() if k.startswith("vib_psd_")})
+        a_b = self.axis_l @ C_b_l
+        cr = (self.values[3] * self.perp[0] + self.values[4] * self.perp[1]) @ C_b_l
+        par = self.start
+        v.update(vib_amp=float(self.values[0]), vib_dir_b_x=float(a_b[0]),
+                 vib_dir_b_y=float(a_b[1]), vib_dir_b_z=float(a_b[2]),
+                 vib_cross_b_x=float(cr[0]), vib_cross_b_y=float(cr[1]),
+                 vib_cross_b_z=float(cr[2]), vib_fix_fn=float(par.get("par_fix_fn", 0.0)),
+                 vib_fix_q=float(par.get("par_fix_q", 0.0)),
+                 vib_ctrl_gain=float(self.values[5]),
+                 vib_ctrl_phase=float(par.get("par_ctrl_phase_error", 0.0)),
+                 vib_ctrl_noise=float(par.get("par_ctrl_noise", 0.0)))
+        return v
+
+    def status(self) -> dict[str, float]:
+        """Control level, frequency and the plant amplitudes (the controller's read-back)."""
+        names = ("true_a", "meas_a", "cur_freq", "cross_1", "cross_2", "ctrl_gain",
+                 "level_reached", "alarm", "disp_pk", "vel_pk", "force_pk")
+        return dict(zip(names, map(float, self.values)))
+
+
+@register_exciter("acoustic_chamber")
+class FmuAcoustic(FmuExciter):
+    """Exciter over the ``acoustic_chamber`` FMU (01-equipment §10): ``level`` and ``off``."""
+
+    kinds = ("level",)
+    settle_timeout = LEVEL_TIMEOUT
+
+    def __init__(self, rig: "FmuRig", dev_id: str, device: Device, fmu: FmuInstance,
+                 start: Mapping[str, Any]) -> None:
+        self._read = fmu.getter("true_p_rms", "meas_spl", "f_lo", "f_hi", "slope",
+                                "sts_spl_stable")
+        self.values: list[float] = []
+        self.t0 = 0.0
+        self.on = False
+        super().__init__(rig, dev_id, device, fmu, start)
+
+    def _level(self, params: Mapping[str, Any]) -> None:
+        self.fmu.set(cmd_spl=float(params["level"]))
+        self.t0, self.on = self.rig.t, True
+        self.version += 1
+        self._settle("level: spl_stable")
+
+    def off(self) -> None:
+        self.fmu.set(cmd_spl=0.0)
+        if self.on:
+            _to_duts(self.rig, {"ac_kind": 0})
+        self.on = self.active = False
+        self.version += 1
+
+    def settled(self) -> bool:
+        return bool(self.values[5])
+
+    def refresh(self) -> None:
+        v = list(self._read())
+        if not self.values or v[0] != self.values[0]:
+            self.version += 1
+        self.values = v
+
+    def dut_inputs(self, C_b_l: np.ndarray) -> dict[str, float]:
+        if not self.on:
+            return {}
+        return {"ac_kind": 1, "ac_p": float(self.values[0]),
+                "ac_f_lo": float(self.values[2]), "ac_f_hi": float(self.values[3]),
+                "ac_slope": float(self.values[4]), "ac_t0": self.t0}
+
+    def status(self) -> dict[str, float]:
+        return {"true_p_rms": float(self.values[0]), "meas_spl": float(self.values[1])}
+
+
+def _to_duts(rig: "FmuRig", values: dict[str, Any]) -> None:
+    """Switch an input of every DUT model off at once (the other exciters send nothing)."""
+    for inst in rig.instruments.values():
+        inst.set_extra(values)
+
+
+__all__ = ["FmuAcoustic", "FmuShaker", "parse_psd", "psd_moments", "random_rms"]

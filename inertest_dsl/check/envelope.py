@@ -15,6 +15,7 @@ from .. import plan as P
 from ..rigfile import RigFile
 from ..source import Span
 from ..units import display
+from . import envelope_vib
 from .roles import Binding
 
 
@@ -127,6 +128,8 @@ def excite(c: EnvelopeCheck, step: P.Excite) -> None:
     lvl = p.get("level")
     if isinstance(lvl, float) and "level" in env and lvl > env["level"]:
         c.limit("E209", "sound level", lvl, "sound_level", "level")
+    if step.kind in ("sine", "sweep", "random", "shock"):
+        envelope_vib.shaker(c, step)
 
 
 def record(c: EnvelopeCheck, step: P.Record) -> None:

@@ -22,7 +22,8 @@ from typing import TYPE_CHECKING, Any, Mapping
 
 import numpy as np
 
-from inertest_dsl.errors import ConfigError, RigError
+from inertest_dsl.errors import RigError
+from inertest_dsl.psd_profile import PSD_PREFIX, parse_psd, random_rms
 from inertest_dsl.rigfile import Device
 
 from .exciters import FmuExciter, register_exciter
@@ -32,50 +33,8 @@ if TYPE_CHECKING:
     from .rig import FmuRig
 
 LEVEL_TIMEOUT = 60.0  # s of virtual time for the controller to reach the level
-PSD_PREFIX = "psd_"  # device parameter psd_<name> = "f1 S1, f2 S2, ..." (Hz, g^2/Hz)
-G_N = 9.80665
 _MODE = {"sine": 1, "sweep": 2, "random": 3, "shock": 4}
 _SHOCK = {"half_sine": 3, "terminal_peak_sawtooth": 4, "sawtooth": 4, "trapezoid": 5}
-
-
-def parse_psd(text: str, where: str) -> list[tuple[float, float]]:
-    """``"20 0.01, 80 0.04, 2000 0.04"`` (Hz, g^2/Hz) -> [(Hz, (m/s^2)^2/Hz)], 2..6 points."""
-    pts = []
-    for item in text.split(","):
-        parts = item.split()
-        if len(parts) != 2:
-            raise ConfigError(f"{where}: expected 'frequency_Hz psd_g2_per_Hz' pairs separated "
-                              f"by commas, got {item.strip()!r}")
-        try:
-            f, s = float(parts[0]), float(parts[1])
-        except ValueError:
-            raise ConfigError(f"{where}: not a number in {item.strip()!r}") from None
-        if not (f > 0 and s > 0):
-            raise ConfigError(f"{where}: frequencies and PSD values must be positive")
-        pts.append((f, s * G_N ** 2))
-    if not 2 <= len(pts) <= 6 or any(b[0] <= a[0] for a, b in zip(pts, pts[1:])):
-        raise ConfigError(f"{where}: 2 to 6 breakpoints with increasing frequency")
-    return pts
-
-
-def psd_moments(pts: list[tuple[float, float]], n: int = 4000) -> tuple[float, float, float]:
-    """(a_rms, v_rms, x_rms) of a PSD with log-log interpolation between breakpoints."""
-    f = np.geomspace(pts[0][0], pts[-1][0], n)
-    lf, ls = np.log([p[0] for p in pts]), np.log([p[1] for p in pts])
-    S = np.exp(np.interp(np.log(f), lf, ls))
-    w = 2 * np.pi * f
-    return (float(np.sqrt(np.trapezoid(S, f))), float(np.sqrt(np.trapezoid(S / w ** 2, f))),
-            float(np.sqrt(np.trapezoid(S / w ** 4, f))))
-
-
-def random_rms(params: Mapping[str, Any], pts: list[tuple[float, float]]) -> float:
-    """The commanded rms of a random profile: its ``at`` level, or the profile's own rms."""
-    amp = params.get("amplitude")
-    if amp is None:
-        return psd_moments(pts)[0]
-    a = float(amp)
-    q = params.get("qualifier")
-    return a / 3.0 if q == "pk" else a / 6.0 if q == "pkpk" else a  # pk: the 3-sigma clip
 
 
 def _peak(params: Mapping[str, Any]) -> float:
@@ -153,7 +112,7 @@ class FmuShaker(FmuExciter):
                            f"parameters.{PSD_PREFIX}{name} in the rig file)", rig="fmu",
                            command="random", status="profile")
         pts = parse_psd(text, f"devices.{self.id}.parameters.{PSD_PREFIX}{name}")
-        rms = random_rms(params, pts)
+        rms = random_rms(params.get("amplitude"), params.get("qualifier"), pts)
         dut: dict[str, Any] = {"vib_kind": 2, "vib_psd_n": len(pts)}
         for i, (f, s) in enumerate(pts, 1):
             dut[f"vib_psd_f_{i}"], dut[f"vib_psd_S_{i}"] = f, s
@@ -277,4 +236,4 @@ def _to_duts(rig: "FmuRig", values: dict[str, Any]) -> None:
         inst.set_extra(values)
 
 
-__all__ = ["FmuAcoustic", "FmuShaker", "parse_psd", "psd_moments", "random_rms"]
+__all__ = ["FmuAcoustic", "FmuShaker"]

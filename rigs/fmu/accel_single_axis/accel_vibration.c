@@ -230,7 +230,7 @@ static void sampled_step(VibState *v, Instance *m, DFun d, const double x[4], do
     cplx Pd[4];
     if (pulse_now) proj(m, 1.0, Pd);
     double ds = d(m, x[0], x[1], x[2], x[3]);
-    double qi = 0.0;
+    double qi = 0.0, q2 = 0.0;
     for (long j = 0; j < n; j++) {
         double r = 0.0;
         if (on) {
@@ -275,10 +275,12 @@ static void sampled_step(VibState *v, Instance *m, DFun d, const double x[4], do
             v->fr.e = 0.0;
             qi += r * dt;
         }
-        double qn = fabs(v->xr + v->fr.e);
-        if (qn > v->peak_q) v->peak_q = qn;
+        double qe = v->xr + v->fr.e;
+        q2 += qe * qe * dt;
+        if (fabs(qe) > v->peak_q) v->peak_q = fabs(qe);
     }
     *q_int += qi;
+    v->q_ms = q2 / h;
     v->q_end += v->xr + v->fr.e;
 }
 
@@ -293,6 +295,7 @@ int vib_step(VibState *v, Instance *m, DFun d, const double x[4], const double y
     v->phasor = 0.0;
     v->peak_ai = 0.0;
     v->peak_q = 0.0;
+    v->q_ms = 0.0;
     if (!(exact || samp || ring_ex || ring_s) || !(h > 0.0)) return v->used;
     v->used = 1;
     int dyn = IV(dyn_model) != 0 && RV(f0) > 0.0;
@@ -332,4 +335,5 @@ void vib_outputs(VibState *v, Instance *m, double u0, double k1rel, double q_mea
     RV(u_ctrl_re) = creal(ctrl);
     RV(u_ctrl_im) = cimag(ctrl);
     RV(u_mean) = on ? u0 + k1rel * (q_mean_static + v->q_mean + n) : 0.0;
+    RV(u_ms) = on ? k1rel * k1rel * v->q_ms : 0.0;
 }

@@ -22,6 +22,7 @@ typedef struct {
     cplx phasor;           /* tracking-filter phasor of q at the drive frequency */
     double peak_ai;        /* peak |a_i| over the step (damage) and of q (saturation) */
     double peak_q;
+    double q_ms;           /* mean square of the sampled path over the step */
 } VibState;
 
 void vib_init(VibState *v, Instance *m);

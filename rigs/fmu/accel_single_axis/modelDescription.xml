@@ -618,6 +618,10 @@
     <ScalarVariable name="u_freq" valueReference="145" causality="output" variability="continuous" description="drive frequency of the tracking filter">
       <Real unit="Hz"/>
     </ScalarVariable>
+    <!-- index 147 -->
+    <ScalarVariable name="u_ms" valueReference="146" causality="output" variability="continuous" description="mean square over the step of the random, shock and acoustic part of u (output units squared)">
+      <Real/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -631,6 +635,7 @@
       <Unknown index="144"/>
       <Unknown index="145"/>
       <Unknown index="146"/>
+      <Unknown index="147"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="92"/>
@@ -643,6 +648,7 @@
       <Unknown index="144"/>
       <Unknown index="145"/>
       <Unknown index="146"/>
+      <Unknown index="147"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

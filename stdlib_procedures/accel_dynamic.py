@@ -1,0 +1,294 @@
+"""Frequency-response and resonance-search estimators of a single accelerometer on a shaker.
+
+``dyn.accel_frequency_response`` and ``vib.accel_resonance_search``. Readings are tracking-filter
+phasors at the drive frequency, recorded with the DUT: ``u_dre``, ``u_dim`` (DUT, output units)
+and ``u_ctrl_re``, ``u_ctrl_im`` (control accelerometer, m/s^2), each with its ``_u``; the
+frequency is the tag ``freq`` or the channel ``u_freq``. H = Y_DUT / Y_ctrl in output units per
+m/s^2 (convention y = Re{Y e^{j w t}}).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from inertest_dsl.errors import ProcedureError
+from inertest_dsl.estimates import Column, Estimate, Param, register_estimator
+
+from ._result import Builder
+from ._rows import check_rows
+
+_PHASOR_COLS = {
+    "u_dre": Column("DUT phasor at the drive frequency, real part", "channel", True),
+    "u_dim": Column("DUT phasor, imaginary part", "channel", True),
+    "u_ctrl_re": Column("control accelerometer phasor, real part", "acceleration", True),
+    "u_ctrl_im": Column("control accelerometer phasor, imaginary part", "acceleration", True),
+    "freq": Column("drive frequency (or the channel u_freq)", "frequency"),
+}
+_DB3 = 10 ** 0.3
+
+
+def transfer(rows: Sequence[Mapping[str, Any]], proc: str):
+    """(f, H, sigma_H) per row: H = Y/Yc and the standard uncertainty of each of Re H, Im H."""
+    f, H, s = [], [], []
+    for r in rows:
+        fr = r.get("freq", r.get("u_freq"))
+        try:
+            Y = complex(float(r["u_dre"]), float(r["u_dim"]))
+            Yc = complex(float(r["u_ctrl_re"]), float(r["u_ctrl_im"]))
+        except (KeyError, TypeError, ValueError):
+            raise ProcedureError(f"{proc}: every reading needs u_dre, u_dim, u_ctrl_re and "
+                                 f"u_ctrl_im (record the vibration channels of the DUT)") from None
+        if fr is None or not float(fr) > 0 or abs(Yc) == 0:
+            raise ProcedureError(f"{proc}: a reading without drive frequency or control level "
+                                 f"(tag 'freq'; was the shaker on?)")
+        h = Y / Yc
+        uY2 = (float(r.get("u_dre_u", 0.0)) ** 2 + float(r.get("u_dim_u", 0.0)) ** 2) / 2
+        uC2 = (float(r.get("u_ctrl_re_u", 0.0)) ** 2 + float(r.get("u_ctrl_im_u", 0.0)) ** 2) / 2
+        sig = math.sqrt((uY2 + abs(h) ** 2 * uC2) / abs(Yc) ** 2)
+        f.append(float(fr))
+        H.append(h)
+        s.append(max(sig, 1e-15 * abs(h)))
+    return np.array(f), np.array(H), np.array(s)
+
+
+def model(p: np.ndarray, f: np.ndarray) -> np.ndarray:
+    """H(f) = K e^{-j w tau} / (1 - z^2 + 2 j xi z), z = f/f0."""
+    K, f0, xi, tau = p
+    z = f / f0
+    return K * np.exp(-2j * np.pi * f * tau) / (1 - z * z + 2j * xi * z)
+
+
+def levy(f: np.ndarray, H: np.ndarray) -> tuple[float, float, float]:
+    """Levy's linear LS on 1/H = x1 - x2 W^2 + j x3 W (delay ignored): K, f0, xi."""
+    W = 2 * np.pi * f
+    inv = 1 / H
+    A = np.concatenate([np.column_stack([np.ones_like(W), -W ** 2, 0 * W]),
+                        np.column_stack([0 * W, 0 * W, W])])
+    b = np.concatenate([inv.real, inv.imag])
+    x = np.linalg.lstsq(A, b, rcond=None)[0]
+    x1, x2, x3 = x
+    if not (x1 != 0 and x2 / x1 > 0):
+        raise ProcedureError("dyn.accel_frequency_response: no second-order resonance in the "
+                             "data (Levy fit: x2/x1 <= 0); widen the band toward f0")
+    w0 = math.sqrt(x1 / x2)
+    return 1 / x1, w0 / (2 * np.pi), x3 * w0 / (2 * x1)
+
+
+def _residuals(p, f, H, s):
+    r = (H - model(p, f)) / s
+    return np.concatenate([r.real, r.imag])
+
+
+def _figures(K: float, f0: float, xi: float) -> dict[str, float]:
+    """Peak, bandwidths and the -3 dB frequency of the fitted second-order model (§1.7)."""
+    a = 1 - 2 * xi * xi
+    if xi < 1 / math.sqrt(2):
+        zp = math.sqrt(a)
+        peak_db = 20 * math.log10(1 / (2 * xi * math.sqrt(1 - xi * xi)))
+        fpk = f0 * zp
+    else:
+        peak_db, fpk = 0.0, 0.0
+    z3 = math.sqrt(a + math.sqrt(a * a + _DB3 - 1))
+    disc = a * a - 1 + 1 / _DB3
+    if peak_db > 10 * 0.3 and disc >= 0:  # the +3 dB crossing below the peak
+        fbw = f0 * math.sqrt(a - math.sqrt(disc))
+    else:
+        fbw = f0 * z3
+    return {"peak_gain_db": peak_db, "peak_freq": fpk, "bandwidth": fbw, "freq_m3db": f0 * z3}
+
+
+@register_estimator(
+    "dyn.accel_frequency_response",
+    outputs={"dyn_scale_factor_x": "V/(m/s^2)", "natural_freq_x": "Hz", "damping_ratio_x": "1",
+             "delay_x": "s", "peak_gain_db_x": "1", "peak_freq_x": "Hz", "bandwidth_x": "Hz",
+             "freq_m3db_x": "Hz", "freq_phase90_x": "Hz"},
+    columns=_PHASOR_COLS,
+    params={"fit_delay": "fit the measurement delay tau_d (default True)",
+            "weights": "'auto' (relative when n - p >= 3, else absolute), 'absolute' or 'relative'",
+            "unit": "output unit of the channel, default 'V'"})
+def frequency_response(rows: Sequence[Mapping[str, Any]], *, fit_delay: bool = True,
+                       weights: str = "auto", unit: str = "V") -> Estimate:
+    """K, f0, xi and tau_d by a weighted complex nonlinear LS of H_j = Y_DUT/Y_ctrl on
+    K e^{-j w tau}/(1 - z^2 + 2 j xi z), started from Levy's linear fit; peak, bandwidth,
+    -3 dB and 90-degree frequencies from the fitted model, with uncertainties by the delta
+    method. ``resonance_not_reached`` when the band ends below 0.5 f0, ``peak_exceeds_3dB``
+    when the peak is above +3 dB (then ``bandwidth`` is the +3 dB crossing below the peak)."""
+    proc = "dyn.accel_frequency_response"
+    rows = check_rows(rows, proc, 4)
+    f, H, s = transfer(rows, proc)
+    K0, f00, xi0 = levy(f, H)
+    p0 = np.array([K0, f00, max(xi0, 1e-3), 0.0])
+    free = [0, 1, 2] + ([3] if fit_delay else [])
+
+    def res(q):
+        p = p0.copy()
+        p[free] = q
+        return _residuals(p, f, H, s)
+
+    sol = least_squares(res, p0[free], method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15,
+                        max_nfev=2000, x_scale=np.maximum(np.abs(p0[free]), [1e-9, 1, 1e-3, 1e-6][:len(free)]))
+    p = p0.copy()
+    p[free] = sol.x
+    n, k = 2 * len(f), len(free)
+    J = sol.jac
+    try:
+        cov = np.linalg.inv(J.T @ J)
+    except np.linalg.LinAlgError:
+        raise ProcedureError(f"{proc}: the fit is singular (too few frequencies?)") from None
+    chi2 = float(np.sum(sol.fun ** 2))
+    dof = n - k
+    rel = weights == "relative" or (weights == "auto" and dof >= 3)
+    if rel and dof > 0:
+        cov = cov * chi2 / dof
+    b = Builder(proc)
+    sl = b.add_base(p[free], cov, dof=dof if rel else None)
+    idx = {j: sl.start + i for i, j in enumerate(free)}
+
+    def P(z):
+        q = p.copy()
+        for j, i in idx.items():
+            q[j] = z[i]
+        return q
+
+    b.out("dyn_scale_factor_x", f"{unit}/(m/s^2)", lambda z: P(z)[0])
+    b.out("natural_freq_x", "Hz", lambda z: P(z)[1])
+    b.out("damping_ratio_x", "1", lambda z: P(z)[2])
+    b.out("delay_x", "s", lambda z: P(z)[3])
+    for name in ("peak_gain_db", "peak_freq", "bandwidth", "freq_m3db"):
+        b.out(f"{name}_x", "1" if name == "peak_gain_db" else "Hz",
+              lambda z, nm=name: _figures(*P(z)[:3])[nm])
+    b.out("freq_phase90_x", "Hz", lambda z: P(z)[1])
+    K, f0, xi, tau = p
+    if f.max() < 0.5 * f0:
+        b.flag("resonance_not_reached")
+        c = cov[1, 2] / math.sqrt(cov[1, 1] * cov[2, 2]) if cov[1, 1] > 0 and cov[2, 2] > 0 else 0.0
+        b.extra["corr_f0_xi"] = float(c)
+    if _figures(K, f0, xi)["peak_gain_db"] > 3.0:
+        b.flag("peak_exceeds_3dB")
+    if int(np.sum(np.abs(np.log2(f / f0)) <= 1)) < 3:
+        b.warnings.append("fewer than 3 frequencies within a factor 2 of f0: the peak is not "
+                          "measured directly")
+    Hm = model(p, f)
+    sign = -1.0 if K < 0 else 1.0
+    b.extra["freq_response"] = [
+        {"f": float(fj), "mag": float(abs(hj)), "mag_db": float(20 * np.log10(abs(hj) / abs(K))),
+         "phase_lag_deg": float(-np.degrees(np.angle(sign * hj))), "u_mag": float(sj)}
+        for fj, hj, sj in zip(f, H, s)]
+    b.extra["levy"] = {"K": float(K0), "f0": float(f00), "xi": float(xi0)}
+    b.extra["chi2"] = chi2
+    b.residuals = np.abs(H - Hm)
+    return b.estimate()
+
+
+# --------------------------------------------------------------------------- resonance search
+
+def find_peaks_db(f: np.ndarray, db: np.ndarray, prominence: float) -> list[dict[str, float]]:
+    """Local maxima of a dB curve over log f with the given prominence; parabolic vertex,
+    gain and Q = f_r / (f2 - f1) from the interpolated -3 dB points."""
+    out = []
+    lf = np.log(f)
+    for i in range(1, len(f) - 1):
+        if not (db[i] >= db[i - 1] and db[i] > db[i + 1]):
+            continue
+        # prominence: drop to the higher of the two side minima before a higher peak
+        j = i
+        while j > 0 and db[j - 1] <= db[i]:
+            j -= 1
+        left = db[j:i + 1].min()
+        j = i
+        while j < len(db) - 1 and db[j + 1] <= db[i]:
+            j += 1
+        right = db[i:j + 1].min()
+        if db[i] - max(left, right) < prominence:
+            continue
+        x = lf[i - 1:i + 2]
+        y = db[i - 1:i + 2]
+        c2, c1, c0 = np.polyfit(x - x[1], y, 2)
+        dx = -c1 / (2 * c2) if c2 < 0 else 0.0
+        fr = float(np.exp(x[1] + dx))
+        gain = float(c0 + c1 * dx + c2 * dx * dx)
+        half = gain - 3.0103
+        f1 = _cross(lf, db, i, half, -1)
+        f2 = _cross(lf, db, i, half, +1)
+        Q = fr / (f2 - f1) if f1 and f2 and f2 > f1 else float("nan")
+        out.append({"f_r": fr, "gain_db": gain, "Q": float(Q)})
+    return out
+
+
+def _cross(lf, db, i, level, step) -> float | None:
+    j = i
+    while 0 <= j + step < len(db) and db[j + step] > level:
+        j += step
+    k = j + step
+    if not 0 <= k < len(db):
+        return None
+    t = (db[j] - level) / (db[j] - db[k])
+    return float(np.exp(lf[j] + t * (lf[k] - lf[j])))
+
+
+@register_estimator(
+    "vib.accel_resonance_search",
+    outputs={"resonance_freq_1": "Hz", "resonance_q_1": "1", "resonance_gain_db_1": "1",
+             "resonance_freq_2": "Hz", "resonance_q_2": "1", "resonance_gain_db_2": "1"},
+    columns={**_PHASOR_COLS, "direction": Column("'up' or 'down' sweep")},
+    params={"prominence": Param("peak prominence [dB], default 3"),
+            "mismatch": Param("relative up/down difference of f_r that flags up_down_mismatch, "
+                              "default 0.01")})
+def resonance_search(rows: Sequence[Mapping[str, Any]], *, prominence: float = 3.0,
+                     mismatch: float = 0.01) -> Estimate:
+    """Transmissibility T(f) = |Y/Y_ctrl| from tracking-filter windows of a log sweep (up and
+    down); peaks with >= ``prominence`` dB, f_r by parabolic interpolation over log f, Q from
+    the half-power points. The two most prominent peaks are reported by frequency (the sweep
+    up when both directions were run; their difference gives the u of f_r and flags
+    ``up_down_mismatch``); more than one peak flags ``fixture_resonance_in_band``."""
+    proc = "vib.accel_resonance_search"
+    rows = check_rows(rows, proc, 8)
+    dirs = sorted({str(r.get("direction", "up")) for r in rows})
+    found: dict[str, list[dict[str, float]]] = {}
+    tables = {}
+    for d in dirs:
+        sel = [r for r in rows if str(r.get("direction", "up")) == d]
+        f, H, _ = transfer(sel, proc)
+        o = np.argsort(f)
+        f, T = f[o], np.abs(H[o])
+        db = 20 * np.log10(T / T[0])
+        pk = sorted(find_peaks_db(f, db, prominence), key=lambda x: -x["gain_db"])[:2]
+        found[d] = sorted(pk, key=lambda x: x["f_r"])
+        tables[d] = [{"f": float(a), "T": float(t)} for a, t in zip(f, T)]
+    ref = found.get("up", found[dirs[0]])
+    if not ref:
+        raise ProcedureError(f"{proc}: no resonance with {prominence:g} dB prominence in the "
+                             f"band")
+    b = Builder(proc)
+    other = found.get("down") if "up" in found and "down" in found else None
+    vals, us = [], []
+    for i in range(2):
+        pk = ref[i] if i < len(ref) else {"f_r": 0.0, "Q": 0.0, "gain_db": 0.0}
+        o = None
+        if other:
+            o = min(other, key=lambda x: abs(x["f_r"] - pk["f_r"]), default=None)
+        for key in ("f_r", "Q", "gain_db"):
+            v = pk[key]
+            u = abs(v - o[key]) / 2 if o is not None and i < len(ref) else 0.0
+            vals.append(v)
+            us.append(u)
+        if o is not None and i < len(ref) and abs(o["f_r"] / pk["f_r"] - 1) > mismatch:
+            b.flag("up_down_mismatch")
+    sl = b.add_base(vals, np.diag(np.square(us)))
+    for i in range(2):
+        b.out(f"resonance_freq_{i + 1}", "Hz", sl.start + 3 * i)
+        b.out(f"resonance_q_{i + 1}", "1", sl.start + 3 * i + 1)
+        b.out(f"resonance_gain_db_{i + 1}", "1", sl.start + 3 * i + 2)
+    if len(ref) > 1:
+        b.flag("fixture_resonance_in_band")
+    b.extra["resonances"] = found
+    b.extra["transmissibility"] = tables
+    return b.estimate()
+
+
+__all__ = ["find_peaks_db", "frequency_response", "levy", "model", "resonance_search",
+           "transfer"]

@@ -79,7 +79,7 @@
     </ScalarVariable>
     <!-- index 13 -->
     <ScalarVariable name="par_Bl" valueReference="12" causality="parameter" variability="fixed" initial="exact" description="force factor B l">
-      <Real unit="N/A" start="20.0"/>
+      <Real unit="N/A" start="50.0"/>
     </ScalarVariable>
     <!-- index 14 -->
     <ScalarVariable name="par_L" valueReference="13" causality="parameter" variability="fixed" initial="exact" description="coil inductance">
@@ -91,11 +91,11 @@
     </ScalarVariable>
     <!-- index 16 -->
     <ScalarVariable name="par_U_max" valueReference="15" causality="parameter" variability="fixed" initial="exact" description="amplifier voltage limit">
-      <Real unit="V" start="100.0"/>
+      <Real unit="V" start="150.0"/>
     </ScalarVariable>
     <!-- index 17 -->
     <ScalarVariable name="par_I_max" valueReference="16" causality="parameter" variability="fixed" initial="exact" description="amplifier current limit">
-      <Real unit="A" start="50.0"/>
+      <Real unit="A" start="100.0"/>
     </ScalarVariable>
     <!-- index 18 -->
     <ScalarVariable name="par_x_max" valueReference="17" causality="parameter" variability="fixed" initial="exact" description="displacement limit (half the stroke)">
@@ -107,7 +107,7 @@
     </ScalarVariable>
     <!-- index 20 -->
     <ScalarVariable name="par_F_max" valueReference="19" causality="parameter" variability="fixed" initial="exact" description="rated sine force">
-      <Real unit="N" start="1000.0"/>
+      <Real unit="N" start="5000.0"/>
     </ScalarVariable>
     <!-- index 21 -->
     <ScalarVariable name="par_level_sigma" valueReference="20" causality="parameter" variability="fixed" initial="exact" description="V1: relative control level error, one draw per command">

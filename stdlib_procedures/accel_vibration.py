@@ -66,7 +66,8 @@ def shifts(rows: Sequence[Mapping[str, Any]], proc: str, group: Sequence[str]):
         m = np.mean([_f(x, "u_mean") for x in stat])
         u2 = sum(_f(x, "u_mean_u", 0.0) ** 2 for x in stat) / len(stat) ** 2
         d = _f(r, "u_mean") - m
-        out.append((key, _level(r), d, math.sqrt(_f(r, "u_mean_u", 0.0) ** 2 + u2),
+        out.append((key, _level(r) * float(r.get("_proj", 1.0)), d,
+                    math.sqrt(_f(r, "u_mean_u", 0.0) ** 2 + u2),
                     r.get("signal") == "random"))
     if not out:
         raise ProcedureError(f"{proc}: no reading with state 'on'")
@@ -99,7 +100,8 @@ def rectification(rows: Sequence[Mapping[str, Any]], *, gravity: float = G_N,
     """Vibration rectification: Delta = on - (before + after)/2 per level, zero-intercept LS on
     A^2/2 (sine peak A) or sigma^2 (random rms); horizontal K2 = s/k1; vertical (IA up and
     IA down) K2 = (s+ + s-)/(2 k1), K3 = (s+ - s-)/(6 g k1). The level is the control
-    accelerometer's; k1 comes from the up/down statics unless given."""
+    accelerometer's, times |f_x|/g on a vertical shaker (the IA's share of the vertical
+    motion); k1 comes from the up/down statics unless given."""
     proc = "vib.accel_rectification"
     rows = check_rows(rows, proc, 3)
     for r in rows:
@@ -108,6 +110,8 @@ def rectification(rows: Sequence[Mapping[str, Any]], *, gravity: float = G_N,
                                  f"(record on a mounted DUT)")
     side = lambda r: 1 if _f(r, "f_x") > 0.5 * gravity else -1 if _f(r, "f_x") < -0.5 * gravity else 0  # noqa: E731
     tagged = [{**r, "_side": side(r)} for r in rows]
+    # on a vertical shaker the IA's share of the vibration is |f_x|/g of the level
+    tagged = [{**r, "_proj": abs(_f(r, "f_x")) / gravity if r["_side"] else 1.0} for r in tagged]
     sh = shifts(tagged, proc, ["_side"])
     b = Builder(proc)
     sides = sorted({k[0] for k, *_ in sh})

@@ -95,6 +95,7 @@ class FmuShaker(FmuExciter):
         self._command("sine", {"cmd_freq": f, "cmd_level": _peak(params), "cmd_sweep_k": 0.0,
                                "cmd_f_end": 0.0}, {"vib_kind": 1, "vib_freq": f}, params)
         self._settle("sine: level")
+        self._converge()
 
     def _sweep(self, params: Mapping[str, Any]) -> None:
         f1, f2 = float(params["f_start"]), float(params["f_stop"])
@@ -103,6 +104,7 @@ class FmuShaker(FmuExciter):
                                 "cmd_level": _peak(params)},
                       {"vib_kind": 1, "vib_freq": f1, "vib_sweep_k": k}, params)
         self._settle("sweep: level")
+        self._converge()
 
     def _random(self, params: Mapping[str, Any]) -> None:
         name = str(params.get("profile", ""))
@@ -130,6 +132,15 @@ class FmuShaker(FmuExciter):
                       {"vib_kind": _SHOCK[shape], "vib_pulse_T": T}, params)
         self.rig.advance(3.0 * T + 0.01, max(T, 1e-3))
         self.off()
+
+    def _converge(self, max_time: float = 5.0) -> None:
+        """Hold until the control loop has converged (its level stops changing)."""
+        t0 = self.rig.t
+        while self.rig.t - t0 < max_time:
+            a = self.values[0]
+            self.rig.advance(0.05, 0.05)
+            if abs(self.values[0] - a) <= 1e-13 * max(abs(a), 1e-300):
+                return
 
     def settled(self) -> bool:
         if len(self.values) > 7 and self.values[7]:

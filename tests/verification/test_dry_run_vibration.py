@@ -1,0 +1,247 @@
+"""Closed-loop dry runs of the shaker and acoustic procedures (10-accelerometers 3E).
+
+truth -> accel_single_axis FMU driven by the shaker / acoustic FMUs -> run -> estimator: the
+frequency-response fit recovers f0, xi, K and tau_d (noise-free to 1e-9, noisy within its u,
+a seeded Monte Carlo for k = 2 coverage: INERTEST_VIB_MC runs, 12 in the suite, 200 in
+``make verify``); rectification separates K2 and K3 by IA up / IA down; the vibropendulous
+test recovers K_ip, K2 and K_pp; stability, strength (damage threshold) and acoustics.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+import pytest
+
+from inertest_dsl.check import check_source
+from inertest_dsl.source import SourceText
+
+from tests.verification import vib_kit as V
+
+MC_RUNS = int(os.environ.get("INERTEST_VIB_MC", "12"))
+FREQS = ("[50 Hz, 100 Hz, 200 Hz, 300 Hz, 400 Hz, 500 Hz, 600 Hz, 700 Hz, 800 Hz, 900 Hz, "
+         "1000 Hz, 1200 Hz, 1500 Hz, 2000 Hz]")
+FRF = (f"  cal = dyn.accel_frequency_response(vib: vib, head: head, meter: meter, freqs: {FREQS}, "
+       f"settle: 0.3 s, dwell: 0.5 s)")
+FRF_NAMES = ["dyn_scale_factor_x", "natural_freq_x", "damping_ratio_x", "delay_x"]
+
+
+def compile_plan(text: str, rig):
+    res = check_source(SourceText("vib.itm", text), rig)
+    errors = [d for d in res.sink.items if d.severity == "error"]
+    assert not errors and res.plan is not None, res.sink.render()
+    return res.plan
+
+
+@pytest.fixture(scope="module")
+def rig(tmp_path_factory):
+    from rigs.fmu.build import build_all
+
+    build_all()
+    return V.write_rig(tmp_path_factory.mktemp("vib_rig"))
+
+
+@pytest.fixture(scope="module")
+def frf_plan(rig):
+    return compile_plan(V.method(["head", "vib", "meter"], FRF), rig)
+
+
+def frf_expected(t):
+    a = t["av20"]
+    return {"dyn_scale_factor_x": a["k1"], "natural_freq_x": a["f0"], "damping_ratio_x": a["xi"],
+            "delay_x": a["delay"]}
+
+
+def test_frequency_response_noise_free(rig, frf_plan):
+    t = V.truth(None, noise=False)
+    est = V.run(frf_plan, rig, t).estimates["cal"]
+    rel = V.rel(est, frf_expected(t))
+    assert max(rel.values()) < 1e-9, rel
+    # the figures follow the model: peak 1/(2 xi sqrt(1 - xi^2)), phase 90 deg at f0
+    xi = 0.3
+    assert est.parameters["peak_gain_db_x"].value == pytest.approx(
+        20 * math.log10(1 / (2 * xi * math.sqrt(1 - xi * xi))), rel=1e-9)
+    assert est.parameters["freq_phase90_x"].value == pytest.approx(800.0, rel=1e-9)
+    assert "peak_exceeds_3dB" in est.flags  # xi < 0.38268
+    table = est.extra["freq_response"]
+    assert len(table) == 14 and table[0]["phase_lag_deg"] == pytest.approx(
+        math.degrees(math.atan2(2 * xi * 50 / 800, 1 - (50 / 800) ** 2)) + 360 * 50 * 2e-5, rel=1e-6)
+
+
+def test_frequency_response_flags(rig, frf_plan):
+    est = V.run(frf_plan, rig, V.truth(None, noise=False, xi=0.5)).estimates["cal"]
+    assert "peak_exceeds_3dB" not in est.flags
+    low = compile_plan(V.method(["head", "vib", "meter"], FRF.replace(
+        FREQS, "[25 Hz, 50 Hz, 100 Hz, 150 Hz, 200 Hz, 300 Hz]")), rig)
+    est = V.run(low, rig, V.truth(None, noise=False, f0=1500.0, xi=0.5)).estimates["cal"]
+    assert "resonance_not_reached" in est.flags and "corr_f0_xi" in est.extra
+
+
+def test_frequency_response_coverage(kit, rig, frf_plan):
+    cov = kit.Coverage("dyn.accel_frequency_response")
+    rng = np.random.default_rng(11)
+    for i in range(MC_RUNS):
+        t = V.truth(rng)
+        est = V.run(frf_plan, rig, t, seed=500 + i).estimates["cal"]
+        e = frf_expected(t)
+        cov.add(V.z(est, e), {n: est.parameters[n].dof for n in e})
+        assert max(V.z(est, e).values()) < 5, (i, V.z(est, e))
+    if MC_RUNS >= 200:
+        cov.check()
+
+
+# --------------------------------------------------------------------------- rectification
+
+RECT = ("  cal = vib.accel_rectification(vib: vib, head: head, meter: meter, "
+        "levels: [5 g, 10 g, 20 g], static_dwell: 2 s, vib_dwell: 4 s, settle: 0.3 s)")
+
+
+@pytest.fixture(scope="module")
+def rect_plan(rig):
+    return compile_plan(V.method(["head", "vib", "meter"], RECT), rig)
+
+
+def test_rectification_separates_k2_and_k3(rig, rect_plan):
+    K2, K3 = 2.0e-6, 1.0e-8
+    t = V.truth(None, noise=False, K2=K2, K3=K3)
+    est = V.run(rect_plan, rig, t).estimates["cal"]
+    # k1 from the up/down statics carries k1 (1 + K3 g^2): the closed form of the estimator
+    k1e = V.K1 * (1 + K3 * V.G_SITE ** 2)
+    exp = {"nonlin_2_x": K2 * V.K1 / k1e, "nonlin_3_x": K3 * V.K1 / k1e,
+           "vib_rect_coeff_x": K2 * V.K1 / k1e}
+    assert max(V.rel(est, exp).values()) < 1e-9, V.rel(est, exp)
+    # with noise: within the reported uncertainty
+    t = V.truth(None, noise=True, K2=K2, K3=K3)
+    est = V.run(rect_plan, rig, t, seed=3).estimates["cal"]
+    assert max(V.z(est, {"nonlin_2_x": K2, "nonlin_3_x": K3}).values()) < 4
+
+
+def test_rectification_coverage(kit, rig, rect_plan):
+    cov = kit.Coverage("vib.accel_rectification")
+    rng = np.random.default_rng(12)
+    for i in range(max(MC_RUNS // 2, 4)):
+        K2, K3 = rng.uniform(-5e-6, 5e-6), rng.uniform(-2e-8, 2e-8)
+        t = V.truth(rng, K2=K2, K3=K3, f0=2000.0)
+        est = V.run(rect_plan, rig, t, seed=700 + i).estimates["cal"]
+        e = {"nonlin_2_x": K2, "nonlin_3_x": K3}
+        cov.add(V.z(est, e))
+        assert max(V.z(est, e).values()) < 5
+    if MC_RUNS >= 200:
+        cov.check()
+
+
+# --------------------------------------------------------------------------- vibropendulous
+
+def test_vibropendulous_recovers_kip_k2_kpp(rig):
+    call = ("  cal = vib.accel_vibropendulous(vib: slip, table: table, meter: meter, "
+            f"scale_factor: {V.K1!r} V/(m/s^2), levels: [5 g, 10 g], static_dwell: 2 s, "
+            "vib_dwell: 4 s, settle: 0.3 s)")
+    plan = compile_plan(V.method(["table", "slip", "meter"], call), rig)
+    K2, Kip, Kpp = 2.0e-6, 3.0e-6, 1.0e-6
+    est = V.run(plan, rig, V.truth(None, noise=False, K2=K2, K_ip=Kip, K_pp=Kpp)).estimates["cal"]
+    exp = {"vibropendulous_in_x": Kip, "nonlin_2_x": K2, "cross_square_pp_x": Kpp,
+           "nonlin_2_plus_cross_square_pp_x": K2 + Kpp, "vibropendulous_x": V.K1 * Kip}
+    assert max(V.rel(est, exp).values()) < 1e-9, V.rel(est, exp)
+    est = V.run(plan, rig, V.truth(None, K2=K2, K_ip=Kip, K_pp=Kpp), seed=4).estimates["cal"]
+    assert max(V.z(est, {k: exp[k] for k in ("vibropendulous_in_x", "nonlin_2_x",
+                                              "cross_square_pp_x")}).values()) < 4
+
+
+def test_vibropendulous_sign_follows_the_declared_pa(rig):
+    """The same part declared with PA reversed (OA = IA x PA kept): K_ip changes sign (§1.5)."""
+    call = ("  cal = vib.accel_vibropendulous(vib: slip, table: table, meter: meter, "
+            f"scale_factor: {V.K1!r} V/(m/s^2), levels: [10 g], static_dwell: 1 s, "
+            "vib_dwell: 2 s, settle: 0.3 s)")
+    plan = compile_plan(V.method(["table", "slip", "meter"], call), rig)
+    t = V.truth(None, noise=False, K_ip=3e-6, pa_b_y=-1.0, oa_b_z=-1.0)
+    est = V.run(plan, rig, t).estimates["cal"]
+    # the model's K_ip multiplies a_i a_p on the declared axes: the body-y projection flips
+    assert est.parameters["vibropendulous_in_x"].value == pytest.approx(-3e-6, rel=1e-9)
+
+
+# --------------------------------------------------------------------------- stability, strength
+
+def test_stability_mean_shift_and_ac_amplitude(rig):
+    call = (f"  cal = vib.accel_stability(vib: vib, head: head, meter: meter, freq: 200 Hz, "
+            f"level: 10 g, duration: 4 s, scale_factor: {V.K1!r} V/(m/s^2), natural_freq: 800 Hz, "
+            "damping_ratio: 0.3, baseline: 2 s, settle: 0.3 s)")
+    plan = compile_plan(V.method(["head", "vib", "meter"], call), rig)
+    K2, A = 2e-6, 10 * 9.80665
+    est = V.run(plan, rig, V.truth(None, noise=False, K2=K2, delay=0.0)).estimates["cal"]
+    assert est.parameters["vib_mean_shift_x"].value == pytest.approx(V.K1 * K2 * A * A / 2, rel=1e-9)
+    # sensed amplitude k1 A mu (1 + 2 K2 g): the incremental gain at the +1 g operating point
+    assert est.parameters["vib_ac_ratio_x"].value == pytest.approx(1 + 2 * K2 * V.G_SITE, rel=1e-9)
+    assert "not_significant" in est.parameters["vib_post_shift_x"].flags
+
+
+@pytest.mark.parametrize("damaged", [True, False])
+def test_strength_detects_damage(rig, damaged):
+    call = ("  cal = vib.accel_strength(vib: vib, head: head, meter: meter, freq: 200 Hz, "
+            "level: 30 g, duration: 2 s, dwell: 4 s, settle: 0.3 s)")
+    plan = compile_plan(V.method(["head", "vib", "meter"], call), rig)
+    lvl = 20 * 9.80665 if damaged else 40 * 9.80665
+    t = V.truth(None, damage_level=lvl, damage_shift_bias=0.01, damage_shift_sf_rel=1e-3)
+    est = V.run(plan, rig, t, seed=6).estimates["cal"]
+    sb, sk = est.parameters["shift_bias_x"], est.parameters["shift_scale_factor_x"]
+    if damaged:
+        assert "not_significant" not in sb.flags and "not_significant" not in sk.flags
+        assert abs(sb.value - V.K1 * 0.01) < 4 * sb.u
+        assert abs(sk.value - V.K1 * 1e-3) < 4 * sk.u
+    else:
+        assert "not_significant" in sb.flags and "not_significant" in sk.flags
+
+
+# --------------------------------------------------------------------------- acoustics
+
+def test_acoustic_prediction_and_measurement(rig):
+    call = (f"  cal = vib.accel_acoustic(horn: horn, head: head, meter: meter, "
+            f"levels: [140 dB_SPL], reversed_level: 140 dB_SPL, scale_factor: {V.K1!r} V/(m/s^2), "
+            "natural_freq: 800 Hz, damping_ratio: 0.3, dwell: 3 s, settle: 0.3 s)")
+    plan = compile_plan(V.method(["head", "horn", "meter"], call), rig)
+    t = V.truth(None, acoustic_area=4e-4, acoustic_mass=0.05)
+    est = V.run(plan, rig, t, seed=7).estimates["cal"]
+    n0 = 4e-4 * 2e-5 * 10 ** 7 / 0.05
+    assert est.parameters["acoustic_equiv_accel"].value == pytest.approx(n0, rel=1e-12)
+    # the rms of a 64-line synthesis of the pink band through mu(f/f0): within 15 %
+    assert est.parameters["acoustic_ratio_x"].value == pytest.approx(1.0, abs=0.15)
+    assert "not_significant" in est.parameters["acoustic_mean_shift_x"].flags
+    assert est.extra["spl_log"]
+
+
+# --------------------------------------------------------------------------- resonance search
+
+def test_resonance_search_finds_dut_and_fixture(tmp_path):
+    """DUT f0 = 800 Hz, xi = 0.05 (Q = 10) on a fixture at 1500 Hz, Q = 20: both within 1 %, the
+    DUT's Q within 10 %, up and down sweeps agree."""
+    rig = V.write_rig(tmp_path, par_fix_fn=1500.0, par_fix_q=20.0)
+    call = ("  cal = vib.accel_resonance_search(vib: vib, head: head, meter: meter, "
+            "f_start: 500 Hz, f_stop: 2000 Hz, rate: 2 oct/min, window: 0.5 s, windows: 130)")
+    plan = compile_plan(V.method(["head", "vib", "meter"], call), rig)
+    est = V.run(plan, rig, V.truth(None, noise=False, xi=0.05)).estimates["cal"]
+    f1, f2 = est.parameters["resonance_freq_1"].value, est.parameters["resonance_freq_2"].value
+    assert f1 == pytest.approx(800 * math.sqrt(1 - 2 * 0.05 ** 2), rel=0.01)
+    assert f2 == pytest.approx(1500.0, rel=0.01)
+    assert est.parameters["resonance_q_1"].value == pytest.approx(10.0, rel=0.10)
+    assert "fixture_resonance_in_band" in est.flags
+
+
+# --------------------------------------------------------------------------- errata (Part 4)
+
+def test_errata_acoustic_level_formula():
+    """§2.5.4: P = P_min 10^(L/20) used as the amplitude (not the printed equation number's
+    formula); the sqrt(2) peak factor only as an explicit option."""
+    from stdlib_procedures.accel_vibration import equiv_accel
+
+    assert equiv_accel(140.0, 4e-4, 0.05) == pytest.approx(4e-4 * 200.0 / 0.05, rel=1e-15)
+    assert equiv_accel(140.0, 4e-4, 0.05, peak_factor=True) == pytest.approx(
+        math.sqrt(2) * 1.6, rel=1e-15)
+
+
+def test_errata_overdamped_roots_in_the_fit(rig, frf_plan):
+    """§2.3 eq. 2.50, xi > 1: sqrt(xi^2 - 1), not sqrt(1 - xi^2): an over-damped part fits."""
+    t = V.truth(None, noise=False, xi=1.5, f0=600.0)
+    est = V.run(frf_plan, rig, t).estimates["cal"]
+    assert est.parameters["damping_ratio_x"].value == pytest.approx(1.5, rel=1e-9)
+    assert est.parameters["peak_gain_db_x"].value == 0.0  # no peak above xi = 1/sqrt(2)

@@ -121,7 +121,7 @@ def build_excite(elab, scope, s, role, vals, axis, spans) -> None:
     params: dict = {}
     hold = None
     for k, v in vals.items():
-        if k == "duration":
+        if k == "duration" and s.op != "shock":  # a shock's duration is its pulse length
             hold = v.si if v is not None else None
         elif isinstance(v, Q):
             params[k] = v.si

@@ -39,6 +39,7 @@ bench: $(STAMP)
 verify: $(STAMP)
 	INERTEST_CRASH_KILLS=60 $(BIN)/python -m pytest -q -p no:xdist tests/integration/test_crash_resume.py
 	INERTEST_CRASH_KILLS=20 INERTEST_CRASH_METHOD=examples/methods/imu_gyro_rates.itm $(BIN)/python -m pytest -q -p no:xdist tests/integration/test_crash_resume.py -k random
+	INERTEST_VIB_MC=200 $(BIN)/python -m pytest -q -s -p no:xdist tests/verification/test_dry_run_vibration.py -k coverage
 
 clean:
 	rm -rf $(VENV) build *.egg-info

@@ -84,7 +84,7 @@ def _residuals(p, f, H, s):
 
 
 def _figures(K: float, f0: float, xi: float) -> dict[str, float]:
-    """Peak, bandwidths and the -3 dB frequency of the fitted second-order model (§1.7)."""
+    """Peak, bandwidths and the -3 dB frequency of the fitted second-order model."""
     a = 1 - 2 * xi * xi
     if xi < 1 / math.sqrt(2):
         zp = math.sqrt(a)

@@ -1,4 +1,4 @@
-"""Shaker envelope of sine, sweep, random and shock steps (E209, E246).
+"""Shaker envelope of sine, sweep, random and shock steps (E209, E246, W247).
 
 With m the moving mass (``moving_mass``: armature + fixture + DUT) and k = 3 the drive clipping:
 
@@ -84,6 +84,12 @@ def _random(c, p: dict) -> None:
     if not isinstance(text, str):
         known = sorted(k[len(PSD_PREFIX):] for k, v in params.items()
                        if k.startswith(PSD_PREFIX) and isinstance(v, str))
+        if not known:  # the profiles live in the vibration controller: nothing to check here
+            c.sink.warning("W247", f"role '{c.role}' (device '{c.device_id}') declares no random "
+                                   f"profiles: the envelope of profile '{name}' is not checked "
+                                   f"(declare parameters.{PSD_PREFIX}{name} = \"f1 S1, f2 S2, "
+                                   f"...\" in {where})", c.span("profile"))
+            return
         c.sink.error("E246", f"role '{c.role}' (device '{c.device_id}') has no random profile "
                              f"'{name}': declare parameters.{PSD_PREFIX}{name} = \"f1 S1, f2 S2, "
                              f"...\" (Hz, g^2/Hz) in {where}"

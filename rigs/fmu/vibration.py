@@ -45,7 +45,7 @@ def _peak(params: Mapping[str, Any]) -> float:
 
 @register_exciter("shaker")
 class FmuShaker(FmuExciter):
-    """Exciter over the ``shaker`` FMU (01-equipment §5): sine, sweep, random, shock."""
+    """Exciter over the ``shaker`` FMU: sine, sweep, random, shock."""
 
     kinds = ("sine", "sweep", "random", "shock")
     settle_timeout = LEVEL_TIMEOUT
@@ -194,7 +194,7 @@ class FmuShaker(FmuExciter):
 
 @register_exciter("acoustic_chamber")
 class FmuAcoustic(FmuExciter):
-    """Exciter over the ``acoustic_chamber`` FMU (01-equipment §10): ``level`` and ``off``."""
+    """Exciter over the ``acoustic_chamber`` FMU: ``level`` and ``off``."""
 
     kinds = ("level",)
     settle_timeout = LEVEL_TIMEOUT

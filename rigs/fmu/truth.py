@@ -45,7 +45,10 @@ def expected_value(truth: Mapping[str, Mapping[str, Any]], procedure: str, param
     (gyros); single-axis accelerometer procedures read ``k1``, ``K0``, the temperature
     coefficients and misalignments, evaluated at ``T_dut`` K (the estimate's mean DUT
     temperature), except ``thermal.*`` results, which are at the reference temperature ``T_H``.
+    Noise procedures (``noise.*``) read the Allan terms (:func:`noise_expected`).
     """
+    if procedure.startswith("noise."):
+        return noise_expected(truth, procedure, parameter)
     for t in truth.values():
         triad = any(k in t for k in TRIAD_KEYS)
         if triad != procedure.startswith("imu."):
@@ -70,4 +73,36 @@ def expected_value(truth: Mapping[str, Mapping[str, Any]], procedure: str, param
                 "cross_coupling_xz": -k1 * t.get("delta_p", 0.0),
                 "bias_tempco_x": a, "scale_factor_tempco_rel_x": b,
                 "scale_factor_tempco_x": k1 * b}.get(parameter)
+    return None
+
+
+def noise_expected(truth: Mapping[str, Mapping[str, Any]], procedure: str,
+                   parameter: str) -> float | None:
+    """The injected Allan coefficient ``allan_<Q|N|B|K|R>`` a noise procedure estimates.
+
+    Single-axis accelerometer (unsuffixed names): the model's ``allan_*`` (m/s^2 based).
+    Triad channels (``allan_N_z`` ...): ``gyro_allan_*`` (``noise.gyro_allan``) or
+    ``accel_allan_*`` (``noise.allan``), output units divided by the diagonal scale factor, so
+    rad/s- or m/s^2-based; N includes the per-sample white sigma (``sigma / sqrt(fs)``).
+    """
+    m = re.fullmatch(r"allan_([QNBKR])(?:_([xyz]))?", parameter)
+    if not m:
+        return None
+    term, axis = m.group(1), m.group(2)
+    for t in truth.values():
+        triad = any(k in t for k in TRIAD_KEYS)
+        if triad != (axis is not None):
+            continue
+        if not triad:
+            return float(t.get(f"allan_{term}", 0.0))
+        gyro = procedure == "noise.gyro_allan"
+        pre, sf = ("gyro", "S") if gyro else ("accel", "K")
+        i = "xyz".index(axis) + 1
+        scale = float(t.get(f"{sf}_{i}{i}", 1.0))
+        value = float(t.get(f"{pre}_allan_{term}", 0.0))
+        if term == "N":
+            fs = float(t.get("fs", 100.0))
+            sigma = float(t.get(f"{pre}_sigma", 0.0))
+            value = (value**2 + (sigma**2 / fs if fs > 0 else 0.0)) ** 0.5
+        return value / scale
     return None

@@ -6,18 +6,19 @@
  *   d = a_ie + K2 a_i^2 + K3 a_i^3 + K4 a_i^4 + K_ip a_i a_p + K_io a_i a_o
  *       + K_po a_p a_o + K_pp a_p^2 + K_oo a_o^2 + ang_acc_sens w_dot_o + anisoinertia w_i w_p  (§1.6)
  *   q = H(s) d, exact ZOH (§1.7), or q = d with dyn_model = 0
- *   n = white(allan_N) + Gauss-Markov(allan_B) + random walk(allan_K) + allan_R t   (§1.10)
+ *   n = the five Allan terms of noise_terms.h: white(allan_N), flicker(allan_B),
+ *       random walk(allan_K), ramp(allan_R), white-error quantisation(allan_Q)      (§1.10)
  *   u = u0_eff + k1_eff (q + n), range clip, rails, ADC quantisation               (§1.11)
  * with u0_eff = k1 (K0 + turn-on + s_B.B + s_BB |B|^2) + bias(dT) + s_u0 (Vs - Vnom) and
  * k1_eff = k1 (1 + sf_rel(dT) + s_k (Vs - Vnom) + r_B.B), dT = T_inst - T_H (§1.8, §1.9). */
 #include <math.h>
 #include "fmu_common.h"
-#include "noise.h"
+#include "noise_terms.h"
 #include "dyn2.h"
 
 typedef struct {
     Rng rng;
-    NoiseChan n;
+    NoiseTerms n;
     Dyn2 filt[4];     /* d (nl before), or a_ie, a_i, a_p, a_o (nl after) */
     double x[4];      /* filter inputs of the previous step */
     double T_inst;
@@ -91,7 +92,7 @@ static void evaluate(Instance *m, double h, double t_end) {
     double extra = inputs(m, x, &ai);
     if (RV(damage_level) > 0.0 && fabs(ai) > RV(damage_level)) s->damaged = 1;
 
-    double n = noise_sample(&s->n, &s->rng, h, t_end);
+    double n = nt_sample(&s->n, &s->rng, h, t_end);
     int dyn = IV(dyn_model) != 0 && RV(f0) > 0.0;
     int nl_after = IV(nl_placement) == 1;
     int n_before = IV(noise_placement) == 1;
@@ -173,11 +174,21 @@ static void evaluate(Instance *m, double h, double t_end) {
     IV(saturated) = sat;
 }
 
+/* the five noise terms; allan_Q acts here only for analog outputs (delta_v_pulses quantises
+ * the pulses themselves, below) */
+static void noise_terms_init(Instance *m, State *s) {
+    double Q = IV(output_kind) == 3 ? 0.0 : RV(allan_Q);
+    int bank = RV(allan_B_tau_max) > 0.0;
+    nt_init(&s->n, &s->rng, Q, RV(allan_N), RV(allan_B),
+            bank ? RV(allan_B_tau_min) : RV(allan_tau_B), bank ? RV(allan_B_tau_max) : 0.0,
+            RV(allan_K), RV(allan_R));
+}
+
 int model_init(Instance *m) {
     State *s = (State *)m->s;
     VAR_TABLE_USED();
     rng_seed(&s->rng, (uint64_t)(uint32_t)IV(rng_seed));
-    noise_init(&s->n, &s->rng, RV(allan_N), RV(allan_B), RV(allan_tau_B), RV(allan_K), RV(allan_R));
+    noise_terms_init(m, s);
     s->T_inst = RV(T_case);
     s->powered = 0;
     /* filters start in steady state at the initial inputs */

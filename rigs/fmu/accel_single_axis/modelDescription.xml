@@ -323,11 +323,11 @@
       <Real start="0.0"/>
     </ScalarVariable>
     <!-- index 74 -->
-    <ScalarVariable name="allan_B" valueReference="73" causality="parameter" variability="fixed" initial="exact" description="bias instability (one Gauss-Markov process)">
+    <ScalarVariable name="allan_B" valueReference="73" causality="parameter" variability="fixed" initial="exact" description="bias instability (flicker, Allan floor 0.6643 B over [allan_B_tau_min, allan_B_tau_max])">
       <Real unit="m/s2" start="0.0"/>
     </ScalarVariable>
     <!-- index 75 -->
-    <ScalarVariable name="allan_tau_B" valueReference="74" causality="parameter" variability="fixed" initial="exact" description="tau of the bias-instability plateau">
+    <ScalarVariable name="allan_tau_B" valueReference="74" causality="parameter" variability="fixed" initial="exact" description="single-GM bias instability (used when allan_B_tau_max not above 0): tau of its Allan peak">
       <Real unit="s" start="100.0"/>
     </ScalarVariable>
     <!-- index 76 -->
@@ -339,7 +339,7 @@
       <Real start="0.0"/>
     </ScalarVariable>
     <!-- index 78 -->
-    <ScalarVariable name="allan_Q" valueReference="77" causality="parameter" variability="fixed" initial="exact" description="velocity quantisation (delta_v_pulses quantum = sqrt(12) Q)">
+    <ScalarVariable name="allan_Q" valueReference="77" causality="parameter" variability="fixed" initial="exact" description="velocity quantisation Q (white error of quantum sqrt(12) Q on the integrated output; delta_v_pulses: the pulse quantum)">
       <Real unit="m/s" start="0.0"/>
     </ScalarVariable>
     <!-- index 79 -->
@@ -409,6 +409,14 @@
     <!-- index 95 -->
     <ScalarVariable name="q_ind" valueReference="94" causality="output" variability="continuous" description="indicated acceleration before noise">
       <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- index 96 -->
+    <ScalarVariable name="allan_B_tau_min" valueReference="95" causality="parameter" variability="fixed" initial="exact" description="flicker bias instability: start of the flat Allan floor (allan_B_tau_max not above 0: one Gauss-Markov process peaking at allan_tau_B)">
+      <Real unit="s" start="0.01"/>
+    </ScalarVariable>
+    <!-- index 97 -->
+    <ScalarVariable name="allan_B_tau_max" valueReference="96" causality="parameter" variability="fixed" initial="exact" description="flicker bias instability: end of the flat Allan floor">
+      <Real unit="s" start="100000.0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

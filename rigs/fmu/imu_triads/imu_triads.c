@@ -3,15 +3,17 @@
  *   U_a = B_a(T) + K f + M q(f) + N s(f) + n_a
  *   U_w = B_w(T) + S w + Mg f + M2g q(f) + Mg2 s(f) + n_w
  *   q(f) = (fx fy, fy fz, fz fx),  s(f) = (fx^2, fy^2, fz^2),  B(T) = B + B_tc (T - T_H)
+ *   n_a, n_w = white sigma per sample at fs + the five Allan terms of noise_terms.h per channel
+ *   (accel_allan_Q/N/B/K/R, gyro_allan_Q/N/B/K/R, in output units; same coefficients on x, y, z)
  *
  * Outputs are the samples at the end of each communication step, with fresh noise. */
 #include <math.h>
 #include "fmu_common.h"
-#include "noise.h"
+#include "noise_terms.h"
 
 typedef struct {
     Rng rng;
-    NoiseChan na[3], nw[3];
+    NoiseTerms na[3], nw[3];
 } State;
 
 size_t model_state_size(void) { return sizeof(State); }
@@ -52,8 +54,8 @@ static void evaluate(Instance *m, double h, int with_noise) {
     }
     if (with_noise) {
         for (int j = 0; j < 3; j++) {
-            ua[j] += rng_gauss(&s->rng, sa) + noise_sample(&s->na[j], &s->rng, h, m->time + h);
-            uw[j] += rng_gauss(&s->rng, sw) + noise_sample(&s->nw[j], &s->rng, h, m->time + h);
+            ua[j] += rng_gauss(&s->rng, sa) + nt_sample(&s->na[j], &s->rng, h, m->time + h);
+            uw[j] += rng_gauss(&s->rng, sw) + nt_sample(&s->nw[j], &s->rng, h, m->time + h);
         }
     }
     RV(accel_x) = ua[0]; RV(accel_y) = ua[1]; RV(accel_z) = ua[2];
@@ -65,8 +67,13 @@ int model_init(Instance *m) {
     VAR_TABLE_USED();
     rng_seed(&s->rng, (uint64_t)(uint32_t)IV(rng_seed));
     for (int j = 0; j < 3; j++) {
-        noise_init(&s->na[j], &s->rng, 0.0, RV(accel_allan_B), RV(accel_allan_tau_B), RV(accel_allan_K), 0.0);
-        noise_init(&s->nw[j], &s->rng, 0.0, RV(gyro_allan_B), RV(gyro_allan_tau_B), RV(gyro_allan_K), 0.0);
+        int ba = RV(accel_allan_B_tau_max) > 0.0, bw = RV(gyro_allan_B_tau_max) > 0.0;
+        nt_init(&s->na[j], &s->rng, RV(accel_allan_Q), RV(accel_allan_N), RV(accel_allan_B),
+                ba ? RV(accel_allan_B_tau_min) : RV(accel_allan_tau_B),
+                ba ? RV(accel_allan_B_tau_max) : 0.0, RV(accel_allan_K), RV(accel_allan_R));
+        nt_init(&s->nw[j], &s->rng, RV(gyro_allan_Q), RV(gyro_allan_N), RV(gyro_allan_B),
+                bw ? RV(gyro_allan_B_tau_min) : RV(gyro_allan_tau_B),
+                bw ? RV(gyro_allan_B_tau_max) : 0.0, RV(gyro_allan_K), RV(gyro_allan_R));
     }
     evaluate(m, 0.0, 0);  /* noise-free outputs at the start point */
     return 0;

@@ -355,11 +355,11 @@
       <Real start="0.0"/>
     </ScalarVariable>
     <!-- index 85 -->
-    <ScalarVariable name="accel_allan_B" valueReference="84" causality="parameter" variability="fixed" initial="exact" description="accel bias instability, ou">
+    <ScalarVariable name="accel_allan_B" valueReference="84" causality="parameter" variability="fixed" initial="exact" description="accel bias instability (flicker floor), ou">
       <Real start="0.0"/>
     </ScalarVariable>
     <!-- index 86 -->
-    <ScalarVariable name="accel_allan_tau_B" valueReference="85" causality="parameter" variability="fixed" initial="exact" description="accel bias-instability plateau tau">
+    <ScalarVariable name="accel_allan_tau_B" valueReference="85" causality="parameter" variability="fixed" initial="exact" description="accel single-GM bias instability peak tau (when accel_allan_B_tau_max not above 0)">
       <Real unit="s" start="100.0"/>
     </ScalarVariable>
     <!-- index 87 -->
@@ -371,11 +371,11 @@
       <Real start="0.0"/>
     </ScalarVariable>
     <!-- index 89 -->
-    <ScalarVariable name="gyro_allan_B" valueReference="88" causality="parameter" variability="fixed" initial="exact" description="gyro bias instability, ou">
+    <ScalarVariable name="gyro_allan_B" valueReference="88" causality="parameter" variability="fixed" initial="exact" description="gyro bias instability (flicker floor), ou">
       <Real start="0.0"/>
     </ScalarVariable>
     <!-- index 90 -->
-    <ScalarVariable name="gyro_allan_tau_B" valueReference="89" causality="parameter" variability="fixed" initial="exact" description="gyro bias-instability plateau tau">
+    <ScalarVariable name="gyro_allan_tau_B" valueReference="89" causality="parameter" variability="fixed" initial="exact" description="gyro single-GM bias instability peak tau (when gyro_allan_B_tau_max not above 0)">
       <Real unit="s" start="100.0"/>
     </ScalarVariable>
     <!-- index 91 -->
@@ -413,6 +413,46 @@
     <!-- index 99 -->
     <ScalarVariable name="gyro_z" valueReference="98" causality="output" variability="continuous" description="gyro channel z, ou">
       <Real/>
+    </ScalarVariable>
+    <!-- index 100 -->
+    <ScalarVariable name="accel_allan_Q" valueReference="99" causality="parameter" variability="fixed" initial="exact" description="accel quantisation of the integrated output, ou*s">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 101 -->
+    <ScalarVariable name="accel_allan_N" valueReference="100" causality="parameter" variability="fixed" initial="exact" description="accel white noise (velocity random walk), ou*sqrt(s); adds to accel_sigma">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 102 -->
+    <ScalarVariable name="accel_allan_R" valueReference="101" causality="parameter" variability="fixed" initial="exact" description="accel ramp, ou/s">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 103 -->
+    <ScalarVariable name="accel_allan_B_tau_min" valueReference="102" causality="parameter" variability="fixed" initial="exact" description="accel flicker floor start (accel_allan_B_tau_max not above 0: one GM at accel_allan_tau_B)">
+      <Real unit="s" start="0.01"/>
+    </ScalarVariable>
+    <!-- index 104 -->
+    <ScalarVariable name="accel_allan_B_tau_max" valueReference="103" causality="parameter" variability="fixed" initial="exact" description="accel flicker floor end">
+      <Real unit="s" start="100000.0"/>
+    </ScalarVariable>
+    <!-- index 105 -->
+    <ScalarVariable name="gyro_allan_Q" valueReference="104" causality="parameter" variability="fixed" initial="exact" description="gyro angle quantisation of the integrated output, ou*s">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 106 -->
+    <ScalarVariable name="gyro_allan_N" valueReference="105" causality="parameter" variability="fixed" initial="exact" description="gyro white noise (angle random walk), ou*sqrt(s); adds to gyro_sigma">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 107 -->
+    <ScalarVariable name="gyro_allan_R" valueReference="106" causality="parameter" variability="fixed" initial="exact" description="gyro rate ramp, ou/s">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 108 -->
+    <ScalarVariable name="gyro_allan_B_tau_min" valueReference="107" causality="parameter" variability="fixed" initial="exact" description="gyro flicker floor start (gyro_allan_B_tau_max not above 0: one GM at gyro_allan_tau_B)">
+      <Real unit="s" start="0.01"/>
+    </ScalarVariable>
+    <!-- index 109 -->
+    <ScalarVariable name="gyro_allan_B_tau_max" valueReference="108" causality="parameter" variability="fixed" initial="exact" description="gyro flicker floor end">
+      <Real unit="s" start="100000.0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

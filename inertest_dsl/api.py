@@ -318,7 +318,9 @@ def estimate(procedure_id: str, rows: Any, **settings: Any):
     procedure_id : str
         e.g. ``"imu.accel_triad_8pos"``.
     rows : list of mappings or mapping of str to array
-        One row per reading, or a dict of equal-length numpy columns; SI values.
+        One row per reading, or a dict of equal-length numpy columns; SI values. For a series
+        estimator (``stats.allan_variance`` ...): an array of samples (with
+        ``sample_rate=`` Hz), a dict of channel arrays (``t`` optional), or Series.
     **settings
         The estimator's parameters (SI), e.g. ``gravity=9.81``.
 
@@ -342,8 +344,31 @@ def estimate(procedure_id: str, rows: Any, **settings: Any):
     if unknown:
         raise ConfigError(f"{procedure_id}: no parameter {', '.join(map(repr, unknown))} "
                           f"(has: {', '.join(spec.params)})")
-    data = rows if spec.kind == "derived" else _rows(rows)
+    if spec.kind == "series":
+        data = _series(rows, procedure_id, settings.get("sample_rate"))
+    else:
+        data = rows if spec.kind == "derived" else _rows(rows)
     return spec.func(data, **settings)
+
+
+def _series(data: Any, procedure_id: str, sample_rate: Any) -> list:
+    """A series estimator's input: Series, a list of them, an array or a dict of arrays."""
+    from .estimates import Series
+
+    if isinstance(data, Series):
+        return [data]
+    if isinstance(data, (list, tuple)) and data and all(isinstance(s, Series) for s in data):
+        return list(data)
+    chans = ({k: np.asarray(v, dtype=float).ravel() for k, v in data.items()}
+             if isinstance(data, Mapping) else {"y": np.asarray(data, dtype=float).ravel()})
+    t = chans.pop("t", None)
+    if t is None:
+        if not sample_rate:
+            raise ConfigError(f"{procedure_id}: samples without a 't' column need "
+                              "sample_rate=... (Hz)")
+        n = max((v.size for v in chans.values()), default=0)
+        t = np.arange(n) / float(sample_rate)
+    return [Series(t=np.asarray(t, dtype=float), channels=chans, source="array")]
 
 
 # ------------------------------------------------------------------ read a run

@@ -27,6 +27,7 @@ class Frame:
     rows: list[dict] = field(default_factory=list)
     inner: list[tuple[Any, Estimate]] = field(default_factory=list)
     t_dut: list[float] = field(default_factory=list)
+    series: list[Any] = field(default_factory=list)  # Series of the call's series records
 
 
 def _kwargs(plan: P.Plan, spec: Any, params: dict) -> dict:
@@ -49,7 +50,7 @@ def end_call(ex: Any, s: P.EndCall) -> None:
         return
     try:
         spec = estimator(b.estimator)
-        data = frame.inner if spec.kind == "derived" else frame.rows
+        data = {"derived": frame.inner, "series": frame.series}.get(spec.kind, frame.rows)
         est = spec.func(data, **_kwargs(ex.plan, spec, b.params))
         if frame.t_dut:
             est = dataclasses.replace(est, extra={**dict(est.extra),

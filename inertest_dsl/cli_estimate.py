@@ -31,14 +31,17 @@ def _overview() -> str:
              "estimators (inertest estimate PROCEDURE --help for columns and parameters):"]
     for pid in estimator_ids():
         spec = estimator(pid)
-        what = "[from inner results per temperature] " if spec.kind == "derived" else ""
+        what = {"derived": "[from inner results per temperature] ",
+                "series": "[time series] "}.get(spec.kind, "")
         lines.append(f"  {pid:<30} {what}{plain(spec.summary)}")
     return "\n".join(lines)
 
 
 def _help(spec: EstimatorSpec) -> str:
     types = spec_param_types(spec)
-    out = [f"inertest estimate {spec.id} --data FILE.csv [--set name=value ...] [--json]", "",
+    data = "--data FILE.csv|raw.h5 [--record N] [--channel NAME]" if spec.kind == "series" \
+        else "--data FILE.csv"
+    out = [f"inertest estimate {spec.id} {data} [--set name=value ...] [--json]", "",
            plain(inspect.cleandoc(spec.doc)), ""]
     if spec.kind == "derived":
         out += ["CSV of inner results, one row per temperature (header 'name [unit]'; values "
@@ -48,6 +51,11 @@ def _help(spec: EstimatorSpec) -> str:
                 "(bias_x [V], scale_factor_x [V/(m/s^2)] ...)",
                 f"  {'<param>_u':<20} (optional) its standard uncertainty, same unit "
                 "(all absent or all zero: exact values)"]
+    elif spec.kind == "series":
+        out += ["a time series: --data FILE.csv (one row per sample: the channel column(s), "
+                "'name [unit]', and optionally 't [s]'; without t give --set sample_rate=...) or "
+                "--data runs/ID/raw.h5 --record N (the record step; optional when the run has "
+                "one) --channel NAME (optional when the record has one channel)"]
     else:
         out.append("CSV columns (header 'name [unit]'; values converted to SI; 'channel' = the "
                    "unit set by --set unit=..., default V):")
@@ -82,16 +90,31 @@ def cmd_estimate(args) -> int:
         return EXIT_OK
     if not args.data:
         print(f"error: --data FILE.csv is required (inertest estimate {spec.id} --help lists the "
-              "columns)", file=sys.stderr)
+              "columns{'; or a run raw.h5 with --record N --channel NAME' if spec.kind == 'series' else ''})",
+              file=sys.stderr)
         return EXIT_USAGE
     kwargs = parse_settings(spec, list(args.set or []), list(args.fix or []))
     channel = kwargs.get("unit", "V") if "unit" in spec.params else "V"
+    if spec.kind != "series" and (args.record is not None or args.channel is not None):
+        raise ConfigError(f"{spec.id} reads a table of readings; --record and --channel "
+                          "select a time series (stats.allan_variance, noise.allan ...)")
+    rows: list = []
+    if spec.kind == "series":
+        from .series_input import read_series
+
+        series = read_series(args.data, record=args.record, channel=args.channel)
+        if "unit" in spec.params and "unit" not in kwargs and series.unit:
+            kwargs["unit"] = series.unit
+        data: Any = [series]
+        est = run_estimator(spec, data, kwargs)
+        return _print_result(spec, est, rows, kwargs, args)
     raw = read_raw(args.data)
     if spec.kind == "derived":
         data: Any = inner_results(raw, spec)
         rows: list = []
     else:
-        dims = {k: (None if c.dimension is None else resolve_dimension(c.dimension, channel))
+        dims = {k: (None if c.dimension is None else
+                    "any" if c.dimension == "any" else resolve_dimension(c.dimension, channel))
                 for k, c in spec.columns.items()}
         rows, dropped = table_rows(raw, dims, unknown="drop")
         if dropped:
@@ -106,11 +129,18 @@ def cmd_estimate(args) -> int:
             raise ConfigError(f"{args.data}: no readings below the header")
         data = rows
     est = run_estimator(spec, data, kwargs)
+    return _print_result(spec, est, rows, kwargs, args)
+
+
+def _print_result(spec: EstimatorSpec, est: Estimate, rows: list, kwargs: dict, args) -> int:
     bad = sorted(p.name for p in est.parameters.values()
                  if not (math.isfinite(p.value) and math.isfinite(p.u)))
+    table = est.extra.get("table") if isinstance(est.extra, dict) else None
     if args.json:
-        print(json.dumps(result_document(spec, est, rows, kwargs, bad), indent=2,
-                         allow_nan=False))
+        doc = result_document(spec, est, rows, kwargs, bad)
+        if table:
+            doc["table"] = _finite(table)
+        print(json.dumps(doc, indent=2, allow_nan=False))
     else:
         for p in est.parameters.values():
             if p.name in bad:
@@ -120,6 +150,11 @@ def cmd_estimate(args) -> int:
             print(f"{p.name:<28} {v:>14} ± {u:<8} {unit}  {' '.join(p.flags)}")
         if est.flags:
             print("flags:", ", ".join(est.flags))
+        if table:
+            keys = list(table[0])
+            print("table:", "  ".join(f"{k:>12}" for k in keys))
+            for r in table:
+                print("      ", "  ".join(f"{_cell(r[k]):>12}" for k in keys))
     for w in est.warnings:
         print(f"warning: {w}", file=sys.stderr)
     if bad:
@@ -211,6 +246,10 @@ def _si_label(unit: str) -> str:
     return si_unit_of_dimension(info.dimension) or (unit if info.factor == 1.0 else info.si_unit)
 
 
+def _cell(x: Any) -> str:
+    return f"{x:.6g}" if isinstance(x, float) else str(x)
+
+
 def _finite(x: Any) -> Any:
     if isinstance(x, (float, np.floating)):
         return float(x) if math.isfinite(x) else None
@@ -218,6 +257,8 @@ def _finite(x: Any) -> Any:
         return [_finite(v) for v in x.tolist()]
     if isinstance(x, (list, tuple)):
         return [_finite(v) for v in x]
+    if isinstance(x, dict):
+        return {k: _finite(v) for k, v in x.items()}
     return x
 
 
@@ -282,6 +323,9 @@ def add_estimate_command(sub) -> None:
     e.add_argument("--set", action="append", metavar="NAME=VALUE")
     e.add_argument("--fix", action="append", metavar="PARAM=VALUE±U",
                    help="hold an output parameter fixed (same as --set fixed=...)")
+    e.add_argument("--record", type=int, metavar="N",
+                   help="record step N of a run's raw.h5 (series estimators)")
+    e.add_argument("--channel", metavar="NAME", help="the channel of a time series to analyse")
     e.add_argument("--json", action="store_true")
     e.add_argument("-h", "--help", action="store_true")
     e.set_defaults(func=cmd_estimate)

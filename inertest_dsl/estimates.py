@@ -105,8 +105,9 @@ class Column:
         What the column holds, for ``inertest estimate ID --help``.
     dimension : str or None
         Physical dimension of a numeric column (``angle``, ``acceleration``, ``voltage``,
-        ``dimensionless``; ``channel`` = the DUT's output unit, see the ``unit`` parameter);
-        None for a text column (``mounting``, ``axis``).
+        ``dimensionless``; ``channel`` = the DUT's output unit, see the ``unit`` parameter;
+        ``any`` = a number in any unit, converted to SI); None for a text column
+        (``mounting``, ``axis``).
     required : bool
         The estimator cannot run without it (alternatives are named in the description).
     """
@@ -152,7 +153,8 @@ class EstimatorSpec:
         The procedure id (``accel.tumble_2pos``).
     func : callable
         ``func(rows, **params) -> Estimate``; for derived estimators (``thermal.*``) the first
-        argument is a sequence of ``(index, Estimate)`` pairs (index: e.g. temperature K).
+        argument is a sequence of ``(index, Estimate)`` pairs (index: e.g. temperature K), for
+        series estimators (``stats.allan_variance``) a list of :class:`Series`.
     outputs : mapping of str to str
         Output name -> SI unit string; cross-checked against each plan's ``outputs`` block.
     columns : mapping of str to Column
@@ -164,7 +166,8 @@ class EstimatorSpec:
     design : callable or None
         ``design(rows, **params) -> (A, names)`` for the nominal plan (observability check).
     kind : str
-        ``readings`` (rows of readings) or ``derived`` (earlier estimates).
+        ``readings`` (rows of readings), ``derived`` (earlier estimates) or ``series`` (the raw
+        samples of the call's ``record ... as series`` steps, a list of :class:`Series`).
     module : str
         The module that registered it (named in plugin diagnostics).
     """
@@ -190,6 +193,35 @@ class EstimatorSpec:
         return first if len(first) <= 100 else first[:first.rfind(" ", 0, 97)] + " …"
 
 
+KINDS = ("readings", "derived", "series")
+
+
+@dataclass(frozen=True)
+class Series:
+    """One uniformly sampled record handed to a ``series`` estimator (Allan variance, PSD).
+
+    Attributes
+    ----------
+    t : ndarray
+        Sample times, s.
+    channels : mapping of str to ndarray
+        Samples per channel, in the channel's native unit (``unit``).
+    unit : str
+        The channels' unit (``V``, or ``m/s^2`` for a CSV column given in SI).
+    source : str
+        Where the samples came from (``raw.h5 record 3``, ``noise.csv``), for diagnostics.
+    tags, context : mapping
+        The record step's tags (SI) and its context arrays (``T_dut`` K ...), when known.
+    """
+
+    t: np.ndarray
+    channels: Mapping[str, np.ndarray]
+    unit: str = "V"
+    source: str = ""
+    tags: Mapping[str, Any] = field(default_factory=dict)
+    context: Mapping[str, np.ndarray] = field(default_factory=dict)
+
+
 _REGISTRY: dict[str, EstimatorSpec] = {}
 
 
@@ -203,8 +235,9 @@ def register_estimator(id: str, *, outputs: Mapping[str, str],
     Plugins call it when their module is imported (see :mod:`inertest_dsl.plugins`). Registering
     an id that another module registered raises :class:`ConfigError`.
     """
-    if kind not in ("readings", "derived"):
-        raise ValueError(f"estimator {id}: kind must be 'readings' or 'derived', not {kind!r}")
+    if kind not in KINDS:
+        raise ValueError(f"estimator {id}: kind must be 'readings', 'derived' or 'series', not "
+                         f"{kind!r}")
 
     def deco(func: Callable[..., Estimate]) -> Callable[..., Estimate]:
         module = getattr(func, "__module__", "") or ""

@@ -18,6 +18,7 @@ from . import plan as P
 from .dispatch import register_handler
 from .errors import RigError, RunAborted
 from .reduction import reduce_record
+from .estimates import Series
 from .rig import (Acquirer, Exciter, RateAxis, RotaryAxis, SampleBlock, ThermalChamber,
                   predicate, require)
 
@@ -173,9 +174,16 @@ def mount(ex: Any, s: P.Mount) -> None:
 
 
 # ------------------------------------------------------------------ records
-def _add_row(ex: Any, s: P.Record, row: dict[str, Any]) -> None:
+def _add_row(ex: Any, s: P.Record, row: dict[str, Any], block: Any = None) -> None:
     if ex.frames and not s.series:
         ex.frames[-1].rows.append(row)
+        if "T_dut" in row:
+            ex.frames[-1].t_dut.append(row["T_dut"])
+    elif ex.frames and block is not None:  # a series record: the samples for a series estimator
+        ex.frames[-1].series.append(Series(
+            t=np.asarray(block.t, float), channels=dict(block.channels),
+            source=f"record step {ex._n} ({s.label})", tags=dict(s.tags),
+            context=dict(block.context)))
         if "T_dut" in row:
             ex.frames[-1].t_dut.append(row["T_dut"])
 
@@ -196,5 +204,5 @@ def record(ex: Any, s: P.Record) -> None:
     if ex.t_offset:  # a resumed run: samples on the run's time line
         block = SampleBlock(np.asarray(block.t) + ex.t_offset, block.channels, block.context)
     row = reduce_record(ex.plan, s, block, ex.mount, ex.now())
-    _add_row(ex, s, row)
+    _add_row(ex, s, row, block)
     ex.reading(s, row, block)

@@ -2,6 +2,7 @@
 group ``inertest.procedures``). Importing it registers the estimators; ``PLANS`` is the folder
 of its ``.itm`` plans."""
 
-from . import accel_static, imu_accel, imu_gyro, stats, thermal  # noqa: F401  (registration)
+from . import (accel_static, imu_accel, imu_gyro, noise_allan, stats,  # noqa: F401  (registration)
+               stats_estimators, thermal)
 
 PLANS = "plans"

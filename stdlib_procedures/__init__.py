@@ -2,7 +2,8 @@
 group ``inertest.procedures``). Importing it registers the estimators; ``PLANS`` is the folder
 of its ``.itm`` plans."""
 
-from . import (accel_static, imu_accel, imu_gyro, noise_allan, stats,  # noqa: F401  (registration)
-               stats_estimators, thermal)
+from . import (accel_static, imu_accel, imu_gyro, noise_allan, noise_psd,  # noqa: F401
+               stats,
+               stats_estimators, thermal)  # (registration)
 
 PLANS = "plans"

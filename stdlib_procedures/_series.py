@@ -75,8 +75,10 @@ def sample_interval(s: Series, sample_rate: float | None, proc: str) -> float:
 
 def channels(data: Any, proc: str, *, channel: str | None = None, record: int = 0,
              sample_rate: float | None = None, scale_factor: float | None = None,
-             scale_factors: Sequence[float] | None = None) -> list[Channel]:
-    """The channels to analyse: all of the chosen record, or ``channel`` only."""
+             scale_factors: Sequence[float] | None = None,
+             prefer: str | None = None) -> list[Channel]:
+    """The channels to analyse: all of the chosen record, or ``channel`` only; ``prefer``
+    (``gyro``) keeps only the ``gyro_*`` channels of a record that has them (an IMU record)."""
     series = as_series(data, sample_rate)
     if not series:
         raise ProcedureError(f"{proc}: no series record (the plan needs 'record ... as series')")
@@ -90,9 +92,13 @@ def channels(data: Any, proc: str, *, channel: str | None = None, record: int = 
             raise ProcedureError(f"{proc}: no channel '{channel}' in {s.source or 'the record'} "
                                  f"(channels: {', '.join(names)})")
         names = [channel]
+    elif prefer is not None and any(n.startswith(prefer + "_") for n in names):
+        names = [n for n in names if n.startswith(prefer + "_")]
     if not names:
         raise ProcedureError(f"{proc}: {s.source or 'the record'} has no channels")
     tau0 = sample_interval(s, sample_rate, proc)
+    if scale_factors is not None and len(scale_factors) == 0:
+        scale_factors = None
     if scale_factors is not None and len(scale_factors) != len(names):
         raise ProcedureError(f"{proc}: scale_factors has {len(scale_factors)} values for "
                              f"{len(names)} channel(s) ({', '.join(names)})")

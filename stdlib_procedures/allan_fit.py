@@ -99,6 +99,14 @@ def allan_fit(table: AllanTable, *, terms: Sequence[str] = TERMS, tau_range: Seq
         raise ProcedureError(f"stats.allan_fit: unknown term(s) {', '.join(bad) or '(none)'} "
                              f"(terms are {', '.join(TERMS)})")
     terms = [t for t in TERMS if t in terms]
+    if table.avar.size and np.all(table.avar == 0.0):  # a constant record: no noise at all
+        z = {t: 0.0 for t in TERMS}
+        st = {t: ("absent" if t in terms else "not_fitted") for t in TERMS}
+        return AllanFit(value=dict(z), u=dict(z), status=st, C=dict(z),
+                        cov_C=np.zeros((len(terms), len(terms))), read_off={t: None for t in TERMS},
+                        disagree=[], sigma_min=0.0, tau_min=float(table.tau[0]),
+                        tau_fit=table.tau, avar_fit=table.avar, used=np.ones(table.tau.size, bool),
+                        iterations=0, warnings=["constant record: every Allan variance is 0"])
     use = np.isfinite(table.avar) & (table.avar > 0)
     if not include_low_confidence:
         use &= ~table.low_confidence
@@ -140,7 +148,7 @@ def allan_fit(table: AllanTable, *, terms: Sequence[str] = TERMS, tau_range: Seq
             u[t] = value[t] * uC / (2.0 * c[k])
             status[t] = "dominant" if np.any(share > 0.5) else "present"
         else:
-            u[t] = coefficient(t, uC)         # the one-sigma detection limit
+            u[t] = coefficient(t, 2.0 * uC) / 2.0   # value + 2u: the upper bound at C = 2u(C)
             probe = 2.0 * uC * A[:, k]
             status[t] = "absent" if np.any(probe > 0.5 * (fit + probe)) else "not_identifiable"
         if not decade and status[t] in ("absent", "present"):

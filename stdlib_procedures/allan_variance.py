@@ -160,7 +160,7 @@ def _second_difference_sums(th: np.ndarray, ms: np.ndarray) -> np.ndarray:
         np.subtract(th[2 * M:], th[M:n1 - M], out=b)
         b -= th[M:n1 - M]
         b += th[:k]
-        out[i] = np.dot(b, b)
+        out[i] = np.einsum("i,i->", b, b)  # not BLAS dot: its threads stall on a busy machine
     return out
 
 
@@ -173,7 +173,7 @@ def _nonoverlapping_sums(th: np.ndarray, ms: np.ndarray) -> tuple[np.ndarray, np
         nc = n // M
         g = th[: nc * M + 1: M]           # Θ at cluster boundaries, nc + 1 values
         d = g[2:] - 2 * g[1:-1] + g[:-2]  # nc - 1 differences of cluster sums
-        sums[i] = np.dot(d, d)
+        sums[i] = np.einsum("i,i->", d, d)
         terms[i] = nc - 1
     return sums, terms
 

@@ -97,7 +97,12 @@ def fit_channel(ch: Channel, *, estimator: str = "overlapping", grid: str = "log
         coeffs = {t: fit.value[t] for t in tl}
         mc = monte_carlo(refit, ch.y.size, ch.tau0, coeffs, int(monte_carlo_trials), seed)
         if mc["trials"] >= 2:
-            fit.u.update({t: mc["u"][t] for t in tl})
+            found = [t for t in tl if fit.value[t] > 0 and fit.u[t] > 0]
+            # the fit-only covariance ignores the correlation of neighbouring tau points; the
+            # same factor widens the detection limits of the terms fitted at zero
+            ratio = float(np.median([mc["u"][t] / fit.u[t] for t in found])) if found else 1.0
+            for t in tl:
+                fit.u[t] = mc["u"][t] if fit.value[t] > 0 else fit.u[t] * math.sqrt(max(ratio, 1.0))
             fit.uncertainty = f"monte_carlo ({mc['trials']} records)"
     return table, fit
 
@@ -129,10 +134,10 @@ def allan_estimate(proc: str, data: Any, units: dict[str, str], y_unit: str, *,
                    scale_factor: float | None, scale_factors: Sequence[float] | None,
                    estimator: str, grid: str, m_max: int | None, terms: Any,
                    tau_min: float | None, tau_max: float | None, monte_carlo: int,
-                   seed: int) -> Estimate:
+                   seed: int, prefer: str | None = None) -> Estimate:
     """The Allan procedure on every chosen channel: one set of outputs per channel suffix."""
     chans = channels(data, proc, channel=channel, record=record, sample_rate=sample_rate,
-                     scale_factor=scale_factor, scale_factors=scale_factors)
+                     scale_factor=scale_factor, scale_factors=scale_factors, prefer=prefer)
     params: dict[str, ParameterEstimate] = {}
     flags: list[str] = []
     warnings: list[str] = []
@@ -249,7 +254,7 @@ PROC_PARAMS = {
 }
 
 
-def _procedure(proc: str, units: dict[str, str], y_unit: str):
+def _procedure(proc: str, units: dict[str, str], y_unit: str, prefer: str):
     def run(series, *, channel: str | None = None, record: int = 0,
             sample_rate: float | None = None, scale_factor: float = 1.0,
             scale_factors: list | None = None, estimator: str = "overlapping",
@@ -261,29 +266,30 @@ def _procedure(proc: str, units: dict[str, str], y_unit: str):
                               sample_rate=sample_rate, scale_factor=scale_factor,
                               scale_factors=scale_factors, estimator=estimator, grid=grid,
                               m_max=m_max, terms=terms, tau_min=tau_min, tau_max=tau_max,
-                              monte_carlo=monte_carlo, seed=seed)
+                              monte_carlo=monte_carlo, seed=seed, prefer=prefer)
     return run
 
 
-_accel = _procedure("noise.allan", _ACCEL_UNITS, "m/s^2")
+_accel = _procedure("noise.allan", _ACCEL_UNITS, "m/s^2", "accel")
 _accel.__doc__ = """Allan variance of a static accelerometer record and its Q, N, B, K, R terms.
 
     The record (output units) is divided by the static scale factor (V per m/s^2); no detrend
     (that would remove R). Overlapping estimator on 10 points per decade; weighted NNLS fit
     with a Monte Carlo u (monte_carlo records, default 100; 0: fit-only); each term's status
     says whether the record could identify it. Triad channels give suffixed outputs
-    (allan_N_x ...).
+    (allan_N_x ...); of an IMU record only the accel_* channels are used.
     """
 register_estimator("noise.allan", kind="series",
                    outputs=_fit_outputs(_ACCEL_UNITS, "m/s^2", ["", *AXES]),
                    params=PROC_PARAMS)(_accel)
 
-_gyro = _procedure("noise.gyro_allan", _GYRO_UNITS, "rad/s")
+_gyro = _procedure("noise.gyro_allan", _GYRO_UNITS, "rad/s", "gyro")
 _gyro.__doc__ = """Allan variance of a static gyro record and its Q, N, B, K, R terms (rad/s).
 
     The gyro binding of noise.allan: the record divided by the scale factor (V per rad/s), a
     constant (Earth rate, bias) is irrelevant, no detrend. The five-term fit separates the
-    quantisation Q (slope -1) from the angle random walk N (slope -1/2) of an RLG. Customary
+    quantisation Q (slope -1) from the angle random walk N (slope -1/2) of an RLG. Of an IMU
+    record only the gyro_* channels are used (suffixed outputs allan_N_x ...). Customary
     units: N [deg/sqrt(h)] = N / 2.908882e-4, B [deg/h] = B / 4.848137e-6, Q [arcsec] =
     Q / 4.848137e-6.
     """

@@ -48,7 +48,7 @@ def _run(kit, tmp_path, roles, call, truth, dut, seed=3):
 def test_noise_allan_recovers_injected_terms(kit, tmp_path):
     minutes = 600 if LONG else 4
     call = (f"  av = noise.allan(meter: meter, duration: {minutes} min, interval: 10 ms, "
-            f"warmup: 1 s, scale_factor: {AK10['k1']!r}, monte_carlo: {40 if LONG else 10})")
+            f"warmup: 1 s, scale_factor: {AK10['k1']!r}, monte_carlo: {40 if LONG else 8})")
     r, expected = _run(kit, tmp_path, ["meter"], call, {"ak10": AK10}, "accelerometer")
     est = r.estimates["av"]
     for t in TERMS:

@@ -34,11 +34,13 @@ bench: $(STAMP)
 	$(BIN)/python bench/check_speed.py
 	$(BIN)/python bench/dry_run.py
 	$(BIN)/python bench/driver_overhead.py
+	$(BIN)/python bench/noise.py
 
 # longer checks than the suite: one command per line (others add theirs)
 verify: $(STAMP)
 	INERTEST_CRASH_KILLS=60 $(BIN)/python -m pytest -q -p no:xdist tests/integration/test_crash_resume.py
 	INERTEST_CRASH_KILLS=20 INERTEST_CRASH_METHOD=examples/methods/imu_gyro_rates.itm $(BIN)/python -m pytest -q -p no:xdist tests/integration/test_crash_resume.py -k random
+	INERTEST_NOISE_LONG=1 $(BIN)/python -m pytest -q -p no:xdist tests/verification/test_dry_run_noise.py tests/verification/test_noise_coverage.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info

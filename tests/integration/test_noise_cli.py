@@ -63,13 +63,13 @@ def run_dir(repo_root, tmp_path_factory):
     rc = main(["run", str(m), "--rig", str(rig), "--dut", "serial=N-1", "--quiet",
                "--out", str(d / "runs")])
     assert rc == 0
-    (folder,) = list((d / "runs").iterdir())
+    (folder,) = [p for p in (d / "runs").iterdir() if (p / "raw.h5").exists()]
     return folder
 
 
 def test_allan_variance_of_a_raw_record(run_dir, capsys):
     with h5py.File(run_dir / "raw.h5") as h5:
-        (key,) = [k for k in h5 if k.startswith("record_")]
+        key = max((k for k in h5 if k.startswith("record_")), key=lambda k: h5[k]["t"].size)
         u = h5[key]["channels/u"][()]
         t = h5[key]["t"][()]
     n = int(key.split("_")[1])
@@ -83,7 +83,8 @@ def test_allan_variance_of_a_raw_record(run_dir, capsys):
     np.testing.assert_allclose([r["adev"] for r in doc["table"]], want.adev, rtol=1e-12)
     assert doc["parameters"]["tau0"]["value"] == pytest.approx(0.01)
     # the same through the procedure's own estimator, from the file
-    rc = main(["estimate", "noise.allan", "--data", str(run_dir / "raw.h5"), "--set",
+    rc = main(["estimate", "noise.allan", "--data", str(run_dir / "raw.h5"), "--record", str(n),
+               "--set",
                "scale_factor=0.10197162", "--set", "monte_carlo=0"])
     out = capsys.readouterr()
     assert rc == 0, out.err

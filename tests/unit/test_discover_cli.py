@@ -54,8 +54,12 @@ def test_list_text_and_describe(capsys):
         assert part in text, part
     assert main(["describe", "tumble_2pos"]) == 1
     assert "did you mean accel.tumble_2pos" in capsys.readouterr().err
+    # stats.outliers_tg is a registered estimator (inertest estimate); a stats function that
+    # is not is described by its signature
     assert main(["describe", "stats.outliers_tg"]) == 0
-    assert "stats.outliers_tg(x: Sequence[float], q: float = 0.05" in capsys.readouterr().out
+    assert "stats.outliers_tg (estimator without a plan" in capsys.readouterr().out
+    assert main(["describe", "stats.tg_limit"]) == 0
+    assert "stats.tg_limit(q: float, n: int, extend: bool = False)" in capsys.readouterr().out
 
 
 @pytest.mark.parametrize("proc", procedures(), ids=lambda p: p.id)

@@ -131,6 +131,10 @@ _ACCEL_FMU = FmuConvention(
     "accel_single_axis", commands=("f_ref_b_x", "f_ref_b_y", "f_ref_b_z", "omega_b_x",
                                    "omega_b_y", "omega_b_z", "T_case"),
     readings=("u", "T_sensor"))
+_GYRO_FMU = FmuConvention(
+    "rate_gyro", commands=("omega_b_x", "omega_b_y", "omega_b_z", "f_b_x", "f_b_y", "f_b_z",
+                           "T_case", "power_on", "run_index"),
+    readings=("u", "T_sensor"), status=("saturated",))
 _IMU_FMU = FmuConvention(
     "imu_triads", commands=("f_x", "f_y", "f_z", "w_x", "w_y", "w_z", "T"),
     readings=("accel_x", "accel_y", "accel_z", "gyro_x", "gyro_y", "gyro_z"))
@@ -256,7 +260,7 @@ KINDS: dict[str, DeviceKind] = {k.name: k for k in (
     _k("imu", "channel", _CHANNEL_ROLES, param_types=("channel",),
        envelope=("input_range", "rate_range", "sample_rate"), fmu=_IMU_FMU, dialect_class="imu"),
     _k("gyro", "channel", _CHANNEL_ROLES, role_kind=False, param_types=("channel",),
-       envelope=("rate_range", "sample_rate"), dialect_class="imu"),
+       envelope=("rate_range", "sample_rate"), fmu=_GYRO_FMU, dialect_class="imu"),
 )}
 
 #: device kinds in catalogue order (the rig file's ``kind`` values)

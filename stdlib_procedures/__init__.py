@@ -2,8 +2,8 @@
 group ``inertest.procedures``). Importing it registers the estimators; ``PLANS`` is the folder
 of its ``.itm`` plans."""
 
-from . import (accel_static, imu_accel, imu_gyro, noise_allan, noise_psd,  # noqa: F401
-               stats,
-               stats_estimators, thermal)  # (registration)
+from . import (  # noqa: F401  (registration)
+    accel_static, gyro_rate, imu_accel, imu_gyro, noise_allan,
+    noise_psd, stats, stats_estimators, thermal)
 
 PLANS = "plans"

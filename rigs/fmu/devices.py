@@ -149,12 +149,25 @@ class FmuInstrument:
             self.set_inputs = fmu.setter("f_ref_b_x", "f_ref_b_y", "f_ref_b_z", "omega_b_x",
                                          "omega_b_y", "omega_b_z")
             self.set_temp = fmu.setter("T_case")
+        elif model == "rate_gyro":
+            self._names = ["u"]
+            self.set_inputs = fmu.setter("f_b_x", "f_b_y", "f_b_z", "omega_b_x", "omega_b_y",
+                                         "omega_b_z")
+            self.set_temp = fmu.setter("T_case")
         else:
             self._names = ["accel_x", "accel_y", "accel_z", "gyro_x", "gyro_y", "gyro_z"]
             self.set_inputs = fmu.setter("f_x", "f_y", "f_z", "w_x", "w_y", "w_z")
             self.set_temp = fmu.setter("T")
         self.read = fmu.getter(*self._names)
-        self.read_T = fmu.getter("T_sensor") if model == "accel_single_axis" else None
+        self.read_T = fmu.getter("T_sensor") if model in ("accel_single_axis", "rate_gyro") \
+            else None
+        self._set_run = fmu.setter("run_index") if model == "rate_gyro" else None
+
+    def mounted(self, count: int) -> None:
+        """The DUT was (re)mounted for the ``count``-th time: models with per-mount draws
+        (``rate_gyro``'s run-to-run scale factor and bias) take a new one."""
+        if self._set_run is not None:
+            self._set_run(count)
 
     def channels(self) -> Sequence[str]:
         return list(self._names)

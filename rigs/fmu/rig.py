@@ -31,7 +31,8 @@ __all__ = ["FmuRig", "open_rig", "load_truth", "FmuPositioner", "FmuChamber", "F
 
 COARSE_STEP = 10.0  # s, equipment FMUs during waits (positioner profiles are analytic)
 POLL_STEP = 0.1  # s, while waiting for in-position / rate-stable
-DUT_MODELS = {"accel_single_axis", "imu_triads"}
+DUT_MODELS = {"accel_single_axis", "imu_triads", "rate_gyro"}
+CASE_T_INPUT = {"accel_single_axis": "T_case", "rate_gyro": "T_case", "imu_triads": "T"}
 
 
 def _model_name(binding: str) -> str:
@@ -118,11 +119,11 @@ class FmuRig:
             start.setdefault("rng_seed", self.seed * 1000 + i)
             if self.chambers:
                 T0 = next(iter(self.chambers.values())).true_out()
-                start.setdefault("T_case" if model == "accel_single_axis" else "T", T0)
+                start.setdefault(CASE_T_INPUT[model], T0)
         else:
             raise ConfigError(f"{self.rigfile.path}: devices.{dev_id}.fmu: unknown model "
                               f"'{model}' (models: positioner, climatic_chamber, "
-                              f"accel_single_axis, imu_triads)")
+                              f"{', '.join(sorted(DUT_MODELS))})")
         fmu = FmuInstance(model, start, dev_id)
         self.instances.append(fmu)
         if model == "positioner":
@@ -157,6 +158,8 @@ class FmuRig:
         self.mount_role = target[0] if target else None
         self.C_b_p = np.asarray(C_b_p, dtype=float).reshape(3, 3)
         self._mount_version += 1
+        for inst in self.instruments.values():
+            inst.mounted(self._mount_version)  # per-mount draws of the model (run_index)
         self._update_dut_inputs()
         if self.on_mount is not None:
             self.on_mount(fixture_role, self.C_b_p)

@@ -50,6 +50,10 @@ def expected_value(truth: Mapping[str, Mapping[str, Any]], procedure: str, param
     if procedure.startswith("noise."):
         return noise_expected(truth, procedure, parameter)
     for t in truth.values():
+        if "S0" in t:  # a rate_gyro truth
+            if procedure.startswith("gyro.rate"):
+                return rate_gyro_expected(t, parameter, T_dut, procedure)
+            continue
         triad = any(k in t for k in TRIAD_KEYS)
         if triad != procedure.startswith("imu."):
             continue
@@ -106,3 +110,24 @@ def noise_expected(truth: Mapping[str, Mapping[str, Any]], procedure: str,
             value = (value**2 + (sigma**2 / fs if fs > 0 else 0.0)) ** 0.5
         return value / scale
     return None
+
+
+def rate_gyro_expected(t: Mapping[str, Any], parameter: str, T_dut: float | None = None,
+                       procedure: str = "gyro.rate_table") -> float | None:
+    """The A.1 value a ``gyro.rate_*`` output estimates, at ``T_dut`` K (temperature fits: at
+    ``T0``). Characteristic outputs are the model's own coefficients; fitted quantities whose
+    value depends on the rate design (line fit of a nonlinear sensor) are not mapped."""
+    S0, A, u0 = t.get("S0", 1.0), t.get("A", 0.0), t.get("u0", 0.0)
+    kS, k0, T0 = t.get("kappa_S", 0.0), t.get("kappa_0", 0.0), t.get("T0", 298.15)
+    dT = 0.0 if T_dut is None or procedure == "gyro.rate_sf_temperature" else float(T_dut) - T0
+    S, b = S0 * (1 + kS * dT), u0 + k0 * dT
+    return {"bias": b, "scale_factor": S, "bias_in": b / S, "scale_factor_plus": S * (1 + A / 2),
+            "scale_factor_minus": S * (1 - A / 2), "scale_factor_asymmetry": A,
+            "poly_c0": b, "poly_c1": S, "poly_c2": t.get("c2", 0.0), "poly_c3": t.get("c3", 0.0),
+            "poly_c4": t.get("c4", 0.0), "dead_zone": t.get("d", 0.0),
+            "threshold": t.get("t_th", 0.0), "dead_zone_plus": t.get("d", 0.0),
+            "dead_zone_minus": t.get("d", 0.0), "threshold_plus": t.get("t_th", 0.0),
+            "threshold_minus": t.get("t_th", 0.0), "hysteresis": 2 * t.get("h", 0.0),
+            "h_play": t.get("h", 0.0), "scale_factor_tempco_rel": kS, "bias_tempco": k0,
+            "scale_factor_sd_rel": t.get("sigma_S_run", 0.0),
+            "bias_sd": t.get("sigma_u0_run", 0.0)}.get(parameter)

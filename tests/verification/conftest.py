@@ -81,9 +81,20 @@ input_range = "10 g"
 rate_range = "400 deg/s"
 sample_rate = "100 Hz"
 """
+_GYRO = """
+[devices.rg1]
+kind = "gyro"
+fmu = "rate_gyro"{truth}
+channels = ["u"]
+noise = {{ u = "3e-4 V" }}
+[devices.rg1.envelope]
+rate_range = "450 deg/s"
+sample_rate = "100 Hz"
+"""
 _BLOCKS = {"head": (_HEAD, "odg5"), "table": (_TABLE, "rt1"), "chamber": (_CHAMBER, "ch1"),
-           "meter": (_ACCEL, "ak10.u"), "imu": (_IMU, "imu1")}
-DEVICE_OF = {"head": "odg5", "table": "rt1", "chamber": "ch1", "meter": "ak10", "imu": "imu1"}
+           "meter": (_ACCEL, "ak10.u"), "imu": (_IMU, "imu1"), "rate_gyro": (_GYRO, "rg1.u")}
+DEVICE_OF = {"head": "odg5", "table": "rt1", "chamber": "ch1", "meter": "ak10", "imu": "imu1",
+             "rate_gyro": "rg1"}
 
 # a fast chamber: continuous PI control (no compressor hysteresis), no ramp limit, small OUT lag
 FAST_CHAMBER = {"par_stage_logic": False, "par_ramp_max": 0.0, "par_tau_out": 5.0,
@@ -142,14 +153,15 @@ def write_rig(dir_: Path, roles: Iterable[str], name: str = "rig.toml", **kw: An
 
 _RIG_DECL = {"head": "head : dividing_head(axes: 1, spindle: horizontal)",
              "table": "table : rate_table(axes: 1)", "chamber": "chamber : climatic_chamber",
-             "meter": "meter : voltmeter", "imu": "imu : imu"}
+             "meter": "meter : voltmeter", "imu": "imu : imu",
+             "rate_gyro": "rate_gyro : voltmeter"}
 
 
 def method_text(roles: Iterable[str], sequence: str, *, dut: str = "imu",
                 procedures: str = "", teardown: str = "", criteria: str = "",
                 title: str = "dry-run verification") -> str:
     rig = "\n".join(f"  {_RIG_DECL[r]}" for r in roles)
-    model = "AK-10" if dut == "accelerometer" else "BINS-3"
+    model = {"accelerometer": "AK-10", "gyro": "RG-1"}.get(dut, "BINS-3")
     txt = (f'method "{title}"\nversion 1.0.0\npurpose "closed-loop dry run"\n\n'
            f'dut {dut} {{\n  model "{model}"\n  serial required\n}}\n\nrig {{\n{rig}\n}}\n\n'
            f"{procedures}\n"

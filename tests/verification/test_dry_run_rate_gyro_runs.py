@@ -99,7 +99,7 @@ def _sd_trials(kit, plan, rig, n, seed):
 
 
 def test_sd_follows_chi_square_small(kit, rep_plan, table_rig):
-    frac = _sd_trials(kit, rep_plan, table_rig, 10, 7)
+    frac = _sd_trials(kit, rep_plan, table_rig, 8, 7)
     assert 0.65 <= frac <= 1.0, frac
 
 

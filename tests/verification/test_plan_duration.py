@@ -25,7 +25,9 @@ VIRTUAL = ROOT / "examples" / "rigs" / "virtual.toml"
 TOLERANCE = 0.10
 # values for procedure parameters without a default, by type (the grid temperatures)
 REQUIRED = {"temperature": ["-40 degC", "70 degC", "-10 degC"]}
-ROLE_ARGS = {"chamber": "chamber", "rotary_axis": "head", "channel": "meter"}
+ROLE_ARGS = {"chamber": "chamber", "rotary_axis": "head", "channel": "meter",
+             "rate_axis": "table"}
+ROLE_BY_NAME = {"gyro": "rate_gyro"}  # a gyro channel parameter records the rate gyro
 
 
 def _has_soak(text: str) -> bool:
@@ -55,13 +57,15 @@ def _stdlib_methods() -> list[tuple[str, str]]:
         args, temps = [], iter(REQUIRED["temperature"])
         for prm in pdef.proc.params:
             if prm.type.name in ROLE_ARGS:
-                args.append(f"{prm.name}: {ROLE_ARGS[prm.type.name]}")
+                role = ROLE_BY_NAME.get(prm.name, ROLE_ARGS[prm.type.name])
+                args.append(f"{prm.name}: {role}")
             elif prm.default is None:
                 args.append(f"{prm.name}: {next(temps)}")
         text = ('method "duration of ' + pid + '"\nversion 1.0.0\npurpose "plan vs dry run"\n'
                 'dut accelerometer {\n  model "AK-10"\n  serial required\n}\n'
                 "rig {\n  head : dividing_head(axes: 1, spindle: horizontal)\n"
-                "  chamber : climatic_chamber\n  meter : voltmeter\n}\n"
+                "  chamber : climatic_chamber\n  meter : voltmeter\n"
+                "  table : rate_table(axes: 1)\n  rate_gyro : voltmeter\n}\n"
                 f"sequence {{\n  r = {pid}({', '.join(args)})\n}}\n")
         out.append((pid, text))
     return out

@@ -2,12 +2,13 @@
 
 Rows: dwell means ``u`` at table rates (tag ``rate``) on an ascending and a descending branch
 (tag ``branch``: ``up`` / ``down``), each level approached monotonically along its branch. Per
-level visited on both branches ΔU = U_up - U_down; the scale factor a1 is the line fit over the level
-means of the two branches (the play cancels in them). ``hysteresis`` = max |ΔU| / |a1| over the interior levels (the turn levels ±ω_h are
-visited once per turn and excluded), with u = sqrt(u_up² + u_down²)/|a1| at that level;
-``h_play`` = hysteresis / 2 (play half-width); ``hysteresis_fs`` = hysteresis / ω_h.
-``hysteresis_mean`` = |mean ΔU| / |a1| over the interior levels is the unbiased estimate of 2h
-when the play is constant (the maximum of noisy levels reads high).
+level visited on both branches ΔU = U_up - U_down; the scale factor a1 is the line fit over the
+level means of the two branches (the play cancels in them). ``hysteresis`` = max |ΔU| / |a1|
+over the interior levels (the turn levels ±ω_h are visited once per turn and excluded), with
+u = sqrt(u_up² + u_down²)/|a1| at that level; ``h_play`` = hysteresis / 2 (play half-width);
+``hysteresis_fs`` = hysteresis / ω_h. ``hysteresis_mean`` = |mean ΔU| / |a1| over the interior
+levels is the unbiased estimate of 2h when the play is constant (the maximum of noisy levels
+reads high).
 """
 
 from __future__ import annotations
@@ -61,8 +62,9 @@ def rate_hysteresis(rows: Sequence[Mapping[str, Any]], *, latitude: float | None
     span = float(np.max(np.abs(R.w_table)))
     levels = []  # (table rate, dU, u(dU), level mean w_in, level mean U)
     for key in sorted({round(x, 12) for x in R.w_table}):
-        i_up = [i for i in np.flatnonzero(br == "up") if np.isclose(R.w_table[i], key, atol=1e-12)]
-        i_dn = [i for i in np.flatnonzero(br == "down") if np.isclose(R.w_table[i], key, atol=1e-12)]
+        same = np.isclose(R.w_table, key, atol=1e-12)
+        i_up = list(np.flatnonzero(same & (br == "up")))
+        i_dn = list(np.flatnonzero(same & (br == "down")))
         if not i_up or not i_dn or np.isclose(abs(key), span):
             continue
         iu, idn = i_up[-1], i_dn[-1]

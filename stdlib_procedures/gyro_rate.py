@@ -102,10 +102,11 @@ def _pairs(R: RateRows, keep: np.ndarray) -> list[tuple[int, int]]:
     """(plus, minus) row indices of each ± pair of the same magnitude and mounting."""
     out = []
     mags = sorted({round(abs(t), 12) for t in R.w_table[keep] if t != 0})
+    idx = np.flatnonzero(keep)
     for m in mags:
         for s in (1.0, -1.0):
-            p = [i for i in np.flatnonzero(keep) if R.sense[i] == s and np.isclose(R.w_table[i] * s, m)]
-            n = [i for i in np.flatnonzero(keep) if R.sense[i] == s and np.isclose(R.w_table[i] * s, -m)]
+            p = [i for i in idx if R.sense[i] == s and np.isclose(R.w_table[i] * s, m)]
+            n = [i for i in idx if R.sense[i] == s and np.isclose(R.w_table[i] * s, -m)]
             if p and n:
                 out.append((p[0], n[0]))
     return sorted(out, key=lambda pn: abs(R.w_in[pn[0]] - R.w_in[pn[1]]))[:N_PAIRS]

@@ -34,7 +34,8 @@ def _points(estimates: Any, proc: str, need: Sequence[str]) -> list[tuple[Any, E
     out = []
     for key, est in items:
         if not isinstance(est, Estimate):
-            raise ProcedureError(f"{proc} needs an Estimate per inner run; got {type(est).__name__}")
+            raise ProcedureError(f"{proc} needs an Estimate per inner run; got "
+                                 f"{type(est).__name__}")
         missing = [n for n in need if n not in est.parameters]
         if missing:
             raise ProcedureError(f"{proc}: inner result {key!r} has no {', '.join(missing)}")

@@ -198,7 +198,8 @@ def rate_threshold(rows: Sequence[Mapping[str, Any]], *, latitude: float | None 
         ud = max(float(np.sqrt(max(cov[2, 2], 0))), floor)
         ut = max(float(np.sqrt(max(cov[3, 3], 0))), floor)
         c, sse = f.lin(d, t)
-        sig = float(np.sqrt(sse / max(dof, 1) / np.mean(wt))) if R.u is None else float(np.median(u[sel]))
+        sig = float(np.sqrt(sse / max(dof, 1) / np.mean(wt))) if R.u is None \
+            else float(np.median(u[sel]))
         fits[side] = (d, t, ud, ut, c, dof, cov)
         fl = []
         if sig > 0.3 * abs(c[1]) * max(t, 1e-300):
@@ -226,7 +227,8 @@ def rate_threshold(rows: Sequence[Mapping[str, Any]], *, latitude: float | None 
     params["bias"] = param("bias", (cp[0] + cm[0]) / 2,
                            float(np.sqrt(max(Cp[0, 0], Cm[0, 0]))), unit, dof)
     params["scale_factor"] = param("scale_factor", (cp[1] + cm[1]) / 2,
-                                   0.5 * float(np.sqrt(Cp[1, 1] + Cm[1, 1])), f"{unit}/(rad/s)", dof)
+                                   0.5 * float(np.sqrt(Cp[1, 1] + Cm[1, 1])), f"{unit}/(rad/s)",
+                                   dof)
     if any("not_resolvable" in p.flags for p in params.values()):
         flags.append("not_resolvable")
     return Estimate(procedure=PROC, parameters=params, flags=tuple(flags),

@@ -82,32 +82,36 @@ def test_per_run_draws_are_recovered_exactly(kit, rep_plan, table_rig):
 
 
 def _sd_trials(kit, plan, rig, n, seed):
-    """Fraction of trials whose SD estimates lie in the central 90 % chi-square interval."""
+    """Per trial q = (N - 1) s² / σ² of scale factor and bias (chi-square, 4 dof): the fraction
+    inside the central 90 % interval and the pooled sum of q."""
     rng = np.random.default_rng(seed)
-    lo, hi = sps.chi2.ppf([0.05, 0.95], 4)
-    inside = []
+    qs = []
     for i in range(n):
         sS, sb = rng.uniform(5e-4, 2e-3), rng.uniform(1e-3, 5e-3)
         t = gyro(rng, noise=False, sigma_S_run=sS, sigma_u0_run=sb)
         est = kit.dry_run(plan, rig, {"rg1": t}, seed=seed * 1000 + i).estimates["rep"]
-        S = np.array([x["scale_factor"] for x in est.extra["runs"]])
-        q_S = 4 * est["scale_factor_sd"].value ** 2 / (sS * t["S0"]) ** 2
-        q_b = 4 * est["bias_sd"].value ** 2 / sb ** 2
-        inside += [lo <= q_S <= hi, lo <= q_b <= hi]
-        assert S.size == 5
-    return float(np.mean(inside))
+        assert len(est.extra["runs"]) == 5
+        qs += [4 * est["scale_factor_sd"].value ** 2 / (sS * t["S0"]) ** 2,
+               4 * est["bias_sd"].value ** 2 / sb ** 2]
+    q = np.array(qs)
+    lo, hi = sps.chi2.ppf([0.05, 0.95], 4)
+    return float(np.mean((q >= lo) & (q <= hi))), float(q.sum()), q.size
 
 
 def test_sd_follows_chi_square_small(kit, rep_plan, table_rig):
-    frac = _sd_trials(kit, rep_plan, table_rig, 8, 7)
-    assert 0.65 <= frac <= 1.0, frac
+    _, total, m = _sd_trials(kit, rep_plan, table_rig, 8, 7)
+    lo, hi = sps.chi2.ppf([0.001, 0.999], 4 * m)
+    assert lo <= total <= hi, (total, lo, hi)
 
 
 @pytest.mark.skipif(MC_RUNS == 0, reason="Monte Carlo: INERTEST_RATEGYRO_MC=200")
 def test_sd_follows_chi_square(kit, rep_plan, table_rig):
-    frac = _sd_trials(kit, rep_plan, table_rig, MC_RUNS, 8)
-    print(f"gyro.rate_repeatability: {MC_RUNS} trials, 90 % chi-square interval holds {frac:.4f}")
+    frac, total, m = _sd_trials(kit, rep_plan, table_rig, MC_RUNS, 8)
+    print(f"gyro.rate_repeatability: {MC_RUNS} trials, {m} SDs: 90 % chi-square interval holds "
+          f"{frac:.4f}; pooled q {total:.1f} (expected {4 * m})")
     assert abs(frac - 0.90) <= 0.03, frac
+    lo, hi = sps.chi2.ppf([0.001, 0.999], 4 * m)
+    assert lo <= total <= hi, (total, lo, hi)
 
 
 def test_too_few_runs_are_refused_and_few_warned():

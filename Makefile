@@ -11,8 +11,8 @@ $(STAMP): pyproject.toml
 	@$(PY) -m venv $(VENV)
 	@echo "set-up: virtual environment $(VENV) ($$($(BIN)/python -V))"
 	@$(BIN)/pip install --quiet --upgrade pip > $(VENV)/setup.log 2>&1 || { cat $(VENV)/setup.log; exit 1; }
-	@$(BIN)/pip install --quiet -e '.[test,drivers]' >> $(VENV)/setup.log 2>&1 || { cat $(VENV)/setup.log; exit 1; }
-	@echo "set-up: installed $$($(BIN)/inertest --version) with the test and driver extras (log: $(VENV)/setup.log)"
+	@$(BIN)/pip install --quiet -e '.[test,drivers,scale]' >> $(VENV)/setup.log 2>&1 || { cat $(VENV)/setup.log; exit 1; }
+	@echo "set-up: installed $$($(BIN)/inertest --version) with the test, driver and scale extras (log: $(VENV)/setup.log)"
 	@touch $(STAMP)
 
 venv: $(STAMP)
@@ -35,10 +35,12 @@ bench: $(STAMP)
 	$(BIN)/python bench/dry_run.py
 	$(BIN)/python bench/driver_overhead.py
 	$(BIN)/python bench/noise.py
+	$(BIN)/python bench/predict.py
 
 # longer checks than the suite: one command per line (others add theirs)
 verify: $(STAMP)
 	INERTEST_CRASH_KILLS=60 $(BIN)/python -m pytest -q -p no:xdist tests/integration/test_crash_resume.py
+	INERTEST_PREDICT_TRIALS=400 $(BIN)/python -m pytest -q -s -p no:xdist tests/verification/test_predict_coverage.py
 	INERTEST_CRASH_KILLS=20 INERTEST_CRASH_METHOD=examples/methods/imu_gyro_rates.itm $(BIN)/python -m pytest -q -p no:xdist tests/integration/test_crash_resume.py -k random
 	INERTEST_NOISE_LONG=1 $(BIN)/python -m pytest -q -p no:xdist tests/verification/test_dry_run_noise.py tests/verification/test_noise_coverage.py
 	INERTEST_RATEGYRO_MC=200 $(BIN)/python -m pytest -q -s -p no:xdist tests/verification/test_dry_run_rate_gyro.py tests/verification/test_dry_run_rate_gyro_scan.py tests/verification/test_dry_run_rate_gyro_runs.py -k "monte_carlo_coverage or (chi_square and not small)"

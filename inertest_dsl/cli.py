@@ -185,12 +185,13 @@ def build_parser() -> argparse.ArgumentParser:
         cli_run.add_commands(sub)
     except ImportError:  # execution spine not installed
         pass
-    from . import cli_catalog, cli_list, cli_report, cli_resume
+    from . import cli_catalog, cli_list, cli_predict, cli_report, cli_resume
 
     cli_resume.add_commands(sub)
     cli_report.add_commands(sub)
     cli_catalog.add_commands(sub)
     cli_list.add_commands(sub)
+    cli_predict.add_commands(sub)
     return p
 
 

@@ -113,6 +113,29 @@ class DriverBinding(BaseModel):
         return v
 
 
+class Prior(BaseModel):
+    """A model parameter's unit-to-unit spread (``inertest predict``), SI like truth files:
+    ``{ sd = ... }`` normal about the truth-file value or ``mean``, ``{ low, high }`` uniform."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    sd: float | None = Field(None, ge=0.0, allow_inf_nan=False)
+    mean: float | None = Field(None, allow_inf_nan=False)
+    low: float | None = Field(None, allow_inf_nan=False)
+    high: float | None = Field(None, allow_inf_nan=False)
+
+    @model_validator(mode="after")
+    def _shape(self) -> "Prior":
+        if self.sd is not None and self.low is None and self.high is None:
+            return self
+        if self.low is not None and self.high is not None and self.sd is None \
+                and self.mean is None:
+            if not self.low < self.high:
+                raise ValueError(f"low {self.low!r} is not below high {self.high!r}")
+            return self
+        raise ValueError("expected { sd = ... }, { mean = ..., sd = ... } or "
+                         "{ low = ..., high = ... }")
+
+
 class Device(BaseModel):
     """One device: kind, envelope (SI floats), binding and model/driver options."""
 
@@ -133,6 +156,7 @@ class Device(BaseModel):
     safe_temperature: float | None = None
     sim: dict[str, Any] = Field(default_factory=dict)  # loopback-simulator options
     thermal: dict[str, float] = Field(default_factory=dict)  # soak-prediction model, SI
+    priors: dict[str, Prior] = Field(default_factory=dict)  # truth draws of inertest predict
 
     @field_validator("envelope", mode="before")
     @classmethod

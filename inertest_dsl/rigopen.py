@@ -16,7 +16,7 @@ from __future__ import annotations
 from importlib import metadata
 from pathlib import Path
 import inspect
-from typing import Any, Callable, Collection, Protocol
+from typing import Any, Callable, Collection, Mapping, Protocol
 
 import numpy as np
 
@@ -99,7 +99,8 @@ def resolve_path(rigfile: RigFile, path: str = "auto") -> str:
 def open_rig(rigfile: RigFile | str | Path, path: str = "auto", *, seed: int | None = None,
              truth_file: str | None = None, time_scale: float = 1.0, build: bool = True,
              on_mount: OnMount | None = None,
-             devices: Collection[str] | None = None) -> Rig:
+             devices: Collection[str] | None = None,
+             truth: Mapping[str, Mapping[str, float]] | None = None) -> Rig:
     """Open the rig a rig file describes, through the factory registered for ``path``.
 
     Parameters
@@ -111,6 +112,9 @@ def open_rig(rigfile: RigFile | str | Path, path: str = "auto", *, seed: int | N
     seed, truth_file, time_scale, build, on_mount, devices :
         Passed to the factory (see :class:`RigFactory`); ``devices`` only to a factory that
         declares it.
+    truth : mapping, optional
+        Model parameters per device over the truth files (a simulated rig that declares
+        ``truth``; any other rig is a ConfigError).
 
     Returns
     -------
@@ -134,6 +138,11 @@ def open_rig(rigfile: RigFile | str | Path, path: str = "auto", *, seed: int | N
     kw: dict[str, Any] = {}
     if devices is not None and _accepts(factory, "devices"):
         kw["devices"] = frozenset(devices)
+    if truth is not None:
+        if not _accepts(factory, "truth"):
+            raise ConfigError(f"rig '{name}' takes no injected truth (only a simulated rig "
+                              f"whose factory declares 'truth' does)")
+        kw["truth"] = truth
     rig: Any = factory(rf, seed=seed, truth_file=truth_file, time_scale=time_scale, build=build,
                        on_mount=on_mount, **kw)
     if not isinstance(rig, Rig):

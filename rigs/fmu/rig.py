@@ -316,14 +316,16 @@ class FmuRig:
 def open_rig(rigfile: RigFile, *, seed: int | None = None, truth_file: str | None = None,
              time_scale: float = 1.0, build: bool = True,
              on_mount: Callable[[str, np.ndarray], None] | None = None,
-             devices: Collection[str] | None = None) -> FmuRig:
+             devices: Collection[str] | None = None,
+             truth: Mapping[str, Mapping[str, Any]] | None = None) -> FmuRig:
     """``inertest.rigs`` factory ``fmu``: build the models if asked, then co-simulate them
-    (only ``devices`` and the positioners and chambers, when given; see :func:`_opens`)."""
+    (only ``devices`` and the positioners and chambers, when given; see :func:`_opens`).
+    ``truth`` overrides model parameters per device on top of the truth files."""
     if build:
         from .build import build_all
 
         build_all()
-    rig = FmuRig(rigfile, seed=1 if seed is None else seed, truth_file=truth_file,
+    rig = FmuRig(rigfile, truth, seed=1 if seed is None else seed, truth_file=truth_file,
                  devices=devices)
     rig.on_mount = on_mount
     return rig

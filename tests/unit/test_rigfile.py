@@ -82,6 +82,16 @@ CASES = {
                          "is a voltage, expected a temperature"),
     "role target": (('head = "odg5"', 'head = "odg6"'), 'head = "odg6"', "roles.head",
                     "device 'odg6' is not defined"),
+    "prior key": (("k1 = { sd = 2.0e-4 }", "k1 = { sigma = 2.0e-4 }"), "k1 = { sigma",
+                  "devices.ak10.priors.k1.sigma", "Extra inputs"),
+    "prior shape": (("k1 = { sd = 2.0e-4 }", "k1 = { mean = 0.1 }"), "k1 = { mean",
+                    "devices.ak10.priors.k1", "expected { sd = ... }"),
+    "prior sd": (("k1 = { sd = 2.0e-4 }", "k1 = { sd = -2.0e-4 }"), "k1 = { sd = -",
+                 "devices.ak10.priors.k1.sd", "greater than or equal to 0"),
+    "prior range": (("K0 = { sd = 0.05 }", "K0 = { low = 25.0, high = 24.0 }"), "K0 = { low",
+                    "devices.ak10.priors.K0", "low 25.0 is not below high 24.0"),
+    "prior number": (("K0 = { sd = 0.05 }", 'K0 = { sd = "5 cm/s^2" }'), "K0 = { sd =",
+                     "devices.ak10.priors.K0.sd", "valid number"),
     "toml syntax": (("[roles]", "[roles"), "[roles", "not valid TOML", "Expected ']'"),
 }
 

@@ -160,6 +160,20 @@ class Record(Node):
 
 
 @dataclass(frozen=True)
+class RecordCrossings(Node):
+    """``record crossings of table.axis(inner) every 10 deg over 360 deg as servo(pos: "S")``."""
+
+    role: str
+    axis: str | None
+    step: Expr
+    over: Expr
+    timeout: Expr | None
+    label: str
+    args: tuple[Arg, ...]
+    role_span: Span
+
+
+@dataclass(frozen=True)
 class Prompt(Node):
     text: str
 
@@ -231,7 +245,7 @@ class Parallel(Node):
     body: Block
 
 
-Stmt = Union[Assign, CallStmt, For, If, Wait, WaitUntil, Record, Prompt, Confirm, Mount, Orient,
+Stmt = Union[Assign, CallStmt, For, If, Wait, WaitUntil, Record, RecordCrossings, Prompt, Confirm, Mount, Orient,
              DeviceCmd, During, Parallel]
 
 

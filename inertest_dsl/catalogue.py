@@ -48,6 +48,7 @@ VERBS: dict[str, Verb] = {v.name: v for v in (
     _verb("move", ("angle", "angle", "the angle"), ("rate", "angular_rate", "the rate")),
     _verb("rate", ("rate", "angular_rate", "the rate"), ("duration", "time", "the duration")),
     _verb("stop"),
+    _verb("servo", ("source", "string", "the servo source")),
     # the spin level is a rate or a centripetal acceleration: its builder decides
     _verb("spin", ("level", "rate_or_acceleration", "the level"),
           ("duration", "time", "the duration")),
@@ -135,6 +136,9 @@ _GYRO_FMU = FmuConvention(
     "rate_gyro", commands=("omega_b_x", "omega_b_y", "omega_b_z", "f_b_x", "f_b_y", "f_b_z",
                            "T_case", "power_on", "run_index"),
     readings=("u", "T_sensor"), status=("saturated",))
+_FLOATED_GYRO_FMU = FmuConvention(
+    "floated_gyro", commands=("f_x", "f_y", "f_z", "w_x", "w_y", "w_z", "T", "mode", "i_cmd"),
+    readings=("i_tm", "omega_ind", "u_po"), truth=("omega_float", "beta"))
 _IMU_FMU = FmuConvention(
     "imu_triads", commands=("f_x", "f_y", "f_z", "w_x", "w_y", "w_z", "T"),
     readings=("accel_x", "accel_y", "accel_z", "gyro_x", "gyro_y", "gyro_z"))
@@ -208,7 +212,7 @@ class DeviceKind:
 
 _POS_ENV = ("angle", "rate", "accel", "angle_accuracy")
 _SHAKE_ENV = ("frequency", "acceleration", "force", "displacement")
-_TABLE_VERBS = ("move", "rate", "stop")
+_TABLE_VERBS = ("move", "rate", "stop", "servo")
 _TABLE_PARAMS = ("rotary_axis", "positioner", "rate_axis")
 _EXCITE = ("sine", "sweep", "random", "shock", "off")
 _CHANNEL_ROLES = frozenset({"voltmeter", "daq", "channel", "imu"})
@@ -261,6 +265,8 @@ KINDS: dict[str, DeviceKind] = {k.name: k for k in (
        envelope=("input_range", "rate_range", "sample_rate"), fmu=_IMU_FMU, dialect_class="imu"),
     _k("gyro", "channel", _CHANNEL_ROLES, role_kind=False, param_types=("channel",),
        envelope=("rate_range", "sample_rate"), fmu=_GYRO_FMU, dialect_class="imu"),
+    _k("floated_gyro", "channel", _CHANNEL_ROLES, role_kind=False, param_types=("channel",),
+       envelope=("rate_range", "sample_rate"), fmu=_FLOATED_GYRO_FMU),
 )}
 
 #: device kinds in catalogue order (the rig file's ``kind`` values)

@@ -68,7 +68,7 @@ class Reading(_Doc):
     kind: Literal["reading"] = "reading"
     n: int  # step number
     call: int | None = None  # procedure call id the row belongs to
-    row: dict[str, float | int | str]
+    row: dict[str, float | int | str | list[float]]  # lists: crossing times and angles
     block: Any = Field(default=None, exclude=True)  # rig.SampleBlock, not serialised
 
 
@@ -175,7 +175,7 @@ class ResumeLog(BaseModel):
     method_sha256: str
     rig_sha256: str
     done_steps: int
-    readings: dict[int, dict[str, float | int | str]] = Field(default_factory=dict)  # step n -> row
+    readings: dict[int, dict[str, float | int | str | list[float]]] = Field(default_factory=dict)  # step n -> row
     t_virtual: float = 0.0  # rig clock when the run was interrupted
 
 

@@ -19,8 +19,11 @@ from .dispatch import register_handler
 from .errors import RigError, RunAborted
 from .reduction import reduce_record
 from .estimates import Series
-from .rig import (Acquirer, Exciter, RateAxis, RotaryAxis, SampleBlock, ThermalChamber,
-                  predicate, require)
+from .reduction import crossing_row
+from .rig import (Acquirer, CrossingReader, Exciter, RateAxis, RotaryAxis, SampleBlock,
+                  ServoAxis, ThermalChamber, predicate, require)
+
+CROSSING_POLL = 3600.0  # s of rig time between reads of the crossing log
 
 
 # ------------------------------------------------------------------ positioners
@@ -206,3 +209,49 @@ def record(ex: Any, s: P.Record) -> None:
     row = reduce_record(ex.plan, s, block, ex.mount, ex.now())
     _add_row(ex, s, row, block)
     ex.reading(s, row, block)
+
+
+# ------------------------------------------------------------------ servo mode, crossings
+def _track_servo(ex: Any, s: P.ServoAxis) -> None:
+    ex.state.set(("servo", s.role, s.axis), s)
+
+
+@register_handler(P.ServoAxis, replay=_track_servo)
+def servo(ex: Any, s: P.ServoAxis) -> None:
+    dev = require(ex.rig.device(s.role), ServoAxis, s.role, "servo")
+    dev.servo_from(ex.rig.device(s.source), axis=s.axis, lock_window=s.lock_window)
+    _track_servo(ex, s)
+
+
+def _replay_crossings(ex: Any, s: P.RecordCrossings) -> None:
+    row = ex.replayed_row(s)
+    if ex.frames:
+        ex.frames[-1].rows.append(row)
+
+
+@register_handler(P.RecordCrossings, replay=_replay_crossings)
+def crossings(ex: Any, s: P.RecordCrossings) -> None:
+    """Arm the angle reader, wait for the crossings of ``s.angle``, one row of their times."""
+    dev = require(ex.rig.device(s.role), CrossingReader, s.role, "record crossings")
+    clock = ex.rig.clock
+    need = int(round(s.angle / s.step)) + 1
+    dev.crossing_events(s.step, 0.0, axis=s.axis)
+    t0 = clock.now()
+    events: list = []
+    try:
+        while len(events) < need:
+            if clock.now() - t0 > s.timeout:
+                raise RunAborted(f"record crossings of {s.role}: {len(events)} of {need} "
+                                 f"crossings after {s.timeout:g} s (timeout)")
+            rate = abs(float(s.nominal.get("rate", 0.0)))
+            left = (need - len(events)) * s.step / rate if rate > 0 else CROSSING_POLL
+            clock.wait(min(CROSSING_POLL, max(left, 60.0),
+                           max(s.timeout - (clock.now() - t0), 1.0)))
+            events.extend(dev.read_crossings(s.axis))
+    finally:
+        dev.crossing_events(s.step, 0.0, axis=s.axis, enable=False)
+    events = events[:need]
+    row = crossing_row(ex, s, events, dev)
+    if ex.frames:
+        ex.frames[-1].rows.append(row)
+    ex.reading(s, row, None)

@@ -52,6 +52,38 @@ class StopAxis(_Step):
     axis: int | None = None
 
 
+class ServoAxis(_Step):
+    """``table.axis(inner).servo from gyro.u_po``: the axis slaved to a gyro pickoff.
+
+    ``rate`` is the predicted servo rate (zero drift) the checker placed the steps with.
+    """
+
+    op: Literal["servo"] = "servo"
+    role: str
+    axis: int = 0
+    source: str  # the channel role whose pickoff drives the axis
+    rate: float = 0.0  # rad/s, predicted
+    lock_window: float = 60.0  # s
+
+
+class RecordCrossings(_Step):
+    """``record crossings of table every 10 deg over 360 deg as servo(...)``.
+
+    ``nominal`` holds the planned geometry (``C0_11`` ... ``C0_33``: C_b^l with the axis at 0,
+    ``t_e, t_n, t_u``: the axis in ENU, ``rate``: the predicted rate, ``start``: the first mark).
+    """
+
+    op: Literal["crossings"] = "crossings"
+    role: str
+    axis: int = 0
+    step: float  # rad between marks
+    angle: float  # rad, total angle recorded
+    timeout: float  # s
+    label: str
+    tags: dict[str, float | str] = Field(default_factory=dict)
+    nominal: dict[str, float] = Field(default_factory=dict)
+
+
 class Spin(_Step):
     op: Literal["spin"] = "spin"
     role: str
@@ -149,7 +181,7 @@ class Derive(_Step):
     params: dict[str, float | str | bool | list[float]] = Field(default_factory=dict)
 
 
-Step = Annotated[Union[MoveAxis, SetRate, StopAxis, Spin, Excite, SetTemperature,
+Step = Annotated[Union[MoveAxis, SetRate, StopAxis, ServoAxis, RecordCrossings, Spin, Excite, SetTemperature,
                        SoakUntilStable, Wait, WaitUntil, Record, Prompt, Mount, BeginCall, EndCall,
                        Derive], Field(discriminator="op")]
 

@@ -78,3 +78,31 @@ def batch_u(x: np.ndarray) -> float:
         # u > 0, so floor u at the floating-point resolution of the samples
         u = float(np.finfo(float).eps * max(float(np.abs(x).max()), 1.0))
     return u
+
+
+def crossing_row(ex, step: P.RecordCrossings, events: list, dev) -> dict[str, Any]:
+    """The estimator row of a crossing record: its tags, the mark angles and times (lists),
+    and the geometry from the *measured* angles of the other axes and the mount: C_b^l with
+    the recorded axis at 0 (``C0_ij``), the axis in ENU (``t_e, t_n, t_u``), ``sense``."""
+    row: dict[str, Any] = dict(step.tags)
+    row["crossing_angle"] = [float(e[1]) for e in events]
+    row["crossing_t"] = [float(e[2]) + ex.t_offset for e in events]
+    row["n"] = len(events)
+    row["t"] = row["crossing_t"][0] if events else ex.now()
+    row["step"] = step.step
+    row["sense"] = step.nominal.get("sense", 1.0)
+    binding = ex.plan.role(step.role)
+    if ex.mount is None or binding is None or not binding.chain:
+        row.update({k: v for k, v in step.nominal.items() if k.startswith(("C0_", "t_"))})
+        return row
+    axes = [np.array(a) for a in binding.chain]
+    angles = [float(dev.angle(j)) for j in range(len(axes))]
+    angles[step.axis] = 0.0
+    C0 = K.chain(axes, angles, ex.mount[1])
+    A = np.eye(3)
+    for j in range(step.axis):
+        A = A @ K.rot(axes[j], angles[j])
+    t = A @ axes[step.axis]
+    row.update({f"C0_{i + 1}{j + 1}": float(C0[i, j]) for i in range(3) for j in range(3)})
+    row.update({"t_e": float(t[0]), "t_n": float(t[1]), "t_u": float(t[2])})
+    return row

@@ -62,6 +62,28 @@ class RateAxis(Protocol):
 
 
 @runtime_checkable
+class ServoAxis(Protocol):
+    """A table axis that runs in servo (gyrostabilizer) mode, slaved to a gyro pickoff."""
+
+    def servo_from(self, source: Any, axis: int = 0, lock_window: float = 60.0) -> None:
+        """Drive ``axis`` from the pickoff of ``source`` (the device of a channel role); returns
+        when locked. Any other motion command on the axis, ``stop`` or the safe state leaves
+        servo mode."""
+
+
+@runtime_checkable
+class CrossingReader(Protocol):
+    """An axis angle reader that timestamps crossings of equally spaced marks."""
+
+    def crossing_events(self, step: float, start: float = 0.0, axis: int = 0,
+                        enable: bool = True) -> None:
+        """Arm (``enable``) or disarm the reader of ``axis`` at marks ``start + k * step`` rad."""
+
+    def read_crossings(self, axis: int = 0) -> list[tuple[int, float, float, int]]:
+        """Crossings since the last call, in time order: (k, mark angle rad, t s, direction)."""
+
+
+@runtime_checkable
 class Settling(Protocol):
     """The predicates of ``wait until role.<predicate>`` a positioner answers."""
 

@@ -136,6 +136,65 @@ class Prior(BaseModel):
                          "{ low = ..., high = ... }")
 
 
+AXIS_NAMES = {1: ("main",), 2: ("outer", "inner"), 3: ("outer", "middle", "inner")}
+
+
+class ServoDecl(BaseModel):
+    """``[devices.X.servo]``: an axis that can run slaved to a gyro pickoff (servo mode).
+
+    ``axis`` names the axis (``main``, ``outer``, ``inner``...), ``sources`` the channels
+    (``device.channel``) wired to the servo amplifier, ``lock_tol`` the pickoff band of lock.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    axis: str = "main"
+    sources: tuple[str, ...] = ()
+    polarity: Literal["negative"] = "negative"
+    lock_tol: float = 0.01
+    lock_window: float = 60.0
+
+    @field_validator("lock_tol", mode="before")
+    @classmethod
+    def _tol(cls, v: Any) -> float:
+        return _si(v, "voltage", "servo.lock_tol")
+
+    @field_validator("lock_window", mode="before")
+    @classmethod
+    def _win(cls, v: Any) -> float:
+        return _si(v, "time", "servo.lock_window")
+
+
+class CrossingReaderDecl(BaseModel):
+    """``[devices.X.crossing_reader]``: the optical angle reader that timestamps crossings."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    axis: str = "main"
+    steps: tuple[float, ...] = ()
+    timestamp_jitter: float = 0.0
+    mark_accuracy: float = 0.0
+
+    @field_validator("steps", mode="before")
+    @classmethod
+    def _steps(cls, v: Any) -> tuple:
+        if not isinstance(v, list) or not v:
+            raise ValueError("crossing_reader.steps: expected a list of angles such as "
+                             "[\"1 deg\", \"10 deg\"]")
+        out = tuple(_si(x, "angle", "crossing_reader.steps") for x in v)
+        if any(x <= 0 for x in out):
+            raise ValueError("crossing_reader.steps: every step must be > 0")
+        return out
+
+    @field_validator("timestamp_jitter", mode="before")
+    @classmethod
+    def _jit(cls, v: Any) -> float:
+        return _si(v, "time", "crossing_reader.timestamp_jitter")
+
+    @field_validator("mark_accuracy", mode="before")
+    @classmethod
+    def _acc(cls, v: Any) -> float:
+        return _si(v, "angle", "crossing_reader.mark_accuracy")
+
+
 class Device(BaseModel):
     """One device: kind, envelope (SI floats), binding and model/driver options."""
 
@@ -157,6 +216,28 @@ class Device(BaseModel):
     sim: dict[str, Any] = Field(default_factory=dict)  # loopback-simulator options
     thermal: dict[str, float] = Field(default_factory=dict)  # soak-prediction model, SI
     priors: dict[str, Prior] = Field(default_factory=dict)  # truth draws of inertest predict
+
+
+    servo: ServoDecl | None = None  # servo (gyrostabilizer) mode of one axis
+    crossing_reader: CrossingReaderDecl | None = None  # angle-crossing timestamps of one axis
+
+    @model_validator(mode="after")
+    def _axis_names(self) -> "Device":
+        names = AXIS_NAMES.get(self.axes, ())
+        for what, decl in (("servo", self.servo), ("crossing_reader", self.crossing_reader)):
+            if decl is None:
+                continue
+            if self.kind not in POSITIONER_KINDS:
+                raise ValueError(f"{what}: only a positioner has a {what.replace('_', ' ')}")
+            if decl.axis not in names:
+                raise ValueError(f"{what}.axis: {decl.axis!r} is not an axis of this device "
+                                 f"(axes: {', '.join(names) or 'none'})")
+        return self
+
+    def axis_number(self, name: str) -> int | None:
+        """0-based index of the named axis, or None."""
+        names = AXIS_NAMES.get(self.axes, ())
+        return names.index(name) if name in names else None
 
     @field_validator("envelope", mode="before")
     @classmethod

@@ -215,6 +215,14 @@ class ToAst(Transformer_NonRecursive):
         series, label, args = kind
         return A.Record(_span(meta), role, channel, duration, every, series, label, args)
 
+    def crossings_stmt(self, meta, c):
+        role, axis, step, over, timeout, kind = c
+        series, label, args = kind
+        if series:
+            label = "crossings"
+        return A.RecordCrossings(_span(meta), str(role), str(axis) if axis is not None else None,
+                                 step, over, timeout, label, args, _tspan(role))
+
     def rec_series(self, meta, c):
         return (True, str(c[0]) if c[0] is not None else "series", ())
 
@@ -272,6 +280,10 @@ class ToAst(Transformer_NonRecursive):
 
     def c_stop(self, meta, c):
         return ("stop", {})
+
+    def c_servo(self, meta, c):
+        role, channel = c[0]
+        return ("servo", {"source": f"{role}.{channel}" if channel else str(role)})
 
     def c_off(self, meta, c):
         return ("off", {})

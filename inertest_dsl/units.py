@@ -88,6 +88,7 @@ _NAMED = {
     "level": "[level]",
     "sound_level": "[sound_level]",
     "humidity": "[humidity]",
+    "torquer_scale": "[angle]/[time]/[current]",
     "dimensionless": "",
 }
 

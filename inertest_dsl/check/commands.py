@@ -21,6 +21,7 @@ from .. import kinematics as K
 from .. import plan as P
 from ..units import dims_of_dimension, temperature_difference
 from . import envelope as E
+from . import servo as S
 from . import timing as T
 from .values import Q, RoleRef
 
@@ -142,6 +143,7 @@ COMMANDS: dict[str, Command] = {c.verb: c for c in (
     Command("move", P.MoveAxis, build_move, E.move, T.move),
     Command("rate", P.SetRate, build_rate, E.rate, T.rate),
     Command("stop", P.StopAxis, build_stop, None, T.stop),
+    Command("servo", P.ServoAxis, S.build_servo, S.servo_envelope, S.servo_timing),
     Command("spin", P.Spin, build_spin, E.spin, T.spin),
     Command("sine", P.Excite, build_excite, E.excite, T.hold),
     Command("sweep", P.Excite, build_excite, E.excite, T.hold),
@@ -187,6 +189,7 @@ STEP_RULES: dict[type, StepRule] = {
     P.Wait: StepRule(None, T.wait),
     P.WaitUntil: StepRule(None, T.wait_until),
     P.Record: StepRule(E.record, T.record),
+    P.RecordCrossings: StepRule(None, S.crossings_timing),
 }
 NO_RULES = StepRule(None, None)
 

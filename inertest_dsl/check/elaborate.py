@@ -22,7 +22,7 @@ from .. import plan as P
 from ..estimates import estimator_ids
 from ..rigfile import RigFile
 from ..source import DiagnosticSink, SourceText, Span
-from . import calls, commands, pose
+from . import calls, commands, pose, servo
 from .envelope import EnvelopeChecker
 from .library import ProcedureDef
 from .roles import Binding
@@ -50,6 +50,7 @@ class Elaborator:
         self.results: dict[str, ResultInfo] = {}
         self.n_calls = 0
         self.mounts: dict[str, tuple[str, np.ndarray]] = {}  # dut -> (role, C_b_p)
+        self.servo: dict[tuple[str, int], tuple] = {}  # (role, axis) in servo mode -> geometry
         self.kinematics_cache: dict = {}
         self.count = 0
         self.too_many = False
@@ -357,7 +358,7 @@ _HANDLERS = {
     A.Record: Elaborator._record, A.Prompt: Elaborator._prompt,
     A.Confirm: Elaborator._confirm, A.During: Elaborator._during,
     A.Parallel: Elaborator._parallel, A.DeviceCmd: commands.device_command,
-    A.Mount: pose.mount, A.Orient: pose.orient,
+    A.Mount: pose.mount, A.Orient: pose.orient, A.RecordCrossings: servo.record_crossings,
 }
 
 

@@ -24,6 +24,9 @@ def records_by_call(steps: list) -> dict[int, list[tuple[dict, P.Record]]]:
         elif isinstance(s, P.EndCall):
             if stack:
                 stack.pop()
+        elif isinstance(s, P.RecordCrossings) and stack:
+            rows[stack[-1]].append(({**s.tags, **s.nominal, "step": s.step, "span": s.angle},
+                                    s))
         elif isinstance(s, P.Record) and stack and not s.series:
             rows[stack[-1]].append(({**s.tags, **s.nominal}, s))
     return rows
@@ -37,6 +40,8 @@ def predicted_u(A: np.ndarray, names, records: list[P.Record], rig, elab) -> dic
     Empty when the rig file gives no noise prior.
     """
     sig = []
+    if any(isinstance(r, P.RecordCrossings) for r in records):
+        return {}  # crossing intervals: no per-sample noise prior applies
     for r in records:
         b = elab.bindings.get(r.role)
         dev = b.device if b else None

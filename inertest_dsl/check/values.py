@@ -16,7 +16,7 @@ from ..units import UnitError, dims_of_dimension, regroup_hint, temperature_diff
 DIMENSION_TYPES = ("time", "angle", "angular_rate", "angular_acceleration", "acceleration",
                    "velocity", "length", "temperature", "temperature_rate", "frequency",
                    "voltage", "current", "magnetic_field", "pressure", "force", "mass", "power",
-                   "sweep_rate", "level", "sound_level", "humidity")
+                   "sweep_rate", "level", "sound_level", "humidity", "torquer_scale")
 ROLE_TYPES = set(PARAM_TYPES)  # procedure parameter types that take a rig role
 SCALAR_TYPES = {"int", "number", "ratio", "string", "bool", "quantity", "results", "estimate",
                 "dimensionless", "temperature_difference"}

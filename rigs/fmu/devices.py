@@ -14,10 +14,11 @@ from typing import TYPE_CHECKING, Sequence
 import numpy as np
 
 from inertest_dsl import kinematics as K
-from inertest_dsl.errors import CapabilityError
+from inertest_dsl.errors import CapabilityError, RigError
 from inertest_dsl.rig import SampleBlock
 from inertest_dsl.rigfile import Device
 
+from .servo import SENSE_AXIS, CrossingReader, ServoLoop
 from .slave import FmuInstance
 
 if TYPE_CHECKING:
@@ -50,10 +51,14 @@ class FmuPositioner:
         self._status = fmu.getter(*[f"sts_in_position_{k}" for k in range(1, self.n + 1)]
                                   + [f"sts_rate_stable_{k}" for k in range(1, self.n + 1)])
         self.state = np.zeros((self.n, 4))
+        self.servos: dict[int, ServoLoop] = {}
+        self.readers: dict[int, CrossingReader] = {}
         self.refresh()
 
     def refresh(self) -> None:
         self.state = np.asarray(self._read(), dtype=float).reshape(self.n, 4)
+        for k, loop in self.servos.items():  # a servo axis is where the servo put it
+            self.state[k] = (loop.theta, loop.rate, loop.theta, loop.rate)
 
     def moving(self) -> bool:
         return bool(np.any(np.abs(self.state[:, 1]) > 1e-12))
@@ -64,7 +69,75 @@ class FmuPositioner:
                                   rig="fmu", command="axis", status="axis")
         return axis + 1
 
+    # ------------------------------------------------------------ servo mode, crossings
+    def servo_from(self, source, axis: int = 0, lock_window: float = 60.0) -> None:
+        """Slave ``axis`` to the pickoff of ``source`` (a floated gyro); returns when locked."""
+        k = self._axis(axis) - 1
+        inst = getattr(source, "inst", source)
+        if getattr(inst, "model", None) not in SENSE_AXIS:
+            raise CapabilityError(f"{self.id}: servo source must be a floated gyro pickoff "
+                                  f"(got {getattr(inst, 'model', type(inst).__name__)})",
+                                  rig="fmu", command="servo", status="capability")
+        if self.rig.mount_role != self.id:
+            raise RigError(f"{self.id}: servo mode needs the gyro mounted on this table",
+                           rig="fmu", command="servo", status="mount")
+        loop = ServoLoop(self.rig, self, k, inst)
+        if abs(loop.gain(loop.theta)) < 1e-6:
+            raise RigError(f"{self.id}: the gyro input axis is perpendicular to axis {axis}: "
+                           "the pickoff cannot drive it", rig="fmu", command="servo",
+                           status="geometry")
+        self.servos[k] = loop
+        inst.fmu.set(mode=2)  # the gyro's pickoff now feeds the servo amplifier
+        self.fmu.set(**{f"cmd_mode_{k + 1}": 1, f"cmd_rate_{k + 1}": loop.rate})
+        self.refresh()
+        self.rig.advance(lock_window)
+
+    def servo_step(self, h: float) -> None:
+        """Advance every servo axis over ``h``; the FMU axis follows in rate mode."""
+        for k, loop in self.servos.items():
+            th0 = loop.theta
+            loop.step(h)
+            self.fmu.set(**{f"cmd_mode_{k + 1}": 1, f"cmd_rate_{k + 1}": (loop.theta - th0) / h})
+
+    def leave_servo(self, axis: int | None = None) -> None:
+        for k in ([axis] if axis is not None else list(self.servos)):
+            loop = self.servos.pop(k, None)
+            if loop is not None:  # the gyro back to its own mode (rig file, default feedback)
+                loop.source.fmu.set(mode=int(loop.source.device.parameters.get("mode", 1)))
+
+    def servo_locked(self) -> bool:
+        return bool(self.servos)
+
+    def crossing_events(self, step: float, start: float = 0.0, axis: int = 0,
+                        enable: bool = True) -> None:
+        """Arm (or disarm) the angle reader of ``axis`` at marks ``start + k * step``."""
+        k = self._axis(axis) - 1
+        if not enable:
+            self.readers.pop(k, None)
+            return
+        reader = self.device.crossing_reader
+        jitter = reader.timestamp_jitter if reader is not None else 0.0
+        rng = np.random.default_rng(self.rig.seed * 7919 + k)
+        self.readers[k] = CrossingReader(step, start, jitter, rng)
+
+    def read_crossings(self, axis: int = 0) -> list[tuple[int, float, float, int]]:
+        """The crossings logged since the last call: (k, mark angle, t, direction)."""
+        k = self._axis(axis) - 1
+        r = self.readers.get(k)
+        if r is None:
+            return []
+        if r.overflow:
+            raise RigError(f"{self.id}: crossing buffer overflow on axis {axis}", rig="fmu",
+                           command="read_crossings", status="overflow")
+        return [(c.k, c.angle, c.t, c.direction) for c in r.take()]
+
+    def scan_crossings(self, t0: float, h: float, before: np.ndarray) -> None:
+        for k, r in self.readers.items():
+            r.scan(t0, h, float(before[k, 0]), float(before[k, 1]), float(self.state[k, 0]),
+                   float(self.state[k, 1]))
+
     def move_to(self, angle: float, rate: float | None = None, axis: int = 0) -> None:
+        self.leave_servo(axis)
         k = self._axis(axis)
         self.fmu.set(**{f"cmd_mode_{k}": 0, f"cmd_angle_{k}": float(angle),
                         f"cmd_rate_{k}": float(rate or 0.0)})
@@ -72,6 +145,7 @@ class FmuPositioner:
                                what=f"{self.id} move to {math.degrees(angle):.4g} deg")
 
     def set_rate(self, rate: float, axis: int = 0) -> None:
+        self.leave_servo(axis)
         k = self._axis(axis)
         self.fmu.set(**{f"cmd_mode_{k}": 1, f"cmd_rate_{k}": float(rate)})
         self.rig.advance_until(lambda: bool(self._status()[self.n + axis]), timeout=600.0,
@@ -80,6 +154,7 @@ class FmuPositioner:
     def stop(self, axis: int | None = None) -> None:
         """Decelerate ``axis`` (every axis when None); returns when those axes are at rest."""
         axes = [self._axis(axis) - 1] if axis is not None else list(range(self.n))
+        self.leave_servo(axis)
         for a in axes:
             self.fmu.set(**{f"cmd_mode_{a + 1}": 2})
         self.rig.advance_until(lambda: not np.any(np.abs(self.state[axes, 1]) > 1e-12),
@@ -104,6 +179,8 @@ class FmuPositioner:
         return bool(all(self._status()[self.n:]))
 
     def safe_state(self) -> None:
+        self.leave_servo()
+        self.readers.clear()
         if self.moving():
             self.stop()
 
@@ -144,7 +221,11 @@ class FmuInstrument:
     def __init__(self, rig: "FmuRig", dev_id: str, device: Device, model: str,
                  fmu: FmuInstance, fs: float) -> None:
         self.rig, self.id, self.device, self.model, self.fmu, self.fs = rig, dev_id, device, model, fmu, fs
-        if model == "accel_single_axis":
+        if model == "floated_gyro":
+            self._names = ["i_tm", "omega_ind", "u_po"]
+            self.set_inputs = fmu.setter("f_x", "f_y", "f_z", "w_x", "w_y", "w_z")
+            self.set_temp = fmu.setter("T")
+        elif model == "accel_single_axis":
             self._names = ["u"]
             self.set_inputs = fmu.setter("f_ref_b_x", "f_ref_b_y", "f_ref_b_z", "omega_b_x",
                                          "omega_b_y", "omega_b_z")

@@ -22,6 +22,7 @@ from inertest_dsl.rig import SampleBlock
 from inertest_dsl.rigfile import Device, RigFile
 
 from .devices import FmuChamber, FmuInstrument, FmuPositioner, RoleChannel, VirtualClock
+from .servo import SERVO_STEP
 from .slave import FmuInstance, check_names
 from .truth import expected_value, load_truth
 from .window import acquire_window
@@ -31,8 +32,9 @@ __all__ = ["FmuRig", "open_rig", "load_truth", "FmuPositioner", "FmuChamber", "F
 
 COARSE_STEP = 10.0  # s, equipment FMUs during waits (positioner profiles are analytic)
 POLL_STEP = 0.1  # s, while waiting for in-position / rate-stable
-DUT_MODELS = {"accel_single_axis", "imu_triads", "rate_gyro"}
-CASE_T_INPUT = {"accel_single_axis": "T_case", "rate_gyro": "T_case", "imu_triads": "T"}
+DUT_MODELS = {"accel_single_axis", "imu_triads", "rate_gyro", "floated_gyro"}
+CASE_T_INPUT = {"accel_single_axis": "T_case", "rate_gyro": "T_case", "imu_triads": "T",
+                "floated_gyro": "T"}
 
 
 def _model_name(binding: str) -> str:
@@ -278,8 +280,13 @@ class FmuRig:
     # ------------------------------------------------------------ time
     def _step_equipment(self, h: float) -> None:
         for p in self.positioners.values():
+            before = p.state.copy() if p.readers else None
+            if p.servos:
+                p.servo_step(h)
             p.fmu.do_step(self.t, h)
             p.refresh()
+            if before is not None:
+                p.scan_crossings(self.t, h, before)
         for c in self.chambers.values():
             c.fmu.do_step(self.t, h)
             c.refresh()
@@ -287,11 +294,16 @@ class FmuRig:
 
     def advance(self, dt: float, h_max: float = COARSE_STEP) -> None:
         end = self.t + dt
+        loops = [lp for p in self.positioners.values() for lp in p.servos.values()]
+        if loops:
+            h_max = max(h_max, SERVO_STEP)
         while self.t < end - 1e-9:
             h = min(h_max, end - self.t)
             self._update_dut_inputs()
             for inst in self.instruments.values():
                 inst.fmu.do_step(self.t, h)
+            for lp in loops:
+                lp.after_source_step(float(lp._read()[0]))
             self._step_equipment(h)
             self.t += h
             self.steps += len(self.instruments)

@@ -18,6 +18,12 @@ from inertest_dsl.source import decode_utf8, read_bounded
 
 MAX_TRUTH_BYTES = 2**20  # a truth file is a few dozen parameters; more is the wrong file
 TRIAD_KEYS = ("K_11", "B_a_1", "S_11", "B_w_1", "accel_sigma")  # an imu_triads truth
+FLOATED_PROCEDURES = ("gyro.servo_", "gyro.tf_")
+#: floated-gyro output name -> floated_gyro FMU parameter
+FLOATED_NAMES = {"bias": "w0", "g_sens_O": "kO", "g_sens_I": "kI", "g_sens_S": "kS",
+                 "g2_OS": "kOS", "g2_SS": "kSS", "g2_IO": "kIO", "g2_II": "kII",
+                 "g2_IS": "kIS"}
+G_N = 9.80665
 
 
 def load_truth(path: str | Path, base: Path | None = None) -> dict[str, Any]:
@@ -49,6 +55,9 @@ def expected_value(truth: Mapping[str, Mapping[str, Any]], procedure: str, param
     """
     if procedure.startswith("noise."):
         return noise_expected(truth, procedure, parameter)
+    if procedure.startswith(FLOATED_PROCEDURES):
+        t = next((t for t in truth.values() if "kSS" in t), None)
+        return None if t is None else floated_expected(t, parameter)
     for t in truth.values():
         if "S0" in t:  # a rate_gyro truth
             if procedure.startswith("gyro.rate"):
@@ -109,6 +118,15 @@ def noise_expected(truth: Mapping[str, Mapping[str, Any]], procedure: str,
             sigma = float(t.get(f"{pre}_sigma", 0.0))
             value = (value**2 + (sigma**2 / fs if fs > 0 else 0.0)) ** 0.5
         return value / scale
+
+
+def floated_expected(t: Mapping[str, Any], parameter: str,
+                     gravity: float | None = None) -> float | None:
+    """A floated-gyro drift coefficient, or the combination ``bias_plus_g2_II_g2`` (at site g)."""
+    if parameter in FLOATED_NAMES:
+        return float(t.get(FLOATED_NAMES[parameter], 0.0))
+    if parameter == "bias_plus_g2_II_g2" and gravity is not None:
+        return float(t.get("w0", 0.0)) + float(t.get("kII", 0.0)) * gravity ** 2
     return None
 
 

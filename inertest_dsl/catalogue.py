@@ -223,9 +223,9 @@ def _k(name: str, family: Family, serves=(), **kw) -> DeviceKind:
                       else frozenset(serves), **kw)
 
 
-def _table(name: str, serves: set[str]) -> DeviceKind:
+def _table(name: str, serves: set[str], params: tuple[str, ...] = ()) -> DeviceKind:
     """A rotary/rate table: every table kind has the same verbs, envelope and FMU model."""
-    return _k(name, "positioner", serves, verbs=_TABLE_VERBS, param_types=_TABLE_PARAMS,
+    return _k(name, "positioner", serves, verbs=_TABLE_VERBS, param_types=_TABLE_PARAMS + params,
               envelope=_POS_ENV, fmu=_POSITIONER_FMU, dialect_class="rate_table")
 
 
@@ -235,8 +235,9 @@ KINDS: dict[str, DeviceKind] = {k.name: k for k in (
        dialect_class="rate_table"),
     _table("rotary_table", {"dividing_head", "table_1axis", "rate_table"}),
     _table("table_1axis", {"rotary_table", "dividing_head", "rate_table"}),
-    _table("table_2axis", {"rotary_table", "rate_table"}),
-    _table("table_3axis", {"rotary_table", "rate_table", "table_2axis"}),
+    _table("table_2axis", {"rotary_table", "rate_table"}, ("servo_table", "two_axis_table")),
+    _table("table_3axis", {"rotary_table", "rate_table", "table_2axis"},
+           ("servo_table", "two_axis_table")),
     _table("rate_table", {"rotary_table", "table_1axis"}),
     _k("centrifuge", "centrifuge", verbs=("spin", "stop"), param_types=("centrifuge",),
        envelope=("rate", "acceleration", "radius")),
@@ -295,6 +296,9 @@ PARAM_TYPES: dict[str, ParamType] = {p.name: p for p in (
     ParamType("rotary_axis", "dividing_head", "a positioner axis that turns to angles"),
     ParamType("rate_axis", "rate_table", "a positioner axis that turns at rates"),
     ParamType("positioner", "rotary_table", "any positioner"),
+    ParamType("two_axis_table", "table_2axis", "a two- or three-axis table"),
+    ParamType("servo_table", "table_2axis", "a table with an axis in servo mode and an angle "
+                                            "reader (servo-mode gyro schemes)"),
     ParamType("channel", "daq", "a measurement channel"),
     ParamType("chamber", "climatic_chamber", "a climatic chamber"),
     ParamType("centrifuge", "centrifuge", "a centrifuge"),

@@ -16,7 +16,7 @@ EXAMPLES = {"angle": "50.45 deg", "acceleration": "9.81 m/s^2", "length": "120 m
             "temperature": "25 degC", "angular_rate": "30 deg/s",
             "angular_acceleration": "60 deg/s^2", "temperature_rate": "3 K/min",
             "frequency": "100 Hz", "force": "5000 N", "magnetic_field": "1 mT",
-            "sound_level": "160 dB_SPL"}
+            "sound_level": "160 dB_SPL", "voltage": "10 mV"}
 SITE = {"latitude": "angle", "longitude": "angle", "azimuth": "angle", "height": "length",
         "gravity": "acceleration", "gravity_u": "acceleration"}
 DEVICE = {"settle": "time", "safe_temperature": "temperature"}
@@ -56,4 +56,14 @@ def build(schema: dict[str, Any]) -> dict[str, Any]:
     dev["thermal"] = {"type": "object", "properties": thermal, "additionalProperties": False,
                       "description": "soak-prediction model: a chamber's start, tau_air and "
                                      "tau_fixture, a DUT's tau (docs/rig-files.md)"}
+    for name, fields in (("ServoDecl", {"lock_tol": "voltage", "lock_window": "time"}),
+                         ("CrossingReaderDecl", {"timestamp_jitter": "time",
+                                                 "mark_accuracy": "angle"})):
+        props = defs[name]["properties"]
+        for key, dim in fields.items():
+            props[key] = quantity(dim)
+        if name == "CrossingReaderDecl":
+            props["steps"] = {"type": "array", "items": quantity("angle"), "minItems": 1,
+                              "description": "the reader's mark steps, e.g. [\"1 deg\", "
+                                             "\"10 deg\"]"}
     return schema

@@ -84,7 +84,8 @@ def _synthetic_device(r: A.Role) -> Device | None:
     if kind is None or not kind.role_kind and r.kind not in C.ALIASES:
         return None
     axes = next((int(a.value.value) for a in r.args if a.name == "axes"
-                 and isinstance(a.value, A.Number)), 1)
+                 and isinstance(a.value, A.Number)),
+                {"table_2axis": 2, "table_3axis": 3}.get(kind.name, 1))
     spindle = next((a.value.name for a in r.args if a.name == "spindle"
                     and isinstance(a.value, A.Var)), None)
     try:

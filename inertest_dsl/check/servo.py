@@ -28,6 +28,23 @@ SENSE_AXIS = {"floated_gyro": 1}
 MIN_INTERVALS = 5  # fewer crossing intervals per record cannot give a 5-term fit
 
 
+NO_RIG = "(no rig file)"
+
+
+def _declared(elab, device, what: str):
+    """The device's servo / crossing-reader declaration; checked without a rig file, one on
+    the last axis is assumed (any source, any step)."""
+    decl = getattr(device, what)
+    if decl is not None or elab.rig.path != NO_RIG:
+        return decl
+    from ..rigfile import AXIS_NAMES, CrossingReaderDecl, ServoDecl
+
+    axis = AXIS_NAMES.get(device.axes, ("main",))[-1]
+    return ServoDecl(axis=axis) if what == "servo" else \
+        CrossingReaderDecl.model_construct(axis=axis, steps=(), timestamp_jitter=0.0,
+                                           mark_accuracy=0.0)
+
+
 def _driver_path(elab, scope, role: str, what: str, span) -> bool:
     """A driver-bound positioner: no dialect speaks servo mode or crossings yet (E306)."""
     b = elab.bindings.get(role)
@@ -85,7 +102,7 @@ def build_servo(elab, scope, s: A.DeviceCmd, role: RoleRef, vals: dict, axis: in
     b = elab.bindings.get(role.role)
     if b is None or b.placeholder:
         return
-    decl = b.device.servo
+    decl = _declared(elab, b.device, "servo")
     if decl is None:
         scope.sink.error("E300", f"role '{role.role}' (device '{b.device_id}') has no servo mode: "
                                  f"declare [devices.{b.device_id}.servo] in {elab.rig.path}",
@@ -105,13 +122,13 @@ def build_servo(elab, scope, s: A.DeviceCmd, role: RoleRef, vals: dict, axis: in
         return
     channel = chan or sb.channel or ""
     wired = f"{sb.device_id}.{channel}"
-    if wired not in decl.sources:
+    if wired not in decl.sources and elab.rig.path != NO_RIG:
         scope.sink.error("E301", f"'{vals['source']}' ({wired}) is not wired to the servo "
                                  f"amplifier of role '{role.role}' (sources: "
                                  f"{', '.join(decl.sources) or 'none'} in "
                                  f"{elab.rig.where('devices', b.device_id, 'servo')})", s.span)
         return
-    sense = SENSE_AXIS.get(sb.device.kind)
+    sense = SENSE_AXIS.get(sb.device.kind, 1 if elab.rig.path == NO_RIG else None)
     if sense is None:
         scope.sink.error("E301", f"'{vals['source']}' is a {sb.device.kind}: servo mode needs a "
                                  f"gyro pickoff ({', '.join(SENSE_AXIS)})", s.span)
@@ -130,6 +147,8 @@ def build_servo(elab, scope, s: A.DeviceCmd, role: RoleRef, vals: dict, axis: in
     angles, rates = elab.timing.state(role.role)
     lat = elab.rig.site.latitude or 0.0
     rate = predicted_rate(C0, t_level, gain, angles[k], sense, lat)
+    if abs(rate) < 1e-9 and elab.rig.path == NO_RIG:
+        rate = K.EARTH_RATE  # no site: any rate places the steps
     if abs(rate) < 1e-9:
         scope.sink.error("E302", "the gyro's input axis is perpendicular to Earth's axis here: "
                                  "the servo rate would be the drift alone and no duration can be "
@@ -169,7 +188,7 @@ def record_crossings(elab, s: A.RecordCrossings, scope) -> None:
     b = elab.bindings.get(role.role)
     if b is None or b.placeholder:
         return
-    reader = b.device.crossing_reader
+    reader = _declared(elab, b.device, "crossing_reader")
     if reader is None:
         scope.sink.error("E303", f"role '{role.role}' (device '{b.device_id}') has no crossing "
                                  f"reader: declare [devices.{b.device_id}.crossing_reader] in "
@@ -180,7 +199,7 @@ def record_crossings(elab, s: A.RecordCrossings, scope) -> None:
     k = _axis(elab, scope, s, role, reader.axis, "crossing_reader")
     if k is None:
         return
-    if not any(abs(step.si - x) <= 1e-9 * x for x in reader.steps):
+    if reader.steps and not any(abs(step.si - x) <= 1e-9 * x for x in reader.steps):
         steps = ", ".join(display(x, "angle") for x in reader.steps)
         scope.sink.error("E304", f"crossing step {display(step.si, 'angle')} is not a step of the "
                                  f"angle reader of role '{role.role}' (steps: {steps} in "
@@ -201,8 +220,7 @@ def record_crossings(elab, s: A.RecordCrossings, scope) -> None:
     lat = elab.rig.site.latitude or 0.0
     nominal: dict = {}
     if servo is not None:
-        sense, C0, t_level, gain, _ = servo
-        rate = predicted_rate(C0, t_level, gain, angles[k], sense, lat)
+        sense, C0, t_level, gain, rate = servo
         nominal = {**{f"C0_{i + 1}{j + 1}": float(C0[i, j]) for i in range(3) for j in range(3)},
                    "t_e": float(t_level[0]), "t_n": float(t_level[1]), "t_u": float(t_level[2]),
                    "sense": float(sense)}

@@ -133,8 +133,11 @@ class FmuPositioner:
 
     def scan_crossings(self, t0: float, h: float, before: np.ndarray) -> None:
         for k, r in self.readers.items():
-            r.scan(t0, h, float(before[k, 0]), float(before[k, 1]), float(self.state[k, 0]),
-                   float(self.state[k, 1]))
+            loop = self.servos.get(k)
+            a0 = float(before[k, 0])
+            exact = None if loop is None else (lambda m, a0=a0, lp=loop: lp.time_to(a0, m))
+            r.scan(t0, h, a0, float(before[k, 1]), float(self.state[k, 0]),
+                   float(self.state[k, 1]), exact)
 
     def move_to(self, angle: float, rate: float | None = None, axis: int = 0) -> None:
         self.leave_servo(axis)

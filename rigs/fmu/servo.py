@@ -24,8 +24,9 @@ if TYPE_CHECKING:
     from .devices import FmuInstrument, FmuPositioner
     from .rig import FmuRig
 
-SERVO_STEP = 120.0  # s, rig step while an axis runs in servo mode (RK4 + Hermite: ~1e-12 rad)
-SENSE_AXIS = {"floated_gyro": 1}  # body axis (0 x, 1 y, 2 z) the source gyro senses: IA = y
+SERVO_STEP = 150.0  # s, rig step while an axis runs in servo mode (RK4 + Hermite: ~1e-11 rad)
+SENSE_AXIS = {"floated_gyro": 1}
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(6)  # body axis (0 x, 1 y, 2 z) the source gyro senses: IA = y
 
 
 @dataclass(frozen=True)
@@ -50,6 +51,10 @@ class ServoLoop:
         self._AB: tuple[np.ndarray, np.ndarray] = (np.eye(3), np.eye(3))
         self._gain = 0.0
         self._earth = K.earth_rate_level(rig.rigfile.site.latitude or 0.0)
+        e = np.asarray(pos.axes[axis], dtype=float)
+        e = e / np.linalg.norm(e)
+        self._I, self._tt = np.eye(3), np.outer(e, e)
+        self._tx = np.array([[0.0, -e[2], e[1]], [e[2], 0.0, -e[0]], [-e[1], e[0], 0.0]])
         self.theta = float(pos.state[axis, 0])
         self.rate = 0.0
         self.noise = 0.0  # drift-noise mean of the gyro's last step, rad/s
@@ -81,7 +86,8 @@ class ServoLoop:
     def _omega_float(self, theta: float) -> tuple[float, float]:
         """(ω_I + ω*) at ``theta`` with the axis at rest, and e_I·t; the gyro not advanced."""
         A, B = self._frames()
-        C = A @ K.rot(self.pos.axes[self.axis], theta) @ B
+        c, s = math.cos(theta), math.sin(theta)
+        C = A @ (c * self._I + (1.0 - c) * self._tt + s * self._tx) @ B
         site = self.rig.rigfile.site
         f = site.gravity * C[2, :]
         w = C.T @ self._earth
@@ -100,6 +106,12 @@ class ServoLoop:
         """The gyro took its real step at (θ, θ̇): keep its drift-noise mean for this step."""
         r0, g = self._omega_float(self.theta)
         self.noise = total - (r0 + g * self.rate)
+
+    def time_to(self, a0: float, mark: float) -> float:
+        """Time from angle a0 to ``mark`` at the servo rate: Gauss-Legendre of 1/rate."""
+        half, mid = 0.5 * (mark - a0), 0.5 * (mark + a0)
+        return float(sum(w * half / self._rate_at(mid + half * x)
+                         for x, w in zip(_GL_X, _GL_W)))
 
     def step(self, h: float) -> tuple[float, float]:
         """RK4 over ``h``; returns the new (θ, θ̇) and leaves the gyro inputs at the new pose."""
@@ -123,8 +135,13 @@ class CrossingReader:
         self.events: list[Crossing] = []
         self.overflow = False
 
-    def scan(self, t0: float, h: float, a0: float, r0: float, a1: float, r1: float) -> None:
-        """Log every mark crossed between (t0, a0, r0) and (t0 + h, a1, r1)."""
+    def scan(self, t0: float, h: float, a0: float, r0: float, a1: float, r1: float,
+             time_to=None) -> None:
+        """Log every mark crossed between (t0, a0, r0) and (t0 + h, a1, r1).
+
+        ``time_to(mark)``, when given (servo axes), is the exact time from a0 to the mark;
+        otherwise the crossing is located on the cubic Hermite of the two end states.
+        """
         if a1 == a0 or h <= 0.0:
             return
         lo, hi = min(a0, a1), max(a0, a1)
@@ -136,8 +153,9 @@ class CrossingReader:
         ks = range(k_lo, k_hi + 1) if a1 > a0 else range(k_hi, k_lo - 1, -1)
         for k in ks:
             mark = self.start + k * self.step
-            s = _hermite_root(a0, r0 * h, a1, r1 * h, mark)
-            t = t0 + s * h + (self.rng.normal(0.0, self.jitter) if self.jitter > 0 else 0.0)
+            dt = time_to(mark) if time_to is not None else \
+                _hermite_root(a0, r0 * h, a1, r1 * h, mark) * h
+            t = t0 + dt + (self.rng.normal(0.0, self.jitter) if self.jitter > 0 else 0.0)
             if len(self.events) >= self.capacity:
                 self.overflow = True
                 return

@@ -281,11 +281,12 @@ def _tf_fit(proc: str, rows, params: Sequence[str], *, latitude, gravity, torque
         raise ProcedureError(f"{proc} needs the torquer conversion torquer_scale (rad/s/A, "
                              "from the gyro's passport or a calibration)")
     g = gravity or F.G_N
-    if len(rows) <= len(params):
-        raise ProcedureError(f"{proc}: {len(rows)} dwells cannot determine {len(params)} "
-                             "parameters")
     i = np.array([float(r["i_tm"]) for r in rows])
     ui = np.array([float(r.get("i_tm_u", 0.0) or 0.0) for r in rows])
+    if len(rows) < len(params) or (len(rows) == len(params) and not np.all(ui > 0)):
+        raise ProcedureError(f"{proc}: {len(rows)} dwells cannot determine {len(params)} "
+                             "parameters with their uncertainties (give each dwell's "
+                             "i_tm_u, or repeat the positions)")
     f, w = _tf_geometry(rows, proc, latitude, g)
     M = F.basis(params, symmetric)
     X9 = F.regressors(f)

@@ -187,7 +187,8 @@ class FmuRig:
                        T_dut: float | None = None) -> float | None:
         """The injected model value an estimated ``parameter`` of ``procedure`` estimates (at
         ``T_dut`` K), or None; works after :meth:`close` (``TruthLabels`` protocol)."""
-        return expected_value(self.injected, procedure, parameter, T_dut)
+        return expected_value(self.injected, procedure, parameter, T_dut,
+                              gravity=self.rigfile.site.gravity)
 
     def guard_temperature(self, role: str, target: float, band: float) -> None:
         """The models hold their setpoints exactly: nothing drifts, nothing to watch."""

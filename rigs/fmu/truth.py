@@ -44,7 +44,7 @@ def load_truth(path: str | Path, base: Path | None = None) -> dict[str, Any]:
 
 
 def expected_value(truth: Mapping[str, Mapping[str, Any]], procedure: str, parameter: str,
-                   T_dut: float | None = None) -> float | None:
+                   T_dut: float | None = None, gravity: float | None = None) -> float | None:
     """The injected value ``parameter`` of ``procedure`` estimates, where the mapping is direct.
 
     Triad procedures (``imu.*``) read ``B_a_i``/``K_ij`` (accelerometers) or ``B_w_i``/``S_ij``
@@ -57,7 +57,7 @@ def expected_value(truth: Mapping[str, Mapping[str, Any]], procedure: str, param
         return noise_expected(truth, procedure, parameter)
     if procedure.startswith(FLOATED_PROCEDURES):
         t = next((t for t in truth.values() if "kSS" in t), None)
-        return None if t is None else floated_expected(t, parameter)
+        return None if t is None else floated_expected(t, parameter, gravity)
     for t in truth.values():
         if "S0" in t:  # a rate_gyro truth
             if procedure.startswith("gyro.rate"):

@@ -67,7 +67,7 @@ def method(call: str) -> str:
 
 
 def plan_for(rig: RigFile, proc: str, extra: str = ""):
-    res = check_source(SourceText("fg.itm", method(f"{proc}(servo_table: table, gyro: gyro"
+    res = check_source(SourceText("fg.itm", method(f"{proc}(servo_table: table, fgyro: gyro"
                                                    f"{extra})")), rig)
     assert res.plan is not None, res.sink.render()
     return res.plan

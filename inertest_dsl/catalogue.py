@@ -65,6 +65,7 @@ VERBS: dict[str, Verb] = {v.name: v for v in (
     _verb("off"),
     _verb("field", ("field", "magnetic_field", "the field"), ("axis", "body_axis", "the axis")),
     _verb("level", ("level", "sound_level", "the level"), ("duration", "time", "the duration")),
+    _verb("voltage", ("voltage", "voltage", "the voltage"), ("duration", "time", "the duration")),
     _verb("temperature", ("setpoint", "temperature", "the setpoint"),
           ("ramp", "temperature_rate", "the ramp")),
     _verb("soak", ("within", "temperature", "the tolerance"), ("over", "time", "the window"),
@@ -100,6 +101,8 @@ ENVELOPE_KEYS: dict[str, EnvelopeKey] = {k.name: k for k in (
     EnvelopeKey("sample_rate", "frequency", "max"),
     EnvelopeKey("input_range", "acceleration", "max"),
     EnvelopeKey("rate_range", "angular_rate", "max"),
+    EnvelopeKey("voltage", "voltage", "range"),
+    EnvelopeKey("current", "current", "max"),
 )}
 
 # ---------------------------------------------------------------- FMU conventions
@@ -139,6 +142,19 @@ _GYRO_FMU = FmuConvention(
 _FLOATED_GYRO_FMU = FmuConvention(
     "floated_gyro", commands=("f_x", "f_y", "f_z", "w_x", "w_y", "w_z", "T", "mode", "i_cmd"),
     readings=("i_tm", "omega_ind", "u_po"), truth=("omega_float", "beta"))
+_CENTRIFUGE_FMU = FmuConvention(
+    "centrifuge", commands=("cmd_mode", "cmd_rate", "cmd_rate_dot", "cmd_stage_mode"),
+    readings=("meas_rate",),
+    truth=("true_rate", "true_rate_dot", "true_angle", "true_radius", "stage_rate",
+           "stage_angle"),
+    status=("sts_at_speed", "sts_stopped"))
+_HELMHOLTZ_FMU = FmuConvention(
+    "helmholtz", commands=("cmd_I_{k}",), readings=("meas_I_{k}",), truth=("true_I_{k}",
+                                                                            "true_B_{k}"),
+    status=("sts_field_settled",))
+_SUPPLY_FMU = FmuConvention(
+    "power_supply", commands=("cmd_V", "cmd_on"), readings=("meas_V", "meas_I"),
+    truth=("true_V",), status=("sts_settled",))
 _IMU_FMU = FmuConvention(
     "imu_triads", commands=("f_x", "f_y", "f_z", "w_x", "w_y", "w_z", "T"),
     readings=("accel_x", "accel_y", "accel_z", "gyro_x", "gyro_y", "gyro_z"))
@@ -240,21 +256,22 @@ KINDS: dict[str, DeviceKind] = {k.name: k for k in (
            ("servo_table", "two_axis_table")),
     _table("rate_table", {"rotary_table", "table_1axis"}),
     _k("centrifuge", "centrifuge", verbs=("spin", "stop"), param_types=("centrifuge",),
-       envelope=("rate", "acceleration", "radius")),
+       envelope=("rate", "acceleration", "radius", "accel"), fmu=_CENTRIFUGE_FMU),
     _k("shaker", "exciter", verbs=_EXCITE, param_types=("shaker",), envelope=_SHAKE_ENV),
     _k("vibro_centrifuge", "exciter", {"centrifuge", "shaker"}, verbs=("spin",) + _EXCITE,
        param_types=("shaker",), envelope=("rate", "radius") + _SHAKE_ENV),
     _k("shock_machine", "exciter", {"shaker"}, verbs=_EXCITE, param_types=("shaker",),
        envelope=("acceleration",)),
     _k("helmholtz", "exciter", verbs=("field", "off"), param_types=("coils",),
-       envelope=("field",)),
+       envelope=("field", "current"), fmu=_HELMHOLTZ_FMU),
     _k("rocking_stand", "stand", envelope=("angle", "rate")),
     _k("acoustic", "exciter", verbs=("level", "off"), param_types=("acoustic",),
        envelope=("level", "frequency")),
     _k("climatic_chamber", "chamber", verbs=("temperature", "soak"), param_types=("chamber",),
        envelope=("temperature", "ramp", "stability"), fmu=_CHAMBER_FMU,
        dialect_class="chamber"),
-    _k("power_supply", "supply"),
+    _k("power_supply", "supply", verbs=("voltage", "off"), param_types=("supply",),
+       envelope=("voltage", "current"), fmu=_SUPPLY_FMU),
     _k("daq", "channel", _CHANNEL_ROLES, param_types=("channel",), envelope=("sample_rate",),
        aliases=("channel",), dialect_class="dmm"),
     _k("voltmeter", "channel", _CHANNEL_ROLES, param_types=("channel",),
@@ -305,6 +322,7 @@ PARAM_TYPES: dict[str, ParamType] = {p.name: p for p in (
     ParamType("shaker", "shaker", "a shaker or shock machine"),
     ParamType("coils", "helmholtz", "a Helmholtz coil set"),
     ParamType("acoustic", "acoustic", "an acoustic source"),
+    ParamType("supply", "power_supply", "a programmable power supply of the DUT"),
     ParamType("role", "acoustic", "a role of any kind"),
 )}
 

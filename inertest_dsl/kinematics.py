@@ -196,3 +196,59 @@ def solve_orientation(axes: list[np.ndarray], C_b_p: np.ndarray, targets: list[t
         if best is None or travel < best[0] - 1e-12:
             best = (travel, phi)
     return None if best is None else [float(x) for x in best[1]]
+
+
+# ---------------------------------------------------------------- centrifuge (conventions §8)
+
+#: arm-frame directions of a mount on a centrifuge arm: (r, t, s) = (outward, along motion, spin)
+ARM_DIRECTIONS = {
+    "inward": (-1.0, 0.0, 0.0), "outward": (1.0, 0.0, 0.0),
+    "along_motion": (0.0, 1.0, 0.0), "against_motion": (0.0, -1.0, 0.0),
+    "spin": (0.0, 0.0, 1.0), "anti_spin": (0.0, 0.0, -1.0),
+}
+
+
+def arm_to_level(theta: float, tilt: float = 0.0) -> np.ndarray:
+    """C_c^l of the arm frame at arm angle ``theta``; spin axis up, tilted by ``tilt`` about east."""
+    C = rot((0.0, 0.0, 1.0), theta)
+    return rot((1.0, 0.0, 0.0), tilt) @ C if tilt else C
+
+
+def centrifuge_pose(rate: float, rate_dot: float, radius: float, theta: float,
+                    C_b_c: np.ndarray, gravity: float, latitude: float, tilt: float = 0.0,
+                    stage_angle: float = 0.0,
+                    stage_rate: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """f^b, ω_ib^b and C_b^l of a DUT on a centrifuge arm at ``radius`` (to its reference point).
+
+    f^c = (-ω²R, ω̇R, 0) + g (C_c^l)ᵀ u_up (with the spin axis up: (-ω²R, ω̇R, g)), and
+    ω^c = ω s + (C_c^l)ᵀ ω_ie^l; a stage on the arm turned by ``stage_angle`` about s at
+    ``stage_rate`` (relative to the arm) carries the mount ``C_b_c``.
+    """
+    C_c_l = arm_to_level(theta, tilt)
+    f_c = np.array([-rate * rate * radius, rate_dot * radius, 0.0])
+    f_c += gravity * C_c_l[2, :]
+    w_c = np.array([0.0, 0.0, rate]) + C_c_l.T @ earth_rate_level(latitude)
+    S = rot((0.0, 0.0, 1.0), stage_angle) if stage_angle else np.eye(3)
+    f_p = S.T @ f_c
+    w_p = S.T @ w_c + np.array([0.0, 0.0, stage_rate])
+    C_b_c = np.asarray(C_b_c, dtype=float)
+    return C_b_c.T @ f_p, C_b_c.T @ w_p, C_c_l @ S @ C_b_c
+
+
+def spin_rate_for(acceleration: float, radius: float) -> float:
+    """ω = √(a/R), rad/s (never from a printed rpm)."""
+    return math.sqrt(acceleration / radius)
+
+
+def rpm(rate: float) -> float:
+    """n = 60 ω / 2π."""
+    return 60.0 * rate / (2.0 * math.pi)
+
+
+def spin_table(levels: list[float], radius: float) -> list[tuple[float, float, float]]:
+    """(a m/s², ω rad/s, n rpm) per centripetal level at ``radius``."""
+    out = []
+    for a in levels:
+        w = spin_rate_for(a, radius)
+        out.append((float(a), w, rpm(w)))
+    return out

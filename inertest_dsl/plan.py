@@ -96,7 +96,7 @@ class Excite(_Step):
 
     op: Literal["excite"] = "excite"
     role: str
-    kind: Literal["sine", "sweep", "random", "shock", "field", "level", "off"]
+    kind: Literal["sine", "sweep", "random", "shock", "field", "level", "voltage", "off"]
     params: dict[str, float | str | list[float] | None] = Field(default_factory=dict)
     hold: float | None = None
 
@@ -210,6 +210,7 @@ class RoleBinding(BaseModel):
     device_kind: str
     channel: str | None = None
     chain: list[list[float]] = Field(default_factory=list)  # positioner axes at zero, outer first
+    radius: float | None = None  # m, a centrifuge's nominal mount radius
 
 
 class ConditionSpec(BaseModel):

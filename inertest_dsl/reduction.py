@@ -45,6 +45,8 @@ def mean_kinematics(plan: P.Plan, block: SampleBlock, mount: Mount | None) -> di
         return {}
     role, C_b_p = mount
     binding = plan.role(role)
+    if binding is not None and binding.radius is not None:
+        return _arm_kinematics(plan, binding, block, C_b_p)
     if binding is None or not binding.chain:
         return {}
     axes = [np.array(a) for a in binding.chain]
@@ -61,6 +63,21 @@ def mean_kinematics(plan: P.Plan, block: SampleBlock, mount: Mount | None) -> di
     f, w = K.mean_kinematics(axes, A, Rt, C_b_p, g, lat)
     return {"f_x": f[0], "f_y": f[1], "f_z": f[2],
             "omega_x": w[0], "omega_y": w[1], "omega_z": w[2]}
+
+
+def _arm_kinematics(plan: P.Plan, binding: P.RoleBinding, block: SampleBlock,
+                    C_b_c: np.ndarray) -> dict[str, float]:
+    """A DUT on a centrifuge arm: the mean *measured* spin rate (``spin_rate``, rad/s) and f^b,
+    ω^b at the nominal radius with the spin axis up."""
+    rates = block.context.get(f"rate:{binding.device}:0")
+    if rates is None or not len(rates):
+        return {}
+    w = float(np.mean(rates))
+    g = plan.site.get("gravity") or 9.80665
+    f, om, _ = K.centrifuge_pose(w, 0.0, float(binding.radius or 0.0), 0.0, C_b_c, g, 0.0)
+    return {"spin_rate": w, "spin_rate_sq": float(np.mean(np.square(rates))),
+            "f_x": float(f[0]), "f_y": float(f[1]), "f_z": float(f[2]),
+            "omega_x": float(om[0]), "omega_y": float(om[1]), "omega_z": float(om[2])}
 
 
 def batch_u(x: np.ndarray) -> float:

@@ -309,6 +309,9 @@ class ToAst(Transformer_NonRecursive):
     def c_level(self, meta, c):
         return ("level", {"level": c[0], "duration": c[1]})
 
+    def c_voltage(self, meta, c):
+        return ("voltage", {"voltage": c[0], "duration": c[1]})
+
     def c_temperature(self, meta, c):
         return ("temperature", {"setpoint": c[0], "ramp": c[1]})
 

@@ -152,6 +152,7 @@ COMMANDS: dict[str, Command] = {c.verb: c for c in (
     Command("off", P.Excite, build_excite, E.excite, T.hold),
     Command("field", P.Excite, build_excite, E.excite, T.hold),
     Command("level", P.Excite, build_excite, E.excite, T.hold),
+    Command("voltage", P.Excite, build_excite, E.excite, T.hold),
     Command("temperature", P.SetTemperature, build_temperature, E.temperature, T.temperature),
     Command("soak", P.SoakUntilStable, build_soak, None, T.soak),
 )}

@@ -29,6 +29,7 @@ class EnvelopeCheck:
     env: dict
     whole: Span
     spans: dict
+    params: dict | None = None  # the device's rig-file parameters (model start values)
 
     def span(self, operand: str | None) -> Span:
         return self.spans.get(operand, self.whole) if operand else self.whole
@@ -69,7 +70,8 @@ class EnvelopeChecker:
         env = b.device.envelope
         if not env:
             return
-        rule(EnvelopeCheck(self.rig, sink, b.role, b.device_id, env, whole, spans or {}), step)
+        rule(EnvelopeCheck(self.rig, sink, b.role, b.device_id, env, whole, spans or {},
+                           dict(b.device.parameters)), step)
 
 
 # ---------------------------------------------------------------- rules, one per verb
@@ -127,6 +129,27 @@ def excite(c: EnvelopeCheck, step: P.Excite) -> None:
     lvl = p.get("level")
     if isinstance(lvl, float) and "level" in env and lvl > env["level"]:
         c.limit("E209", "sound level", lvl, "sound_level", "level")
+    if isinstance(fld, float) and "current" in env:
+        _coil_current(c, fld)
+    volt = p.get("voltage")
+    if isinstance(volt, float) and "voltage" in env:
+        c.range("E209", "supply voltage", volt, "voltage", "voltage", "voltage")
+
+
+def _coil_current(c: EnvelopeCheck, field: float) -> None:
+    """A field held fixed in body axes may fall on any coil pair as the DUT turns: the current
+    of the weakest pair (smallest coil constant) is what the field may need."""
+    consts = [float(v) for k, v in (c.params or {}).items()
+              if k.startswith("par_coil_constant_") and "error" not in k and float(v) > 0]
+    if not consts:
+        return
+    current = abs(field) / min(consts)
+    if current > c.env["current"] * (1 + 1e-9):
+        c.sink.error("E209", f"field {display(abs(field), 'magnetic_field')} needs a coil "
+                             f"current of {display(current, 'current')} on the weakest pair, "
+                             f"above the limit {display(c.env['current'], 'current')} of role "
+                             f"'{c.role}' (device '{c.device_id}' in {c.where('current')})",
+                     c.span("field"))
 
 
 def record(c: EnvelopeCheck, step: P.Record) -> None:

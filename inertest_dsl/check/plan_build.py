@@ -59,7 +59,9 @@ def build_plan(method: A.Method, src: SourceText, rig: RigFile, bindings: dict[s
     roles = [P.RoleBinding(role=r, kind=b.role_kind, device=b.device_id,
                            device_kind=b.device_kind, channel=b.channel,
                            chain=[[float(x) for x in a] for a in chain_axes(b.device)]
-                           if catalogue.family(b.device_kind) == "positioner" else [])
+                           if catalogue.family(b.device_kind) == "positioner" else [],
+                           radius=b.device.envelope.get("radius")
+                           if catalogue.family(b.device_kind) == "centrifuge" else None)
              for r, b in bindings.items()]
     decision = method.decision
     steps = elab.steps

@@ -41,9 +41,10 @@ def mount(elab, s: A.Mount, scope) -> None:
         return
     if catalogue.kind(role.kind) is None:  # an unknown role kind: E233 said so
         return
-    if catalogue.family(role.kind) != "positioner":
+    on_arm = catalogue.family(role.kind) == "centrifuge"
+    if catalogue.family(role.kind) != "positioner" and not on_arm:
         scope.sink.error("E221", f"cannot mount on role '{role.role}' ({role.kind}): mount on a "
-                                 "positioner", s.span)
+                                 "positioner or a centrifuge", s.span)
         return
     if len(s.pairs) != 2:
         scope.sink.error("E271", "a mount names two body axes and where they point, e.g. "
@@ -55,10 +56,14 @@ def mount(elab, s: A.Mount, scope) -> None:
         if b is None:
             scope.sink.error("E271", f"unknown body axis '{pair.axis.text()}'", pair.axis.span)
             return
-        d = platform_dir(elab, role.role, pair.direction)
+        d = np.array(K.ARM_DIRECTIONS[pair.direction]) if on_arm and \
+            pair.direction in K.ARM_DIRECTIONS else None if on_arm else \
+            platform_dir(elab, role.role, pair.direction)
         if d is None:
-            scope.sink.error("E271", f"unknown direction '{pair.direction}' (spindle, zero_mark, "
-                                     "up, down, north, south, east, west)", pair.span)
+            words = (", ".join(K.ARM_DIRECTIONS) if on_arm else
+                     "spindle, zero_mark, up, down, north, south, east, west")
+            scope.sink.error("E271", f"unknown direction '{pair.direction}' ({words})",
+                             pair.span)
             return
         vecs.append((b, d))
     (b1, p1), (b2, p2) = vecs
@@ -154,6 +159,8 @@ def nominal_kinematics(elab, seconds: float) -> dict[str, float]:
     b = elab.bindings.get(role)
     if b is None:
         return {}
+    if catalogue.family(b.device.kind) == "centrifuge":
+        return _arm_kinematics(elab, role, b, C_b_p)
     angles, rates = elab.timing.state(role)
     moving = any(rates)
     key = (role, id(C_b_p), tuple(angles), tuple(rates), seconds if moving else None)
@@ -176,6 +183,17 @@ def _mean_kinematics(axes: list[np.ndarray], angles: list[float], rates: list[fl
     t = seconds * (np.arange(n) + 0.5) / n if n > 1 else np.zeros(1)
     A = np.asarray(angles, dtype=float)[None, :] + np.outer(t, rates)
     f, w = K.mean_kinematics(axes, A, np.asarray(rates, dtype=float), C_b_p, gravity, lat)
+    return {"f_x": float(f[0]), "f_y": float(f[1]), "f_z": float(f[2]),
+            "omega_x": float(w[0]), "omega_y": float(w[1]), "omega_z": float(w[2])}
+
+
+def _arm_kinematics(elab, role: str, b, C_b_c: np.ndarray) -> dict[str, float]:
+    """A DUT on a centrifuge arm at the commanded spin rate: f^c = (-ω²R, 0, g), mean over a
+    turn (the Earth rate, rotating with the arm, averages out)."""
+    _, rates = elab.timing.state(role)
+    radius = b.device.envelope.get("radius") or 0.0
+    site = elab.rig.site
+    f, w, _ = K.centrifuge_pose(rates[0], 0.0, radius, 0.0, C_b_c, site.gravity, 0.0)
     return {"f_x": float(f[0]), "f_y": float(f[1]), "f_z": float(f[2]),
             "omega_x": float(w[0]), "omega_y": float(w[1]), "omega_z": float(w[2])}
 

@@ -98,7 +98,7 @@ def rate(t: Timing, step: P.SetRate) -> float:
 
 
 def stop(t: Timing, step: P.StopAxis) -> float:
-    env = t.env(step.role)
+    env = t.env(step.role)  # a centrifuge's accel is its spin-down limit too
     _, rates = t.state(step.role)
     accel = env.get("accel") or DEFAULT_ACCEL
     d = max((abs(r) for r in rates), default=0.0) / accel
@@ -107,7 +107,12 @@ def stop(t: Timing, step: P.StopAxis) -> float:
 
 
 def spin(t: Timing, step: P.Spin) -> float:
-    return (step.hold or 0.0) + 30.0
+    """Spin-up at the envelope's angular acceleration (30 s without one), then the hold."""
+    _, rates = t.state(step.role)
+    accel = t.env(step.role).get("accel")
+    ramp = abs(step.rate - rates[0]) / accel if accel else 30.0
+    rates[0] = step.rate
+    return (step.hold or 0.0) + ramp
 
 
 def temperature(t: Timing, step: P.SetTemperature) -> float:

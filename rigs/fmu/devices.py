@@ -246,12 +246,23 @@ class FmuInstrument:
         self.read_T = fmu.getter("T_sensor") if model in ("accel_single_axis", "rate_gyro") \
             else None
         self._set_run = fmu.setter("run_index") if model == "rate_gyro" else None
+        self._extra_names = frozenset(fmu.variables())
+        self._extra_last: dict = {}
 
     def mounted(self, count: int) -> None:
         """The DUT was (re)mounted for the ``count``-th time: models with per-mount draws
         (``rate_gyro``'s run-to-run scale factor and bias) take a new one."""
         if self._set_run is not None:
             self._set_run(count)
+
+    def set_extra(self, values: dict) -> None:
+        """Exciter inputs (field, supply, extra acceleration) the model has; unchanged ones
+        are not sent again."""
+        new = {k: v for k, v in values.items()
+               if k in self._extra_names and self._extra_last.get(k) != v}
+        if new:
+            self.fmu.set(**new)
+            self._extra_last.update(new)
 
     def channels(self) -> Sequence[str]:
         return list(self._names)

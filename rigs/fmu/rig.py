@@ -16,13 +16,15 @@ from typing import Any, Callable, Collection, Mapping, Sequence
 import numpy as np
 
 from inertest_dsl import kinematics as K
-from inertest_dsl.catalogue import family
+from inertest_dsl.catalogue import family, safe_state_order
 from inertest_dsl.errors import ConfigError, RigError
 from inertest_dsl.rig import SampleBlock
 from inertest_dsl.rigfile import Device, RigFile
 
+from .arm import FmuCentrifuge, centrifuge_start
 from .devices import FmuChamber, FmuInstrument, FmuPositioner, RoleChannel, VirtualClock
 from .servo import SERVO_STEP
+from .exciters import EXCITERS, FmuExciter, make_exciter
 from .slave import FmuInstance, check_names
 from .truth import expected_value, load_truth
 from .window import acquire_window
@@ -65,6 +67,8 @@ class FmuRig:
         self.positioners: dict[str, FmuPositioner] = {}
         self.chambers: dict[str, FmuChamber] = {}
         self.instruments: dict[str, FmuInstrument] = {}
+        self.centrifuges: dict[str, FmuCentrifuge] = {}
+        self.exciters: dict[str, FmuExciter] = {}
         self.instances: list[FmuInstance] = []
         self.unopened: set[str] = set()  # FMU-bound devices this run's plan does not use
         self.truth: dict[str, dict[str, Any]] = {}
@@ -76,6 +80,7 @@ class FmuRig:
         self._pose_key: tuple | None = None
         self._pose_val = None
         self._inputs_key: tuple | None = None
+        self._arm_tilt: float | None = None
         base = Path(rig.path).parent if rig.path else Path(".")
         try:
             # equipment first: a DUT inside a chamber starts at the chamber's OUT temperature
@@ -107,6 +112,18 @@ class FmuRig:
                     start.setdefault(f"par_accel_max_{k}", dev.envelope["accel"])
         elif model == "climatic_chamber":
             start.setdefault("par_rng_seed", self.seed * 1000 + i)
+        elif model == "centrifuge" or model in EXCITERS:
+            if truth and dev_id in truth:  # equipment truth: radius error, coil-constant error
+                check_names(model, truth[dev_id].keys(), source="truth")
+                start.update(truth[dev_id])
+                self.truth[dev_id] = dict(truth[dev_id])
+            self.injected[dev_id] = dict(start)
+            if model in EXCITERS:
+                self.exciters[dev_id] = make_exciter(self, dev_id, dev, model, start,
+                                                     self.seed * 1000 + i)
+                return
+            for k, v in centrifuge_start(dev, self.seed * 1000 + i).items():
+                start.setdefault(k, v)
         elif model in DUT_MODELS:
             tr: dict[str, Any] = {}
             path = truth_file or dev.truth
@@ -123,15 +140,18 @@ class FmuRig:
                 T0 = next(iter(self.chambers.values())).true_out()
                 start.setdefault(CASE_T_INPUT[model], T0)
         else:
+            known = ", ".join(["positioner", "climatic_chamber", "centrifuge", *EXCITERS,
+                               *sorted(DUT_MODELS)])
             raise ConfigError(f"{self.rigfile.path}: devices.{dev_id}.fmu: unknown model "
-                              f"'{model}' (models: positioner, climatic_chamber, "
-                              f"{', '.join(sorted(DUT_MODELS))})")
+                              f"'{model}' (models: {known})")
         fmu = FmuInstance(model, start, dev_id)
         self.instances.append(fmu)
         if model == "positioner":
             self.positioners[dev_id] = FmuPositioner(self, dev_id, dev, fmu)
         elif model == "climatic_chamber":
             self.chambers[dev_id] = FmuChamber(self, dev_id, dev, fmu)
+        elif model == "centrifuge":
+            self.centrifuges[dev_id] = FmuCentrifuge(self, dev_id, dev, fmu)
         else:
             fs = float(start.get("fs", dev.envelope.get("sample_rate", 100.0)))
             self.instruments[dev_id] = FmuInstrument(self, dev_id, dev, model, fmu, fs)
@@ -144,7 +164,7 @@ class FmuRig:
                            command="device")
         dev_id = target[0]
         sel = target[1] if len(target) > 1 else None
-        for table in (self.positioners, self.chambers):
+        for table in (self.positioners, self.chambers, self.centrifuges, self.exciters):
             if dev_id in table:
                 return table[dev_id]
         if dev_id in self.instruments:
@@ -198,9 +218,13 @@ class FmuRig:
         return []
 
     def safe_state(self) -> None:
-        """Positioners to rest, then chambers to standby; every device is attempted."""
+        """Exciters off and centrifuges stopped, then positioners to rest, chambers to standby
+        and supplies to their safe level (the catalogue's order); every device is attempted."""
         errors = []
-        for dev_id, dev in [*self.positioners.items(), *self.chambers.items()]:
+        devices: dict[str, Any] = {**self.exciters, **self.centrifuges, **self.positioners,
+                                   **self.chambers}
+        order = safe_state_order({d: self.rigfile.devices[d].kind for d in devices})
+        for dev_id, dev in ((d, devices[d]) for d in order):
             try:
                 dev.safe_state()
             except Exception as e:  # noqa: BLE001 - the other devices must still be made safe
@@ -226,7 +250,9 @@ class FmuRig:
         """
         if angles_offset is None:
             pos = self.positioners.get(self.mount_role or "")
-            key = (pos.state[:, :2].tobytes() if pos is not None else b"", self._mount_version)
+            arm = self.centrifuges.get(self.mount_role or "")
+            key = (pos.state[:, :2].tobytes() if pos is not None else
+                   arm.state[:7].tobytes() if arm is not None else b"", self._mount_version)
             if key == self._pose_key:
                 return self._pose_val
             val = self._pose_compute(None)
@@ -237,6 +263,10 @@ class FmuRig:
     def _pose_compute(self, angles_offset: np.ndarray | None):
         lat = self.rigfile.site.latitude or 0.0
         g = self.rigfile.site.gravity
+        arm = self.centrifuges.get(self.mount_role or "")
+        if arm is not None:
+            f, w, _ = self._arm_pose(arm)
+            return f[None, :], w[None, :]
         pos = self.positioners.get(self.mount_role or "")
         if pos is None:
             C = self.C_b_p[None, :, :]
@@ -246,6 +276,25 @@ class FmuRig:
         angs = pos.state[None, :, 0] if angles_offset is None else \
             pos.state[None, :, 0] + angles_offset
         return K.pose_batch(pos.axes, angs, pos.state[:, 1], self.C_b_p, g, lat, self._tilt(pos))
+
+    def _arm_pose(self, arm: FmuCentrifuge):
+        """f^b, ω^b, C_b^l of the DUT on the arm, from the model's true state."""
+        rate, rate_dot, theta, radius, stage_rate, stage_angle = arm.true
+        tilt = float(arm.fmu.get("par_tilt")[0]) if self._arm_tilt is None else self._arm_tilt
+        self._arm_tilt = tilt
+        return K.centrifuge_pose(rate, rate_dot, radius, theta, self.C_b_p,
+                                 self.rigfile.site.gravity, self.rigfile.site.latitude or 0.0,
+                                 tilt, stage_angle, stage_rate)
+
+    def body_attitude(self) -> np.ndarray:
+        """C_b^l of the DUT now (true pose): what a field held in body axes is solved with."""
+        arm = self.centrifuges.get(self.mount_role or "")
+        if arm is not None:
+            return self._arm_pose(arm)[2]
+        pos = self.positioners.get(self.mount_role or "")
+        if pos is None:
+            return self.C_b_p
+        return K.chain(pos.axes, list(pos.state[:, 0]), self.C_b_p, self._tilt(pos))
 
     def _tilt(self, pos: FmuPositioner) -> np.ndarray:
         p = pos.device.parameters
@@ -270,13 +319,20 @@ class FmuRig:
             return
         f, w = self._pose()
         T = self._dut_temperature()
-        key = (id(f), T)
+        key = (id(f), T, tuple(e.version for e in self.exciters.values()))
         if key == self._inputs_key:
             return
         self._inputs_key = key
+        extra: dict[str, Any] = {}
+        if self.exciters:
+            C_b_l = self.body_attitude()
+            for e in self.exciters.values():
+                extra.update(e.dut_inputs(C_b_l))
         for inst in self.instruments.values():
             inst.set_inputs(*f[0], *w[0])
             inst.set_temp(T)
+            if extra:
+                inst.set_extra(extra)
 
     # ------------------------------------------------------------ time
     def _step_equipment(self, h: float) -> None:
@@ -288,10 +344,17 @@ class FmuRig:
             p.refresh()
             if before is not None:
                 p.scan_crossings(self.t, h, before)
+        for a in self.centrifuges.values():
+            a.fmu.do_step(self.t, h)
+            a.refresh()
+        for e in self.exciters.values():
+            e.fmu.do_step(self.t, h)
+            e.refresh()
         for c in self.chambers.values():
             c.fmu.do_step(self.t, h)
             c.refresh()
-        self.steps += len(self.positioners) + len(self.chambers)
+        self.steps += (len(self.positioners) + len(self.chambers) + len(self.centrifuges)
+                       + len(self.exciters))
 
     def advance(self, dt: float, h_max: float = COARSE_STEP) -> None:
         end = self.t + dt

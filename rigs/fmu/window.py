@@ -37,6 +37,9 @@ def acquire_window(rig: "FmuRig", inst: FmuInstrument, duration: float,
         for k in range(rig.positioners[pid].n):
             meas_angle[f"angle:{pid}:{k}"] = np.empty(n)
             meas_rate[f"rate:{pid}:{k}"] = np.empty(n)
+    for cid in rig.centrifuges:
+        meas_angle[f"angle:{cid}:0"] = np.empty(n)
+        meas_rate[f"rate:{cid}:0"] = np.empty(n)
     T_meas = np.empty(n)
     per_block = max(int(round(BLOCK / h)), 1)
     pos = rig.positioners.get(rig.mount_role or "")
@@ -45,6 +48,7 @@ def acquire_window(rig: "FmuRig", inst: FmuInstrument, duration: float,
     while i < n:
         m = min(per_block, n - i)
         tt = np.arange(m) * h
+        rig._update_dut_inputs()  # exciter inputs (field, supply) of this block
         T = rig._dut_temperature()
         inst.set_temp(T)
         rotating = pos is not None and pos.moving()
@@ -74,6 +78,9 @@ def acquire_window(rig: "FmuRig", inst: FmuInstrument, duration: float,
             for k in range(p.n):
                 meas_angle[f"angle:{pid}:{k}"][i:i + m] = p.state[k, 2] + p.state[k, 3] * (tt + h)
                 meas_rate[f"rate:{pid}:{k}"][i:i + m] = p.state[k, 3]
+        for cid, a in rig.centrifuges.items():
+            meas_angle[f"angle:{cid}:0"][i:i + m] = a.state[2]  # the arm angle is not read back
+            meas_rate[f"rate:{cid}:0"][i:i + m] = a.state[4]
         Ts = inst.read_T()[0] if inst.read_T is not None else None
         T_meas[i:i + m] = Ts if Ts is not None else next(
             (c.out_temperature() for c in rig.chambers.values()), T)

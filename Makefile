@@ -45,6 +45,8 @@ verify: $(STAMP)
 	INERTEST_NOISE_LONG=1 $(BIN)/python -m pytest -q -p no:xdist tests/verification/test_dry_run_noise.py tests/verification/test_noise_coverage.py
 	INERTEST_RATEGYRO_MC=200 $(BIN)/python -m pytest -q -s -p no:xdist tests/verification/test_dry_run_rate_gyro.py tests/verification/test_dry_run_rate_gyro_scan.py tests/verification/test_dry_run_rate_gyro_runs.py -k "monte_carlo_coverage or (chi_square and not small)"
 	FLOATED_MC_TRIALS=200 $(BIN)/python -m pytest -q -s -p no:xdist tests/verification/test_mc_floated.py -k verify
+	INERTEST_CENTRIFUGE_MC=200 $(BIN)/python -m pytest -q -s -p no:xdist tests/verification/test_dry_run_centrifuge.py -k monte_carlo
+	INERTEST_EMC_MC=200 $(BIN)/python -m pytest -q -s -p no:xdist tests/verification/test_dry_run_emc.py -k monte_carlo
 
 clean:
 	rm -rf $(VENV) build *.egg-info

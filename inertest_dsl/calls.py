@@ -37,6 +37,31 @@ def _kwargs(plan: P.Plan, spec: Any, params: dict) -> dict:
     return {k: v for k, v in pool.items() if k in spec.params and v is not None}
 
 
+#: step ops a stopped call skips (what excites or measures); stop, mount, prompt and inner calls
+#: still run, so the call ends with the rig at rest and its closing steps done
+STOPPED_SKIPS = frozenset({"spin", "rate", "move", "record", "wait", "wait_until", "excite",
+                           "temperature", "soak"})
+
+
+def watch_reading(ex: Any) -> None:
+    """After a reading: ask the innermost call's estimator watch; a reason stops the call."""
+    if not ex.frames:
+        return
+    frame = ex.frames[-1]
+    b = frame.step
+    if not b.estimator or b.id in ex.stopped_calls:
+        return
+    try:
+        spec = estimator(b.estimator)
+    except Exception:  # noqa: BLE001 - end_call reports a missing estimator
+        return
+    if spec.watch is None:
+        return
+    reason = spec.watch(frame.rows, **_kwargs(ex.plan, spec, b.params))
+    if reason:
+        ex.stop_call(b, reason)
+
+
 @register_handler(P.BeginCall, replay=lambda ex, s: begin_call(ex, s))
 def begin_call(ex: Any, s: P.BeginCall) -> None:
     ex.frames.append(Frame(s))
@@ -51,7 +76,12 @@ def end_call(ex: Any, s: P.EndCall) -> None:
     try:
         spec = estimator(b.estimator)
         data = {"derived": frame.inner, "series": frame.series}.get(spec.kind, frame.rows)
-        est = spec.func(data, **_kwargs(ex.plan, spec, b.params))
+        kw = _kwargs(ex.plan, spec, b.params)
+        if "inner" in spec.params and spec.kind == "readings":
+            kw["inner"] = list(frame.inner)  # the results of its inner calls, in order
+        if "stopped" in spec.params:
+            kw["stopped"] = ex.stopped_calls.get(b.id, "")
+        est = spec.func(data, **kw)
         if frame.t_dut:
             est = dataclasses.replace(est, extra={**dict(est.extra),
                                                   "T_dut": float(np.mean(frame.t_dut))})

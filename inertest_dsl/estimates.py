@@ -168,6 +168,10 @@ class EstimatorSpec:
     kind : str
         ``readings`` (rows of readings), ``derived`` (earlier estimates) or ``series`` (the raw
         samples of the call's ``record ... as series`` steps, a list of :class:`Series`).
+    watch : callable or None
+        ``watch(rows, **params) -> str | None``, called after every reading of a running call:
+        a reason stops the call's excitation (its remaining ``spin``, ``record``, ``wait`` ...
+        steps are skipped; ``stop``, mounts, prompts and inner calls still run).
     module : str
         The module that registered it (named in plugin diagnostics).
     """
@@ -181,6 +185,7 @@ class EstimatorSpec:
     kind: str = "readings"
     doc: str = ""
     module: str = ""
+    watch: Callable[..., str | None] | None = None
 
     @property
     def summary(self) -> str:
@@ -229,7 +234,9 @@ def register_estimator(id: str, *, outputs: Mapping[str, str],
                        columns: Mapping[str, str | Column] | None = None,
                        params: Mapping[str, str | Param] | None = None,
                        design: Callable[..., tuple[np.ndarray, Sequence[str]]] | None = None,
-                       kind: str = "readings") -> Callable[[Callable[..., Estimate]], Callable[..., Estimate]]:
+                       kind: str = "readings",
+                       watch: Callable[..., str | None] | None = None,
+                       ) -> Callable[[Callable[..., Estimate]], Callable[..., Estimate]]:
     """Decorator: register ``func`` as the estimator ``id``.
 
     Plugins call it when their module is imported (see :mod:`inertest_dsl.plugins`). Registering
@@ -249,7 +256,8 @@ def register_estimator(id: str, *, outputs: Mapping[str, str],
                                       columns={k: _column(v) for k, v in (columns or {}).items()},
                                       params={k: _param(v) for k, v in (params or {}).items()},
                                       design=design, kind=kind,
-                                      doc=(func.__doc__ or "").strip(), module=module)
+                                      doc=(func.__doc__ or "").strip(), module=module,
+                                      watch=watch)
         return func
 
     return deco

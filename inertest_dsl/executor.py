@@ -28,7 +28,7 @@ from . import calls as _calls  # noqa: F401 - registers the call handlers
 from . import documents as D
 from . import handlers as _handlers  # noqa: F401 - registers the device handlers
 from . import plan as P
-from .calls import Frame
+from .calls import STOPPED_SKIPS, Frame
 from .dispatch import handler_for, replay_for
 from .errors import ConfigError, InertestError
 from .estimates import Estimate
@@ -116,6 +116,7 @@ class Executor:
         self.conditions: dict[str, dict] = {}
         self.estimates: dict[str, Any] = {}
         self.estimate_log: list[tuple[str, Any, Estimate]] = []
+        self.stopped_calls: dict[int, str] = {}  # call id -> why its estimator's watch stopped it
         self.replaying = False
         self.t_offset = float(resume.t_virtual) if resume is not None else 0.0
         self._faults: list[str] = []  # estimator and subscriber failures of a run that goes on
@@ -200,6 +201,13 @@ class Executor:
             raise ConfigError(f"resume: the journal has no reading for step {self._n} "
                               f"(record '{step.label}' at {step.where.file}:{step.where.line})")
         return dict(row)
+
+    def stop_call(self, begin: P.BeginCall, reason: str) -> None:
+        """A call's watch found what ends its excitation (first anomaly of an over-range
+        test): its remaining exciting and measuring steps are skipped, the rest still runs."""
+        self.stopped_calls[begin.id] = reason
+        self.conditions.setdefault("stopped_calls", {})[str(begin.id)] = {
+            "procedure": begin.procedure, "reason": reason, "t": self.now()}
 
     def bind(self, target: str | None, index: Any, est: Estimate) -> None:
         if target is None:
@@ -330,6 +338,8 @@ class Executor:
                     from .errors import RunAborted
 
                     raise RunAborted(f"operator aborted the run before {where}")
+            if step.call in self.stopped_calls and step.op in STOPPED_SKIPS:
+                continue  # its call was stopped by its watch: skip what excites or measures
             if self.progress:
                 self.progress(self._n, self._total, step, self)
             self._step(self._n, step.op, step, self._handler(step))

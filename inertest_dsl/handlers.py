@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from . import plan as P
+from .calls import watch_reading
 from .dispatch import register_handler
 from .errors import RigError, RunAborted
 from .reduction import reduce_record
@@ -209,6 +210,8 @@ def record(ex: Any, s: P.Record) -> None:
     row = reduce_record(ex.plan, s, block, ex.mount, ex.now())
     _add_row(ex, s, row, block)
     ex.reading(s, row, block)
+    if not s.series:
+        watch_reading(ex)
 
 
 # ------------------------------------------------------------------ servo mode, crossings

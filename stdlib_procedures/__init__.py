@@ -3,8 +3,8 @@ group ``inertest.procedures``). Importing it registers the estimators; ``PLANS``
 of its ``.itm`` plans."""
 
 from . import (  # noqa: F401  (registration)
-    accel_static, gyro_floated, gyro_hysteresis, gyro_rate, gyro_rate_runs, gyro_threshold,
-    imu_accel, imu_gyro, noise_allan, noise_psd, stats,
+    accel_centrifuge, accel_emc, accel_static, gyro_floated, gyro_hysteresis, gyro_rate,
+    gyro_rate_runs, gyro_threshold, imu_accel, imu_gyro, noise_allan, noise_psd, stats,
     stats_estimators, thermal)
 
 PLANS = "plans"

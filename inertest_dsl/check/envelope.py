@@ -166,7 +166,8 @@ def record(c: EnvelopeCheck, step: P.Record) -> None:
     if not n:
         return
     lim = env.get("input_range")
-    if lim and lim > 0:
+    if lim and lim > 0 and step.tags.get("over_range") != "confirmed":
+        # an over-range step (tag over_range: "confirmed", after a confirm) exceeds it by design
         f = max(abs(n.get("f_x", 0.0)), abs(n.get("f_y", 0.0)), abs(n.get("f_z", 0.0)))
         if f > lim * (1 + 1e-9):
             c.limit("E235", "the DUT's specific force", f, "acceleration", "input_range",

@@ -117,7 +117,6 @@ class FmuRig:
                 check_names(model, truth[dev_id].keys(), source="truth")
                 start.update(truth[dev_id])
                 self.truth[dev_id] = dict(truth[dev_id])
-            self.injected[dev_id] = dict(start)
             if model in EXCITERS:
                 self.exciters[dev_id] = make_exciter(self, dev_id, dev, model, start,
                                                      self.seed * 1000 + i)

@@ -85,7 +85,12 @@ def expected_value(truth: Mapping[str, Mapping[str, Any]], procedure: str, param
                 "cross_coupling_xy": k1 * t.get("delta_o", 0.0),
                 "cross_coupling_xz": -k1 * t.get("delta_p", 0.0),
                 "bias_tempco_x": a, "scale_factor_tempco_rel_x": b,
-                "scale_factor_tempco_x": k1 * b}.get(parameter)
+                "scale_factor_tempco_x": k1 * b,
+                # centrifuge polynomial and influence sensitivities (model parameters as such)
+                "poly_k2_x": k1 * t.get("K2", 0.0), "poly_k3_x": k1 * t.get("K3", 0.0),
+                "nonlin_2_x": t.get("K2", 0.0), "nonlin_3_x": t.get("K3", 0.0),
+                "supply_sens_bias": t.get("supply_sens_bias", 0.0),
+                "supply_sens_sf_rel": t.get("supply_sens_sf_rel", 0.0)}.get(parameter)
     return None
 
 

@@ -79,7 +79,8 @@ def build_spin(elab, scope, s, role, vals, axis, spans) -> None:
     level = vals["level"]
     b = elab.bindings.get(role.role)
     env = b.device.envelope if b else {}
-    unbound = b is None or b.placeholder  # E230/E231 said so: no radius to ask for
+    # E230/E231 said so, or a check without a rig file: no radius to ask for
+    unbound = b is None or b.placeholder or elab.rig.path == "(no rig file)"
     if not isinstance(level, Q):
         scope.sink.error("E201", "'spin' needs a rate (rpm, deg/s) or an acceleration (g)",
                          s.span)

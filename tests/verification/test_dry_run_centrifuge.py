@@ -62,8 +62,7 @@ CALLS = {
         f"  cal = accel.centrifuge_linear(arm: arm, meter: meter, radius: {R} m, rated: 50 g, "
         f"repeats: 1, {FAST}, radius_u: 1e-3 m)",
     "accel.centrifuge_poly":
-        f"  cal = accel.centrifuge_poly(arm: arm, meter: meter, radius: {R} m, levels: [5 g, "
-        f"10 g, 15 g, 20 g, 25 g, 30 g, 35 g, 40 g, 45 g, 50 g], degree: 3, {FAST})",
+        f"  cal = accel.centrifuge_poly(arm: arm, meter: meter, radius: {R} m, rated: 50 g, degree: 3, {FAST})",
     "accel.centrifuge_overrange":
         "  cal = accel.centrifuge_overrange(head: head, arm: arm, meter: meter, radius: "
         f"{R} m, rated: 50 g, {FAST}, static_dwell: 5 s)",

@@ -279,7 +279,8 @@ def test_resume_refuses_another_truth(tmp_path, repo_root, capsys):
 
     rig = tmp_path / "ak10-only.toml"  # --truth applies to every DUT model: one DUT here
     text = RIG.read_text()
-    text = re.sub(r"\[devices\.imu1\].*?(?=\[roles\])", "", text, flags=re.S)
+    text = re.sub(r"\[devices\.imu1\].*?(?=\[devices\.(?!imu1)|\[roles\])", "", text,
+                  flags=re.S)
     text = text.replace('imu = "imu1"\n', "").replace("../../rigs", str(repo_root / "rigs"))
     rig.write_text(text)
     nominal = (repo_root / "rigs/truth/ak10_nominal.toml").read_text()

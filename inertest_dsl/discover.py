@@ -73,7 +73,8 @@ class ProcedureInfo:
 
 
 _EXAMPLES = {"temperature": "70 degC", "temperature_difference": "5 K", "bool": "true",
-             "int": "3", "number": "1", "ratio": "0.5", "string": '"A"', "list": "[1, 2]"}
+             "int": "3", "number": "1", "ratio": "0.5", "string": '"A"', "list": "[1, 2]",
+             "length": "1 m", "voltage": "15 V", "magnetic_field": "1 mT"}
 
 
 def example_value(type_name: str) -> str:

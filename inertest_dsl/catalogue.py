@@ -134,6 +134,9 @@ _ACCEL_FMU = FmuConvention(
 _IMU_FMU = FmuConvention(
     "imu_triads", commands=("f_x", "f_y", "f_z", "w_x", "w_y", "w_z", "T"),
     readings=("accel_x", "accel_y", "accel_z", "gyro_x", "gyro_y", "gyro_z"))
+_OPTICAL_FMU = FmuConvention(
+    "optical_gyro", commands=("f_x", "f_y", "f_z", "w_x", "w_y", "w_z", "T"),
+    readings=("omega_out", "counts"), truth=("dtheta", "h_nom"))
 
 # ---------------------------------------------------------------- device kinds
 
@@ -257,6 +260,11 @@ KINDS: dict[str, DeviceKind] = {k.name: k for k in (
        envelope=("input_range", "rate_range", "sample_rate"), fmu=_IMU_FMU, dialect_class="imu"),
     _k("gyro", "channel", _CHANNEL_ROLES, role_kind=False, param_types=("channel",),
        envelope=("rate_range", "sample_rate"), dialect_class="imu"),
+    # optical gyros: one FMU model, gyro_type 0 (fibre-optic) or 1 (ring laser) by the kind
+    _k("fog", "channel", _CHANNEL_ROLES, role_kind=False, param_types=("channel",),
+       envelope=("rate_range", "sample_rate"), fmu=_OPTICAL_FMU, dialect_class="imu"),
+    _k("rlg", "channel", _CHANNEL_ROLES, role_kind=False, param_types=("channel",),
+       envelope=("rate_range", "sample_rate"), fmu=_OPTICAL_FMU, dialect_class="imu"),
 )}
 
 #: device kinds in catalogue order (the rig file's ``kind`` values)

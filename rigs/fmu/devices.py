@@ -149,6 +149,10 @@ class FmuInstrument:
             self.set_inputs = fmu.setter("f_ref_b_x", "f_ref_b_y", "f_ref_b_z", "omega_b_x",
                                          "omega_b_y", "omega_b_z")
             self.set_temp = fmu.setter("T_case")
+        elif model == "optical_gyro":
+            self._names = ["omega_out", "counts"]
+            self.set_inputs = fmu.setter("f_x", "f_y", "f_z", "w_x", "w_y", "w_z")
+            self.set_temp = fmu.setter("T")
         else:
             self._names = ["accel_x", "accel_y", "accel_z", "gyro_x", "gyro_y", "gyro_z"]
             self.set_inputs = fmu.setter("f_x", "f_y", "f_z", "w_x", "w_y", "w_z")

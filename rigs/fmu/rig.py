@@ -31,7 +31,8 @@ __all__ = ["FmuRig", "open_rig", "load_truth", "FmuPositioner", "FmuChamber", "F
 
 COARSE_STEP = 10.0  # s, equipment FMUs during waits (positioner profiles are analytic)
 POLL_STEP = 0.1  # s, while waiting for in-position / rate-stable
-DUT_MODELS = {"accel_single_axis", "imu_triads"}
+DUT_MODELS = {"accel_single_axis", "imu_triads", "optical_gyro"}
+OPTICAL_TYPES = {"fog": 0, "rlg": 1}  # device kind -> optical_gyro gyro_type
 
 
 def _model_name(binding: str) -> str:
@@ -116,13 +117,15 @@ class FmuRig:
             self.injected[dev_id] = {**dev.parameters, **tr}  # rig-file parameters included
             start.update(tr)
             start.setdefault("rng_seed", self.seed * 1000 + i)
+            if model == "optical_gyro":
+                self._optical_start(dev_id, dev, start)
             if self.chambers:
                 T0 = next(iter(self.chambers.values())).true_out()
                 start.setdefault("T_case" if model == "accel_single_axis" else "T", T0)
         else:
             raise ConfigError(f"{self.rigfile.path}: devices.{dev_id}.fmu: unknown model "
                               f"'{model}' (models: positioner, climatic_chamber, "
-                              f"accel_single_axis, imu_triads)")
+                              f"accel_single_axis, imu_triads, optical_gyro)")
         fmu = FmuInstance(model, start, dev_id)
         self.instances.append(fmu)
         if model == "positioner":
@@ -132,6 +135,18 @@ class FmuRig:
         else:
             fs = float(start.get("fs", dev.envelope.get("sample_rate", 100.0)))
             self.instruments[dev_id] = FmuInstrument(self, dev_id, dev, model, fmu, fs)
+
+    def _optical_start(self, dev_id: str, dev: Device, start: dict[str, Any]) -> None:
+        """gyro_type from the device kind (fog/rlg); the FMU's fs from the sample rate."""
+        if dev.kind in OPTICAL_TYPES:
+            given = start.get("gyro_type", OPTICAL_TYPES[dev.kind])
+            if int(given) != OPTICAL_TYPES[dev.kind]:
+                raise ConfigError(f"{self.rigfile.path}: devices.{dev_id}: gyro_type = {given} "
+                                  f"contradicts kind = \"{dev.kind}\"")
+            start["gyro_type"] = OPTICAL_TYPES[dev.kind]
+        if "sample_rate" in dev.envelope:
+            start.setdefault("fs", float(dev.envelope["sample_rate"]))
+        self.injected[dev_id]["gyro_type"] = start.get("gyro_type", 0)
 
     # ------------------------------------------------------------ Rig protocol
     def device(self, role: str) -> Any:

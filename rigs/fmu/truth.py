@@ -8,6 +8,7 @@ result without knowing any model's parameter names.
 
 from __future__ import annotations
 
+import math
 import re
 import tomllib
 from pathlib import Path
@@ -47,6 +48,10 @@ def expected_value(truth: Mapping[str, Mapping[str, Any]], procedure: str, param
     temperature), except ``thermal.*`` results, which are at the reference temperature ``T_H``.
     """
     for t in truth.values():
+        if "gyro_type" in t:  # an optical_gyro truth (gyro.optical_*, gyro.rlg_*)
+            if procedure.startswith(("gyro.optical", "gyro.rlg")):
+                return optical_expected(t, parameter, T_dut)
+            continue
         triad = any(k in t for k in TRIAD_KEYS)
         if triad != procedure.startswith("imu."):
             continue
@@ -71,3 +76,31 @@ def expected_value(truth: Mapping[str, Mapping[str, Any]], procedure: str, param
                 "bias_tempco_x": a, "scale_factor_tempco_rel_x": b,
                 "scale_factor_tempco_x": k1 * b}.get(parameter)
     return None
+
+
+OPTICAL_DEFAULTS = {"eps_S": 0.0, "asym": 0.0, "omega0": 0.0, "bias_tc": 0.0, "sf_tc": 0.0,
+                    "T_H": 298.15, "S_area": 0.005625, "L_path": 0.3, "wavelength": 1.55e-6,
+                    "L_fibre": 1000.0, "D_coil": 0.1, "Omega_L": 0.0, "rate_range": 0.0}
+
+
+def optical_h(t: Mapping[str, Any]) -> float:
+    """Nominal Sagnac factor of an optical_gyro truth: RLG 4 S / (L lambda) Hz per rad/s, FOG
+    2 pi L D / (lambda c) rad per rad/s."""
+    v = {**OPTICAL_DEFAULTS, **t}
+    if int(v.get("gyro_type", 0)) == 1:
+        return 4 * v["S_area"] / (v["L_path"] * v["wavelength"])
+    return 2 * math.pi * v["L_fibre"] * v["D_coil"] / (v["wavelength"] * 299792458.0)
+
+
+def optical_expected(t: Mapping[str, Any], parameter: str, T_dut: float | None) -> float | None:
+    """What an optical-gyro estimate estimates of the optical_gyro model at ``T_dut`` K."""
+    v = {**OPTICAL_DEFAULTS, **t}
+    dT = 0.0 if T_dut is None else float(T_dut) - v["T_H"]
+    s = 1 + v["eps_S"] + v["sf_tc"] * dT
+    w0 = v["omega0"] + v["bias_tc"] * dT
+    a = v["asym"]
+    return {"scale_factor": s, "scale_factor_error": s - 1, "bias": w0,
+            "scale_factor_pos": s * (1 + a / 2), "scale_factor_neg": s * (1 - a / 2),
+            "scale_factor_asymmetry": a, "Omega_L": v["Omega_L"] / s, "band_centre": -w0,
+            "h": optical_h(t) * s, "h_ratio": s,
+            "input_rate_range": (v["rate_range"] / s) or None}.get(parameter)

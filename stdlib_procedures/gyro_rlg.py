@@ -60,6 +60,18 @@ def _edges(w: np.ndarray, locked: np.ndarray, sweep: list[str], sign: float, kin
     return None
 
 
+def _fit(w, y, u, sel) -> tuple[LinearFit, np.ndarray]:
+    """Weighted LS of omega_out^2 on [W^2, W, 1] over the steps ``sel``: u(y^2) = 2 |y| u(y) with
+    u(y) the batch-means u and the median u in quadrature (the dwell's count quantisation and
+    end-of-dwell beat phase give about the same error in every step), |y| floored at u(y);
+    relative weights, dof n - 3."""
+    wf, yf = w[sel], y[sel]
+    uf = np.hypot(u[sel], float(np.median(u[sel])))
+    wt = 1.0 / (2 * np.maximum(np.abs(yf), uf) * uf) ** 2
+    A = np.column_stack([wf**2, wf, np.ones_like(wf)])
+    return LinearFit(LOCKIN, A, yf**2, ["beta2", "beta1", "beta0"], wt, absolute=False), sel
+
+
 @register_estimator(
     LOCKIN, outputs=_LOCK_OUT, design=_design,
     columns={"omega_out": Column("mean rate word (beat frequency / h_nom)", "angular_rate", True),
@@ -72,10 +84,13 @@ def _edges(w: np.ndarray, locked: np.ndarray, sweep: list[str], sign: float, kin
     params={"latitude": Param("site latitude [rad] (for rows without omega_*)", "angle"),
             "h_nom": "nominal scale factor 4 S / (L lambda) [Hz per rad/s]: also report h",
             "dither": "the dither was on during the test, default false",
+            "edge_margin": "steps with |omega_out| below this fraction of the lock-in rate are "
+                           "left out of the fit, default 0.3",
             "lockin_expected": Param("expected lock-in rate [rad/s] (plan design)",
                                      "angular_rate")})
 def rlg_lockin(rows, *, latitude: float | None = None, h_nom: float | None = None,
-               dither: bool = False, lockin_expected: float | None = None) -> Estimate:
+               dither: bool = False, lockin_expected: float | None = None,
+               edge_margin: float = 0.3) -> Estimate:
     """Lock-in rate, band centre (= -bias), h / h_nom and the lock / unlock edges of an RLG."""
     rows = check_rows(rows, LOCKIN, 3)
     w, _e = input_rate(rows, LOCKIN, latitude)
@@ -94,13 +109,17 @@ def rlg_lockin(rows, *, latitude: float | None = None, h_nom: float | None = Non
     if pos.sum() + neg.sum() < 4:
         raise ProcedureError(f"{LOCKIN} needs at least 4 unlocked steps; got "
                              f"{int(pos.sum() + neg.sum())}")
-    wf, yf = w[free], y[free]
-    uf = u[free] if u is not None else np.full(wf.size, 1.0)
-    # weights of omega_out^2: u(y^2) = 2 |y| u(y); relative (the count quantisation and the
-    # noise near the band edge are not both in the batch-means u), dof n - 3
-    wt = 1.0 / np.maximum(2 * np.abs(yf) * uf, 1e-300) ** 2
-    A = np.column_stack([wf**2, wf, np.ones_like(wf)])
-    fit = LinearFit(LOCKIN, A, yf**2, ["beta2", "beta1", "beta0"], wt, absolute=False)
+    uall = u if u is not None else np.full(w.size, 1.0)
+    fit, use = _fit(w, y, uall, free)
+    c0 = fit.coef(y[use] ** 2)
+    rad0 = c0[1] ** 2 / (4 * c0[0] ** 2) - c0[2] / c0[0]
+    if rad0 > 0:  # refit without the steps next to the band edge, where the noise bends the
+        # mean beat away from the static characteristic (|omega_out| < edge_margin Omega_L)
+        keep = free & (np.abs(y) >= edge_margin * np.sqrt(rad0) * np.sqrt(c0[0]))
+        if keep.sum() >= 4 and keep.sum() < use.sum():
+            fit, use = _fit(w, y, uall, keep)
+            b.extra["edge_steps_dropped"] = int(free.sum() - keep.sum())
+    yf = y[use]
     s = b.add_base(yf**2, fit.cov_y, dof=fit.dof)
 
     def beta(z):
@@ -122,6 +141,7 @@ def rlg_lockin(rows, *, latitude: float | None = None, h_nom: float | None = Non
     else:
         b.flag("no_lockin_observable")
     b.residuals = fit.res.residuals
+    b.extra["fitted_steps"] = int(use.sum())
     est = b.estimate()
     ps = dict(est.parameters)
     flags, warnings = list(est.flags), list(est.warnings)

@@ -30,11 +30,13 @@ bench: $(STAMP)
 	$(BIN)/python bench/check_speed.py
 	$(BIN)/python bench/dry_run.py
 	$(BIN)/python bench/driver_overhead.py
+	$(BIN)/python bench/long_record.py $(LONG_RECORD_ARGS)
 
 # longer checks than the suite: one command per line (others add theirs)
 verify: $(STAMP)
 	INERTEST_CRASH_KILLS=60 $(BIN)/python -m pytest -q -p no:xdist tests/integration/test_crash_resume.py
 	INERTEST_CRASH_KILLS=20 INERTEST_CRASH_METHOD=examples/methods/imu_gyro_rates.itm $(BIN)/python -m pytest -q -p no:xdist tests/integration/test_crash_resume.py -k random
+	INERTEST_OPTICAL_MC=200 $(BIN)/python -m pytest -q -p no:xdist tests/verification/test_dry_run_optical.py -k monte_carlo -s
 
 clean:
 	rm -rf $(VENV) build *.egg-info

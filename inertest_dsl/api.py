@@ -198,7 +198,9 @@ def run_method(method: str | Path | P.Plan, rig: Any, *, dut: Mapping[str, str],
     time_scale, build :
         Passed to :func:`open_rig`.
     keep_raw : bool
-        Keep raw samples in memory (and write ``raw.h5``).
+        Keep raw samples: in the run folder's ``raw.h5`` when ``out`` is given (not then in
+        the returned readings, so that memory does not grow with a run's samples), else in
+        memory (``RunResult.readings[i].block``).
     progress : callable, optional
         ``progress(n, total, step, executor)`` before each step.
     ask : callable, optional
@@ -277,6 +279,7 @@ def run_method(method: str | Path | P.Plan, rig: Any, *, dut: Mapping[str, str],
             ex = Executor(plan, opened, operator, subs, run_id=run_id or None, dut=dut,
                           seed=None if real else seed, operator_name=operator_name,
                           keep_raw=keep_raw, progress=progress, resume=resume,
+                          raw_in_memory=writer is None,
                           simulated=opened.simulated if isinstance(opened, RunRecordSource)
                           else not real)
             holder["ex"] = ex

@@ -83,7 +83,10 @@ class Executor:
     dut, seed, operator_name :
         Recorded in the ``RunStart``.
     keep_raw : bool
-        Keep the raw sample blocks in the ``Reading`` documents (in memory).
+        Keep the raw sample blocks in the ``Reading`` documents (for the subscribers).
+    raw_in_memory : bool
+        Keep them also in the :class:`RunResult` (False when a run folder writes them to
+        ``raw.h5``: then memory does not grow with the samples of a run).
     progress : callable, optional
         ``progress(n, total, step, executor)`` before each step.
     resume : ResumeLog, optional
@@ -98,14 +101,14 @@ class Executor:
                  operator_name: str | None = None, keep_raw: bool = True,
                  progress: Progress | None = None, resume: D.ResumeLog | None = None,
                  simulated: bool | None = None,
-                 callbacks: Iterable[D.Subscriber] = ()) -> None:
+                 callbacks: Iterable[D.Subscriber] = (), raw_in_memory: bool = True) -> None:
         self.plan, self.rig = plan, rig
         self.operator = operator or Operator()
         self.keep_raw, self.progress, self.resume = keep_raw, progress, resume
         self.run_id = run_id or (resume.run_id if resume is not None else new_run_id())
         self.dut, self.seed, self.operator_name = dict(dut or {}), seed, operator_name
         self._simulated = simulated
-        self.result = RunResult(plan)
+        self.result = RunResult(plan, keep_blocks=raw_in_memory)
         self.subscribers: list[D.Subscriber] = [self.result, *subscribers, *callbacks]
         self.frames: list[Frame] = []
         self.pause_requested = False
@@ -192,6 +195,20 @@ class Executor:
     def reading(self, step: P.Record, row: dict[str, Any], block: Any) -> None:
         self.emit(D.Reading(run_id=self.run_id, n=self._n, call=step.call, row=row,
                             block=block if self.keep_raw else None))
+
+    def raw_streams(self, call: int | None = None) -> list[Any]:
+        """Raw-sample sinks of the record step about to run (``open_raw_stream`` of the
+        subscribers that write raw files; none without ``keep_raw``)."""
+        if not self.keep_raw:
+            return []
+        out = []
+        for sub in self.subscribers:
+            opener = getattr(sub, "open_raw_stream", None)
+            if opener is not None:
+                sink = opener(self.run_id, self._n, call)
+                if sink is not None:
+                    out.append(sink)
+        return out
 
     def replayed_row(self, step: P.Record) -> dict[str, Any]:
         """The row a finished record step took, from the resume log."""

@@ -17,8 +17,8 @@ import numpy as np
 from . import plan as P
 from .dispatch import register_handler
 from .errors import RigError, RunAborted
-from .reduction import reduce_record
-from .rig import (Acquirer, Exciter, RateAxis, RotaryAxis, SampleBlock, ThermalChamber,
+from .reduction import STREAM_SAMPLES, StreamReducer, reduce_record
+from .rig import (Acquirer, BlockAcquirer, Exciter, RateAxis, RotaryAxis, SampleBlock, ThermalChamber,
                   predicate, require)
 
 
@@ -184,6 +184,30 @@ def _replay_record(ex: Any, s: P.Record) -> None:
     _add_row(ex, s, ex.replayed_row(s))
 
 
+def _record_streamed(ex: Any, s: P.Record, dev: Any, chans: list[str]) -> None:
+    """A long record: averaged block by block and its raw samples written as they come (the
+    run folder's raw file of this step), so that memory does not grow with its length."""
+    red = StreamReducer(ex.plan, s, ex.mount, dev.samples(s.seconds, s.interval))
+    sinks = ex.raw_streams(s.call)
+    try:
+        for block in dev.acquire_blocks(s.seconds, s.interval, chans):
+            if ex.t_offset:
+                block = SampleBlock(np.asarray(block.t) + ex.t_offset, block.channels,
+                                    block.context)
+            red.add(block)
+            for sink in sinks:
+                sink.append(block)
+        row = red.row(ex.now())
+    except BaseException:
+        for sink in sinks:
+            sink.discard()
+        raise
+    for sink in sinks:
+        sink.finish(row)
+    _add_row(ex, s, row)
+    ex.reading(s, row, None)
+
+
 @register_handler(P.Record, replay=_replay_record)
 def record(ex: Any, s: P.Record) -> None:
     dev = require(ex.rig.device(s.role), Acquirer, s.role, "record")
@@ -192,6 +216,9 @@ def record(ex: Any, s: P.Record) -> None:
         chans = [c for c in chans if c == s.channel or c.startswith(s.channel + "_")]
         if not chans:
             raise RigError(f"role '{s.role}' has no channel '{s.channel}'", command="record")
+    if isinstance(dev, BlockAcquirer) and dev.samples(s.seconds, s.interval) > STREAM_SAMPLES:
+        _record_streamed(ex, s, dev, chans)
+        return
     block = dev.acquire(s.seconds, s.interval, chans)
     if ex.t_offset:  # a resumed run: samples on the run's time line
         block = SampleBlock(np.asarray(block.t) + ex.t_offset, block.channels, block.context)

@@ -255,10 +255,78 @@ class Journal:
         if rel not in self.raw_files:
             self.raw_files.append(rel)
 
+    def open_raw_stream(self, run_id: str, step: int, call: int | None = None) -> "RawStream | None":
+        """A raw file of record step ``step`` written block by block (a long record)."""
+        if self._f is None:
+            return None
+        return RawStream(self, run_id, step, call)
+
     def _write_index(self) -> None:
         if not self.raw_files:
             return
         write_raw_index(self.folder, self.raw_files)
+
+
+class RawStream:
+    """``raw/record_NNNN.h5`` of one long record, appended block by block (chunked, resizable
+    datasets), renamed into place when the record is complete: the same layout and attributes
+    as a file written at once, and a crash leaves no partial file under the final name."""
+
+    def __init__(self, journal: Journal, run_id: str, step: int, call: int | None) -> None:
+        import h5py
+
+        self.journal, self.step = journal, step
+        self.rel = raw_name(step)
+        self.path = journal.folder / self.rel
+        self.path.parent.mkdir(exist_ok=True)
+        self.tmp = self.path.with_name(f".{self.path.name}.tmp")
+        self.h5 = h5py.File(self.tmp, "w")
+        start = journal.start
+        self.h5.attrs.update({"run_id": run_id, "step": step, "call": -1 if call is None else call,
+                              "interpreter": f"inertest {__version__}"})
+        if start is not None:
+            self.h5.attrs.update({"method_file": start.method_file,
+                                  "method_sha256": start.method_sha256,
+                                  "rig_sha256": start.rig_sha256, "simulated": start.simulated,
+                                  "dut": json.dumps(start.dut)})
+        self.sets: dict[str, Any] = {}
+
+    def _put(self, name: str, x: np.ndarray, unit: str) -> None:
+        d = self.sets.get(name)
+        x = np.asarray(x)
+        if d is None:
+            d = self.h5.create_dataset(name, data=x, maxshape=(None,), chunks=(min(65536, max(len(x), 1)),),
+                                       compression="gzip")
+            d.attrs["unit"] = unit
+            self.sets[name] = d
+            return
+        k = d.shape[0]
+        d.resize((k + len(x),))
+        d[k:] = x
+
+    def append(self, block: Any) -> None:
+        self._put("t", np.asarray(block.t, float), "s")
+        for name, x in block.channels.items():
+            self._put(f"channels/{name}", x, self.journal.channel_unit)
+        for name, x in block.context.items():
+            if self.journal._keep(name):
+                self._put(f"context/{name.replace(':', '.')}", x, context_unit(name))
+
+    def finish(self, row: dict) -> None:
+        self.h5.attrs["row"] = json.dumps(row)
+        self.h5.close()
+        with open(self.tmp, "rb+") as f:
+            os.fsync(f.fileno())
+        os.replace(self.tmp, self.path)
+        _fsync_dir(self.path.parent)
+        if self.rel not in self.journal.raw_files:
+            self.journal.raw_files.append(self.rel)
+
+    def discard(self) -> None:
+        try:
+            self.h5.close()
+        finally:
+            self.tmp.unlink(missing_ok=True)
 
 
 def write_raw_index(folder: Path, raw_files: list[str]) -> None:

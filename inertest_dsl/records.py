@@ -254,6 +254,12 @@ class RunFolderWriter:
         for sub in self._subs:
             sub(doc)
 
+    def open_raw_stream(self, run_id: str, step: int, call: int | None = None) -> Any:
+        """The journal's raw-file writer for a long record step (see ``Journal``)."""
+        if not self.keep_raw or not self._subs:
+            return None
+        return self._subs[0].open_raw_stream(run_id, step, call)
+
 
 # ---------------------------------------------------------------- reading back
 @dataclass(frozen=True)

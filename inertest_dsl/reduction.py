@@ -78,3 +78,123 @@ def batch_u(x: np.ndarray) -> float:
         # u > 0, so floor u at the floating-point resolution of the samples
         u = float(np.finfo(float).eps * max(float(np.abs(x).max()), 1.0))
     return u
+
+
+# ------------------------------------------------------------------ long records, in blocks
+STREAM_SAMPLES = 1 << 20  # records longer than this are averaged block by block (constant memory)
+
+
+class StreamReducer:
+    """The estimator row of one record step from its samples block by block (``add``), so that
+    a record of any length costs the memory of one block.
+
+    ``n`` is the number of samples the window takes (known before it starts). The batch means
+    (u by batch means) are exactly those of :func:`batch_u`; the channel and temperature means
+    are sums over the blocks (equal to ``np.mean`` of the whole record within a few ulp); the
+    mean kinematics are those of the first sample when the positioner stood still, else the
+    mean of the per-sample poses.
+    """
+
+    def __init__(self, plan: P.Plan, step: P.Record, mount: Mount | None, n: int) -> None:
+        self.plan, self.step, self.mount, self.n = plan, step, mount, int(n)
+        nb = BATCHES if self.n >= 10 * BATCHES else 10
+        self.nb, self.m = nb, (self.n // nb if self.n >= 2 * nb else 0)
+        self.seen = 0
+        self.t0: float | None = None
+        self.sums: dict[str, float] = {}
+        self.pending: dict[str, np.ndarray] = {}  # samples of the batch being filled
+        self.batch_means: dict[str, list[float]] = {}
+        self.scale: dict[str, float] = {}
+        self.T_sum, self.T_n = 0.0, 0
+        self.kin: dict[str, Any] = {}
+
+    def add(self, block: SampleBlock) -> None:
+        k = len(block.t)
+        if k == 0:
+            return
+        if self.t0 is None:
+            self.t0 = float(block.t[0])
+        for name, x in block.channels.items():
+            x = np.asarray(x, dtype=float)
+            self.sums[name] = self.sums.get(name, 0.0) + math.fsum(x)
+            self.scale[name] = max(self.scale.get(name, 0.0), float(np.abs(x).max()))
+            if self.m:
+                self._batches(name, x)
+        T = block.context.get("T_dut")
+        if T is not None and len(T):
+            self.T_sum += math.fsum(np.asarray(T, dtype=float))
+            self.T_n += len(T)
+        self._kinematics(block)
+        self.seen += k
+
+    def _batches(self, name: str, x: np.ndarray) -> None:
+        means = self.batch_means.setdefault(name, [])
+        buf = self.pending.get(name)
+        x = x if buf is None or buf.size == 0 else np.concatenate([buf, x])
+        full = min(len(x) // self.m, self.nb - len(means))
+        if full:
+            means.extend(x[: full * self.m].reshape(full, self.m).mean(axis=1).tolist())
+        rest = x[full * self.m:]
+        self.pending[name] = rest[: max(0, (self.nb - len(means)) * self.m)].copy()
+
+    def _kinematics(self, block: SampleBlock) -> None:
+        if self.mount is None:
+            return
+        role, C_b_p = self.mount
+        binding = self.plan.role(role)
+        if binding is None or not binding.chain:
+            return
+        axes = [np.array(a) for a in binding.chain]
+        angles = [block.context.get(f"angle:{binding.device}:{k}") for k in range(len(axes))]
+        rates = [block.context.get(f"rate:{binding.device}:{k}") for k in range(len(axes))]
+        if any(a is None for a in angles):
+            self.kin["off"] = True
+            return
+        A, Rt = np.column_stack(angles), np.column_stack(rates)
+        kin = self.kin
+        lo, hi = A.min(axis=0), A.max(axis=0)
+        kin["lo"] = lo if "lo" not in kin else np.minimum(kin["lo"], lo)
+        kin["hi"] = hi if "hi" not in kin else np.maximum(kin["hi"], hi)
+        kin["rmax"] = max(kin.get("rmax", 0.0), float(np.abs(Rt).max(initial=0.0)))
+        kin.setdefault("first", (A[:1], Rt[:1], axes, C_b_p))
+        site = self.plan.site
+        lat, g = site.get("latitude") or 0.0, site.get("gravity") or 9.80665
+        f, w = K.pose_batch(axes, A, Rt, C_b_p, g, lat)
+        kin["f"] = kin.get("f", 0.0) + f.sum(axis=0)
+        kin["w"] = kin.get("w", 0.0) + w.sum(axis=0)
+
+    def row(self, now: float) -> dict[str, Any]:
+        """The row :func:`reduce_record` gives for the whole record."""
+        n = self.seen
+        row: dict[str, Any] = dict(self.step.tags)
+        row["t"] = self.t0 if self.t0 is not None else now
+        row["n"] = int(n)
+        for name, s in self.sums.items():
+            row[name] = s / n
+            means = self.batch_means.get(name, [])
+            if self.m and len(means) == self.nb and n == self.n:
+                u = float(np.asarray(means).std(ddof=1) / math.sqrt(self.nb))
+            else:
+                u = 0.0
+            if u == 0.0 and n:
+                u = float(np.finfo(float).eps * max(self.scale[name], 1.0))
+            row[f"{name}_u"] = u
+        kin = self._kin_row()
+        row.update(kin if kin else self.step.nominal)
+        if self.T_n:
+            row["T_dut"] = self.T_sum / self.T_n
+        return row
+
+    def _kin_row(self) -> dict[str, float]:
+        kin = self.kin
+        if not kin or kin.get("off") or "first" not in kin:
+            return {}
+        site = self.plan.site
+        lat, g = site.get("latitude") or 0.0, site.get("gravity") or 9.80665
+        if np.max(kin["hi"] - kin["lo"], initial=0.0) < 1e-12 and kin["rmax"] < 1e-12:
+            A, Rt, axes, C_b_p = kin["first"]
+            f, w = K.mean_kinematics(axes, A, Rt, C_b_p, g, lat)
+        else:
+            f, w = kin["f"] / self.seen, kin["w"] / self.seen
+        return {"f_x": f[0], "f_y": f[1], "f_z": f[2],
+                "omega_x": w[0], "omega_y": w[1], "omega_z": w[2]}

@@ -16,7 +16,7 @@ when the bound device does not have it.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Callable, Mapping, Protocol, Sequence, TypeVar, runtime_checkable
+from typing import Any, Callable, Iterator, Mapping, Protocol, Sequence, TypeVar, runtime_checkable
 
 import numpy as np
 
@@ -131,6 +131,21 @@ class Acquirer(Protocol):
     def acquire(self, duration: float, interval: float | None = None,
                 channels: Sequence[str] | None = None) -> SampleBlock:
         """Record for ``duration`` s at ``interval`` s (default: the native sample rate)."""
+
+
+@runtime_checkable
+class BlockAcquirer(Protocol):
+    """Optional: an acquirer that delivers one record window as consecutive sample blocks, so
+    that a record of any length is averaged and written to ``raw.h5`` as it comes, in constant
+    memory. The blocks together are exactly the samples ``acquire`` would return."""
+
+    def samples(self, duration: float, interval: float | None = None) -> int:
+        """How many samples a window of ``duration`` s takes."""
+
+    def acquire_blocks(self, duration: float, interval: float | None = None,
+                       channels: Sequence[str] | None = None,
+                       block_samples: int = 65536) -> Iterator[SampleBlock]:
+        """The window in blocks of about ``block_samples`` samples."""
 
 
 # ---------------------------------------------------------------------------- the rig

@@ -64,6 +64,7 @@ class RunResult:
     stop: D.RunStop | None = None
     documents: list[Any] = field(default_factory=list)
     folder: Any = None  # the run folder, when a record writer wrote one
+    keep_blocks: bool = True  # False: raw samples went to disk, readings keep the rows only
 
     @property
     def outcome(self) -> str:
@@ -72,8 +73,10 @@ class RunResult:
         return "ABORTED"
 
     def __call__(self, doc: Any) -> None:
-        self.documents.append(doc)
         kind = doc.kind
+        if kind == "reading" and not self.keep_blocks and doc.block is not None:
+            doc = doc.model_copy(update={"block": None})
+        self.documents.append(doc)
         if kind == "step_done":
             self.steps.append(doc.model_dump(exclude={"run_id", "kind", "transactions"}))
             self.transactions.extend(doc.transactions)

@@ -9,7 +9,7 @@
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Sequence
+from typing import TYPE_CHECKING, Iterator, Sequence
 
 import numpy as np
 
@@ -167,6 +167,17 @@ class FmuInstrument:
                 channels: Sequence[str] | None = None) -> SampleBlock:
         return self.rig.acquire(self, duration, interval, channels)
 
+    def acquire_blocks(self, duration: float, interval: float | None = None,
+                       channels: Sequence[str] | None = None,
+                       block_samples: int = 65536) -> Iterator[SampleBlock]:
+        """The record window as consecutive blocks (``BlockAcquirer``)."""
+        return self.rig.acquire_blocks(self, duration, interval, channels, block_samples)
+
+    def samples(self, duration: float, interval: float | None = None) -> int:
+        from .window import window_samples
+
+        return window_samples(self, duration, interval)
+
 
 class RoleChannel:
     """A role bound to ``device.channel`` (``meter = "ak10.u"``) or a channel group."""
@@ -183,6 +194,15 @@ class RoleChannel:
                 channels: Sequence[str] | None = None) -> SampleBlock:
         chans = list(channels) if channels else self.channels()
         return self.inst.acquire(duration, interval, chans)
+
+    def acquire_blocks(self, duration: float, interval: float | None = None,
+                       channels: Sequence[str] | None = None,
+                       block_samples: int = 65536) -> Iterator[SampleBlock]:
+        chans = list(channels) if channels else self.channels()
+        return self.inst.acquire_blocks(duration, interval, chans, block_samples)
+
+    def samples(self, duration: float, interval: float | None = None) -> int:
+        return self.inst.samples(duration, interval)
 
 
 def _chain_axes(dev: Device) -> list[np.ndarray]:

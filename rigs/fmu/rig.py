@@ -24,7 +24,7 @@ from inertest_dsl.rigfile import Device, RigFile
 from .devices import FmuChamber, FmuInstrument, FmuPositioner, RoleChannel, VirtualClock
 from .slave import FmuInstance, check_names
 from .truth import expected_value, load_truth
-from .window import acquire_window
+from .window import acquire_window, iter_window
 
 __all__ = ["FmuRig", "open_rig", "load_truth", "FmuPositioner", "FmuChamber", "FmuInstrument",
            "RoleChannel", "VirtualClock"]
@@ -323,6 +323,11 @@ class FmuRig:
                 channels: Sequence[str] | None) -> SampleBlock:
         """One record window (:func:`rigs.fmu.window.acquire_window`)."""
         return acquire_window(self, inst, duration, interval, channels)
+
+    def acquire_blocks(self, inst: FmuInstrument, duration: float, interval: float | None,
+                       channels: Sequence[str] | None, block_samples: int):
+        """One record window in blocks of about ``block_samples`` samples (constant memory)."""
+        return iter_window(self, inst, duration, interval, channels, block_samples)
 
 
 def open_rig(rigfile: RigFile, *, seed: int | None = None, truth_file: str | None = None,

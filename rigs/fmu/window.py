@@ -8,7 +8,7 @@ The context carries the *measured* angles and rates and the DUT temperature, nev
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Sequence
+from typing import TYPE_CHECKING, Iterator, Sequence
 
 import numpy as np
 
@@ -25,64 +25,87 @@ BLOCK = 1.0  # s of samples between equipment steps inside a record window
 def acquire_window(rig: "FmuRig", inst: FmuInstrument, duration: float,
                    interval: float | None, channels: Sequence[str] | None) -> SampleBlock:
     """Step the DUT at its sample period; equipment once per block (zero-order hold)."""
+    return next(iter_window(rig, inst, duration, interval, channels, None))
+
+
+def window_samples(inst: FmuInstrument, duration: float, interval: float | None) -> int:
+    """Samples a record window of ``duration`` s takes."""
     h = interval or 1.0 / inst.fs
-    n = max(int(round(duration / h)), 1)
+    return max(int(round(duration / h)), 1)
+
+
+def iter_window(rig: "FmuRig", inst: FmuInstrument, duration: float, interval: float | None,
+                channels: Sequence[str] | None, chunk: int | None) -> Iterator[SampleBlock]:
+    """The window as consecutive sample blocks of about ``chunk`` samples (whole equipment
+    blocks; None: one block). The samples are those of one whole window, bitwise: a long
+    record then costs memory for one chunk only."""
+    h = interval or 1.0 / inst.fs
+    n = window_samples(inst, duration, interval)
     names = inst.channels()
     idx = [names.index(c) for c in (channels or names)]
-    out = np.empty((n, len(names)))
-    t = np.empty(n)
-    meas_angle: dict[str, np.ndarray] = {}
-    meas_rate: dict[str, np.ndarray] = {}
-    for pid in rig.positioners:
-        for k in range(rig.positioners[pid].n):
-            meas_angle[f"angle:{pid}:{k}"] = np.empty(n)
-            meas_rate[f"rate:{pid}:{k}"] = np.empty(n)
-    T_meas = np.empty(n)
     per_block = max(int(round(BLOCK / h)), 1)
+    size = n if chunk is None else max(per_block, (chunk // per_block) * per_block)
     pos = rig.positioners.get(rig.mount_role or "")
-    i = 0
     others = [x for x in rig.instruments.values() if x is not inst]
-    while i < n:
-        m = min(per_block, n - i)
-        tt = np.arange(m) * h
-        T = rig._dut_temperature()
-        inst.set_temp(T)
-        rotating = pos is not None and pos.moving()
-        if rotating:
-            offs = np.outer(tt + h, pos.state[:, 1])
-            f, w = rig._pose(offs)
-        else:
-            f, w = rig._pose()
-        fmu_step, read, set_in = inst.fmu.do_step, inst.read, inst.set_inputs
-        t0 = rig.t
-        if rotating:
-            vals = []
-            for j in range(m):
-                set_in(*f[j], *w[j])
-                fmu_step(t0 + j * h, h)
-                vals.append(read())
-        else:
-            set_in(*f[0], *w[0])
-            vals = []
-            for j in range(m):
-                fmu_step(t0 + j * h, h)
-                vals.append(read())
-        out[i:i + m] = vals
-        rig.steps += m
-        t[i:i + m] = t0 + tt + h
-        for pid, p in rig.positioners.items():
-            for k in range(p.n):
-                meas_angle[f"angle:{pid}:{k}"][i:i + m] = p.state[k, 2] + p.state[k, 3] * (tt + h)
-                meas_rate[f"rate:{pid}:{k}"][i:i + m] = p.state[k, 3]
-        Ts = inst.read_T()[0] if inst.read_T is not None else None
-        T_meas[i:i + m] = Ts if Ts is not None else next(
-            (c.out_temperature() for c in rig.chambers.values()), T)
-        for o in others:
-            o.fmu.do_step(t0, m * h)
-        rig._step_equipment(m * h)
-        rig.t = t0 + m * h
-        i += m
-    chans = {names[j]: out[:, j] for j in idx}
-    context = {**meas_angle, **meas_rate, "T_dut": T_meas}
-    return SampleBlock(t=t, channels=chans, context=context)
+    done = 0
+    while done < n:
+        c = min(size, n - done)
+        out = np.empty((c, len(names)))
+        t = np.empty(c)
+        meas_angle: dict[str, np.ndarray] = {}
+        meas_rate: dict[str, np.ndarray] = {}
+        for pid in rig.positioners:
+            for k in range(rig.positioners[pid].n):
+                meas_angle[f"angle:{pid}:{k}"] = np.empty(c)
+                meas_rate[f"rate:{pid}:{k}"] = np.empty(c)
+        T_meas = np.empty(c)
+        i = 0
+        while i < c:
+            m = min(per_block, c - i)
+            _block(rig, inst, pos, others, h, m, i, out, t, meas_angle, meas_rate, T_meas)
+            i += m
+        done += c
+        chans = {names[j]: out[:, j] for j in idx}
+        context = {**meas_angle, **meas_rate, "T_dut": T_meas}
+        yield SampleBlock(t=t, channels=chans, context=context)
 
+
+def _block(rig, inst, pos, others, h, m, i, out, t, meas_angle, meas_rate, T_meas) -> None:
+    """One equipment block of ``m`` samples into the arrays at ``i``."""
+    tt = np.arange(m) * h
+    T = rig._dut_temperature()
+    inst.set_temp(T)
+    rotating = pos is not None and pos.moving()
+    if rotating:
+        offs = np.outer(tt + h, pos.state[:, 1])
+        f, w = rig._pose(offs)
+    else:
+        f, w = rig._pose()
+    fmu_step, read, set_in = inst.fmu.do_step, inst.read, inst.set_inputs
+    t0 = rig.t
+    if rotating:
+        vals = []
+        for j in range(m):
+            set_in(*f[j], *w[j])
+            fmu_step(t0 + j * h, h)
+            vals.append(read())
+    else:
+        set_in(*f[0], *w[0])
+        vals = []
+        for j in range(m):
+            fmu_step(t0 + j * h, h)
+            vals.append(read())
+    out[i:i + m] = vals
+    rig.steps += m
+    t[i:i + m] = t0 + tt + h
+    for pid, p in rig.positioners.items():
+        for k in range(p.n):
+            meas_angle[f"angle:{pid}:{k}"][i:i + m] = p.state[k, 2] + p.state[k, 3] * (tt + h)
+            meas_rate[f"rate:{pid}:{k}"][i:i + m] = p.state[k, 3]
+    Ts = inst.read_T()[0] if inst.read_T is not None else None
+    T_meas[i:i + m] = Ts if Ts is not None else next(
+        (c.out_temperature() for c in rig.chambers.values()), T)
+    for o in others:
+        o.fmu.do_step(t0, m * h)
+    rig._step_equipment(m * h)
+    rig.t = t0 + m * h

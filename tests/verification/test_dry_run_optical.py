@@ -145,7 +145,7 @@ def test_lockin_dither_removes_the_band(kit, rlg):
 
 def test_lockin_monte_carlo(kit, rlg):
     rig, plan = rlg
-    cov = kit.monte_carlo("gyro.rlg_lockin", plan, rig, _lock_case, runs=max(MC // 4, 2),
+    cov = kit.monte_carlo("gyro.rlg_lockin", plan, rig, _lock_case, runs=MC if MC >= 200 else 2,
                           seed=21, names=LOCK_NAMES)
     if MC >= 200:
         cov.check()

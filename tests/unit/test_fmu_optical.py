@@ -96,3 +96,11 @@ def test_bad_gyro_type_is_an_error():
 
     with pytest.raises(RigError):
         _run({"gyro_type": 3}, 0.0, T=0.1)
+
+
+def test_arw_unit_has_its_square_root():
+    """Erratum 11 (the printed noise units lose the square root): N in rad/sqrt(s) gives a
+    per-sample rate SD of N sqrt(fs); 0.005 deg/sqrt(h) is 0.005 (pi/180)/60 rad/sqrt(s)."""
+    N = 0.005 * DEG / 60
+    out = _run({"allan_N": N}, 0.0, T=40.0, fs=100.0)
+    assert np.std(out[:, 0]) == pytest.approx(N * math.sqrt(100.0), rel=0.05)

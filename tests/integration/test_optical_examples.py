@@ -15,11 +15,11 @@ from inertest_dsl.source import SourceText
 REPO = Path(__file__).resolve().parents[2]
 RIG = REPO / "examples" / "rigs" / "virtual.toml"
 SHORT = {
-    "fog_bias_noise": {"runs     : int = 10": "runs     : int = 3",
-                       "segments : int = 360": "segments : int = 3",
+    "fog_bias_noise": {"runs     : int = 2": "runs     : int = 3",
+                       "segments : int = 36": "segments : int = 3",
                        "segment  : time = 100 s": "segment  : time = 20 s",
                        "warmup   : time = 10 min": "warmup   : time = 1 s",
-                       "off_time : time = 1 h": "off_time : time = 1 s",
+                       "off_time : time = 10 min": "off_time : time = 1 s",
                        "[1 deg/s, 10 deg/s, 100 deg/s, 300 deg/s]": "[10 deg/s, 100 deg/s, 300 deg/s]",
                        "[1, 1, 6, 17]": "[1, 1, 1]", "sf_steps : int = 4": "sf_steps : int = 3"},
     "rlg_lockin": {"fine            : int = 40": "fine            : int = 20",

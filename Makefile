@@ -36,6 +36,7 @@ bench: $(STAMP)
 	$(BIN)/python bench/driver_overhead.py
 	$(BIN)/python bench/noise.py
 	$(BIN)/python bench/predict.py
+	$(BIN)/python bench/long_record.py $(LONG_RECORD_ARGS)
 
 # longer checks than the suite: one command per line (others add theirs)
 verify: $(STAMP)
@@ -47,6 +48,7 @@ verify: $(STAMP)
 	FLOATED_MC_TRIALS=200 $(BIN)/python -m pytest -q -s -p no:xdist tests/verification/test_mc_floated.py -k verify
 	INERTEST_CENTRIFUGE_MC=200 $(BIN)/python -m pytest -q -s -p no:xdist tests/verification/test_dry_run_centrifuge.py -k monte_carlo
 	INERTEST_EMC_MC=200 $(BIN)/python -m pytest -q -s -p no:xdist tests/verification/test_dry_run_emc.py -k monte_carlo
+	INERTEST_OPTICAL_MC=200 $(BIN)/python -m pytest -q -p no:xdist tests/verification/test_dry_run_optical.py -k monte_carlo -s
 
 clean:
 	rm -rf $(VENV) build *.egg-info

@@ -18,11 +18,10 @@ from . import plan as P
 from .calls import watch_reading
 from .dispatch import register_handler
 from .errors import RigError, RunAborted
-from .reduction import reduce_record
 from .estimates import Series
-from .reduction import crossing_row
-from .rig import (Acquirer, CrossingReader, Exciter, RateAxis, RotaryAxis, SampleBlock,
-                  ServoAxis, ThermalChamber, predicate, require)
+from .reduction import STREAM_SAMPLES, StreamReducer, crossing_row, reduce_record
+from .rig import (Acquirer, BlockAcquirer, CrossingReader, Exciter, RateAxis, RotaryAxis,
+                  SampleBlock, ServoAxis, ThermalChamber, predicate, require)
 
 CROSSING_POLL = 3600.0  # s of rig time between reads of the crossing log
 
@@ -196,6 +195,30 @@ def _replay_record(ex: Any, s: P.Record) -> None:
     _add_row(ex, s, ex.replayed_row(s))
 
 
+def _record_streamed(ex: Any, s: P.Record, dev: Any, chans: list[str]) -> None:
+    """A long record: averaged block by block and its raw samples written as they come (the
+    run folder's raw file of this step), so that memory does not grow with its length."""
+    red = StreamReducer(ex.plan, s, ex.mount, dev.samples(s.seconds, s.interval))
+    sinks = ex.raw_streams(s.call)
+    try:
+        for block in dev.acquire_blocks(s.seconds, s.interval, chans):
+            if ex.t_offset:
+                block = SampleBlock(np.asarray(block.t) + ex.t_offset, block.channels,
+                                    block.context)
+            red.add(block)
+            for sink in sinks:
+                sink.append(block)
+        row = red.row(ex.now())
+    except BaseException:
+        for sink in sinks:
+            sink.discard()
+        raise
+    for sink in sinks:
+        sink.finish(row)
+    _add_row(ex, s, row)
+    ex.reading(s, row, None)
+
+
 @register_handler(P.Record, replay=_replay_record)
 def record(ex: Any, s: P.Record) -> None:
     dev = require(ex.rig.device(s.role), Acquirer, s.role, "record")
@@ -204,6 +227,12 @@ def record(ex: Any, s: P.Record) -> None:
         chans = [c for c in chans if c == s.channel or c.startswith(s.channel + "_")]
         if not chans:
             raise RigError(f"role '{s.role}' has no channel '{s.channel}'", command="record")
+    # a series record hands its samples to a series estimator: it is never streamed
+    if not s.series and isinstance(dev, BlockAcquirer) \
+            and dev.samples(s.seconds, s.interval) > STREAM_SAMPLES:
+        _record_streamed(ex, s, dev, chans)
+        watch_reading(ex)
+        return
     block = dev.acquire(s.seconds, s.interval, chans)
     if ex.t_offset:  # a resumed run: samples on the run's time line
         block = SampleBlock(np.asarray(block.t) + ex.t_offset, block.channels, block.context)

@@ -9,7 +9,7 @@
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Sequence
+from typing import TYPE_CHECKING, Iterator, Sequence
 
 import numpy as np
 
@@ -238,6 +238,10 @@ class FmuInstrument:
             self.set_inputs = fmu.setter("f_b_x", "f_b_y", "f_b_z", "omega_b_x", "omega_b_y",
                                          "omega_b_z")
             self.set_temp = fmu.setter("T_case")
+        elif model == "optical_gyro":
+            self._names = ["omega_out", "counts"]
+            self.set_inputs = fmu.setter("f_x", "f_y", "f_z", "w_x", "w_y", "w_z")
+            self.set_temp = fmu.setter("T")
         else:
             self._names = ["accel_x", "accel_y", "accel_z", "gyro_x", "gyro_y", "gyro_z"]
             self.set_inputs = fmu.setter("f_x", "f_y", "f_z", "w_x", "w_y", "w_z")
@@ -271,6 +275,17 @@ class FmuInstrument:
                 channels: Sequence[str] | None = None) -> SampleBlock:
         return self.rig.acquire(self, duration, interval, channels)
 
+    def acquire_blocks(self, duration: float, interval: float | None = None,
+                       channels: Sequence[str] | None = None,
+                       block_samples: int = 65536) -> Iterator[SampleBlock]:
+        """The record window as consecutive blocks (``BlockAcquirer``)."""
+        return self.rig.acquire_blocks(self, duration, interval, channels, block_samples)
+
+    def samples(self, duration: float, interval: float | None = None) -> int:
+        from .window import window_samples
+
+        return window_samples(self, duration, interval)
+
 
 class RoleChannel:
     """A role bound to ``device.channel`` (``meter = "ak10.u"``) or a channel group."""
@@ -287,6 +302,15 @@ class RoleChannel:
                 channels: Sequence[str] | None = None) -> SampleBlock:
         chans = list(channels) if channels else self.channels()
         return self.inst.acquire(duration, interval, chans)
+
+    def acquire_blocks(self, duration: float, interval: float | None = None,
+                       channels: Sequence[str] | None = None,
+                       block_samples: int = 65536) -> Iterator[SampleBlock]:
+        chans = list(channels) if channels else self.channels()
+        return self.inst.acquire_blocks(duration, interval, chans, block_samples)
+
+    def samples(self, duration: float, interval: float | None = None) -> int:
+        return self.inst.samples(duration, interval)
 
 
 def _chain_axes(dev: Device) -> list[np.ndarray]:

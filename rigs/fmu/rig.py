@@ -27,16 +27,17 @@ from .servo import SERVO_STEP
 from .exciters import EXCITERS, FmuExciter, make_exciter
 from .slave import FmuInstance, check_names
 from .truth import expected_value, load_truth
-from .window import acquire_window
+from .window import acquire_window, iter_window
 
 __all__ = ["FmuRig", "open_rig", "load_truth", "FmuPositioner", "FmuChamber", "FmuInstrument",
            "RoleChannel", "VirtualClock"]
 
 COARSE_STEP = 10.0  # s, equipment FMUs during waits (positioner profiles are analytic)
 POLL_STEP = 0.1  # s, while waiting for in-position / rate-stable
-DUT_MODELS = {"accel_single_axis", "imu_triads", "rate_gyro", "floated_gyro"}
+DUT_MODELS = {"accel_single_axis", "imu_triads", "rate_gyro", "floated_gyro", "optical_gyro"}
 CASE_T_INPUT = {"accel_single_axis": "T_case", "rate_gyro": "T_case", "imu_triads": "T",
-                "floated_gyro": "T"}
+                "floated_gyro": "T", "optical_gyro": "T"}
+OPTICAL_TYPES = {"fog": 0, "rlg": 1}  # device kind -> optical_gyro gyro_type
 
 
 def _model_name(binding: str) -> str:
@@ -135,6 +136,8 @@ class FmuRig:
             self.injected[dev_id] = {**dev.parameters, **tr}  # rig-file parameters included
             start.update(tr)
             start.setdefault("rng_seed", self.seed * 1000 + i)
+            if model == "optical_gyro":
+                self._optical_start(dev_id, dev, start)
             if self.chambers:
                 T0 = next(iter(self.chambers.values())).true_out()
                 start.setdefault(CASE_T_INPUT[model], T0)
@@ -154,6 +157,18 @@ class FmuRig:
         else:
             fs = float(start.get("fs", dev.envelope.get("sample_rate", 100.0)))
             self.instruments[dev_id] = FmuInstrument(self, dev_id, dev, model, fmu, fs)
+
+    def _optical_start(self, dev_id: str, dev: Device, start: dict[str, Any]) -> None:
+        """gyro_type from the device kind (fog/rlg); the FMU's fs from the sample rate."""
+        if dev.kind in OPTICAL_TYPES:
+            given = start.get("gyro_type", OPTICAL_TYPES[dev.kind])
+            if int(given) != OPTICAL_TYPES[dev.kind]:
+                raise ConfigError(f"{self.rigfile.path}: devices.{dev_id}: gyro_type = {given} "
+                                  f"contradicts kind = \"{dev.kind}\"")
+            start["gyro_type"] = OPTICAL_TYPES[dev.kind]
+        if "sample_rate" in dev.envelope:
+            start.setdefault("fs", float(dev.envelope["sample_rate"]))
+        self.injected[dev_id]["gyro_type"] = start.get("gyro_type", 0)
 
     # ------------------------------------------------------------ Rig protocol
     def device(self, role: str) -> Any:
@@ -386,6 +401,11 @@ class FmuRig:
                 channels: Sequence[str] | None) -> SampleBlock:
         """One record window (:func:`rigs.fmu.window.acquire_window`)."""
         return acquire_window(self, inst, duration, interval, channels)
+
+    def acquire_blocks(self, inst: FmuInstrument, duration: float, interval: float | None,
+                       channels: Sequence[str] | None, block_samples: int):
+        """One record window in blocks of about ``block_samples`` samples (constant memory)."""
+        return iter_window(self, inst, duration, interval, channels, block_samples)
 
 
 def open_rig(rigfile: RigFile, *, seed: int | None = None, truth_file: str | None = None,

@@ -30,6 +30,24 @@ class Frame:
     series: list[Any] = field(default_factory=list)  # Series of the call's series records
 
 
+def _inputs(ex: Any, inputs: dict[str, dict[str, Any]]) -> dict[str, Estimate]:
+    """The :class:`Estimate` of each estimate input: an earlier result of this run, or the
+    previous run's estimate the check embedded in the plan."""
+    from .documents import EstimateDoc, estimate_from_doc
+
+    out: dict[str, Estimate] = {}
+    for name, ref in inputs.items():
+        if "result" in ref:
+            est = ex.estimates.get(ref["result"])
+            if not isinstance(est, Estimate):
+                raise ProcedureError(f"input '{name}': result '{ref['result']}' is missing (its "
+                                     "estimator failed or did not run)")
+            out[name] = est
+        else:
+            out[name] = estimate_from_doc(EstimateDoc.model_validate(ref["estimate"]))
+    return out
+
+
 def _kwargs(plan: P.Plan, spec: Any, params: dict) -> dict:
     site = plan.site
     pool = {**params, "gravity": site.get("gravity"), "gravity_u": site.get("gravity_u"),
@@ -51,7 +69,7 @@ def end_call(ex: Any, s: P.EndCall) -> None:
     try:
         spec = estimator(b.estimator)
         data = {"derived": frame.inner, "series": frame.series}.get(spec.kind, frame.rows)
-        est = spec.func(data, **_kwargs(ex.plan, spec, b.params))
+        est = spec.func(data, **_kwargs(ex.plan, spec, b.params), **_inputs(ex, b.inputs))
         if frame.t_dut:
             est = dataclasses.replace(est, extra={**dict(est.extra),
                                                   "T_dut": float(np.mean(frame.t_dut))})

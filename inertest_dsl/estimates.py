@@ -135,6 +135,25 @@ class Param:
     dimension: str | None = None
 
 
+@dataclass(frozen=True)
+class EstimateInput:
+    """An earlier estimate an estimator takes as input (chaining: ``rates: gyr``).
+
+    Attributes
+    ----------
+    description : str
+        What the input supplies, for ``--help`` and diagnostics.
+    needs : tuple of str
+        Outputs the referenced estimate must have (checked when the method is checked).
+    required : bool
+        The estimator refuses to run without it.
+    """
+
+    description: str
+    needs: tuple[str, ...] = ()
+    required: bool = True
+
+
 def _column(value: str | Column) -> Column:
     return value if isinstance(value, Column) else Column(str(value))
 
@@ -168,6 +187,9 @@ class EstimatorSpec:
     kind : str
         ``readings`` (rows of readings), ``derived`` (earlier estimates) or ``series`` (the raw
         samples of the call's ``record ... as series`` steps, a list of :class:`Series`).
+    inputs : mapping of str to EstimateInput
+        Keyword parameters that take an earlier :class:`Estimate` (a result of the same method
+        or of a previous run's ``results.json``); a plan declares them as ``name: estimate``.
     module : str
         The module that registered it (named in plugin diagnostics).
     """
@@ -179,6 +201,7 @@ class EstimatorSpec:
     params: Mapping[str, Param] = field(default_factory=dict)
     design: Callable[..., tuple[np.ndarray, Sequence[str]]] | None = None
     kind: str = "readings"
+    inputs: Mapping[str, EstimateInput] = field(default_factory=dict)
     doc: str = ""
     module: str = ""
 
@@ -229,7 +252,8 @@ def register_estimator(id: str, *, outputs: Mapping[str, str],
                        columns: Mapping[str, str | Column] | None = None,
                        params: Mapping[str, str | Param] | None = None,
                        design: Callable[..., tuple[np.ndarray, Sequence[str]]] | None = None,
-                       kind: str = "readings") -> Callable[[Callable[..., Estimate]], Callable[..., Estimate]]:
+                       kind: str = "readings",
+                       inputs: Mapping[str, EstimateInput] | None = None) -> Callable[[Callable[..., Estimate]], Callable[..., Estimate]]:
     """Decorator: register ``func`` as the estimator ``id``.
 
     Plugins call it when their module is imported (see :mod:`inertest_dsl.plugins`). Registering
@@ -248,7 +272,7 @@ def register_estimator(id: str, *, outputs: Mapping[str, str],
         _REGISTRY[id] = EstimatorSpec(id=id, func=func, outputs=dict(outputs),
                                       columns={k: _column(v) for k, v in (columns or {}).items()},
                                       params={k: _param(v) for k, v in (params or {}).items()},
-                                      design=design, kind=kind,
+                                      design=design, kind=kind, inputs=dict(inputs or {}),
                                       doc=(func.__doc__ or "").strip(), module=module)
         return func
 

@@ -7,7 +7,7 @@ dry-run walk and the executor consume.
 
 from __future__ import annotations
 
-from typing import Annotated, Iterator, Literal, Union
+from typing import Annotated, Any, Iterator, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -131,6 +131,9 @@ class BeginCall(_Step):
     target: str | None = None
     index: float | str | None = None
     params: dict[str, float | str | bool | list[float]] = Field(default_factory=dict)
+    # estimate inputs (chaining): parameter -> {"result": name} (an earlier result of this run)
+    # or {"file", "target", "index", "estimate"} (a previous run's results.json, read at check)
+    inputs: dict[str, dict[str, Any]] = Field(default_factory=dict)
 
 
 class EndCall(_Step):

@@ -128,8 +128,11 @@ def fit_triad(rows, proc: str, *, triad: str, blocks: Sequence[str], squares: st
               gravity: float = G_N, gravity_u: float = 0.0, latitude: float | None = None,
               weights: str = "auto", drift_term: bool = False,
               fixed: Mapping[str, tuple[float, float]] | None = None, unit: str = "V",
-              rate_scale_u: float = 0.0):
-    """Solve the three channels; returns (Builder with base and coefficient outputs, info)."""
+              rate_scale_u: float = 0.0,
+              fixed_cov: tuple[Sequence[str], np.ndarray] | None = None):
+    """Solve the three channels; returns (Builder with base and coefficient outputs, info).
+    ``fixed_cov`` = (names, covariance) of fixed values from an earlier estimate: their
+    correlations are propagated (else u of ``fixed`` only)."""
     blocks = tuple(blocks) + (("drift",) if drift_term and "drift" not in blocks else ())
     if squares != "none" and "squares" not in blocks:
         blocks = blocks + ("squares",)
@@ -163,8 +166,16 @@ def fit_triad(rows, proc: str, *, triad: str, blocks: Sequence[str], squares: st
     gi = b.add_base([gravity], np.zeros((1, 1)), np.array([[gravity_u**2]])).start
     ei = b.add_base([0.0], np.zeros((1, 1)), np.array([[rate_scale_u**2]])).start
     fnames = sorted({nm for (_, names, _, _, fx, _) in defs for nm in (names[k] for k in fx)})
+    fcov = np.diag([fixed[nm][1] ** 2 for nm in fnames])
+    if fixed_cov is not None and fnames:
+        at = {nm: k for k, nm in enumerate(fixed_cov[0])}
+        C = np.asarray(fixed_cov[1], float)
+        for a, na in enumerate(fnames):
+            for c, nc in enumerate(fnames):
+                if na in at and nc in at:
+                    fcov[a, c] = C[at[na], at[nc]]
     fi = b.add_base([fixed[nm][0] for nm in fnames], np.zeros((len(fnames),) * 2),
-                    np.diag([fixed[nm][1] ** 2 for nm in fnames])) if fnames else None
+                    fcov) if fnames else None
     coef_fn: dict[str, Any] = {}
     for ch, (fit, s, (A, names, pw, free, fx, rep)) in enumerate(zip(fits, sl, defs)):
         pwf = np.array([pw[k] for k in fx], float)
@@ -209,7 +220,8 @@ def fit_triad(rows, proc: str, *, triad: str, blocks: Sequence[str], squares: st
     b.extra["observability"] = {j: d[5] for j, d in zip(AXES, defs)}
     _outliers(b, fits, ys, rows, pre)
     _repeats(b, rows, np.column_stack([R["f"], R["w"] * gravity]) if "w" in R else R["f"], ys, pre, proc)
-    info.update(fits_list=fits, ys=ys, sl=sl, gi=gi, defs=defs, coef_fn=coef_fn)
+    info.update(fits_list=fits, ys=ys, sl=sl, gi=gi, defs=defs, coef_fn=coef_fn, fi=fi,
+                fnames=fnames)
     return b, info
 
 

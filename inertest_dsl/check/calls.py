@@ -13,6 +13,7 @@ from .. import ast as A
 from .. import catalogue
 from .. import plan as P
 from ..source import SourceText, Span
+from .estimate_inputs import bind_inputs, estimate_params
 from .scope import Frame, Scope, ScopedSink
 from .values import ROLE_TYPES, Evaluator, Q, ResultRef, RoleRef, type_name
 
@@ -37,6 +38,10 @@ def call(elab, c: A.Call, scope: Scope, target: str | None,
     bound = bind_args(elab, c, proc, scope, pdef.source)
     if bound is None:
         return (proc.id, outputs)
+    inputs = bind_inputs(elab, c, proc, bound, scope)
+    if inputs is None:
+        return (proc.id, outputs)
+    chained = {p.name for p in estimate_params(proc)}
     if scope.depth > 16:
         scope.sink.error("E258", f"procedure calls nest deeper than 16 at '{c.callee}'",
                          c.span)
@@ -46,10 +51,11 @@ def call(elab, c: A.Call, scope: Scope, target: str | None,
     params = {k: (v.si if isinstance(v, Q) else [x.si for x in v] if isinstance(v, list)
                   and all(isinstance(x, Q) for x in v) else v)
               for k, v in bound.items()
-              if isinstance(v, (Q, str, bool)) or (isinstance(v, list)
+              if k not in chained and isinstance(v, (Q, str, bool)) or (isinstance(v, list)
                                                    and all(isinstance(x, Q) for x in v))}
     elab.emit(scope, c.span, P.BeginCall, id=cid, procedure=proc.id,
-              estimator=proc.estimator, target=target, index=index, params=params)
+              estimator=proc.estimator, target=target, index=index, params=params,
+              inputs=inputs)
     chain = (*scope.chain, Frame(scope.source, c.span, proc.id))
     inner = Scope(env={**elab.globals, **bound}, source=pdef.source,
                   sink=ScopedSink(elab.sink, pdef.source, chain), section=scope.section,

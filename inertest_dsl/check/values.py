@@ -308,6 +308,12 @@ class Evaluator:
                 return v
             self.sink.error("E201", f"{what} must be true or false, got {type_name(v)}", span)
             return None
+        if type_ == "estimate":
+            if isinstance(v, (ResultRef, str)):
+                return v
+            self.sink.error("E300", f"{what} must be an estimate (a result name or a results "
+                                    f"file 'path/results.json#name'), got {type_name(v)}", span)
+            return None
         if type_ == "results":
             if isinstance(v, ResultRef):
                 return v

@@ -106,8 +106,14 @@ def _check_blocks(proc: str, triad: str, blocks: Sequence[str], squares: str) ->
 
 def triad_design(rows, *, triad: str = "accel", blocks: Sequence[str] = ("bias", "linear"),
                  squares: str = "none", gravity: float = G_N, latitude: float | None = None,
-                 drift_term: bool = False, proc: str = "imu.general_lsq", **_: Any):
-    """Block-diagonal design of the three channels from the nominal rows, and the names."""
+                 drift_term: bool = False, proc: str = "imu.general_lsq", mode: str = "vector",
+                 **_: Any):
+    """Block-diagonal design of the three channels from the nominal rows, and the names
+    (``mode='scalar'``: the 9-column scalar design, one row per observation)."""
+    if mode == "scalar":
+        from .imu_scalar import scalar_design
+
+        return scalar_design(rows, triad=triad, gravity=gravity, latitude=latitude, proc=proc)
     blocks = tuple(blocks) + (("drift",) if drift_term and "drift" not in blocks else ())
     if squares != "none" and "squares" not in blocks:
         blocks = blocks + ("squares",)
@@ -281,6 +287,9 @@ _PARAMS = {"gravity": Param("site gravity [m/s^2], default 9.80665", "accelerati
 
 
 _DRIFT_OUT = {f"bias_drift_{j}": "V/s" for j in AXES}
+_SCALAR_OUT = {**{f"bias_norm_{j}": "1" for j in AXES},
+               **{f"scale_factor_error_{j}": "1" for j in AXES},
+               **{f"misalignment_diff_{k}": "rad" for k in (1, 2, 3)}}
 _GYRO_OUT = {**{f"bias_{j}": "V" for j in AXES},
              **{_kname(j, m): "V/(rad/s)" for j in AXES for m in AXES},
              **{f"g_sens_matrix_{j}{m}": "V/(m/s^2)" for j in AXES for m in AXES},
@@ -291,7 +300,8 @@ _GYRO_OUT = {**{f"bias_{j}": "V" for j in AXES},
 @register_estimator(
     "imu.general_lsq", outputs={**_ACC_OUT, **_PROD_OUT, **_SQ_OUT, **_DRIFT_OUT,
                                 **{f"square_{j}_{m}{m}": "V/(m/s^2)^2" for j in AXES for m in AXES},
-                                **{k: v for k, v in _GYRO_OUT.items() if k not in _ACC_OUT}},
+                                **{k: v for k, v in _GYRO_OUT.items() if k not in _ACC_OUT},
+                                **{k: v for k, v in _SCALAR_OUT.items() if k not in _ACC_OUT}},
     columns={
         **{k: Column(c.description, c.dimension) for k, c in _COLS.items()},
         **{f"gyro_{j}": Column(f"gyro channel {j} mean (triad='gyro')", "channel") for j in AXES},
@@ -304,12 +314,24 @@ _GYRO_OUT = {**{f"bias_{j}": "V" for j in AXES},
     params={**_PARAMS, "triad": "'accel' or 'gyro'", "blocks": "regressor blocks, a list of bias, linear, products, squares, rate, drift",
             "squares": "'none', 'structural' or 'full'", "drift_term": "add the regressor t",
             "latitude": Param("site latitude [rad] (Earth rate, gyro)", "angle"),
-            "fixed": "outputs held fixed: name=value±u;name2=... (or --fix NAME=VALUE±U)"})
+            "fixed": "outputs held fixed: name=value±u;name2=... (or --fix NAME=VALUE±U)",
+            "mode": "'vector' (per channel, default) or 'scalar' (|f| = g or |w| as reference: "
+                    "b, e, delta; linear form)"})
 def general_lsq(rows, *, triad: str = "accel", blocks: Sequence[str] | None = None,
                 squares: str = "none", gravity: float = G_N, gravity_u: float = 0.0,
                 latitude: float | None = None, weights: str = "auto", drift_term: bool = False,
-                fixed: Mapping[str, tuple[float, float]] | None = None, unit: str = "V") -> Estimate:
-    """Any-plan LS calibration of one triad."""
+                fixed: Mapping[str, tuple[float, float]] | None = None, unit: str = "V",
+                mode: str = "vector") -> Estimate:
+    """Any-plan LS calibration of one triad (vector mode, or the scalar mode)."""
+    if mode not in ("vector", "scalar"):
+        raise ProcedureError(f"imu.general_lsq: mode must be 'vector' or 'scalar'; got {mode!r}")
+    if mode == "scalar":
+        from .imu_scalar import fit_scalar
+
+        w = "relative" if weights == "relative" else "auto"
+        return fit_scalar(rows, "imu.general_lsq", triad=triad, gravity=gravity,
+                          gravity_u=gravity_u, latitude=latitude, variant="linear", unit=unit,
+                          weights=w).estimate()
     blocks = tuple(blocks) if blocks else (("bias", "linear") if triad == "accel" else ("bias", "rate"))
     b, _ = fit_triad(rows, "imu.general_lsq", triad=triad, blocks=blocks, squares=squares,
                      gravity=gravity, gravity_u=gravity_u, latitude=latitude, weights=weights,

@@ -76,6 +76,39 @@ def analyse(A: np.ndarray, names) -> tuple[int, float, list[str]]:
     return rank, cond, bad
 
 
+def null_space(A: np.ndarray, names) -> list[str]:
+    """The unobservable directions as relations "t*(1 a - 0.5 b)" in reduced row-echelon form
+    (pivots in catalogue order), parameter space: adding any multiple changes no prediction."""
+    A = np.asarray(A, dtype=float)
+    norms = np.linalg.norm(A, axis=0)
+    d = np.where(norms == 0, 1.0, norms)
+    _, s, vt = np.linalg.svd(A / d, full_matrices=True)
+    tol = max(A.shape) * np.finfo(float).eps * (s[0] if s.size else 0.0) * 1e3
+    N = vt[int(np.sum(s > tol)):] / d  # rows: null vectors in parameter space
+    if not N.size:
+        return []
+    N = N / np.max(np.abs(N), axis=1, keepdims=True)
+    R, row = N.copy(), 0
+    for c in range(R.shape[1]):
+        if row >= R.shape[0]:
+            break
+        p = row + int(np.argmax(np.abs(R[row:, c])))
+        if abs(R[p, c]) < 1e-9:
+            continue
+        R[[row, p]] = R[[p, row]]
+        R[row] /= R[row, c]
+        for r in range(R.shape[0]):
+            if r != row:
+                R[r] -= R[r, c] * R[row]
+        row += 1
+    out = []
+    for r in R[:row]:
+        terms = [(n, x) for n, x in zip(names, r) if abs(x) > 1e-9]
+        out.append(" ".join(f"{'+' if x > 0 else '-'} {abs(x):.3g} {n}" if abs(abs(x) - 1) > 1e-9
+                            else f"{'+' if x > 0 else '-'} {n}" for n, x in terms).lstrip("+ "))
+    return out
+
+
 def check_observability(steps: list, plan_params: dict, site: dict, elab, sink_for) -> dict:
     """Run every call's estimator design on its nominal rows; report rank deficiencies.
 
@@ -109,9 +142,13 @@ def check_observability(steps: list, plan_params: dict, site: dict, elab, sink_f
                                                    elab.rig, elab) if rank == len(names) else {},
                         "units": dict(spec.outputs)}
         if rank < len(names):
+            rel = null_space(A, list(names))
+            report[s.id]["null_space"] = rel
             sink_for(s).error("E280", f"{s.procedure}: the planned positions do not determine "
                                       f"every parameter: rank {rank} of {len(names)}; "
-                                      f"unobservable: {', '.join(bad)}", _span(s))
+                                      f"unobservable: {', '.join(bad)}"
+                              + (f"; null space (t times these changes no prediction): "
+                                 f"{'; '.join(rel)}" if rel and len(rel) <= 6 else ""), _span(s))
         elif cond > 1e8:
             sink_for(s).warning("W281", f"{s.procedure}: design condition number {cond:.3g} "
                                         "exceeds 1e8", _span(s))

@@ -147,11 +147,15 @@ class EstimateInput:
         Outputs the referenced estimate must have (checked when the method is checked).
     required : bool
         The estimator refuses to run without it.
+    units : mapping of str to str
+        SI unit of needed outputs whose dimension must match (``V/(rad/s)``: a gyro S, not
+        an accelerometer K of the same name).
     """
 
     description: str
     needs: tuple[str, ...] = ()
     required: bool = True
+    units: Mapping[str, str] = field(default_factory=dict)
 
 
 def _column(value: str | Column) -> Column:

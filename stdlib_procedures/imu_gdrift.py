@@ -26,9 +26,11 @@ from ._rows import AXES, G_N, OMEGA_E, check_rows, readings
 from .imu_accel import _PROD, _kname, fit_triad, triad_design
 
 _S_IN = EstimateInput("the gyro scale factors and cross-couplings S with their covariance "
-                      "(imu.gyro_triad_rates)", tuple(s_names()))
+                      "(imu.gyro_triad_rates)", tuple(s_names()),
+                      units={n: "V/(rad/s)" for n in s_names()})
 _G_IN = EstimateInput("the g-free bias B_w and g-sensitivity M_g (imu.gyro_g_drift_8pos)",
-                      tuple(g_names()), required=False)
+                      tuple(g_names()), required=False,
+                      units={n: "V/(m/s^2)" for n in g_names() if n.startswith("g_sens")})
 
 _OUT8 = {**{f"bias_{j}": "V" for j in AXES},
          **{f"g_sens_matrix_{j}{m}": "V/(m/s^2)" for j in AXES for m in AXES},

@@ -67,6 +67,9 @@ def bind_inputs(elab, c: A.Call, proc: A.Procedure, bound: dict, scope) -> dict 
                                  span)
                 ok = False
             continue
+        if isinstance(v, ResultRef) and v.name.startswith("_"):  # a library-check placeholder
+            out[p.name] = {"result": v.name}
+            continue
         if isinstance(v, ResultRef):
             if v.indexed:
                 scope.sink.error("E302", f"'{v.name}' holds one result per index; '{p.name}' "
@@ -82,6 +85,13 @@ def bind_inputs(elab, c: A.Call, proc: A.Procedure, bound: dict, scope) -> dict 
                                          f"'{proc.id}' needs ({decl.description})", span)
                 ok = False
                 continue
+            bad = _unit_mismatch(decl, v.outputs)
+            if bad:
+                res = elab.results.get(v.name)
+                what = f" ({res.procedure})" if res is not None else ""
+                scope.sink.error("E303", f"'{p.name}': result '{v.name}'{what}: {bad}", span)
+                ok = False
+                continue
             out[p.name] = {"result": v.name}
         elif isinstance(v, str):
             ref = _from_file(v, scope.source.name, p.name, decl, proc.id, span, scope.sink)
@@ -95,6 +105,23 @@ def bind_inputs(elab, c: A.Call, proc: A.Procedure, bound: dict, scope) -> dict 
                                      f"{type_name(v)}", span)
             ok = False
     return out if ok else None
+
+
+def _unit_mismatch(decl, units: dict) -> str | None:
+    """'x' is in A, not B" for the first needed output of another dimension."""
+    from ..units import UnitError, unit_info
+
+    for name, want in decl.units.items():
+        have = units.get(name)
+        if not have:
+            continue
+        try:
+            same = unit_info(have).dims == unit_info(want).dims
+        except UnitError:
+            continue
+        if not same:
+            return f"'{name}' is in {have}, not {want}"
+    return None
 
 
 def _from_file(text: str, method_file: str, pname: str, decl, proc_id: str, span: Span,
@@ -142,6 +169,10 @@ def _from_file(text: str, method_file: str, pname: str, decl, proc_id: str, span
         sink.error("E303", f"{where}: result '{doc.target}' ({doc.procedure}) has no output "
                            f"{', '.join(repr(m) for m in missing)}, which '{proc_id}' needs "
                            f"({decl.description})", span)
+        return None
+    bad = _unit_mismatch(decl, {p.name: p.unit for p in doc.parameters})
+    if bad:
+        sink.error("E303", f"{where}: result '{doc.target}' ({doc.procedure}): {bad}", span)
         return None
     status = data.get("status")
     if status not in (None, "completed"):

@@ -56,6 +56,10 @@ def check_library(method: A.Method, src: SourceText, sink: DiagnosticSink, rig: 
 
 
 def _placeholder(type_name: str):
+    if type_name == "estimate":
+        from .values import ResultRef
+
+        return ResultRef("_placeholder")
     if type_name == "temperature":
         return Q(343.15, dims_of_dimension("temperature"), "temperature", "K")
     if type_name == "int":

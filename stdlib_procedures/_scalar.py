@@ -66,6 +66,7 @@ class ScalarFit:
     iterations: int = 0
     residuals: np.ndarray = field(default_factory=lambda: np.zeros(0))
     notes: list[str] = field(default_factory=list)
+    x: np.ndarray | None = None            # the Gauss-Newton unknowns at convergence
 
 
 def _gauss_newton(resid, jac, x0: np.ndarray, w: np.ndarray):
@@ -97,8 +98,9 @@ def _gauss_newton(resid, jac, x0: np.ndarray, w: np.ndarray):
 
 
 def solve(a: np.ndarray, v: np.ndarray | None, r: np.ndarray, w: np.ndarray,
-          variant: str = "exact") -> ScalarFit:
-    """Fit the normalised outputs ``a`` (n x 3); ``v`` None = attitude-free."""
+          variant: str = "exact", start: np.ndarray | None = None) -> ScalarFit:
+    """Fit the normalised outputs ``a`` (n x 3); ``v`` None = attitude-free; ``start``: the
+    Gauss-Newton unknowns of a nearby solve (the delta method's perturbed readings)."""
     a = np.asarray(a, float)
     n = len(a)
     if variant == "attitude_free":
@@ -116,10 +118,11 @@ def solve(a: np.ndarray, v: np.ndarray | None, r: np.ndarray, w: np.ndarray,
             cols += [d[:, p] * e[:, q] + d[:, q] * e[:, p] for p, q in _PAIRS]
             return np.column_stack([Jb] + cols)
 
-        x, ok, it = _gauss_newton(resid, jac, np.array([0, 0, 0, 1, 1, 1, 0, 0, 0.0]), w)
+        x0 = np.array([0, 0, 0, 1, 1, 1, 0, 0, 0.0]) if start is None else start
+        x, ok, it = _gauss_newton(resid, jac, x0, w)
         P = np.linalg.inv(_sym(x[3:]))
         p = _params_from_P(P, x[:3])
-        return ScalarFit(p, p, ok, it, resid(x))
+        return ScalarFit(p, p, ok, it, resid(x), x=x)
     G = gamma(v, r)
     y = 0.5 * (np.sum(a**2, axis=1) - 1.0)
     sw = np.sqrt(w)
@@ -137,7 +140,8 @@ def solve(a: np.ndarray, v: np.ndarray | None, r: np.ndarray, w: np.ndarray,
         return np.column_stack([-d * r[:, None], -0.5 * vv])
 
     e, dl = lin[3:6], lin[6:]
-    x0 = np.concatenate([lin[:3], [1 + 2 * e[0], 1 + 2 * e[1], 1 + 2 * e[2]], dl])
+    x0 = np.concatenate([lin[:3], [1 + 2 * e[0], 1 + 2 * e[1], 1 + 2 * e[2]], dl]) \
+        if start is None else start
     x, ok, it = _gauss_newton(resid, jac, x0, w)
     notes = [] if ok else [f"the exact scalar fit did not converge in {MAX_ITER} iterations"]
     try:
@@ -147,4 +151,4 @@ def solve(a: np.ndarray, v: np.ndarray | None, r: np.ndarray, w: np.ndarray,
         notes.append(str(err))
     if n < 9:
         raise ProcedureError(f"scalar calibration needs at least 9 observations; got {n}")
-    return ScalarFit(lin, ex, ok, it, resid(x), notes)
+    return ScalarFit(lin, ex, ok, it, resid(x), notes, x)

@@ -57,11 +57,11 @@ def _nominal(U: np.ndarray, v: np.ndarray, ref: np.ndarray, given, proc: str) ->
         if np.any(s == 0) or not np.all(np.isfinite(s)):
             raise ProcedureError(f"{proc}: scale_factor_nominal must be non-zero and finite")
         return s
-    out = []
-    for j in range(3):  # LS slope of U_j on the input component (a starting nominal only)
-        A = np.column_stack([np.ones(len(U)), v[:, j] * ref])
-        out.append(np.linalg.lstsq(A, U[:, j], rcond=None)[0][1])
-    s = np.array(out)
+    # LS slope of U_j on its input component (a starting nominal only)
+    x = v * ref[:, None]
+    xc, yc = x - x.mean(axis=0), U - U.mean(axis=0)
+    den = np.sum(xc**2, axis=0)
+    s = np.sum(xc * yc, axis=0) / np.where(den > 0, den, np.inf)
     if np.any(np.abs(s) < 1e-300):
         raise ProcedureError(f"{proc}: cannot infer the nominal scale factors (a channel sees no "
                              "input): give scale_factor_nominal")
@@ -97,6 +97,7 @@ def fit_scalar(rows, proc: str, *, triad: str, gravity: float = G_N, gravity_u: 
         vals, (_, MgC) = from_estimate(g_drift, _G, proc, "input 'g_drift'")
         Mg0 = np.array([vals[k][0] for k in _G])
     ref0 = float(np.mean(mag0))
+    nominal: list[np.ndarray] = []
 
     def model(z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         U = z[:3 * n].reshape(3, n).T
@@ -111,7 +112,9 @@ def fit_scalar(rows, proc: str, *, triad: str, gravity: float = G_N, gravity_u: 
             r0 = ref0 * (1.0 + z[3 * n])
             if fA is not None:
                 U = U - fA @ z[3 * n + 1:3 * n + 10].reshape(3, 3).T
-        S0 = _nominal(U, v0, ref, scale_factor_nominal, proc)
+        if not nominal:  # a constant: e_j is relative to it (data-derived once, at z0)
+            nominal.append(_nominal(U, v0, ref, scale_factor_nominal, proc))
+        S0 = nominal[0]
         return U / (S0[None, :] * ref[:, None]), S0, rr, np.array([r0])
 
     # weights of the equations from u(U) at the nominal point (var y_p = sum a_j^2 u(a_j)^2)
@@ -125,18 +128,22 @@ def fit_scalar(rows, proc: str, *, triad: str, gravity: float = G_N, gravity_u: 
     ua = (np.column_stack(Us) / (S00[None, :] * mag0[:, None])) if have_u else np.ones((n, 3)) * 1.0
     w = 1.0 / np.maximum(np.sum(a0**2 * ua**2, axis=1), 1e-300)
     memo: dict = {}
+    warm: list = []
 
     def run(z):
         key = z.tobytes()
         if key not in memo:
             memo.clear()
             a, S0, rr, r0 = model(z)
-            fit = SC.solve(a, None if variant == "attitude_free" else v0, rr, w, variant)
+            fit = SC.solve(a, None if variant == "attitude_free" else v0, rr, w, variant,
+                           start=warm[0] if warm else None)
             p = fit.linear if fit.exact is None or not fit.converged else fit.exact
             memo[key] = (np.concatenate([p, p[:3] * S0 * r0[0], S0 * (1 + p[3:6])]), fit)
         return memo[key]
 
     fit0 = run(z0)[1]
+    if fit0.converged and fit0.x is not None:
+        warm.append(fit0.x)
     dof = None
     if not have_u:
         if n <= 9:

@@ -41,7 +41,7 @@ verify: $(STAMP)
 	INERTEST_CRASH_KILLS=60 $(BIN)/python -m pytest -q -p no:xdist tests/integration/test_crash_resume.py
 	INERTEST_CRASH_KILLS=20 INERTEST_CRASH_METHOD=examples/methods/imu_gyro_rates.itm $(BIN)/python -m pytest -q -p no:xdist tests/integration/test_crash_resume.py -k random
 	INERTEST_NOISE_LONG=1 $(BIN)/python -m pytest -q -p no:xdist tests/verification/test_dry_run_noise.py tests/verification/test_noise_coverage.py
-	INERTEST_DTGIMU_MC=200 $(BIN)/python -m pytest -q -s -p no:xdist tests/verification/test_dry_run_imu_gdrift.py tests/verification/test_dry_run_imu_scalar.py -k monte_carlo
+	INERTEST_DTGIMU_MC=200 $(BIN)/python -m pytest -q -s -p no:xdist tests/verification/test_dry_run_imu_gdrift.py tests/verification/test_dry_run_imu_scalar.py tests/verification/test_dry_run_dtg.py -k monte_carlo
 
 clean:
 	rm -rf $(VENV) build *.egg-info

@@ -134,6 +134,9 @@ _ACCEL_FMU = FmuConvention(
 _IMU_FMU = FmuConvention(
     "imu_triads", commands=("f_x", "f_y", "f_z", "w_x", "w_y", "w_z", "T"),
     readings=("accel_x", "accel_y", "accel_z", "gyro_x", "gyro_y", "gyro_z"))
+_DTG_FMU = FmuConvention(
+    "dtg", commands=("f_x", "f_y", "f_z", "w_x", "w_y", "w_z", "T"),
+    readings=("rate_x", "rate_z", "i_x", "i_z"))
 
 # ---------------------------------------------------------------- device kinds
 
@@ -257,6 +260,10 @@ KINDS: dict[str, DeviceKind] = {k.name: k for k in (
        envelope=("input_range", "rate_range", "sample_rate"), fmu=_IMU_FMU, dialect_class="imu"),
     _k("gyro", "channel", _CHANNEL_ROLES, role_kind=False, param_types=("channel",),
        envelope=("rate_range", "sample_rate"), dialect_class="imu"),
+    # two-axis dynamically tuned gyro in torque feedback (sensitive axes x, z; spin axis y)
+    _k("dtg", "channel", _CHANNEL_ROLES, role_kind=False, param_types=("channel",),
+       envelope=("input_range", "rate_range", "sample_rate"), fmu=_DTG_FMU,
+       dialect_class="imu"),
 )}
 
 #: device kinds in catalogue order (the rig file's ``kind`` values)

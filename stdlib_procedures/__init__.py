@@ -2,7 +2,7 @@
 group ``inertest.procedures``). Importing it registers the estimators; ``PLANS`` is the folder
 of its ``.itm`` plans."""
 
-from . import (accel_static, imu_accel, imu_gdrift, imu_gyro, imu_scalar,  # noqa: F401
-               noise_allan, noise_psd, stats, stats_estimators, thermal)  # (registration)
+from . import (accel_static, gyro_dtg, imu_accel, imu_gdrift, imu_gyro,  # noqa: F401
+               imu_scalar, noise_allan, noise_psd, stats, stats_estimators, thermal)
 
 PLANS = "plans"

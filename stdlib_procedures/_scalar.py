@@ -29,6 +29,9 @@ STEP_TOL = 1e-13
 def gamma(v: np.ndarray, r: np.ndarray | None = None) -> np.ndarray:
     """Rows gamma(v_p) (n x 9); the bias columns times ``r`` when given."""
     v = np.atleast_2d(np.asarray(v, float))
+    # unit directions: components at rounding level (a 1e-17 "zero" of the nominal kinematics)
+    # are zero, else their products would look like excitation of the cross terms
+    v = np.where(np.abs(v) < 1e-12, 0.0, v)
     rb = np.ones(len(v)) if r is None else np.asarray(r, float)
     return np.column_stack([v * rb[:, None], v**2] + [v[:, a] * v[:, c] for a, c in _PAIRS])
 

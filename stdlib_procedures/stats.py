@@ -155,16 +155,12 @@ def outliers_3sigma(x: Sequence[float]) -> dict[str, Any]:
 
 # --------------------------------------------------------------------------- observability
 
-EXCITE_RTOL = 1e-11
-
-
 def _scaled(A: np.ndarray, weights: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     Aw = A if weights is None else A * np.sqrt(weights)[:, None]
     d = np.linalg.norm(Aw, axis=0)
-    # rounding of nominal kinematics (a 1e-17 product of "zero" components) is not excitation
-    excited = d > EXCITE_RTOL * (np.max(d) if d.size else 0.0)
+    excited = d > 0
     D = np.where(excited, d, 1.0)
-    return np.where(excited, Aw / D, 0.0), D, excited
+    return Aw / D, D, excited
 
 
 def _rref(M: np.ndarray, tol: float = 1e-9) -> np.ndarray:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 from pathlib import Path
 
 from .. import ast as A
@@ -26,9 +28,14 @@ def check_library(method: A.Method, src: SourceText, sink: DiagnosticSink, rig: 
     """A file of procedures: call each in turn with its defaults and roles of the right kind."""
     roles: dict[str, A.Role] = {}
     for proc in method.procedures:
+        used = _axes_used(proc.body)
         for prm in proc.params:
             if prm.type.name in ROLE_TYPES and prm.name not in roles:
-                roles[prm.name] = A.Role(prm.span, prm.name, role_kind_for(prm.type.name, rig), ())
+                n = used.get(prm.name, 1)
+                args = (A.Arg(prm.span, "axes", A.Number(prm.span, float(n), True)),) \
+                    if n > 1 else ()
+                roles[prm.name] = A.Role(prm.span, prm.name,
+                                         role_kind_for(prm.type.name, rig, n), args)
     role_tuple = tuple(roles.values())
     lib_rig = bind_by_kind(role_tuple, rig) if rig is not None else synthetic_rig(role_tuple)
     bindings = bind_roles(role_tuple, lib_rig, sink)
@@ -53,6 +60,24 @@ def check_library(method: A.Method, src: SourceText, sink: DiagnosticSink, rig: 
         result.plan = build_plan(method, src, lib_rig, bindings, {}, elab, [],
                                  title=f"procedures of {Path(src.name).name}")
     return result
+
+
+def _axes_used(node, out: dict[str, int] | None = None) -> dict[str, int]:
+    """Role -> number of positioner axes the statements under ``node`` name (``table.axis(inner)``
+    needs two, ``middle`` three), so that the library check binds a positioner that has them."""
+    out = {} if out is None else out
+    if isinstance(node, A.DeviceCmd) and node.axis:
+        n = 3 if node.axis == "middle" else 2 if node.axis in ("inner", "outer") else 1
+        out[node.role] = max(out.get(node.role, 1), n)
+    if isinstance(node, (list, tuple)):
+        for x in node:
+            _axes_used(x, out)
+    elif dataclasses.is_dataclass(node):
+        for f in dataclasses.fields(node):
+            v = getattr(node, f.name)
+            if isinstance(v, (list, tuple)) or dataclasses.is_dataclass(v):
+                _axes_used(v, out)
+    return out
 
 
 def _placeholder(type_name: str):

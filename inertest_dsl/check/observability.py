@@ -65,9 +65,8 @@ def analyse(A: np.ndarray, names) -> tuple[int, float, list[str]]:
     """Rank, condition number of the column-normalised matrix and unobservable names."""
     A = np.asarray(A, dtype=float)
     norms = np.linalg.norm(A, axis=0)
-    # a column of rounding (1e-17 products of "zero" nominal components) is not excited
-    zero = norms <= 1e-11 * (np.max(norms) if norms.size else 0.0)
-    An = np.where(zero, 0.0, A / np.where(zero, 1.0, norms))
+    zero = norms == 0
+    An = A / np.where(zero, 1.0, norms)
     _, s, vt = np.linalg.svd(An, full_matrices=True)
     tol = max(An.shape) * np.finfo(float).eps * (s[0] if s.size else 0.0) * 1e3
     rank = int(np.sum(s > tol))
@@ -82,9 +81,8 @@ def null_space(A: np.ndarray, names) -> list[str]:
     (pivots in catalogue order), parameter space: adding any multiple changes no prediction."""
     A = np.asarray(A, dtype=float)
     norms = np.linalg.norm(A, axis=0)
-    zero = norms <= 1e-11 * (np.max(norms) if norms.size else 0.0)
-    d = np.where(zero, 1.0, norms)
-    _, s, vt = np.linalg.svd(np.where(zero, 0.0, A / d), full_matrices=True)
+    d = np.where(norms == 0, 1.0, norms)
+    _, s, vt = np.linalg.svd(A / d, full_matrices=True)
     tol = max(A.shape) * np.finfo(float).eps * (s[0] if s.size else 0.0) * 1e3
     N = vt[int(np.sum(s > tol)):] / d  # rows: null vectors in parameter space
     if not N.size:

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 from .. import ast as A
 from .. import catalogue as C
-from ..rigfile import Device, RigFile
+from ..rigfile import Device, RigFile, Site
 from ..source import DiagnosticSink
 
 
@@ -94,20 +94,25 @@ def _synthetic_device(r: A.Role) -> Device | None:
 
 
 def synthetic_rig(roles: tuple[A.Role, ...]) -> RigFile:
-    """Without a rig file: one envelope-free device per role, so names and units still check."""
+    """Without a rig file: one envelope-free device per role, so names and units still check.
+
+    The site is a mid latitude (45 deg): schemes that need the Earth's axis out of the horizontal
+    (a polar test) then check too; a rig file gives the real one."""
     devices, bind = {}, {}
     for r in roles:
         dev = _synthetic_device(r)
         if dev is not None:
             devices[r.name] = dev
             bind[r.name] = r.name
-    return RigFile(name="(no rig file)", devices=devices, roles=bind, path="(no rig file)")
+    return RigFile(name="(no rig file)", devices=devices, roles=bind, path="(no rig file)",
+                   site=Site(latitude="45 deg"))
 
 
-def role_kind_for(param_type: str, rig: RigFile | None) -> str:
-    """The role kind to assume for a procedure parameter of ``param_type`` in a library file."""
+def role_kind_for(param_type: str, rig: RigFile | None, axes: int = 1) -> str:
+    """The role kind to assume for a procedure parameter of ``param_type`` in a library file
+    (the first rig device that takes it and has ``axes`` axes)."""
     if rig is not None:
-        for dev in rig.devices.values():
+        for dev in sorted(rig.devices.values(), key=lambda d: d.axes < axes):
             kind = C.kind(dev.kind)
             if kind is not None and (kind.role_kind if param_type == "role"
                                      else param_type in kind.param_types):
@@ -120,13 +125,16 @@ def bind_by_kind(roles: tuple[A.Role, ...], rig: RigFile) -> RigFile:
     """Bind each procedure role to the rig's first device that can fill it."""
     bind = {}
     for r in roles:
+        need = next((int(a.value.value) for a in r.args if a.name == "axes"
+                     and isinstance(a.value, A.Number)), 1)
         target = rig.roles.get(r.name)
+        if target is not None and rig.devices[target.split(".", 1)[0]].axes < need:
+            target = None  # a library procedure that drives more axes than this role's device
         if target is None:
             fits = C.devices_for_role(r.kind)
-            for tgt in rig.roles.values():
-                if rig.devices[tgt.split(".", 1)[0]].kind in fits:
-                    target = tgt
-                    break
+            cands = [t for t in rig.roles.values() if rig.devices[t.split(".", 1)[0]].kind in fits]
+            target = next((t for t in cands if rig.devices[t.split(".", 1)[0]].axes >= need),
+                          cands[0] if cands else None)
         if target is not None:
             bind[r.name] = target
     return rig.model_copy(update={"roles": bind})

@@ -35,7 +35,7 @@ from .description import read_description
 
 SRC_ROOT = Path(__file__).resolve().parent
 COMMON = SRC_ROOT / "common"
-MODELS = ("positioner", "climatic_chamber", "accel_single_axis", "imu_triads")
+MODELS = ("positioner", "climatic_chamber", "accel_single_axis", "imu_triads", "dtg")
 _GEN_VERSION = "1"  # bump when the generated header or the archive layout changes
 _CFLAGS = ["-O2", "-fPIC", "-shared", "-std=c11", "-Wall", "-Wextra", "-fno-math-errno"]
 

@@ -150,7 +150,8 @@ class FmuInstrument:
                                          "omega_b_y", "omega_b_z")
             self.set_temp = fmu.setter("T_case")
         else:
-            self._names = ["accel_x", "accel_y", "accel_z", "gyro_x", "gyro_y", "gyro_z"]
+            self._names = ["rate_x", "rate_z", "i_x", "i_z"] if model == "dtg" else \
+                ["accel_x", "accel_y", "accel_z", "gyro_x", "gyro_y", "gyro_z"]
             self.set_inputs = fmu.setter("f_x", "f_y", "f_z", "w_x", "w_y", "w_z")
             self.set_temp = fmu.setter("T")
         self.read = fmu.getter(*self._names)

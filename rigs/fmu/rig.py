@@ -31,7 +31,7 @@ __all__ = ["FmuRig", "open_rig", "load_truth", "FmuPositioner", "FmuChamber", "F
 
 COARSE_STEP = 10.0  # s, equipment FMUs during waits (positioner profiles are analytic)
 POLL_STEP = 0.1  # s, while waiting for in-position / rate-stable
-DUT_MODELS = {"accel_single_axis", "imu_triads"}
+DUT_MODELS = {"accel_single_axis", "imu_triads", "dtg"}
 
 
 def _model_name(binding: str) -> str:
@@ -122,7 +122,7 @@ class FmuRig:
         else:
             raise ConfigError(f"{self.rigfile.path}: devices.{dev_id}.fmu: unknown model "
                               f"'{model}' (models: positioner, climatic_chamber, "
-                              f"accel_single_axis, imu_triads)")
+                              f"accel_single_axis, imu_triads, dtg)")
         fmu = FmuInstance(model, start, dev_id)
         self.instances.append(fmu)
         if model == "positioner":

@@ -18,6 +18,7 @@ from inertest_dsl.source import decode_utf8, read_bounded
 
 MAX_TRUTH_BYTES = 2**20  # a truth file is a few dozen parameters; more is the wrong file
 TRIAD_KEYS = ("K_11", "B_a_1", "S_11", "B_w_1", "accel_sigma")  # an imu_triads truth
+DTG_KEYS = ("dX0", "dZ0", "S_TM_x", "tau_loop")  # a dtg truth
 
 
 def load_truth(path: str | Path, base: Path | None = None) -> dict[str, Any]:
@@ -50,6 +51,15 @@ def expected_value(truth: Mapping[str, Mapping[str, Any]], procedure: str, param
     if procedure.startswith("noise."):
         return noise_expected(truth, procedure, parameter)
     for t in truth.values():
+        if any(k in t for k in DTG_KEYS):
+            if not procedure.startswith("gyro.dtg"):
+                continue
+            m = re.fullmatch(r"bias_([xz])|g_sens_([xz])([xyz])|g2_([xz])_([xyz]{2})", parameter)
+            if not m:
+                return None
+            ch = (m.group(1) or m.group(2) or m.group(4)).upper()
+            term = "0" if m.group(1) else (m.group(3) or m.group(5))
+            return t.get(f"d{ch}{term}", 0.0)
         triad = any(k in t for k in TRIAD_KEYS)
         if triad != procedure.startswith("imu."):
             continue

@@ -48,7 +48,9 @@ def test_unbound_dut_is_not_instantiated_and_readings_do_not_change(tmp_path):
     names = seen["names"]
     assert "ak10" in names and "odg5" in names
     assert "ch1" in names and "rt1" in names  # they carry or surround the DUT, bound or not
-    assert "imu1" not in names and seen["unopened"] == {"imu1"}
+    # every DUT model the plan does not bind stays closed (the virtual rig has several)
+    assert "imu1" not in names and "imu1" in seen["unopened"] and "ak10" not in seen["unopened"]
+    assert not seen["unopened"] & names
     assert seen["truth"] == {"ak10"}
     full_rig = api.open_rig(RIG, seed=7)  # no device set: every FMU-bound device
     try:

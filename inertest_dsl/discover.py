@@ -57,7 +57,8 @@ class ProcedureInfo:
         """A minimal method body calling the procedure (roles of the assumed default kinds)."""
         from .catalogue import PARAM_TYPES
 
-        roles = [f"  {p['name']} : {PARAM_TYPES[p['type']].default_kind}" for p in self.equipment]
+        roles = [f"  {p['name']} : {PARAM_TYPES[p['type']].default_kind}"
+                 + (f"(axes: {p['axes']})" if p.get("axes", 1) > 1 else "") for p in self.equipment]
         args = ", ".join([f"{p['name']}: {p['name']}" for p in self.equipment]
                          + [f"{p['name']}: {example_value(p['type'])}" for p in self.params
                             if p["kind"] == "value" and not p["default"]])
@@ -141,9 +142,13 @@ def procedures() -> list[ProcedureInfo]:
         if not title and spec is not None:
             title = plain(spec.summary)
         params = []
+        from .check.library_file import _axes_used
+
+        used = _axes_used(p.body)
         for prm in p.params:
             kind = "equipment" if prm.type.name in PARAM_TYPES else "value"
             params.append({"name": prm.name, "type": prm.type.name, "kind": kind,
+                           "axes": used.get(prm.name, 1),
                            "default": _span_text(src, prm.default) if prm.default else None,
                            "what": PARAM_TYPES[prm.type.name].what if kind == "equipment"
                            else ""})

@@ -49,6 +49,7 @@ verify: $(STAMP)
 	INERTEST_CENTRIFUGE_MC=200 $(BIN)/python -m pytest -q -s -p no:xdist tests/verification/test_dry_run_centrifuge.py -k monte_carlo
 	INERTEST_EMC_MC=200 $(BIN)/python -m pytest -q -s -p no:xdist tests/verification/test_dry_run_emc.py -k monte_carlo
 	INERTEST_OPTICAL_MC=200 $(BIN)/python -m pytest -q -p no:xdist tests/verification/test_dry_run_optical.py -k monte_carlo -s
+	INERTEST_DTGIMU_MC=200 $(BIN)/python -m pytest -q -s -p no:xdist tests/verification/test_dry_run_imu_gdrift.py tests/verification/test_dry_run_imu_scalar.py tests/verification/test_dry_run_dtg.py -k monte_carlo
 
 clean:
 	rm -rf $(VENV) build *.egg-info

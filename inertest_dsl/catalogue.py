@@ -161,6 +161,9 @@ _IMU_FMU = FmuConvention(
 _OPTICAL_FMU = FmuConvention(
     "optical_gyro", commands=("f_x", "f_y", "f_z", "w_x", "w_y", "w_z", "T"),
     readings=("omega_out", "counts"), truth=("dtheta", "h_nom"))
+_DTG_FMU = FmuConvention(
+    "dtg", commands=("f_x", "f_y", "f_z", "w_x", "w_y", "w_z", "T"),
+    readings=("rate_x", "rate_z", "i_x", "i_z"))
 
 # ---------------------------------------------------------------- device kinds
 
@@ -293,6 +296,10 @@ KINDS: dict[str, DeviceKind] = {k.name: k for k in (
        envelope=("rate_range", "sample_rate"), fmu=_OPTICAL_FMU, dialect_class="imu"),
     _k("rlg", "channel", _CHANNEL_ROLES, role_kind=False, param_types=("channel",),
        envelope=("rate_range", "sample_rate"), fmu=_OPTICAL_FMU, dialect_class="imu"),
+    # two-axis dynamically tuned gyro in torque feedback (sensitive axes x, z; spin axis y)
+    _k("dtg", "channel", _CHANNEL_ROLES, role_kind=False, param_types=("channel",),
+       envelope=("input_range", "rate_range", "sample_rate"), fmu=_DTG_FMU,
+       dialect_class="imu"),
 )}
 
 #: device kinds in catalogue order (the rig file's ``kind`` values)

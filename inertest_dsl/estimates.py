@@ -135,6 +135,29 @@ class Param:
     dimension: str | None = None
 
 
+@dataclass(frozen=True)
+class EstimateInput:
+    """An earlier estimate an estimator takes as input (chaining: ``rates: gyr``).
+
+    Attributes
+    ----------
+    description : str
+        What the input supplies, for ``--help`` and diagnostics.
+    needs : tuple of str
+        Outputs the referenced estimate must have (checked when the method is checked).
+    required : bool
+        The estimator refuses to run without it.
+    units : mapping of str to str
+        SI unit of needed outputs whose dimension must match (``V/(rad/s)``: a gyro S, not
+        an accelerometer K of the same name).
+    """
+
+    description: str
+    needs: tuple[str, ...] = ()
+    required: bool = True
+    units: Mapping[str, str] = field(default_factory=dict)
+
+
 def _column(value: str | Column) -> Column:
     return value if isinstance(value, Column) else Column(str(value))
 
@@ -172,6 +195,9 @@ class EstimatorSpec:
         ``watch(rows, **params) -> str | None``, called after every reading of a running call:
         a reason stops the call's excitation (its remaining ``spin``, ``record``, ``wait`` ...
         steps are skipped; ``stop``, mounts, prompts and inner calls still run).
+    inputs : mapping of str to EstimateInput
+        Keyword parameters that take an earlier :class:`Estimate` (a result of the same method
+        or of a previous run's ``results.json``); a plan declares them as ``name: estimate``.
     module : str
         The module that registered it (named in plugin diagnostics).
     """
@@ -183,6 +209,7 @@ class EstimatorSpec:
     params: Mapping[str, Param] = field(default_factory=dict)
     design: Callable[..., tuple[np.ndarray, Sequence[str]]] | None = None
     kind: str = "readings"
+    inputs: Mapping[str, EstimateInput] = field(default_factory=dict)
     doc: str = ""
     module: str = ""
     watch: Callable[..., str | None] | None = None
@@ -236,6 +263,7 @@ def register_estimator(id: str, *, outputs: Mapping[str, str],
                        design: Callable[..., tuple[np.ndarray, Sequence[str]]] | None = None,
                        kind: str = "readings",
                        watch: Callable[..., str | None] | None = None,
+                       inputs: Mapping[str, EstimateInput] | None = None,
                        ) -> Callable[[Callable[..., Estimate]], Callable[..., Estimate]]:
     """Decorator: register ``func`` as the estimator ``id``.
 
@@ -255,7 +283,7 @@ def register_estimator(id: str, *, outputs: Mapping[str, str],
         _REGISTRY[id] = EstimatorSpec(id=id, func=func, outputs=dict(outputs),
                                       columns={k: _column(v) for k, v in (columns or {}).items()},
                                       params={k: _param(v) for k, v in (params or {}).items()},
-                                      design=design, kind=kind,
+                                      design=design, kind=kind, inputs=dict(inputs or {}),
                                       doc=(func.__doc__ or "").strip(), module=module,
                                       watch=watch)
         return func

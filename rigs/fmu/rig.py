@@ -34,9 +34,9 @@ __all__ = ["FmuRig", "open_rig", "load_truth", "FmuPositioner", "FmuChamber", "F
 
 COARSE_STEP = 10.0  # s, equipment FMUs during waits (positioner profiles are analytic)
 POLL_STEP = 0.1  # s, while waiting for in-position / rate-stable
-DUT_MODELS = {"accel_single_axis", "imu_triads", "rate_gyro", "floated_gyro", "optical_gyro"}
+DUT_MODELS = {"accel_single_axis", "imu_triads", "rate_gyro", "floated_gyro", "optical_gyro", "dtg"}
 CASE_T_INPUT = {"accel_single_axis": "T_case", "rate_gyro": "T_case", "imu_triads": "T",
-                "floated_gyro": "T", "optical_gyro": "T"}
+                "floated_gyro": "T", "optical_gyro": "T", "dtg": "T"}
 OPTICAL_TYPES = {"fog": 0, "rlg": 1}  # device kind -> optical_gyro gyro_type
 
 

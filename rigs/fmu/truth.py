@@ -25,6 +25,7 @@ FLOATED_NAMES = {"bias": "w0", "g_sens_O": "kO", "g_sens_I": "kI", "g_sens_S": "
                  "g2_OS": "kOS", "g2_SS": "kSS", "g2_IO": "kIO", "g2_II": "kII",
                  "g2_IS": "kIS"}
 G_N = 9.80665
+DTG_KEYS = ("dX0", "dZ0", "S_TM_x", "tau_loop")  # a dtg truth
 
 
 def load_truth(path: str | Path, base: Path | None = None) -> dict[str, Any]:
@@ -68,6 +69,15 @@ def expected_value(truth: Mapping[str, Mapping[str, Any]], procedure: str, param
             if procedure.startswith(("gyro.optical", "gyro.rlg")):
                 return optical_expected(t, parameter, T_dut)
             continue
+        if any(k in t for k in DTG_KEYS):
+            if not procedure.startswith("gyro.dtg"):
+                continue
+            m = re.fullmatch(r"bias_([xz])|g_sens_([xz])([xyz])|g2_([xz])_([xyz]{2})", parameter)
+            if not m:
+                return None
+            ch = (m.group(1) or m.group(2) or m.group(4)).upper()
+            term = "0" if m.group(1) else (m.group(3) or m.group(5))
+            return t.get(f"d{ch}{term}", 0.0)
         triad = any(k in t for k in TRIAD_KEYS)
         if triad != procedure.startswith("imu."):
             continue

@@ -22,7 +22,7 @@ def cmd_list(args) -> int:
     extra = estimators_without_plan(procs)
     stats = stats_functions()
     if args.json:
-        print(json.dumps({"procedures": [p.to_json() for p in procs], "estimators": extra,
+        print(json.dumps({"procedures": [p.to_json(procs) for p in procs], "estimators": extra,
                           "stats": stats}, indent=2))
         return EXIT_OK
     print(f"procedures ({len(procs)}; inertest describe ID for the signature and an example):")

@@ -15,7 +15,7 @@ import importlib
 import inspect
 import re
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Mapping, Sequence
 
 _TEXTBOOK = re.compile(r"textbook\s+(§\s?[0-9A-Za-z][^;)\n]*)")
 _RST = [(re.compile(r":[a-z]+:`~?([^`]+)`"), r"\1"), (re.compile(r"``([^`]+)``"), r"\1"),
@@ -53,24 +53,66 @@ class ProcedureInfo:
                  for p in self.params]
         return f"{self.id}({', '.join(parts)})"
 
-    def example(self) -> str:
-        """A minimal method body calling the procedure (roles of the assumed default kinds)."""
+    def _args(self, inputs: Mapping[str, str]) -> str:
+        return ", ".join([f"{p['name']}: {p['name']}" for p in self.equipment]
+                         + [f"{p['name']}: {inputs.get(p['name']) or example_value(p['type'])}"
+                            for p in self.params if p["kind"] == "value" and not p["default"]])
+
+    def providers(self, known: Sequence["ProcedureInfo"]) -> dict[str, "ProcedureInfo"]:
+        """For each required ``estimate`` parameter, a procedure whose outputs it needs."""
+        from .estimates import estimator
+
+        try:
+            spec = estimator(self.estimator) if self.estimator else None
+        except KeyError:
+            spec = None
+        out = {}
+        for p in self.params:
+            if p["type"] != "estimate" or p["default"] or spec is None:
+                continue
+            inp = spec.inputs.get(p["name"])
+            need = set(getattr(inp, "needs", ()) or ())
+            units = dict(getattr(inp, "units", {}) or {})
+            prov = next((q for q in known if q.id != self.id and need
+                         and need <= set(q.outputs)
+                         and all(_same_unit(q.outputs[n], u) for n, u in units.items()
+                                 if n in q.outputs)), None)
+            if prov is not None:
+                out[p["name"]] = prov
+        return out
+
+    def example(self, known: Sequence["ProcedureInfo"] | None = None) -> str:
+        """A minimal method body calling the procedure (roles of the assumed default kinds);
+        an earlier estimate it needs comes from a call of a procedure that gives it."""
         from .catalogue import PARAM_TYPES
 
-        roles = [f"  {p['name']} : {PARAM_TYPES[p['type']].default_kind}"
-                 + (f"(axes: {p['axes']})" if p.get("axes", 1) > 1 else "") for p in self.equipment]
-        args = ", ".join([f"{p['name']}: {p['name']}" for p in self.equipment]
-                         + [f"{p['name']}: {example_value(p['type'])}" for p in self.params
-                            if p["kind"] == "value" and not p["default"]])
-        return "\n".join(["rig {", *roles, "}", "", "sequence {",
+        provs = self.providers(procedures() if known is None else known)
+        roles: dict[str, str] = {}
+        for q in (*provs.values(), self):
+            for p in q.equipment:
+                roles.setdefault(p["name"], f"  {p['name']} : {PARAM_TYPES[p['type']].default_kind}"
+                                 + (f"(axes: {p['axes']})" if p.get("axes", 1) > 1 else ""))
+        calls = [f"  {name}_in = {q.id}({q._args({})})" for name, q in provs.items()]
+        args = self._args({name: f"{name}_in" for name in provs})
+        return "\n".join(["rig {", *roles.values(), "}", "", "sequence {", *calls,
                           f"  result = {self.id}({args})", "}"])
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self, known: Sequence["ProcedureInfo"] | None = None) -> dict[str, Any]:
         return {"id": self.id, "title": self.title, "textbook": self.textbook,
                 "plugin": self.plugin, "plan": f"{self.plan_file}:{self.line}",
                 "estimator": self.estimator, "signature": self.signature(),
                 "parameters": self.params, "equipment": self.equipment,
-                "outputs": self.outputs, "example": self.example(), "doc": self.doc}
+                "outputs": self.outputs, "example": self.example(known), "doc": self.doc}
+
+
+def _same_unit(a: str, b: str) -> bool:
+    from .units import UnitError, unit_info
+
+    try:
+        ia, ib = unit_info(a), unit_info(b)
+    except UnitError:
+        return a == b
+    return ia.dimension == ib.dimension and abs(ia.factor - ib.factor) <= 1e-12 * abs(ib.factor)
 
 
 _EXAMPLES = {"temperature": "70 degC", "temperature_difference": "5 K", "bool": "true",

@@ -29,7 +29,8 @@ def rot(axis: np.ndarray | tuple[float, float, float], angle: float) -> np.ndarr
 
 
 def direction(name: str, latitude: float | None = None) -> np.ndarray | None:
-    """ENU unit vector of a direction token (§5.4), or None if unknown."""
+    """ENU unit vector of a direction token (``north``, ``up``, ``polar_north`` ...; the
+    directions of grammar/README.md), or None if unknown."""
     if name in DIRECTIONS:
         return np.array(DIRECTIONS[name])
     if latitude is None:

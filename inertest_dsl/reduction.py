@@ -40,7 +40,8 @@ def reduce_record(plan: P.Plan, step: P.Record, block: SampleBlock, mount: Mount
 
 
 def mean_kinematics(plan: P.Plan, block: SampleBlock, mount: Mount | None) -> dict[str, float]:
-    """Mean f^b and ω^b over the window from the *measured* angles (regressor rule §2.3)."""
+    """Mean f^b and ω^b over the window from the *measured* angles (the regressors are
+    what the rig measured, not the commanded pose)."""
     if mount is None:
         return {}
     role, C_b_p = mount

@@ -134,7 +134,7 @@ def fourier(alpha: np.ndarray, y: np.ndarray) -> np.ndarray:
 
 def polar_closed_form(CN: np.ndarray, CS: np.ndarray, up: float, down: float, gravity: float,
                       latitude: float) -> dict[str, float]:
-    """Closed forms of the polar test for one channel (spec convention, channel-generic names
+    """Closed forms of the polar test for one channel (this module's sign convention, channel-generic names
     with j = the channel): C tables of I-N and I-S, the scheme-II drifts (Oz up / down)."""
     g, s, c = gravity, np.sin(latitude), np.cos(latitude)
     d = {"y": (CN[0] - CS[0]) / (2 * g * s), "x": (CS[1] - CN[1]) / (2 * g * c),

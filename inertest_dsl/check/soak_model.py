@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 from ..rigfile import RigFile
 
-MAX_SLOPE = 0.05 / 60.0  # K/s, the executor's soak slope limit (01-equipment §11.4)
+MAX_SLOPE = 0.05 / 60.0  # K/s: soak slope limit of the executor (docs/execution.md; 01-equipment §11.4)
 MAX_POLLS = 50_000  # per soak; beyond it the modelled polls are spaced further apart
 MAX_SUBSTEPS = 2_000  # per advance between two steps of the plan
 DUT_KINDS = frozenset({"accelerometer", "imu", "gyro", "fog", "rlg"})

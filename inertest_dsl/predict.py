@@ -286,12 +286,14 @@ def predict(plan: P.Plan, rf: RigFile, trials: int, *, seed: int = 1,
     -------
     Prediction
     """
+    from .api import plan_devices
     from .rigopen import open_rig
 
     if trials < 1:
         raise ConfigError(f"predict: --trials must be at least 1, got {trials}")
     dut = dict(dut or {"serial": "PREDICT"})
-    open_rig(rf, path, seed=seed, build=True).close()  # models built once, before the workers
+    # models built once, before the workers (the plan's devices only: a lab's rig file lists many)
+    open_rig(rf, path, seed=seed, build=True, devices=plan_devices(plan)).close()
     seeds = trial_seeds(seed, trials)
     t0 = time.perf_counter()
     if scheduler == "serial":

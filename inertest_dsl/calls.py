@@ -27,6 +27,25 @@ class Frame:
     rows: list[dict] = field(default_factory=list)
     inner: list[tuple[Any, Estimate]] = field(default_factory=list)
     t_dut: list[float] = field(default_factory=list)
+    series: list[Any] = field(default_factory=list)  # Series of the call's series records
+
+
+def _inputs(ex: Any, inputs: dict[str, dict[str, Any]]) -> dict[str, Estimate]:
+    """The :class:`Estimate` of each estimate input: an earlier result of this run, or the
+    previous run's estimate the check embedded in the plan."""
+    from .documents import EstimateDoc, estimate_from_doc
+
+    out: dict[str, Estimate] = {}
+    for name, ref in inputs.items():
+        if "result" in ref:
+            est = ex.estimates.get(ref["result"])
+            if not isinstance(est, Estimate):
+                raise ProcedureError(f"input '{name}': result '{ref['result']}' is missing (its "
+                                     "estimator failed or did not run)")
+            out[name] = est
+        else:
+            out[name] = estimate_from_doc(EstimateDoc.model_validate(ref["estimate"]))
+    return out
 
 
 def _kwargs(plan: P.Plan, spec: Any, params: dict) -> dict:
@@ -34,6 +53,31 @@ def _kwargs(plan: P.Plan, spec: Any, params: dict) -> dict:
     pool = {**params, "gravity": site.get("gravity"), "gravity_u": site.get("gravity_u"),
             "latitude": site.get("latitude")}
     return {k: v for k, v in pool.items() if k in spec.params and v is not None}
+
+
+#: step ops a stopped call skips (what excites or measures); stop, mount, prompt and inner calls
+#: still run, so the call ends with the rig at rest and its closing steps done
+STOPPED_SKIPS = frozenset({"spin", "rate", "move", "record", "wait", "wait_until", "excite",
+                           "temperature", "soak"})
+
+
+def watch_reading(ex: Any) -> None:
+    """After a reading: ask the innermost call's estimator watch; a reason stops the call."""
+    if not ex.frames:
+        return
+    frame = ex.frames[-1]
+    b = frame.step
+    if not b.estimator or b.id in ex.stopped_calls:
+        return
+    try:
+        spec = estimator(b.estimator)
+    except Exception:  # noqa: BLE001 - end_call reports a missing estimator
+        return
+    if spec.watch is None:
+        return
+    reason = spec.watch(frame.rows, **_kwargs(ex.plan, spec, b.params))
+    if reason:
+        ex.stop_call(b, reason)
 
 
 @register_handler(P.BeginCall, replay=lambda ex, s: begin_call(ex, s))
@@ -49,8 +93,14 @@ def end_call(ex: Any, s: P.EndCall) -> None:
         return
     try:
         spec = estimator(b.estimator)
-        data = frame.inner if spec.kind == "derived" else frame.rows
-        est = spec.func(data, **_kwargs(ex.plan, spec, b.params))
+        data = {"derived": frame.inner, "series": frame.series}.get(spec.kind, frame.rows)
+        kw = _kwargs(ex.plan, spec, b.params)
+        if "inner" in spec.params and spec.kind == "readings":
+            kw["inner"] = list(frame.inner)  # the results of its inner calls, in order
+        if "stopped" in spec.params:
+            kw["stopped"] = ex.stopped_calls.get(b.id, "")
+        kw.update(_inputs(ex, b.inputs))
+        est = spec.func(data, **kw)
         if frame.t_dut:
             est = dataclasses.replace(est, extra={**dict(est.extra),
                                                   "T_dut": float(np.mean(frame.t_dut))})

@@ -48,6 +48,7 @@ VERBS: dict[str, Verb] = {v.name: v for v in (
     _verb("move", ("angle", "angle", "the angle"), ("rate", "angular_rate", "the rate")),
     _verb("rate", ("rate", "angular_rate", "the rate"), ("duration", "time", "the duration")),
     _verb("stop"),
+    _verb("servo", ("source", "string", "the servo source")),
     # the spin level is a rate or a centripetal acceleration: its builder decides
     _verb("spin", ("level", "rate_or_acceleration", "the level"),
           ("duration", "time", "the duration")),
@@ -64,6 +65,7 @@ VERBS: dict[str, Verb] = {v.name: v for v in (
     _verb("off"),
     _verb("field", ("field", "magnetic_field", "the field"), ("axis", "body_axis", "the axis")),
     _verb("level", ("level", "sound_level", "the level"), ("duration", "time", "the duration")),
+    _verb("voltage", ("voltage", "voltage", "the voltage"), ("duration", "time", "the duration")),
     _verb("temperature", ("setpoint", "temperature", "the setpoint"),
           ("ramp", "temperature_rate", "the ramp")),
     _verb("soak", ("within", "temperature", "the tolerance"), ("over", "time", "the window"),
@@ -101,6 +103,8 @@ ENVELOPE_KEYS: dict[str, EnvelopeKey] = {k.name: k for k in (
     EnvelopeKey("sample_rate", "frequency", "max"),
     EnvelopeKey("input_range", "acceleration", "max"),
     EnvelopeKey("rate_range", "angular_rate", "max"),
+    EnvelopeKey("voltage", "voltage", "range"),
+    EnvelopeKey("current", "current", "max"),
 )}
 
 # ---------------------------------------------------------------- FMU conventions
@@ -133,9 +137,35 @@ _ACCEL_FMU = FmuConvention(
     "accel_single_axis", commands=("f_ref_b_x", "f_ref_b_y", "f_ref_b_z", "omega_b_x",
                                    "omega_b_y", "omega_b_z", "T_case"),
     readings=("u", "T_sensor"))
+_GYRO_FMU = FmuConvention(
+    "rate_gyro", commands=("omega_b_x", "omega_b_y", "omega_b_z", "f_b_x", "f_b_y", "f_b_z",
+                           "T_case", "power_on", "run_index"),
+    readings=("u", "T_sensor"), status=("saturated",))
+_FLOATED_GYRO_FMU = FmuConvention(
+    "floated_gyro", commands=("f_x", "f_y", "f_z", "w_x", "w_y", "w_z", "T", "mode", "i_cmd"),
+    readings=("i_tm", "omega_ind", "u_po"), truth=("omega_float", "beta"))
+_CENTRIFUGE_FMU = FmuConvention(
+    "centrifuge", commands=("cmd_mode", "cmd_rate", "cmd_rate_dot", "cmd_stage_mode"),
+    readings=("meas_rate",),
+    truth=("true_rate", "true_rate_dot", "true_angle", "true_radius", "stage_rate",
+           "stage_angle"),
+    status=("sts_at_speed", "sts_stopped"))
+_HELMHOLTZ_FMU = FmuConvention(
+    "helmholtz", commands=("cmd_I_{k}",), readings=("meas_I_{k}",), truth=("true_I_{k}",
+                                                                            "true_B_{k}"),
+    status=("sts_field_settled",))
+_SUPPLY_FMU = FmuConvention(
+    "power_supply", commands=("cmd_V", "cmd_on"), readings=("meas_V", "meas_I"),
+    truth=("true_V",), status=("sts_settled",))
 _IMU_FMU = FmuConvention(
     "imu_triads", commands=("f_x", "f_y", "f_z", "w_x", "w_y", "w_z", "T"),
     readings=("accel_x", "accel_y", "accel_z", "gyro_x", "gyro_y", "gyro_z"))
+_OPTICAL_FMU = FmuConvention(
+    "optical_gyro", commands=("f_x", "f_y", "f_z", "w_x", "w_y", "w_z", "T"),
+    readings=("omega_out", "counts"), truth=("dtheta", "h_nom"))
+_DTG_FMU = FmuConvention(
+    "dtg", commands=("f_x", "f_y", "f_z", "w_x", "w_y", "w_z", "T"),
+    readings=("rate_x", "rate_z", "i_x", "i_z"))
 
 # ---------------------------------------------------------------- device kinds
 
@@ -206,7 +236,7 @@ class DeviceKind:
 
 _POS_ENV = ("angle", "rate", "accel", "angle_accuracy")
 _SHAKE_ENV = ("frequency", "acceleration", "force", "displacement", "velocity", "moving_mass")
-_TABLE_VERBS = ("move", "rate", "stop")
+_TABLE_VERBS = ("move", "rate", "stop", "servo")
 _TABLE_PARAMS = ("rotary_axis", "positioner", "rate_axis")
 _EXCITE = ("sine", "sweep", "random", "shock", "off")
 _CHANNEL_ROLES = frozenset({"voltmeter", "daq", "channel", "imu"})
@@ -217,9 +247,9 @@ def _k(name: str, family: Family, serves=(), **kw) -> DeviceKind:
                       else frozenset(serves), **kw)
 
 
-def _table(name: str, serves: set[str]) -> DeviceKind:
+def _table(name: str, serves: set[str], params: tuple[str, ...] = ()) -> DeviceKind:
     """A rotary/rate table: every table kind has the same verbs, envelope and FMU model."""
-    return _k(name, "positioner", serves, verbs=_TABLE_VERBS, param_types=_TABLE_PARAMS,
+    return _k(name, "positioner", serves, verbs=_TABLE_VERBS, param_types=_TABLE_PARAMS + params,
               envelope=_POS_ENV, fmu=_POSITIONER_FMU, dialect_class="rate_table")
 
 
@@ -229,25 +259,27 @@ KINDS: dict[str, DeviceKind] = {k.name: k for k in (
        dialect_class="rate_table"),
     _table("rotary_table", {"dividing_head", "table_1axis", "rate_table"}),
     _table("table_1axis", {"rotary_table", "dividing_head", "rate_table"}),
-    _table("table_2axis", {"rotary_table", "rate_table"}),
-    _table("table_3axis", {"rotary_table", "rate_table", "table_2axis"}),
+    _table("table_2axis", {"rotary_table", "rate_table"}, ("servo_table", "two_axis_table")),
+    _table("table_3axis", {"rotary_table", "rate_table", "table_2axis"},
+           ("servo_table", "two_axis_table")),
     _table("rate_table", {"rotary_table", "table_1axis"}),
     _k("centrifuge", "centrifuge", verbs=("spin", "stop"), param_types=("centrifuge",),
-       envelope=("rate", "acceleration", "radius")),
+       envelope=("rate", "acceleration", "radius", "accel"), fmu=_CENTRIFUGE_FMU),
     _k("shaker", "exciter", verbs=_EXCITE, param_types=("shaker",), envelope=_SHAKE_ENV),
     _k("vibro_centrifuge", "exciter", {"centrifuge", "shaker"}, verbs=("spin",) + _EXCITE,
        param_types=("shaker",), envelope=("rate", "radius") + _SHAKE_ENV),
     _k("shock_machine", "exciter", {"shaker"}, verbs=_EXCITE, param_types=("shaker",),
        envelope=("acceleration",)),
     _k("helmholtz", "exciter", verbs=("field", "off"), param_types=("coils",),
-       envelope=("field",)),
+       envelope=("field", "current"), fmu=_HELMHOLTZ_FMU),
     _k("rocking_stand", "stand", envelope=("angle", "rate")),
     _k("acoustic", "exciter", verbs=("level", "off"), param_types=("acoustic",),
        envelope=("level", "frequency")),
     _k("climatic_chamber", "chamber", verbs=("temperature", "soak"), param_types=("chamber",),
        envelope=("temperature", "ramp", "stability"), fmu=_CHAMBER_FMU,
        dialect_class="chamber"),
-    _k("power_supply", "supply"),
+    _k("power_supply", "supply", verbs=("voltage", "off"), param_types=("supply",),
+       envelope=("voltage", "current"), fmu=_SUPPLY_FMU),
     _k("daq", "channel", _CHANNEL_ROLES, param_types=("channel",), envelope=("sample_rate",),
        aliases=("channel",), dialect_class="dmm"),
     _k("voltmeter", "channel", _CHANNEL_ROLES, param_types=("channel",),
@@ -258,7 +290,18 @@ KINDS: dict[str, DeviceKind] = {k.name: k for k in (
     _k("imu", "channel", _CHANNEL_ROLES, param_types=("channel",),
        envelope=("input_range", "rate_range", "sample_rate"), fmu=_IMU_FMU, dialect_class="imu"),
     _k("gyro", "channel", _CHANNEL_ROLES, role_kind=False, param_types=("channel",),
-       envelope=("rate_range", "sample_rate"), dialect_class="imu"),
+       envelope=("rate_range", "sample_rate"), fmu=_GYRO_FMU, dialect_class="imu"),
+    _k("floated_gyro", "channel", _CHANNEL_ROLES, role_kind=False, param_types=("channel",),
+       envelope=("rate_range", "sample_rate"), fmu=_FLOATED_GYRO_FMU),
+    # optical gyros: one FMU model, gyro_type 0 (fibre-optic) or 1 (ring laser) by the kind
+    _k("fog", "channel", _CHANNEL_ROLES, role_kind=False, param_types=("channel",),
+       envelope=("rate_range", "sample_rate"), fmu=_OPTICAL_FMU, dialect_class="imu"),
+    _k("rlg", "channel", _CHANNEL_ROLES, role_kind=False, param_types=("channel",),
+       envelope=("rate_range", "sample_rate"), fmu=_OPTICAL_FMU, dialect_class="imu"),
+    # two-axis dynamically tuned gyro in torque feedback (sensitive axes x, z; spin axis y)
+    _k("dtg", "channel", _CHANNEL_ROLES, role_kind=False, param_types=("channel",),
+       envelope=("input_range", "rate_range", "sample_rate"), fmu=_DTG_FMU,
+       dialect_class="imu"),
 )}
 
 #: device kinds in catalogue order (the rig file's ``kind`` values)
@@ -287,12 +330,16 @@ PARAM_TYPES: dict[str, ParamType] = {p.name: p for p in (
     ParamType("rotary_axis", "dividing_head", "a positioner axis that turns to angles"),
     ParamType("rate_axis", "rate_table", "a positioner axis that turns at rates"),
     ParamType("positioner", "rotary_table", "any positioner"),
+    ParamType("two_axis_table", "table_2axis", "a two- or three-axis table"),
+    ParamType("servo_table", "table_2axis", "a table with an axis in servo mode and an angle "
+                                            "reader (servo-mode gyro schemes)"),
     ParamType("channel", "daq", "a measurement channel"),
     ParamType("chamber", "climatic_chamber", "a climatic chamber"),
     ParamType("centrifuge", "centrifuge", "a centrifuge"),
     ParamType("shaker", "shaker", "a shaker or shock machine"),
     ParamType("coils", "helmholtz", "a Helmholtz coil set"),
     ParamType("acoustic", "acoustic", "an acoustic source"),
+    ParamType("supply", "power_supply", "a programmable power supply of the DUT"),
     ParamType("role", "acoustic", "a role of any kind"),
 )}
 

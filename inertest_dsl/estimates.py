@@ -105,8 +105,9 @@ class Column:
         What the column holds, for ``inertest estimate ID --help``.
     dimension : str or None
         Physical dimension of a numeric column (``angle``, ``acceleration``, ``voltage``,
-        ``dimensionless``; ``channel`` = the DUT's output unit, see the ``unit`` parameter);
-        None for a text column (``mounting``, ``axis``).
+        ``dimensionless``; ``channel`` = the DUT's output unit, see the ``unit`` parameter;
+        ``any`` = a number in any unit, converted to SI); None for a text column
+        (``mounting``, ``axis``).
     required : bool
         The estimator cannot run without it (alternatives are named in the description).
     """
@@ -134,6 +135,29 @@ class Param:
     dimension: str | None = None
 
 
+@dataclass(frozen=True)
+class EstimateInput:
+    """An earlier estimate an estimator takes as input (chaining: ``rates: gyr``).
+
+    Attributes
+    ----------
+    description : str
+        What the input supplies, for ``--help`` and diagnostics.
+    needs : tuple of str
+        Outputs the referenced estimate must have (checked when the method is checked).
+    required : bool
+        The estimator refuses to run without it.
+    units : mapping of str to str
+        SI unit of needed outputs whose dimension must match (``V/(rad/s)``: a gyro S, not
+        an accelerometer K of the same name).
+    """
+
+    description: str
+    needs: tuple[str, ...] = ()
+    required: bool = True
+    units: Mapping[str, str] = field(default_factory=dict)
+
+
 def _column(value: str | Column) -> Column:
     return value if isinstance(value, Column) else Column(str(value))
 
@@ -152,7 +176,8 @@ class EstimatorSpec:
         The procedure id (``accel.tumble_2pos``).
     func : callable
         ``func(rows, **params) -> Estimate``; for derived estimators (``thermal.*``) the first
-        argument is a sequence of ``(index, Estimate)`` pairs (index: e.g. temperature K).
+        argument is a sequence of ``(index, Estimate)`` pairs (index: e.g. temperature K), for
+        series estimators (``stats.allan_variance``) a list of :class:`Series`.
     outputs : mapping of str to str
         Output name -> SI unit string; cross-checked against each plan's ``outputs`` block.
     columns : mapping of str to Column
@@ -164,7 +189,15 @@ class EstimatorSpec:
     design : callable or None
         ``design(rows, **params) -> (A, names)`` for the nominal plan (observability check).
     kind : str
-        ``readings`` (rows of readings) or ``derived`` (earlier estimates).
+        ``readings`` (rows of readings), ``derived`` (earlier estimates) or ``series`` (the raw
+        samples of the call's ``record ... as series`` steps, a list of :class:`Series`).
+    watch : callable or None
+        ``watch(rows, **params) -> str | None``, called after every reading of a running call:
+        a reason stops the call's excitation (its remaining ``spin``, ``record``, ``wait`` ...
+        steps are skipped; ``stop``, mounts, prompts and inner calls still run).
+    inputs : mapping of str to EstimateInput
+        Keyword parameters that take an earlier :class:`Estimate` (a result of the same method
+        or of a previous run's ``results.json``); a plan declares them as ``name: estimate``.
     module : str
         The module that registered it (named in plugin diagnostics).
     """
@@ -176,8 +209,10 @@ class EstimatorSpec:
     params: Mapping[str, Param] = field(default_factory=dict)
     design: Callable[..., tuple[np.ndarray, Sequence[str]]] | None = None
     kind: str = "readings"
+    inputs: Mapping[str, EstimateInput] = field(default_factory=dict)
     doc: str = ""
     module: str = ""
+    watch: Callable[..., str | None] | None = None
 
     @property
     def summary(self) -> str:
@@ -190,6 +225,35 @@ class EstimatorSpec:
         return first if len(first) <= 100 else first[:first.rfind(" ", 0, 97)] + " …"
 
 
+KINDS = ("readings", "derived", "series")
+
+
+@dataclass(frozen=True)
+class Series:
+    """One uniformly sampled record handed to a ``series`` estimator (Allan variance, PSD).
+
+    Attributes
+    ----------
+    t : ndarray
+        Sample times, s.
+    channels : mapping of str to ndarray
+        Samples per channel, in the channel's native unit (``unit``).
+    unit : str
+        The channels' unit (``V``, or ``m/s^2`` for a CSV column given in SI).
+    source : str
+        Where the samples came from (``raw.h5 record 3``, ``noise.csv``), for diagnostics.
+    tags, context : mapping
+        The record step's tags (SI) and its context arrays (``T_dut`` K ...), when known.
+    """
+
+    t: np.ndarray
+    channels: Mapping[str, np.ndarray]
+    unit: str = "V"
+    source: str = ""
+    tags: Mapping[str, Any] = field(default_factory=dict)
+    context: Mapping[str, np.ndarray] = field(default_factory=dict)
+
+
 _REGISTRY: dict[str, EstimatorSpec] = {}
 
 
@@ -197,14 +261,18 @@ def register_estimator(id: str, *, outputs: Mapping[str, str],
                        columns: Mapping[str, str | Column] | None = None,
                        params: Mapping[str, str | Param] | None = None,
                        design: Callable[..., tuple[np.ndarray, Sequence[str]]] | None = None,
-                       kind: str = "readings") -> Callable[[Callable[..., Estimate]], Callable[..., Estimate]]:
+                       kind: str = "readings",
+                       watch: Callable[..., str | None] | None = None,
+                       inputs: Mapping[str, EstimateInput] | None = None,
+                       ) -> Callable[[Callable[..., Estimate]], Callable[..., Estimate]]:
     """Decorator: register ``func`` as the estimator ``id``.
 
     Plugins call it when their module is imported (see :mod:`inertest_dsl.plugins`). Registering
     an id that another module registered raises :class:`ConfigError`.
     """
-    if kind not in ("readings", "derived"):
-        raise ValueError(f"estimator {id}: kind must be 'readings' or 'derived', not {kind!r}")
+    if kind not in KINDS:
+        raise ValueError(f"estimator {id}: kind must be 'readings', 'derived' or 'series', not "
+                         f"{kind!r}")
 
     def deco(func: Callable[..., Estimate]) -> Callable[..., Estimate]:
         module = getattr(func, "__module__", "") or ""
@@ -215,8 +283,9 @@ def register_estimator(id: str, *, outputs: Mapping[str, str],
         _REGISTRY[id] = EstimatorSpec(id=id, func=func, outputs=dict(outputs),
                                       columns={k: _column(v) for k, v in (columns or {}).items()},
                                       params={k: _param(v) for k, v in (params or {}).items()},
-                                      design=design, kind=kind,
-                                      doc=(func.__doc__ or "").strip(), module=module)
+                                      design=design, kind=kind, inputs=dict(inputs or {}),
+                                      doc=(func.__doc__ or "").strip(), module=module,
+                                      watch=watch)
         return func
 
     return deco

@@ -28,7 +28,7 @@ from . import calls as _calls  # noqa: F401 - registers the call handlers
 from . import documents as D
 from . import handlers as _handlers  # noqa: F401 - registers the device handlers
 from . import plan as P
-from .calls import Frame
+from .calls import STOPPED_SKIPS, Frame
 from .dispatch import handler_for, replay_for
 from .errors import ConfigError, InertestError
 from .estimates import Estimate
@@ -83,7 +83,10 @@ class Executor:
     dut, seed, operator_name :
         Recorded in the ``RunStart``.
     keep_raw : bool
-        Keep the raw sample blocks in the ``Reading`` documents (in memory).
+        Keep the raw sample blocks in the ``Reading`` documents (for the subscribers).
+    raw_in_memory : bool
+        Keep them also in the :class:`RunResult` (False when a run folder writes them to
+        ``raw.h5``: then memory does not grow with the samples of a run).
     progress : callable, optional
         ``progress(n, total, step, executor)`` before each step.
     resume : ResumeLog, optional
@@ -98,14 +101,14 @@ class Executor:
                  operator_name: str | None = None, keep_raw: bool = True,
                  progress: Progress | None = None, resume: D.ResumeLog | None = None,
                  simulated: bool | None = None,
-                 callbacks: Iterable[D.Subscriber] = ()) -> None:
+                 callbacks: Iterable[D.Subscriber] = (), raw_in_memory: bool = True) -> None:
         self.plan, self.rig = plan, rig
         self.operator = operator or Operator()
         self.keep_raw, self.progress, self.resume = keep_raw, progress, resume
         self.run_id = run_id or (resume.run_id if resume is not None else new_run_id())
         self.dut, self.seed, self.operator_name = dict(dut or {}), seed, operator_name
         self._simulated = simulated
-        self.result = RunResult(plan)
+        self.result = RunResult(plan, keep_blocks=raw_in_memory)
         self.subscribers: list[D.Subscriber] = [self.result, *subscribers, *callbacks]
         self.frames: list[Frame] = []
         self.pause_requested = False
@@ -116,6 +119,7 @@ class Executor:
         self.conditions: dict[str, dict] = {}
         self.estimates: dict[str, Any] = {}
         self.estimate_log: list[tuple[str, Any, Estimate]] = []
+        self.stopped_calls: dict[int, str] = {}  # call id -> why its estimator's watch stopped it
         self.replaying = False
         self.t_offset = float(resume.t_virtual) if resume is not None else 0.0
         self._faults: list[str] = []  # estimator and subscriber failures of a run that goes on
@@ -193,6 +197,20 @@ class Executor:
         self.emit(D.Reading(run_id=self.run_id, n=self._n, call=step.call, row=row,
                             block=block if self.keep_raw else None))
 
+    def raw_streams(self, call: int | None = None) -> list[Any]:
+        """Raw-sample sinks of the record step about to run (``open_raw_stream`` of the
+        subscribers that write raw files; none without ``keep_raw``)."""
+        if not self.keep_raw:
+            return []
+        out = []
+        for sub in self.subscribers:
+            opener = getattr(sub, "open_raw_stream", None)
+            if opener is not None:
+                sink = opener(self.run_id, self._n, call)
+                if sink is not None:
+                    out.append(sink)
+        return out
+
     def replayed_row(self, step: P.Record) -> dict[str, Any]:
         """The row a finished record step took, from the resume log."""
         row = self.resume.readings.get(self._n) if self.resume is not None else None
@@ -200,6 +218,13 @@ class Executor:
             raise ConfigError(f"resume: the journal has no reading for step {self._n} "
                               f"(record '{step.label}' at {step.where.file}:{step.where.line})")
         return dict(row)
+
+    def stop_call(self, begin: P.BeginCall, reason: str) -> None:
+        """A call's watch found what ends its excitation (first anomaly of an over-range
+        test): its remaining exciting and measuring steps are skipped, the rest still runs."""
+        self.stopped_calls[begin.id] = reason
+        self.conditions.setdefault("stopped_calls", {})[str(begin.id)] = {
+            "procedure": begin.procedure, "reason": reason, "t": self.now()}
 
     def bind(self, target: str | None, index: Any, est: Estimate) -> None:
         if target is None:
@@ -330,6 +355,8 @@ class Executor:
                     from .errors import RunAborted
 
                     raise RunAborted(f"operator aborted the run before {where}")
+            if step.call in self.stopped_calls and step.op in STOPPED_SKIPS:
+                continue  # its call was stopped by its watch: skip what excites or measures
             if self.progress:
                 self.progress(self._n, self._total, step, self)
             self._step(self._n, step.op, step, self._handler(step))

@@ -15,11 +15,15 @@ from typing import Any
 import numpy as np
 
 from . import plan as P
+from .calls import watch_reading
 from .dispatch import register_handler
 from .errors import RigError, RunAborted
-from .reduction import reduce_record
-from .rig import (Acquirer, Exciter, RateAxis, RotaryAxis, SampleBlock, ThermalChamber,
-                  predicate, require)
+from .estimates import Series
+from .reduction import STREAM_SAMPLES, StreamReducer, crossing_row, reduce_record
+from .rig import (Acquirer, BlockAcquirer, CrossingReader, Exciter, RateAxis, RotaryAxis,
+                  SampleBlock, ServoAxis, ThermalChamber, predicate, require)
+
+CROSSING_POLL = 3600.0  # s of rig time between reads of the crossing log
 
 
 # ------------------------------------------------------------------ positioners
@@ -173,15 +177,46 @@ def mount(ex: Any, s: P.Mount) -> None:
 
 
 # ------------------------------------------------------------------ records
-def _add_row(ex: Any, s: P.Record, row: dict[str, Any]) -> None:
+def _add_row(ex: Any, s: P.Record, row: dict[str, Any], block: Any = None) -> None:
     if ex.frames and not s.series:
         ex.frames[-1].rows.append(row)
+        if "T_dut" in row:
+            ex.frames[-1].t_dut.append(row["T_dut"])
+    elif ex.frames and block is not None:  # a series record: the samples for a series estimator
+        ex.frames[-1].series.append(Series(
+            t=np.asarray(block.t, float), channels=dict(block.channels),
+            source=f"record step {ex._n} ({s.label})", tags=dict(s.tags),
+            context=dict(block.context)))
         if "T_dut" in row:
             ex.frames[-1].t_dut.append(row["T_dut"])
 
 
 def _replay_record(ex: Any, s: P.Record) -> None:
     _add_row(ex, s, ex.replayed_row(s))
+
+
+def _record_streamed(ex: Any, s: P.Record, dev: Any, chans: list[str]) -> None:
+    """A long record: averaged block by block and its raw samples written as they come (the
+    run folder's raw file of this step), so that memory does not grow with its length."""
+    red = StreamReducer(ex.plan, s, ex.mount, dev.samples(s.seconds, s.interval))
+    sinks = ex.raw_streams(s.call)
+    try:
+        for block in dev.acquire_blocks(s.seconds, s.interval, chans):
+            if ex.t_offset:
+                block = SampleBlock(np.asarray(block.t) + ex.t_offset, block.channels,
+                                    block.context)
+            red.add(block)
+            for sink in sinks:
+                sink.append(block)
+        row = red.row(ex.now())
+    except BaseException:
+        for sink in sinks:
+            sink.discard()
+        raise
+    for sink in sinks:
+        sink.finish(row)
+    _add_row(ex, s, row)
+    ex.reading(s, row, None)
 
 
 @register_handler(P.Record, replay=_replay_record)
@@ -192,9 +227,63 @@ def record(ex: Any, s: P.Record) -> None:
         chans = [c for c in chans if c == s.channel or c.startswith(s.channel + "_")]
         if not chans:
             raise RigError(f"role '{s.role}' has no channel '{s.channel}'", command="record")
+    # a series record hands its samples to a series estimator: it is never streamed
+    if not s.series and isinstance(dev, BlockAcquirer) \
+            and dev.samples(s.seconds, s.interval) > STREAM_SAMPLES:
+        _record_streamed(ex, s, dev, chans)
+        watch_reading(ex)
+        return
     block = dev.acquire(s.seconds, s.interval, chans)
     if ex.t_offset:  # a resumed run: samples on the run's time line
         block = SampleBlock(np.asarray(block.t) + ex.t_offset, block.channels, block.context)
     row = reduce_record(ex.plan, s, block, ex.mount, ex.now())
-    _add_row(ex, s, row)
+    _add_row(ex, s, row, block)
     ex.reading(s, row, block)
+    if not s.series:
+        watch_reading(ex)
+
+
+# ------------------------------------------------------------------ servo mode, crossings
+def _track_servo(ex: Any, s: P.ServoAxis) -> None:
+    ex.state.set(("servo", s.role, s.axis), s)
+
+
+@register_handler(P.ServoAxis, replay=_track_servo)
+def servo(ex: Any, s: P.ServoAxis) -> None:
+    dev = require(ex.rig.device(s.role), ServoAxis, s.role, "servo")
+    dev.servo_from(ex.rig.device(s.source), axis=s.axis, lock_window=s.lock_window)
+    _track_servo(ex, s)
+
+
+def _replay_crossings(ex: Any, s: P.RecordCrossings) -> None:
+    row = ex.replayed_row(s)
+    if ex.frames:
+        ex.frames[-1].rows.append(row)
+
+
+@register_handler(P.RecordCrossings, replay=_replay_crossings)
+def crossings(ex: Any, s: P.RecordCrossings) -> None:
+    """Arm the angle reader, wait for the crossings of ``s.angle``, one row of their times."""
+    dev = require(ex.rig.device(s.role), CrossingReader, s.role, "record crossings")
+    clock = ex.rig.clock
+    need = int(round(s.angle / s.step)) + 1
+    dev.crossing_events(s.step, 0.0, axis=s.axis)
+    t0 = clock.now()
+    events: list = []
+    try:
+        while len(events) < need:
+            if clock.now() - t0 > s.timeout:
+                raise RunAborted(f"record crossings of {s.role}: {len(events)} of {need} "
+                                 f"crossings after {s.timeout:g} s (timeout)")
+            rate = abs(float(s.nominal.get("rate", 0.0)))
+            left = (need - len(events)) * s.step / rate if rate > 0 else CROSSING_POLL
+            clock.wait(min(CROSSING_POLL, max(left, 60.0),
+                           max(s.timeout - (clock.now() - t0), 1.0)))
+            events.extend(dev.read_crossings(s.axis))
+    finally:
+        dev.crossing_events(s.step, 0.0, axis=s.axis, enable=False)
+    events = events[:need]
+    row = crossing_row(ex, s, events, dev)
+    if ex.frames:
+        ex.frames[-1].rows.append(row)
+    ex.reading(s, row, None)

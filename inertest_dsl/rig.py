@@ -16,7 +16,7 @@ when the bound device does not have it.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Callable, Mapping, Protocol, Sequence, TypeVar, runtime_checkable
+from typing import Any, Callable, Iterator, Mapping, Protocol, Sequence, TypeVar, runtime_checkable
 
 import numpy as np
 
@@ -59,6 +59,28 @@ class RateAxis(Protocol):
 
     def stop(self, axis: int | None = None) -> None:
         """Decelerate axis ``axis`` (every axis when ``None``) to rest."""
+
+
+@runtime_checkable
+class ServoAxis(Protocol):
+    """A table axis that runs in servo (gyrostabilizer) mode, slaved to a gyro pickoff."""
+
+    def servo_from(self, source: Any, axis: int = 0, lock_window: float = 60.0) -> None:
+        """Drive ``axis`` from the pickoff of ``source`` (the device of a channel role); returns
+        when locked. Any other motion command on the axis, ``stop`` or the safe state leaves
+        servo mode."""
+
+
+@runtime_checkable
+class CrossingReader(Protocol):
+    """An axis angle reader that timestamps crossings of equally spaced marks."""
+
+    def crossing_events(self, step: float, start: float = 0.0, axis: int = 0,
+                        enable: bool = True) -> None:
+        """Arm (``enable``) or disarm the reader of ``axis`` at marks ``start + k * step`` rad."""
+
+    def read_crossings(self, axis: int = 0) -> list[tuple[int, float, float, int]]:
+        """Crossings since the last call, in time order: (k, mark angle rad, t s, direction)."""
 
 
 @runtime_checkable
@@ -131,6 +153,21 @@ class Acquirer(Protocol):
     def acquire(self, duration: float, interval: float | None = None,
                 channels: Sequence[str] | None = None) -> SampleBlock:
         """Record for ``duration`` s at ``interval`` s (default: the native sample rate)."""
+
+
+@runtime_checkable
+class BlockAcquirer(Protocol):
+    """Optional: an acquirer that delivers one record window as consecutive sample blocks, so
+    that a record of any length is averaged and written to ``raw.h5`` as it comes, in constant
+    memory. The blocks together are exactly the samples ``acquire`` would return."""
+
+    def samples(self, duration: float, interval: float | None = None) -> int:
+        """How many samples a window of ``duration`` s takes."""
+
+    def acquire_blocks(self, duration: float, interval: float | None = None,
+                       channels: Sequence[str] | None = None,
+                       block_samples: int = 65536) -> Iterator[SampleBlock]:
+        """The window in blocks of about ``block_samples`` samples."""
 
 
 # ---------------------------------------------------------------------------- the rig

@@ -21,6 +21,7 @@ from .. import kinematics as K
 from .. import plan as P
 from ..units import dims_of_dimension, temperature_difference
 from . import envelope as E
+from . import servo as S
 from . import timing as T
 from .values import Q, RoleRef
 
@@ -78,7 +79,8 @@ def build_spin(elab, scope, s, role, vals, axis, spans) -> None:
     level = vals["level"]
     b = elab.bindings.get(role.role)
     env = b.device.envelope if b else {}
-    unbound = b is None or b.placeholder  # E230/E231 said so: no radius to ask for
+    # E230/E231 said so, or a check without a rig file: no radius to ask for
+    unbound = b is None or b.placeholder or elab.rig.path == "(no rig file)"
     if not isinstance(level, Q):
         scope.sink.error("E201", "'spin' needs a rate (rpm, deg/s) or an acceleration (g)",
                          s.span)
@@ -142,6 +144,7 @@ COMMANDS: dict[str, Command] = {c.verb: c for c in (
     Command("move", P.MoveAxis, build_move, E.move, T.move),
     Command("rate", P.SetRate, build_rate, E.rate, T.rate),
     Command("stop", P.StopAxis, build_stop, None, T.stop),
+    Command("servo", P.ServoAxis, S.build_servo, S.servo_envelope, S.servo_timing),
     Command("spin", P.Spin, build_spin, E.spin, T.spin),
     Command("sine", P.Excite, build_excite, E.excite, T.hold),
     Command("sweep", P.Excite, build_excite, E.excite, T.hold),
@@ -150,6 +153,7 @@ COMMANDS: dict[str, Command] = {c.verb: c for c in (
     Command("off", P.Excite, build_excite, E.excite, T.hold),
     Command("field", P.Excite, build_excite, E.excite, T.hold),
     Command("level", P.Excite, build_excite, E.excite, T.hold),
+    Command("voltage", P.Excite, build_excite, E.excite, T.hold),
     Command("temperature", P.SetTemperature, build_temperature, E.temperature, T.temperature),
     Command("soak", P.SoakUntilStable, build_soak, None, T.soak),
 )}
@@ -187,6 +191,7 @@ STEP_RULES: dict[type, StepRule] = {
     P.Wait: StepRule(None, T.wait),
     P.WaitUntil: StepRule(None, T.wait_until),
     P.Record: StepRule(E.record, T.record),
+    P.RecordCrossings: StepRule(None, S.crossings_timing),
 }
 NO_RULES = StepRule(None, None)
 

@@ -16,7 +16,7 @@ from ..units import UnitError, dims_of_dimension, regroup_hint, temperature_diff
 DIMENSION_TYPES = ("time", "angle", "angular_rate", "angular_acceleration", "acceleration",
                    "velocity", "length", "temperature", "temperature_rate", "frequency",
                    "voltage", "current", "magnetic_field", "pressure", "force", "mass", "power",
-                   "sweep_rate", "level", "sound_level", "humidity")
+                   "sweep_rate", "level", "sound_level", "humidity", "torquer_scale")
 ROLE_TYPES = set(PARAM_TYPES)  # procedure parameter types that take a rig role
 SCALAR_TYPES = {"int", "number", "ratio", "string", "bool", "quantity", "results", "estimate",
                 "dimensionless", "temperature_difference"}
@@ -307,6 +307,12 @@ class Evaluator:
             if isinstance(v, bool):
                 return v
             self.sink.error("E201", f"{what} must be true or false, got {type_name(v)}", span)
+            return None
+        if type_ == "estimate":
+            if isinstance(v, (ResultRef, str)):
+                return v
+            self.sink.error("E310", f"{what} must be an estimate (a result name or a results "
+                                    f"file 'path/results.json#name'), got {type_name(v)}", span)
             return None
         if type_ == "results":
             if isinstance(v, ResultRef):

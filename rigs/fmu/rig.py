@@ -16,24 +16,29 @@ from typing import Any, Callable, Collection, Mapping, Sequence
 import numpy as np
 
 from inertest_dsl import kinematics as K
-from inertest_dsl.catalogue import family
+from inertest_dsl.catalogue import family, safe_state_order
 from inertest_dsl.errors import ConfigError, RigError
 from inertest_dsl.rig import SampleBlock
 from inertest_dsl.rigfile import Device, RigFile
 
 from . import vibration  # noqa: F401 - registers the shaker and acoustic exciters
+from .arm import FmuCentrifuge, centrifuge_start
 from .devices import FmuChamber, FmuInstrument, FmuPositioner, RoleChannel, VirtualClock
+from .servo import SERVO_STEP
 from .exciters import EXCITERS, FmuExciter, make_exciter
 from .slave import FmuInstance, check_names
 from .truth import expected_value, load_truth
-from .window import acquire_window
+from .window import acquire_window, iter_window
 
 __all__ = ["FmuRig", "open_rig", "load_truth", "FmuPositioner", "FmuChamber", "FmuInstrument",
            "RoleChannel", "VirtualClock"]
 
 COARSE_STEP = 10.0  # s, equipment FMUs during waits (positioner profiles are analytic)
 POLL_STEP = 0.1  # s, while waiting for in-position / rate-stable
-DUT_MODELS = {"accel_single_axis", "imu_triads"}
+DUT_MODELS = {"accel_single_axis", "imu_triads", "rate_gyro", "floated_gyro", "optical_gyro", "dtg"}
+CASE_T_INPUT = {"accel_single_axis": "T_case", "rate_gyro": "T_case", "imu_triads": "T",
+                "floated_gyro": "T", "optical_gyro": "T", "dtg": "T"}
+OPTICAL_TYPES = {"fog": 0, "rlg": 1}  # device kind -> optical_gyro gyro_type
 
 
 def _model_name(binding: str) -> str:
@@ -64,6 +69,7 @@ class FmuRig:
         self.positioners: dict[str, FmuPositioner] = {}
         self.chambers: dict[str, FmuChamber] = {}
         self.instruments: dict[str, FmuInstrument] = {}
+        self.centrifuges: dict[str, FmuCentrifuge] = {}
         self.exciters: dict[str, FmuExciter] = {}
         self.instances: list[FmuInstance] = []
         self.unopened: set[str] = set()  # FMU-bound devices this run's plan does not use
@@ -76,6 +82,7 @@ class FmuRig:
         self._pose_key: tuple | None = None
         self._pose_val = None
         self._inputs_key: tuple | None = None
+        self._arm_tilt: float | None = None
         base = Path(rig.path).parent if rig.path else Path(".")
         try:
             # equipment first: a DUT inside a chamber starts at the chamber's OUT temperature
@@ -107,16 +114,19 @@ class FmuRig:
                     start.setdefault(f"par_accel_max_{k}", dev.envelope["accel"])
         elif model == "climatic_chamber":
             start.setdefault("par_rng_seed", self.seed * 1000 + i)
-        elif model in EXCITERS:
-            start = {k: v for k, v in start.items() if not isinstance(v, str)}  # psd_* profiles
-            if truth and dev_id in truth:  # equipment truth
+        elif model == "centrifuge" or model in EXCITERS:
+            if model in EXCITERS:
+                start = {k: v for k, v in start.items() if not isinstance(v, str)}  # psd_* profiles
+            if truth and dev_id in truth:  # equipment truth: radius error, coil-constant error
                 check_names(model, truth[dev_id].keys(), source="truth")
                 start.update(truth[dev_id])
                 self.truth[dev_id] = dict(truth[dev_id])
-            self.injected[dev_id] = dict(start)
-            self.exciters[dev_id] = make_exciter(self, dev_id, dev, model, start,
-                                                 self.seed * 1000 + i)
-            return
+            if model in EXCITERS:
+                self.exciters[dev_id] = make_exciter(self, dev_id, dev, model, start,
+                                                     self.seed * 1000 + i)
+                return
+            for k, v in centrifuge_start(dev, self.seed * 1000 + i).items():
+                start.setdefault(k, v)
         elif model in DUT_MODELS:
             tr: dict[str, Any] = {}
             path = truth_file or dev.truth
@@ -129,11 +139,14 @@ class FmuRig:
             self.injected[dev_id] = {**dev.parameters, **tr}  # rig-file parameters included
             start.update(tr)
             start.setdefault("rng_seed", self.seed * 1000 + i)
+            if model == "optical_gyro":
+                self._optical_start(dev_id, dev, start)
             if self.chambers:
                 T0 = next(iter(self.chambers.values())).true_out()
-                start.setdefault("T_case" if model == "accel_single_axis" else "T", T0)
+                start.setdefault(CASE_T_INPUT[model], T0)
         else:
-            known = ", ".join(["positioner", "climatic_chamber", *EXCITERS, *sorted(DUT_MODELS)])
+            known = ", ".join(["positioner", "climatic_chamber", "centrifuge", *EXCITERS,
+                               *sorted(DUT_MODELS)])
             raise ConfigError(f"{self.rigfile.path}: devices.{dev_id}.fmu: unknown model "
                               f"'{model}' (models: {known})")
         fmu = FmuInstance(model, start, dev_id)
@@ -142,9 +155,23 @@ class FmuRig:
             self.positioners[dev_id] = FmuPositioner(self, dev_id, dev, fmu)
         elif model == "climatic_chamber":
             self.chambers[dev_id] = FmuChamber(self, dev_id, dev, fmu)
+        elif model == "centrifuge":
+            self.centrifuges[dev_id] = FmuCentrifuge(self, dev_id, dev, fmu)
         else:
             fs = float(start.get("fs", dev.envelope.get("sample_rate", 100.0)))
             self.instruments[dev_id] = FmuInstrument(self, dev_id, dev, model, fmu, fs)
+
+    def _optical_start(self, dev_id: str, dev: Device, start: dict[str, Any]) -> None:
+        """gyro_type from the device kind (fog/rlg); the FMU's fs from the sample rate."""
+        if dev.kind in OPTICAL_TYPES:
+            given = start.get("gyro_type", OPTICAL_TYPES[dev.kind])
+            if int(given) != OPTICAL_TYPES[dev.kind]:
+                raise ConfigError(f"{self.rigfile.path}: devices.{dev_id}: gyro_type = {given} "
+                                  f"contradicts kind = \"{dev.kind}\"")
+            start["gyro_type"] = OPTICAL_TYPES[dev.kind]
+        if "sample_rate" in dev.envelope:
+            start.setdefault("fs", float(dev.envelope["sample_rate"]))
+        self.injected[dev_id]["gyro_type"] = start.get("gyro_type", 0)
 
     # ------------------------------------------------------------ Rig protocol
     def device(self, role: str) -> Any:
@@ -154,7 +181,7 @@ class FmuRig:
                            command="device")
         dev_id = target[0]
         sel = target[1] if len(target) > 1 else None
-        for table in (self.positioners, self.chambers, self.exciters):
+        for table in (self.positioners, self.chambers, self.centrifuges, self.exciters):
             if dev_id in table:
                 return table[dev_id]
         if dev_id in self.instruments:
@@ -170,6 +197,8 @@ class FmuRig:
         self.mount_role = target[0] if target else None
         self.C_b_p = np.asarray(C_b_p, dtype=float).reshape(3, 3)
         self._mount_version += 1
+        for inst in self.instruments.values():
+            inst.mounted(self._mount_version)  # per-mount draws of the model (run_index)
         self._update_dut_inputs()
         if self.on_mount is not None:
             self.on_mount(fixture_role, self.C_b_p)
@@ -195,7 +224,8 @@ class FmuRig:
                        T_dut: float | None = None) -> float | None:
         """The injected model value an estimated ``parameter`` of ``procedure`` estimates (at
         ``T_dut`` K), or None; works after :meth:`close` (``TruthLabels`` protocol)."""
-        return expected_value(self.injected, procedure, parameter, T_dut)
+        return expected_value(self.injected, procedure, parameter, T_dut,
+                              gravity=self.rigfile.site.gravity)
 
     def guard_temperature(self, role: str, target: float, band: float) -> None:
         """The models hold their setpoints exactly: nothing drifts, nothing to watch."""
@@ -205,10 +235,13 @@ class FmuRig:
         return []
 
     def safe_state(self) -> None:
-        """Positioners to rest, then chambers to standby; every device is attempted."""
+        """Exciters off and centrifuges stopped, then positioners to rest, chambers to standby
+        and supplies to their safe level (the catalogue's order); every device is attempted."""
         errors = []
-        for dev_id, dev in [*self.exciters.items(), *self.positioners.items(),
-                            *self.chambers.items()]:
+        devices: dict[str, Any] = {**self.exciters, **self.centrifuges, **self.positioners,
+                                   **self.chambers}
+        order = safe_state_order({d: self.rigfile.devices[d].kind for d in devices})
+        for dev_id, dev in ((d, devices[d]) for d in order):
             try:
                 dev.safe_state()
             except Exception as e:  # noqa: BLE001 - the other devices must still be made safe
@@ -234,7 +267,9 @@ class FmuRig:
         """
         if angles_offset is None:
             pos = self.positioners.get(self.mount_role or "")
-            key = (pos.state[:, :2].tobytes() if pos is not None else b"", self._mount_version)
+            arm = self.centrifuges.get(self.mount_role or "")
+            key = (pos.state[:, :2].tobytes() if pos is not None else
+                   arm.state[:7].tobytes() if arm is not None else b"", self._mount_version)
             if key == self._pose_key:
                 return self._pose_val
             val = self._pose_compute(None)
@@ -245,6 +280,10 @@ class FmuRig:
     def _pose_compute(self, angles_offset: np.ndarray | None):
         lat = self.rigfile.site.latitude or 0.0
         g = self.rigfile.site.gravity
+        arm = self.centrifuges.get(self.mount_role or "")
+        if arm is not None:
+            f, w, _ = self._arm_pose(arm)
+            return f[None, :], w[None, :]
         pos = self.positioners.get(self.mount_role or "")
         if pos is None:
             C = self.C_b_p[None, :, :]
@@ -255,8 +294,20 @@ class FmuRig:
             pos.state[None, :, 0] + angles_offset
         return K.pose_batch(pos.axes, angs, pos.state[:, 1], self.C_b_p, g, lat, self._tilt(pos))
 
+    def _arm_pose(self, arm: FmuCentrifuge):
+        """f^b, ω^b, C_b^l of the DUT on the arm, from the model's true state."""
+        rate, rate_dot, theta, radius, stage_rate, stage_angle = arm.true
+        tilt = float(arm.fmu.get("par_tilt")[0]) if self._arm_tilt is None else self._arm_tilt
+        self._arm_tilt = tilt
+        return K.centrifuge_pose(rate, rate_dot, radius, theta, self.C_b_p,
+                                 self.rigfile.site.gravity, self.rigfile.site.latitude or 0.0,
+                                 tilt, stage_angle, stage_rate)
+
     def body_attitude(self) -> np.ndarray:
-        """C_b^l of the DUT now (true pose)."""
+        """C_b^l of the DUT now (true pose): what a field held in body axes is solved with."""
+        arm = self.centrifuges.get(self.mount_role or "")
+        if arm is not None:
+            return self._arm_pose(arm)[2]
         pos = self.positioners.get(self.mount_role or "")
         if pos is None:
             return self.C_b_p
@@ -303,23 +354,37 @@ class FmuRig:
     # ------------------------------------------------------------ time
     def _step_equipment(self, h: float) -> None:
         for p in self.positioners.values():
+            before = p.state.copy() if p.readers else None
+            if p.servos:
+                p.servo_step(h)
             p.fmu.do_step(self.t, h)
             p.refresh()
-        for c in self.chambers.values():
-            c.fmu.do_step(self.t, h)
-            c.refresh()
+            if before is not None:
+                p.scan_crossings(self.t, h, before)
+        for a in self.centrifuges.values():
+            a.fmu.do_step(self.t, h)
+            a.refresh()
         for e in self.exciters.values():
             e.fmu.do_step(self.t, h)
             e.refresh()
-        self.steps += len(self.positioners) + len(self.chambers) + len(self.exciters)
+        for c in self.chambers.values():
+            c.fmu.do_step(self.t, h)
+            c.refresh()
+        self.steps += (len(self.positioners) + len(self.chambers) + len(self.centrifuges)
+                       + len(self.exciters))
 
     def advance(self, dt: float, h_max: float = COARSE_STEP) -> None:
         end = self.t + dt
+        loops = [lp for p in self.positioners.values() for lp in p.servos.values()]
+        if loops:
+            h_max = max(h_max, SERVO_STEP)
         while self.t < end - 1e-9:
             h = min(h_max, end - self.t)
             self._update_dut_inputs()
             for inst in self.instruments.values():
                 inst.fmu.do_step(self.t, h)
+            for lp in loops:
+                lp.after_source_step(float(lp._read()[0]))
             self._step_equipment(h)
             self.t += h
             self.steps += len(self.instruments)
@@ -340,18 +405,25 @@ class FmuRig:
         """One record window (:func:`rigs.fmu.window.acquire_window`)."""
         return acquire_window(self, inst, duration, interval, channels)
 
+    def acquire_blocks(self, inst: FmuInstrument, duration: float, interval: float | None,
+                       channels: Sequence[str] | None, block_samples: int):
+        """One record window in blocks of about ``block_samples`` samples (constant memory)."""
+        return iter_window(self, inst, duration, interval, channels, block_samples)
+
 
 def open_rig(rigfile: RigFile, *, seed: int | None = None, truth_file: str | None = None,
              time_scale: float = 1.0, build: bool = True,
              on_mount: Callable[[str, np.ndarray], None] | None = None,
-             devices: Collection[str] | None = None) -> FmuRig:
+             devices: Collection[str] | None = None,
+             truth: Mapping[str, Mapping[str, Any]] | None = None) -> FmuRig:
     """``inertest.rigs`` factory ``fmu``: build the models if asked, then co-simulate them
-    (only ``devices`` and the positioners and chambers, when given; see :func:`_opens`)."""
+    (only ``devices`` and the positioners and chambers, when given; see :func:`_opens`).
+    ``truth`` overrides model parameters per device on top of the truth files."""
     if build:
         from .build import build_all
 
         build_all()
-    rig = FmuRig(rigfile, seed=1 if seed is None else seed, truth_file=truth_file,
+    rig = FmuRig(rigfile, truth, seed=1 if seed is None else seed, truth_file=truth_file,
                  devices=devices)
     rig.on_mount = on_mount
     return rig

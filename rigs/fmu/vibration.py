@@ -134,11 +134,15 @@ class FmuShaker(FmuExciter):
         self.off()
 
     def _converge(self, max_time: float = 5.0) -> None:
-        """Hold until the control loop has converged (its level stops changing)."""
+        """Hold until the control loop has converged (its level stops changing over a span
+        longer than one drive update, every ``par_n_cycles`` cycles of the drive)."""
         t0 = self.rig.t
+        n_cycles = max(float(self.fmu.get("par_n_cycles")[0]), 1.0)
+        f = float(self.values[2])
+        span = max(0.05, 1.5 * n_cycles / f) if f > 0.0 else 0.05
         while self.rig.t - t0 < max_time:
             a = self.values[0]
-            self.rig.advance(0.05, 0.05)
+            self.rig.advance(span, 0.05)
             if abs(self.values[0] - a) <= 1e-13 * max(abs(a), 1e-300):
                 return
 

@@ -221,3 +221,38 @@ def test_acoustic_chamber_spl_pressure_and_bands() -> None:
     ac.set(cmd_spl=0.0)
     assert steps(ac, 1, 0.01, "true_p_rms")[-1, 0] == 0.0
     ac.terminate()
+
+
+@pytest.mark.parametrize("cfg", [dict(dyn_model=1, f0=400.0, xi=0.3),
+                                 dict(dyn_model=1, f0=300.0, xi=0.7, nl_placement=1, K2=1e-3,
+                                      K3=1e-4, range=10.0),
+                                 dict(dyn_model=0, noise_placement=1)])
+def test_idle_vibration_inputs_leave_the_output_bitwise_unchanged(cfg: dict) -> None:
+    """Shaker and acoustic inputs present but off (kind 0, stale amplitudes, directions and
+    profiles set) give the output of a run that never sets them, bit for bit: the noise terms,
+    dynamics, nonlinearity and range clipping of the model are untouched at default inputs."""
+    noise = dict(k1=1.2, K0=0.01, allan_N=1e-4, allan_B=1e-5, allan_K=1e-6, allan_R=1e-8,
+                 allan_Q=1e-5, rng_seed=11, **cfg)
+    stale = {"vib_kind": 0, "vib_freq": 80.0, "vib_amp": 30.0, "vib_dir_b_x": 1.0,
+             "vib_cross_b_y": 0.01, "vib_fix_fn": 900.0, "vib_fix_q": 10.0, "vib_ctrl_gain": 1.1,
+             "vib_psd_n": 2, "vib_psd_f_1": 20.0, "vib_psd_S_1": 0.01, "vib_psd_f_2": 2000.0,
+             "vib_psd_S_2": 0.01, "vib_pulse_T": 0.01, "ac_kind": 0, "ac_p": 300.0,
+             "ac_f_lo": 100.0, "ac_f_hi": 8000.0, "ac_tone_f": 500.0}
+    names = ("u", "q_ind", "T_sensor", "saturated")
+    runs = []
+    for inputs in ({}, stale):
+        m = FmuInstance("accel_single_axis", noise, "dut")
+        g = m.getter(*names)
+        if inputs:
+            m.set(**inputs)
+        out = []
+        for k in range(1500):
+            m.set(f_ref_b_x=11.0 * math.sin(0.01 * k), f_ref_b_y=1.0, omega_b_z=0.1,
+                  T_case=300.0 + 1e-3 * k)
+            m.step(0.01 if k % 7 else 0.003)  # uneven steps
+            out.append(g())
+        runs.append(np.array(out, dtype=float))
+    assert np.array_equal(runs[0], runs[1])
+    assert np.std(runs[0][:, 0]) > 1.0  # the output moved (the comparison is not vacuous)
+    if "range" in cfg:
+        assert runs[0][:, 3].any()  # the clipping path was exercised

@@ -16,72 +16,23 @@ import pytest
 from inertest_dsl import kinematics as K
 from inertest_dsl.errors import CapabilityError
 from inertest_dsl.rigfile import load_rig
+from tests.rig_sections import (accelerometer, centrifuge, dividing_head, helmholtz, power_supply,
+                                 rig_text, site)
 
 G = 9.8107
-RIG = """name = "exciter test"
-[site]
-latitude = "50.45 deg"
-gravity = "9.8107 m/s^2"
 
-[devices.odg5]
-kind = "dividing_head"
-spindle = "horizontal"
-fmu = "positioner"
-[devices.odg5.envelope]
-angle = ["-720 deg", "720 deg"]
-rate = "360 deg/s"
-accel = "3600 deg/s^2"
 
-[devices.cf1]
-kind = "centrifuge"
-fmu = "centrifuge"
-[devices.cf1.envelope]
-radius = "0.8 m"
-rate = "600 rpm"
-acceleration = "60 g"
-accel = "5 rad/s^2"
-[devices.cf1.parameters]
-par_radius_error = {dR!r}
-
-[devices.hc1]
-kind = "helmholtz"
-fmu = "helmholtz"
-[devices.hc1.envelope]
-field = "2 mT"
-current = "20 A"
-[devices.hc1.parameters]
-par_coil_constant_1 = 1.0e-4
-par_coil_constant_2 = 2.0e-4
-par_coil_constant_3 = 1.0e-4
-par_B_amb_3 = {Bamb!r}
-
-[devices.ps1]
-kind = "power_supply"
-fmu = "power_supply"
-[devices.ps1.envelope]
-voltage = ["0 V", "18 V"]
-[devices.ps1.parameters]
-cmd_V = 15.0
-
-[devices.ak1]
-kind = "accelerometer"
-fmu = "accel_single_axis"
-channels = ["u"]
-[devices.ak1.parameters]
-k1 = 1.0
-K0 = 0.0
-allan_N = 0.0
-mag_sens_bias_x = 100.0
-supply_sens_bias = 0.01
-V_nom = 15.0
-
-[roles]
-head = "odg5"
-arm = "cf1"
-coils = "hc1"
-supply = "ps1"
-meter = "ak1.u"
-"""
+def rig_toml(dR: float, Bamb: float) -> str:
+    return rig_text("exciter test", [
+        site(gravity_u=None, azimuth=None), dividing_head(settle=None),
+        centrifuge(radius=0.8, rate="600 rpm", acceleration="60 g", accel="5 rad/s^2",
+                   parameters={"par_radius_error": dR}),
+        helmholtz(constants=(1e-4, 2e-4, 1e-4), parameters={"par_B_amb_3": Bamb}),
+        power_supply(),
+        accelerometer("ak1", input_range=None, sample_rate=None, parameters={
+            "k1": 1.0, "K0": 0.0, "allan_N": 0.0, "mag_sens_bias_x": 100.0,
+            "supply_sens_bias": 0.01, "V_nom": 15.0})],
+        {"head": "odg5", "arm": "cf1", "coils": "hc1", "supply": "ps1", "meter": "ak1.u"})
 
 INWARD_SPIN = K.triad(np.array([1.0, 0, 0]), np.array([0, 0, 1.0]),
                       np.array(K.ARM_DIRECTIONS["inward"]), np.array(K.ARM_DIRECTIONS["spin"]))
@@ -93,7 +44,7 @@ def rig(tmp_path):
         from rigs.fmu.rig import FmuRig
 
         p = tmp_path / "rig.toml"
-        p.write_text(RIG.format(dR=dR, Bamb=Bamb), encoding="utf-8")
+        p.write_text(rig_toml(dR, Bamb), encoding="utf-8")
         r = FmuRig(load_rig(p), seed=1)
         opened.append(r)
         return r

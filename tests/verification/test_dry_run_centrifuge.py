@@ -15,47 +15,14 @@ import os
 import numpy as np
 import pytest
 
+from tests.rig_sections import accelerometer, centrifuge, dividing_head, rig_text, site
+
 G = 9.8107
 R = 1.0
-RIG = f"""name = "centrifuge dry-run rig"
-[site]
-latitude = "50.45 deg"
-gravity = "{G!r} m/s^2"
-gravity_u = "0 m/s^2"
-azimuth = "0 deg"
-
-[devices.odg5]
-kind = "dividing_head"
-spindle = "horizontal"
-fmu = "positioner"
-settle = "0.1 s"
-[devices.odg5.envelope]
-angle = ["-720 deg", "720 deg"]
-rate = "360 deg/s"
-accel = "3600 deg/s^2"
-
-[devices.cf1]
-kind = "centrifuge"
-fmu = "centrifuge"
-[devices.cf1.envelope]
-radius = "{R!r} m"
-rate = "1000 rpm"
-acceleration = "80 g"
-accel = "50 rad/s^2"
-
-[devices.ak50]
-kind = "accelerometer"
-fmu = "accel_single_axis"
-channels = ["u"]
-[devices.ak50.envelope]
-input_range = "50 g"
-sample_rate = "100 Hz"
-
-[roles]
-head = "odg5"
-arm = "cf1"
-meter = "ak50.u"
-"""
+RIG = rig_text("centrifuge dry-run rig",
+               [site(G), dividing_head(), centrifuge(radius=R),
+                accelerometer("ak50", input_range="50 g")],
+               {"head": "odg5", "arm": "cf1", "meter": "ak50.u"})
 FAST = "settle: 1 s, dwell: 2 s"
 CALLS = {
     "accel.centrifuge_linear":

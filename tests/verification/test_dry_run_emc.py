@@ -11,56 +11,12 @@ import os
 import numpy as np
 import pytest
 
-RIG = """name = "emc dry-run rig"
-[site]
-latitude = "50.45 deg"
-gravity = "9.8107 m/s^2"
-gravity_u = "0 m/s^2"
-azimuth = "0 deg"
+from tests.rig_sections import (accelerometer, dividing_head, helmholtz, power_supply, rig_text,
+                                 site)
 
-[devices.odg5]
-kind = "dividing_head"
-spindle = "horizontal"
-fmu = "positioner"
-settle = "0.1 s"
-[devices.odg5.envelope]
-angle = ["-720 deg", "720 deg"]
-rate = "360 deg/s"
-accel = "3600 deg/s^2"
-
-[devices.hc1]
-kind = "helmholtz"
-fmu = "helmholtz"
-[devices.hc1.envelope]
-field = "2 mT"
-current = "20 A"
-[devices.hc1.parameters]
-par_coil_constant_1 = 1.0e-4
-par_coil_constant_2 = 1.0e-4
-par_coil_constant_3 = 1.0e-4
-
-[devices.ps1]
-kind = "power_supply"
-fmu = "power_supply"
-[devices.ps1.envelope]
-voltage = ["0 V", "18 V"]
-[devices.ps1.parameters]
-cmd_V = 15.0
-
-[devices.ak10]
-kind = "accelerometer"
-fmu = "accel_single_axis"
-channels = ["u"]
-[devices.ak10.envelope]
-input_range = "10 g"
-sample_rate = "100 Hz"
-
-[roles]
-head = "odg5"
-coils = "hc1"
-supply = "ps1"
-meter = "ak10.u"
-"""
+RIG = rig_text("emc dry-run rig",
+               [site(), dividing_head(), helmholtz(), power_supply(), accelerometer("ak10")],
+               {"head": "odg5", "coils": "hc1", "supply": "ps1", "meter": "ak10.u"})
 FAST = "dwell: 2 s, settle: 0.1 s, rate: 360 deg/s"
 CALLS = {
     "accel.supply_sensitivity": "  cal = accel.supply_sensitivity(head: head, supply: supply, "

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import math
 import time
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Iterable, Mapping, Sequence
@@ -28,6 +27,7 @@ import numpy as np
 from . import plan as P
 from .errors import ConfigError
 from .rigfile import RigFile
+from .truthfile import load_truth
 
 #: trials per worker per task, at most: enough to amortise a task's overhead, small enough to
 #: balance the load and show progress
@@ -64,17 +64,12 @@ class Trial:
 
 # ------------------------------------------------------------------ truth draws
 def _truth_file_values(rf: RigFile, dev_id: str) -> dict[str, float]:
+    """The device's truth-file numbers, found as the FMU rig finds them."""
     path = rf.devices[dev_id].truth
     if not path:
         return {}
-    p = Path(path)
-    if not p.is_absolute() and rf.path:
-        p = Path(rf.path).parent / p
-    try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
-    except (OSError, tomllib.TOMLDecodeError) as e:
-        raise ConfigError(f"{p}: cannot read the truth file: {e}") from None
-    return {k: float(v) for k, v in data.items() if isinstance(v, (int, float))}
+    base = Path(rf.path).parent if rf.path else None
+    return {k: float(v) for k, v in load_truth(path, base).items() if not isinstance(v, bool)}
 
 
 def draw_truth(rf: RigFile, devices: Iterable[str], rng: np.random.Generator

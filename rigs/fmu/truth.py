@@ -10,14 +10,10 @@ from __future__ import annotations
 
 import math
 import re
-import tomllib
-from pathlib import Path
 from typing import Any, Mapping
 
-from inertest_dsl.errors import ConfigError
-from inertest_dsl.source import decode_utf8, read_bounded
+from inertest_dsl.truthfile import load_truth  # re-exported: the FMU rig and its tests use it here
 
-MAX_TRUTH_BYTES = 2**20  # a truth file is a few dozen parameters; more is the wrong file
 TRIAD_KEYS = ("K_11", "B_a_1", "S_11", "B_w_1", "accel_sigma")  # an imu_triads truth
 FLOATED_PROCEDURES = ("gyro.servo_", "gyro.tf_")
 #: floated-gyro output name -> floated_gyro FMU parameter
@@ -26,23 +22,6 @@ FLOATED_NAMES = {"bias": "w0", "g_sens_O": "kO", "g_sens_I": "kI", "g_sens_S": "
                  "g2_IS": "kIS"}
 G_N = 9.80665
 DTG_KEYS = ("dX0", "dZ0", "S_TM_x", "tau_loop")  # a dtg truth
-
-
-def load_truth(path: str | Path, base: Path | None = None) -> dict[str, Any]:
-    """Read a truth TOML (FMU parameter names -> values); one-line ConfigError on problems."""
-    p = Path(path)
-    if not p.is_absolute() and base is not None and not p.exists():
-        p = base / p
-    try:
-        data = tomllib.loads(decode_utf8(read_bounded(p, MAX_TRUTH_BYTES)))
-    except OSError as e:  # includes not a regular file, too large, not UTF-8 (InputFileError)
-        raise ConfigError(f"{path}: cannot read truth file ({e.strerror})") from None
-    except tomllib.TOMLDecodeError as e:
-        raise ConfigError(f"{path}: not valid TOML: {e}") from None
-    for k, v in data.items():
-        if not isinstance(v, (int, float, bool)):
-            raise ConfigError(f"{path}: {k}: expected a number, got {v!r}")
-    return data
 
 
 def expected_value(truth: Mapping[str, Mapping[str, Any]], procedure: str, parameter: str,

@@ -273,16 +273,13 @@ class Elaborator:
             self.emit(scope, s.span, P.WaitUntil, role=role.role, condition=s.cond.name,
                       timeout=t.si)
 
-    def _record(self, s: A.Record, scope: Scope) -> None:
+    def record_tags(self, args, scope: Scope, example: str) -> dict:
+        """The ``as name(tag: value, ...)`` tags of a record: SI floats or strings."""
         ev = self.ev(scope)
-        role = self.role_of(scope, s.role, s.span)
-        d = ev.expect(s.duration, scope.env, "time", "the record duration")
-        every = ev.expect(s.every, scope.env, "time", "the sample interval") if s.every else None
         tags: dict = {}
-        for arg in s.args:
+        for arg in args:
             if arg.name is None:
-                scope.sink.error("E211", "record tags are named: 'as position(angle: a)'",
-                                 arg.span)
+                scope.sink.error("E211", f"record tags are named: '{example}'", arg.span)
                 continue
             v = ev.eval(arg.value, scope.env)
             if isinstance(v, Q):
@@ -292,6 +289,14 @@ class Elaborator:
             elif v is not None:
                 scope.sink.error("E201", f"tag '{arg.name}' must be a quantity or a string, got "
                                          f"{type_name(v)}", arg.span)
+        return tags
+
+    def _record(self, s: A.Record, scope: Scope) -> None:
+        ev = self.ev(scope)
+        role = self.role_of(scope, s.role, s.span)
+        d = ev.expect(s.duration, scope.env, "time", "the record duration")
+        every = ev.expect(s.every, scope.env, "time", "the sample interval") if s.every else None
+        tags = self.record_tags(s.args, scope, "as position(angle: a)")
         if role is None or d is None:
             return
         kind = catalogue.kind(role.kind)

@@ -21,7 +21,7 @@ from .. import kinematics as K
 from .. import plan as P
 from ..units import display
 from . import pose
-from .values import Q, RoleRef
+from .values import RoleRef
 
 #: body axis each servo-source kind senses (x 0, y 1, z 2): a floated gyro's IA is case y
 SENSE_AXIS = {"floated_gyro": 1}
@@ -166,19 +166,7 @@ def record_crossings(elab, s: A.RecordCrossings, scope) -> None:
     step = ev.expect(s.step, scope.env, "angle", "the crossing step")
     over = ev.expect(s.over, scope.env, "angle", "the recorded angle")
     timeout = ev.expect(s.timeout, scope.env, "time", "the timeout") if s.timeout else None
-    tags: dict = {}
-    for arg in s.args:
-        if arg.name is None:
-            scope.sink.error("E211", "record tags are named: 'as servo(position: \"S\")'",
-                             arg.span)
-            continue
-        v = ev.eval(arg.value, scope.env)
-        if isinstance(v, Q):
-            tags[arg.name] = v.si
-        elif isinstance(v, str):
-            tags[arg.name] = v
-        elif v is not None:
-            scope.sink.error("E201", f"tag '{arg.name}' must be a quantity or a string", arg.span)
+    tags = elab.record_tags(s.args, scope, 'as servo(position: "S")')
     if role is None or step is None or over is None or (s.timeout and timeout is None):
         return
     if C.family(role.kind) != "positioner":

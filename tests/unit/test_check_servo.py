@@ -168,3 +168,15 @@ def test_observability_of_servo_schemes(tmp_path):
     res = check_source(SourceText("m.itm", text), rig(tmp_path))
     msgs = [d.message for d in res.sink.items if d.code == "E280"]
     assert msgs and "rank 5 of 8" in msgs[0], res.sink.render()
+
+
+def test_crossing_tags_are_checked_like_record_tags(tmp_path):
+    res = check(tmp_path, POLAR + "  table.servo from gyro.u_po\n"
+                "  record crossings of table every 10 deg over 360 deg as servo(\"S\", "
+                "note: [1, 2], flag: true)\n"
+                "  table.stop")
+    got = [(d.code, d.message) for d in res.sink.items if d.severity == "error"]
+    assert ("E211", "record tags are named: 'as servo(position: \"S\")'") in got
+    assert any(c == "E201" and "tag 'note' must be a quantity or a string, got" in m
+               for c, m in got), got
+    assert not any("'flag'" in m for _, m in got), got  # a boolean tag is kept, as in `record`

@@ -38,7 +38,9 @@ def _inputs(ex: Any, inputs: dict[str, dict[str, Any]]) -> dict[str, Estimate]:
     out: dict[str, Estimate] = {}
     for name, ref in inputs.items():
         if "result" in ref:
-            est = ex.estimates.get(ref["result"])
+            est = ex.scoped.lookup(ref["result"], ex.scope_chain())
+            if est is None:
+                est = ex.estimates.get(ref["result"])
             if not isinstance(est, Estimate):
                 raise ProcedureError(f"input '{name}': result '{ref['result']}' is missing (its "
                                      "estimator failed or did not run)")
@@ -107,7 +109,7 @@ def end_call(ex: Any, s: P.EndCall) -> None:
     except Exception as e:  # noqa: BLE001 - any estimator failure is recorded, data kept
         ex.estimate_failed(b.target, b.index, b.estimator, e)
         return
-    ex.bind(b.target, b.index, est)
+    ex.bind(b.target, b.index, est, scope=b.call)
     if ex.frames:
         ex.frames[-1].inner.append((b.index, est))
         ex.frames[-1].t_dut.extend(frame.t_dut)
@@ -117,11 +119,13 @@ def end_call(ex: Any, s: P.EndCall) -> None:
 def derive(ex: Any, s: P.Derive) -> None:
     try:
         spec = estimator(s.estimator)
-        src = [(idx, e) for tgt, idx, e in ex.estimate_log if tgt == s.source]
+        # the source as seen where the derivation is written: its own scope, then outwards
+        src = next((found for found in (ex.scoped.of(sc, s.source) for sc in ex.scope_chain())
+                    if found), [])
         if not src:
             raise ProcedureError(f"{s.estimator}: no results in '{s.source}' to work on")
         est = spec.func(src, **_kwargs(ex.plan, spec, s.params))
     except Exception as e:  # noqa: BLE001
         ex.estimate_failed(s.target, s.index, s.estimator, e)
         return
-    ex.bind(s.target, s.index, est)
+    ex.bind(s.target, s.index, est, scope=s.call)

@@ -119,6 +119,9 @@ class EstimateDone(_Doc):
     estimate: EstimateDoc | None = None
     error: str | None = None
     live: Any = Field(default=None, exclude=True)  # the Estimate object, not serialised
+    # the call whose body bound it (None: the method's own); not serialised, so a journal
+    # is unchanged: a reader keys results by (target, index)
+    scope: int | None = Field(default=None, exclude=True)
 
 
 class CriterionDoc(BaseModel):

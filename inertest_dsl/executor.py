@@ -37,6 +37,7 @@ from .reduction import BATCHES, batch_u
 from .replay import RigState, restore_steps
 from .rig import Ambient, ConditionGuard, RunRecordSource
 from .runresult import Reading, RunResult
+from .scopes import Scope, ScopedResults
 from .verdicts import Verdict, evaluate, overall
 
 Progress = Callable[[int, int, Any, "Executor"], None]
@@ -117,8 +118,9 @@ class Executor:
         self.last_setpoint: dict[str, float] = {}
         self.state = RigState()
         self.conditions: dict[str, dict] = {}
-        self.estimates: dict[str, Any] = {}
+        self.estimates: dict[str, Any] = {}  # the method's view (what criteria read)
         self.estimate_log: list[tuple[str, Any, Estimate]] = []
+        self.scoped = ScopedResults()  # by (scope, name): a procedure's names are its own
         self.stopped_calls: dict[int, str] = {}  # call id -> why its estimator's watch stopped it
         self.replaying = False
         self.t_offset = float(resume.t_virtual) if resume is not None else 0.0
@@ -226,18 +228,22 @@ class Executor:
         self.conditions.setdefault("stopped_calls", {})[str(begin.id)] = {
             "procedure": begin.procedure, "reason": reason, "t": self.now()}
 
-    def bind(self, target: str | None, index: Any, est: Estimate) -> None:
+    def bind(self, target: str | None, index: Any, est: Estimate, scope: Scope = None) -> None:
+        """Bind a result in ``scope`` (None: the method's; else the id of the call whose body
+        assigns it, :mod:`inertest_dsl.scopes`) and announce it."""
         if target is None:
             return
         self.estimate_log.append((target, index, est))
-        if index is None:
-            self.estimates[target] = est
-        else:
-            self.estimates.setdefault(target, {})[index] = est
+        self.scoped.bind(self.estimates, scope, target, index, est)
         if not self.replaying:
             self.emit(D.EstimateDone(run_id=self.run_id, target=target, index=index,
-                                     procedure=est.procedure,
+                                     procedure=est.procedure, scope=scope,
                                      estimate=D.estimate_doc(target, index, est), live=est))
+
+    def scope_chain(self) -> list[Scope]:
+        """The scopes a name is looked up in now: the open calls innermost first, then the
+        method."""
+        return [f.step.id for f in reversed(self.frames)] + [None]
 
     def estimate_failed(self, target: str | None, index: Any, procedure: str,
                         e: BaseException) -> None:

@@ -14,6 +14,7 @@ from . import documents as D
 from . import plan as P
 from .estimates import Estimate
 from .rig import SampleBlock
+from .scopes import ScopedResults
 from .verdicts import Verdict
 
 
@@ -65,6 +66,7 @@ class RunResult:
     documents: list[Any] = field(default_factory=list)
     folder: Any = None  # the run folder, when a record writer wrote one
     keep_blocks: bool = True  # False: raw samples went to disk, readings keep the rows only
+    _scoped: ScopedResults = field(default_factory=ScopedResults, repr=False)
 
     @property
     def outcome(self) -> str:
@@ -105,7 +107,4 @@ class RunResult:
             return
         est = doc.live if doc.live is not None else D.estimate_from_doc(doc.estimate)
         self.estimate_log.append((doc.target, doc.index, est))
-        if doc.index is None:
-            self.estimates[doc.target] = est
-        else:
-            self.estimates.setdefault(doc.target, {})[doc.index] = est
+        self._scoped.bind(self.estimates, doc.scope, doc.target, doc.index, est)

@@ -48,6 +48,8 @@ class Elaborator:
         self.timing = Timing(rig, bindings)
         self.steps: dict[str, list] = {"setup": [], "sequence": [], "teardown": []}
         self.results: dict[str, ResultInfo] = {}
+        self.method_results: set[str] = set()  # names the method's own sections assign
+        self.inner_results: dict[tuple, ResultInfo] = {}  # (call, name) the method also uses
         self.n_calls = 0
         self.mounts: dict[str, tuple[str, np.ndarray]] = {}  # dut -> (role, C_b_p)
         self.servo: dict[tuple[str, int], tuple] = {}  # (role, axis) in servo mode -> geometry
@@ -144,9 +146,7 @@ class Elaborator:
                 self.failed.add(s.name)
                 return
             proc_id, outs = outputs
-            info = self.results.get(s.name)
-            if info is None:
-                info = self.results[s.name] = ResultInfo(proc_id, outs, s.index is not None)
+            info = self._result_info(s.name, scope, proc_id, outs, s.index is not None)
             if index is not None and scope.call is None:
                 # a method's results are what criteria and the record see: one per index.
                 # (Inside a procedure, repeats feed its estimator: a hysteresis point.)
@@ -171,6 +171,26 @@ class Elaborator:
             scope.sink.error("E201", f"'{s.name}' is a rig role and cannot be reassigned", s.span)
             return
         scope.env[s.name] = v
+
+    def _result_info(self, name: str, scope: Scope, proc_id: str, outs: dict,
+                     indexed: bool) -> ResultInfo:
+        """The result ``name`` of ``scope``: the method's own results own their names (what
+        criteria and the record see); a procedure body's result of a name the method also uses
+        is kept apart (inertest_dsl.scopes), so neither shape is mistaken for the other."""
+        info = self.results.get(name)
+        if scope.call is None:
+            if name not in self.method_results:
+                self.method_results.add(name)
+                info = self.results[name] = ResultInfo(proc_id, outs, indexed)
+            return info
+        if name in self.method_results:
+            key = (scope.call, name)
+            if key not in self.inner_results:
+                self.inner_results[key] = ResultInfo(proc_id, outs, indexed)
+            return self.inner_results[key]
+        if info is None:
+            info = self.results[name] = ResultInfo(proc_id, outs, indexed)
+        return info
 
     def _callstmt(self, s: A.CallStmt, scope: Scope) -> None:
         calls.call(self, s.call, scope, target=None, index=None)

@@ -98,6 +98,16 @@ def batch_u(x: np.ndarray) -> float:
     return u
 
 
+def batch_dof(n: int) -> int | None:
+    """Degrees of freedom of :func:`batch_u` for a record of ``n`` samples (batches - 1, or
+    n - 1 for a record too short to batch; None when u is only the floating-point floor)."""
+    n = int(n)
+    nb = BATCHES if n >= 10 * BATCHES else 10
+    if n >= 2 * nb:
+        return nb - 1
+    return n - 1 if n > 1 else None
+
+
 def crossing_row(ex, step: P.RecordCrossings, events: list, dev) -> dict[str, Any]:
     """The estimator row of a crossing record: its tags, the mark angles and times (lists),
     and the geometry from the *measured* angles of the other axes and the mount: C_b^l with

@@ -15,7 +15,9 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from inertest_dsl.errors import ProcedureError
+from inertest_dsl.reduction import batch_dof
 
+from ._result import Builder, jacobian
 from ._rows import OMEGA_E, _num, col, has
 
 AXIS_VECTORS = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
@@ -81,3 +83,30 @@ def tag(rows: Sequence[Mapping[str, Any]], key: str, default: float | None = Non
     if any(v is None for v in vals):
         return None if default is None else np.array([default if v is None else v for v in vals])
     return np.array(vals, dtype=float)
+
+
+def reading_dofs(rows: Sequence[Mapping[str, Any]]) -> np.ndarray | None:
+    """Degrees of freedom of each row's batch-means u (from its sample count ``n``), or None
+    when a row has no ``n`` (u of unknown origin: taken as exact)."""
+    n = tag(rows, "n")
+    if n is None:
+        return None
+    d = [batch_dof(int(k)) for k in n]
+    return np.array([np.inf if x is None else float(x) for x in d])
+
+
+def reading_ws_dof(b: Builder, sl: slice, dofs: np.ndarray) -> dict[str, float | None]:
+    """Welch-Satterthwaite dof of every output of ``b`` when the readings in ``b.z[sl]`` carry
+    independent u of their own dof (absolute weights) and the other base values are Type B:
+    nu = u_c^4 / sum_i (c_i^2 u_i^2)^2 / nu_i, with the Type B part counted in u_c only."""
+    z = np.asarray(b.z, float)
+    cov = b.covA + b.covB
+    J = jacobian(b.values, z, np.sqrt(np.clip(np.diag(cov), 0, None)))
+    var_i = np.diag(b.covA)[sl]
+    out: dict[str, float | None] = {}
+    for k, name in enumerate(b.names()):
+        uc2 = float(J[k] @ cov @ J[k])
+        contrib = J[k, sl] ** 2 * var_i
+        den = float(np.sum(contrib**2 / dofs))
+        out[name] = float(uc2**2 / den) if den > 0 and uc2 > 0 else None
+    return out

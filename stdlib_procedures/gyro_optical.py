@@ -18,7 +18,7 @@ from inertest_dsl.errors import ProcedureError
 from inertest_dsl.estimates import Column, Estimate, Param, register_estimator
 
 from ._linfit import LinearFit
-from ._optical import earth_term, input_rate, output, tag
+from ._optical import earth_term, input_rate, output, reading_dofs, reading_ws_dof, tag
 from ._result import Builder, param, stat_param
 from ._rows import OMEGA_E, check_rows, weighting
 
@@ -63,8 +63,9 @@ def _sf_design(rows, latitude: float | None = None, rated: float | None = None,
             "nl_tol": "nonlinearity tolerance of the range extension (fraction), default 1e-3",
             "rate_scale_u": "relative standard uncertainty of the table rate, default 0",
             "earth_rate": "include the Earth-rate projection in the input rate, default true",
-            "weights": "'auto' (absolute when omega_out_u given and few steps), 'absolute' "
-                       "or 'relative'"})
+            "weights": "'auto' or 'absolute' (the default when omega_out_u is given: "
+                       "each step's batch-means u, its dof carried to the outputs), or "
+                       "'relative' (sigma-hat from the residuals)"})
 def optical_scale_factor(rows, *, latitude: float | None = None, rated: float | None = None,
                          ia: str = "z", nl_tol: float = 1e-3, rate_scale_u: float = 0.0,
                          earth_rate: bool = True, weights: str = "auto") -> Estimate:
@@ -82,26 +83,28 @@ def optical_scale_factor(rows, *, latitude: float | None = None, rated: float | 
                              f"rate; got {len(wf)}")
     b = Builder(SF)
     A1 = np.column_stack([np.ones_like(wf), wf])
-    wt, absolute = weighting(uf, len(wf), 3, SF, weights)
+    wt, absolute = weighting(uf, len(wf), 3, SF, weights, policy="absolute")
     fit = LinearFit(SF, A1, yf, ["bias_out", "scale_factor"], wt, absolute)
     A2 = np.column_stack([np.ones_like(wf), np.where(wf > 0, wf, 0.0), np.where(wf < 0, wf, 0.0)])
     fit2 = LinearFit(SF, A2, yf, ["bias_out", "scale_factor_pos", "scale_factor_neg"], wt, absolute)
-    # base: the readings twice (each fit with its own reading covariance), the table-rate scale
-    s1 = b.add_base(yf, fit.cov_y, dof=fit.dof)
+    # The symmetric outputs come from the asymmetric fit too (S = (S+ + S-)/2, bias = a0 / S):
+    # the line's residuals hold the asymmetry misfit, so a sigma-hat taken from them overstates
+    # u whenever S+ != S- (98.5 % k=2 coverage over 200 trials), while with the +- pairs of the
+    # plan its slope estimates the same S. The line stays for the nonlinearity residuals.
     s2 = b.add_base(yf, fit2.cov_y, dof=fit2.dof)
     sd = b.add_base([0.0], np.zeros((1, 1)), np.array([[rate_scale_u**2]]))
 
-    def c1(z):  # a table rate reading (1 + d) times too high: slopes scale by 1/(1 + d)
-        c = fit.coef(z[s1])
-        return c[0], c[1] / (1 + z[sd][0])
-
-    def c2(z):
+    def c2(z):  # a table rate reading (1 + d) times too high: slopes scale by 1/(1 + d)
         c = fit2.coef(z[s2])
         return c[0], c[1] / (1 + z[sd][0]), c[2] / (1 + z[sd][0])
 
-    b.out("scale_factor", "1", lambda z: c1(z)[1])
-    b.out("scale_factor_error", "1", lambda z: c1(z)[1] - 1.0)
-    b.out("bias", "rad/s", lambda z: c1(z)[0] / c1(z)[1])
+    def mean_sf(z):
+        c = c2(z)
+        return 0.5 * (c[1] + c[2])
+
+    b.out("scale_factor", "1", mean_sf)
+    b.out("scale_factor_error", "1", lambda z: mean_sf(z) - 1.0)
+    b.out("bias", "rad/s", lambda z: c2(z)[0] / mean_sf(z))
     b.out("scale_factor_pos", "1", lambda z: c2(z)[1])
     b.out("scale_factor_neg", "1", lambda z: c2(z)[2])
     b.out("scale_factor_asymmetry", "1",
@@ -125,11 +128,17 @@ def optical_scale_factor(rows, *, latitude: float | None = None, rated: float | 
          "residual": float(yi - (a0 + a1 * wi)), "fitted": bool(mi)}
         for wi, yi, mi in zip(w, y, m)]
     b.extra["weighting"] = fit.res.weighting
+    b.extra["birge"] = fit2.res.birge
+    b.warnings.extend(fit2.res.warnings)
+    dof_over = None
+    nu = reading_dofs([r for r, keep in zip(rows, m) if keep]) if absolute else None
+    if nu is not None:  # absolute weights: the readings' own batch-means dof (9 for short steps)
+        dof_over = {k: v for k, v in reading_ws_dof(b, s2, nu).items() if v is not None}
     if not earth_rate:
         b.flag("earth_rate_omitted")
         b.warnings.append("the Earth-rate projection was left out of the input rate: the "
                           "low-rate scale factors are biased by U sin(lat) / rate")
-    return b.estimate()
+    return b.estimate(dof_override=dof_over)
 
 
 def _range(w, y, u, m, a0, a1, nl_tol, rated, b: Builder):

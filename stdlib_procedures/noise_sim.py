@@ -43,19 +43,24 @@ def simulate(n: int, tau0: float, rng: np.random.Generator, *, Q: float = 0.0, N
         y += rng.normal(0.0, N / math.sqrt(tau0), n)
     if B:
         lo, hi = B_tau or (tau0, n * tau0)
-        for T in _bank(lo, hi)[0]:
-            var = B * B * _bank(lo, hi)[1]
+        times, share = _bank(lo, hi)
+        var = B * B * share
+        v22 = 0.0  # the parts independent of every state: one white draw for the whole bank
+        for T in times:
             u = tau0 / T
             phi, e = math.exp(-u), -math.expm1(-u)
             v1, v2, cv = var * e * (2 - e), var * T * T * _int_var(u), var * T * e * e
             a11 = math.sqrt(v1)
             a21 = cv / a11 if a11 > 0 else 0.0
-            a22 = math.sqrt(max(v2 - a21 * a21, 0.0))
-            n1, n2 = rng.standard_normal(n), rng.standard_normal(n)
+            v22 += max(v2 - a21 * a21, 0.0)
+            n1 = rng.standard_normal(n)
             x0 = rng.normal(0.0, math.sqrt(var))
             x_end, _ = lfilter([a11], [1.0, -phi], n1, zi=[phi * x0])
-            x_start = np.concatenate([[x0], x_end[:-1]])
-            y += (T * e * x_start + a21 * n1 + a22 * n2) / tau0
+            # step mean = (T e x_start + a21 n1 + ...) / tau0, x_start = x_end shifted by one
+            y[0] += T * e * x0 / tau0
+            y[1:] += (T * e / tau0) * x_end[:-1]
+            y += (a21 / tau0) * n1
+        y += rng.normal(0.0, math.sqrt(v22) / tau0, n)
     if K:
         sh = K * math.sqrt(tau0)
         n1, n2 = rng.standard_normal(n), rng.standard_normal(n)

@@ -74,8 +74,12 @@ def test_scale_factor_within_u_and_earth_rate_term(kit, fog):
     lat = math.radians(ok.LAT_DEG)
     no = optical_scale_factor(rows, latitude=lat, earth_rate=False)
     e = ok.OMEGA_E * math.sin(lat)
-    assert no["bias"].value - est["bias"].value == pytest.approx(e, rel=1e-6)
-    assert no["scale_factor"].value == pytest.approx(est["scale_factor"].value, rel=1e-12)
+    # (exactly so for the line; the bias and S come from the asymmetric fit, whose intercept
+    # takes S+ e or S- e by branch: the shift is e to within the asymmetry)
+    asym = truth["fog1"]["asym"]
+    assert no["bias"].value - est["bias"].value == pytest.approx(e, rel=abs(asym) + 1e-6)
+    assert no["scale_factor"].value == pytest.approx(est["scale_factor"].value,
+                                                     rel=abs(asym) * e + 1e-12)
     s_with = est.extra["steps"][0]["S_j"]
     s_without = no.extra["steps"][0]["S_j"]
     assert s_without / s_with - 1 == pytest.approx(e / ok.DEG, rel=1e-3)
@@ -243,3 +247,44 @@ def test_rlg_test_list_never_marks_without_a_record():
     assert items[11]["status"] == items[12]["status"] == "not_done"
     assert items[10]["status"] == "partial"  # no range extension in that record
     assert rlg_test_list([]).extra["verdict"] == "incomplete"
+
+
+# ------------------------------------------------------------------ SF uncertainty rules
+def _sf_rows(asym: float, n: int, rng: np.random.Generator, u: float = 5e-7):
+    rows = []
+    for r in (1.0, -1.0, 10.0, -10.0, 100.0, -100.0):
+        w = r * ok.DEG + ok.OMEGA_E * math.sin(math.radians(ok.LAT_DEG))
+        s = (1 + 1e-4) * (1 + 0.5 * asym * np.sign(w))
+        rows.append({"omega_out": s * w + u * rng.standard_normal(), "omega_out_u": u,
+                     "omega_x": 0.0, "omega_y": 0.0, "omega_z": w, "n": n, "rate": r * ok.DEG})
+    return rows
+
+
+def test_scale_factor_u_not_inflated_by_asymmetry():
+    """The symmetric outputs come from the asymmetric fit: an asymmetry far above the noise
+    leaves their u at the readings' level (the line's sigma-hat held the misfit: 98.5 %
+    coverage over 200 trials), and S stays (S+ + S-)/2."""
+    from stdlib_procedures.gyro_optical import optical_scale_factor
+
+    u = {}
+    for a in (0.0, 3e-5):
+        est = optical_scale_factor(_sf_rows(a, 3600, np.random.default_rng(3)))
+        u[a] = est["scale_factor"].u
+        mean = 0.5 * (est["scale_factor_pos"].value + est["scale_factor_neg"].value)
+        assert est["scale_factor"].value == pytest.approx(mean, rel=1e-14)
+    assert u[3e-5] == pytest.approx(u[0.0], rel=1e-6)
+    assert u[0.0] < 1e-6  # reading level (5e-7 / ~1 rad/s), not the asymmetry (~1.5e-5)
+
+
+def test_scale_factor_dof_from_the_readings_batch_means():
+    """Absolute weights from each step's batch-means u: short steps (10 batches, 9 dof) give
+    the outputs a finite Welch-Satterthwaite dof, long ones (50 batches) a larger one."""
+    from stdlib_procedures.gyro_optical import optical_scale_factor
+
+    short = optical_scale_factor(_sf_rows(0.0, 72, np.random.default_rng(4)))
+    long_ = optical_scale_factor(_sf_rows(0.0, 36000, np.random.default_rng(4)))
+    for n in ("scale_factor_pos", "scale_factor_neg", "scale_factor"):
+        assert 9 <= short[n].dof < 49 <= long_[n].dof, (n, short[n].dof, long_[n].dof)
+    assert short.extra["weighting"] == "absolute"
+    rel = optical_scale_factor(_sf_rows(0.0, 72, np.random.default_rng(4)), weights="relative")
+    assert rel["scale_factor_pos"].dof == 3

@@ -197,6 +197,14 @@
     <ScalarVariable name="h_nom" valueReference="42" causality="output" variability="continuous" description="nominal Sagnac factor: FOG rad per rad/s, RLG Hz per rad/s">
       <Real/>
     </ScalarVariable>
+    <!-- index 44 -->
+    <ScalarVariable name="allan_B_tau_min" valueReference="43" causality="parameter" variability="fixed" initial="exact" description="flicker bias instability: start of the flat Allan floor (allan_B_tau_max not above 0: one Gauss-Markov process peaking at allan_tau_B)">
+      <Real unit="s" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 45 -->
+    <ScalarVariable name="allan_B_tau_max" valueReference="44" causality="parameter" variability="fixed" initial="exact" description="flicker bias instability: end of the flat Allan floor">
+      <Real unit="s" start="0.0"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>

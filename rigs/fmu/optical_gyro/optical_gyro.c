@@ -3,7 +3,9 @@
  * Input rate about the IA:  w_I = ia . w_b  (the rig's w_b includes Earth rate).
  * Rate seen by the optics:  w_eff = (1 + eps_S + sf_tc dT) [w_I (1 + asym/2 sgn w_I) + nl3 w_I^3
  *                                   + omega0 + bias_tc dT + n(t)]
- * n(t): angle random walk N, bias instability B, rate random walk K, rate ramp R (noise.h).
+ * n(t): angle random walk N, bias instability B (flicker bank over [allan_B_tau_min,
+ *       allan_B_tau_max], or one Gauss-Markov process at allan_tau_B), rate random walk K, rate
+ *       ramp R, each the exact step mean (noise_terms.h).
  *
  * FOG: the output angle is the integral of w_eff (Sagnac phase / h_nom), plus an independent
  *      uniform angle error of width sqrt(12) Q per sample (white quantisation noise, Allan Q).
@@ -18,14 +20,14 @@
  * or the fringe count is lost (RLG: no counts). */
 #include <math.h>
 #include "fmu_common.h"
-#include "noise.h"
+#include "noise_terms.h"
 
 #define C_LIGHT 299792458.0
 #define TWO_PI (2.0 * FMU_PI)
 
 typedef struct {
     Rng rng;
-    NoiseChan n;
+    NoiseTerms n;
     double theta;      /* FOG: true output angle (rad) */
     double q_prev;     /* FOG: angle error of the previous sample (white quantisation) */
     double out_prev;   /* output angle at the previous sample */
@@ -141,8 +143,11 @@ int model_init(Instance *m) {
     State *s = (State *)m->s;
     VAR_TABLE_USED();
     rng_seed(&s->rng, (uint64_t)(uint32_t)IV(rng_seed));
-    noise_init(&s->n, &s->rng, RV(allan_N), RV(allan_B), RV(allan_tau_B), RV(allan_K),
-               RV(allan_R));
+    /* Q is the FOG's own angle error below (the RLG's is its count): none from noise_terms */
+    int bank = RV(allan_B_tau_max) > 0.0;
+    nt_init(&s->n, &s->rng, 0.0, RV(allan_N), RV(allan_B),
+            bank ? RV(allan_B_tau_min) : RV(allan_tau_B), bank ? RV(allan_B_tau_max) : 0.0,
+            RV(allan_K), RV(allan_R));
     if (IV(gyro_type) == 1) {
         if (!(RV(L_path) > 0.0 && RV(wavelength) > 0.0 && RV(S_area) > 0.0)) {
             fmu_error(m, "RLG needs positive S_area, L_path and wavelength");
@@ -176,7 +181,7 @@ int model_step(Instance *m, double t, double h) {
     if (h <= 0.0) return 0;
     double wI = input_rate(m);
     double scale = 1.0 + RV(eps_S) + RV(sf_tc) * (RV(T) - RV(T_H));
-    double w = effective_rate(m, wI) + scale * noise_sample(&s->n, &s->rng, h, t + h);
+    double w = effective_rate(m, wI) + scale * nt_sample(&s->n, &s->rng, h, t + h);
     if (IV(gyro_type) == 1)
         step_rlg(m, s, t, h, w, wI);
     else

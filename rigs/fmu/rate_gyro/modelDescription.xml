@@ -198,6 +198,14 @@
     <ScalarVariable name="omega_in" valueReference="43" causality="output" variability="continuous" description="noise-free input rate on the real IA (g-sensitivity included)">
       <Real unit="rad/s"/>
     </ScalarVariable>
+    <!-- index 45 -->
+    <ScalarVariable name="allan_B_tau_min" valueReference="44" causality="parameter" variability="fixed" initial="exact" description="flicker bias instability: start of the flat Allan floor (allan_B_tau_max not above 0: one Gauss-Markov process peaking at allan_tau_B)">
+      <Real unit="s" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 46 -->
+    <ScalarVariable name="allan_B_tau_max" valueReference="45" causality="parameter" variability="fixed" initial="exact" description="flicker bias instability: end of the flat Allan floor">
+      <Real unit="s" start="0.0"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>

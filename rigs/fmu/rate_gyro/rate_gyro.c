@@ -7,17 +7,19 @@
  *   4. y = S(run) (1 + A/2 sgn phi) phi (1 + kappa_S dT) + c2 phi^2 + c3 phi^3 + c4 phi^4
  *   5. u = u0 + du0(run) + kappa_0 dT + y + n_u, clipped to the outputs at +-omega_max
  * dT = T_inst - T0 (T_inst: the case temperature through the lag tau_th). n_r holds the Allan
- * terms of the input rate (N, B, K, R and Q as white errors of the accumulated angle), n_u white
+ * terms of the input rate: N, B (flicker bank over [allan_B_tau_min, allan_B_tau_max], or one
+ * Gauss-Markov process at allan_tau_B), K and R from noise_terms.h, and Q as white errors of
+ * the accumulated angle (drawn here, after the other terms, as before), n_u white
  * output noise (sigma_u per sample at fs). run_index selects a per-run draw of scale factor and
  * bias (sigma_S_run, sigma_u0_run), a pure function of (rng_seed, run_index). output_kind 2
  * counts pulses of the frequency difference (u = whole pulses over the step / h). */
 #include <math.h>
 #include "fmu_common.h"
-#include "noise.h"
+#include "noise_terms.h"
 
 typedef struct {
     Rng rng;
-    NoiseChan n;
+    NoiseTerms n;
     double w_h;         /* play-operator state */
     double T_inst;
     double q_err;       /* last white error of the accumulated angle (allan_Q) */
@@ -74,7 +76,7 @@ static void evaluate(Instance *m, double h, double t_end) {
     const double w_true = input_rate(m);
     double w = w_true;
     if (h > 0.0) {
-        w += noise_sample(&s->n, &s->rng, h, t_end);
+        w += nt_sample(&s->n, &s->rng, h, t_end);
         if (RV(allan_Q) > 0.0) {
             const double e = (rng_uniform(&s->rng) - 0.5) * sqrt(12.0) * RV(allan_Q);
             w += (e - s->q_err) / h;
@@ -126,7 +128,12 @@ int model_init(Instance *m) {
         return 1;
     }
     rng_seed(&s->rng, (uint64_t)(uint32_t)IV(rng_seed));
-    noise_init(&s->n, &s->rng, RV(allan_N), RV(allan_B), RV(allan_tau_B), RV(allan_K), RV(allan_R));
+    /* Q stays this model's own angle error (no draw at initialisation): zero coefficients
+     * and the white terms keep their random streams bit for bit */
+    const int bank = RV(allan_B_tau_max) > 0.0;
+    nt_init(&s->n, &s->rng, 0.0, RV(allan_N), RV(allan_B),
+            bank ? RV(allan_B_tau_min) : RV(allan_tau_B), bank ? RV(allan_B_tau_max) : 0.0,
+            RV(allan_K), RV(allan_R));
     s->T_inst = RV(T_case);
     s->run = -1;
     s->q_err = 0.0;

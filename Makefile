@@ -43,7 +43,7 @@ verify: $(STAMP)
 	INERTEST_CRASH_KILLS=60 $(BIN)/python -m pytest -q -p no:xdist tests/integration/test_crash_resume.py
 	INERTEST_PREDICT_TRIALS=400 $(BIN)/python -m pytest -q -s -p no:xdist tests/verification/test_predict_coverage.py
 	INERTEST_CRASH_KILLS=20 INERTEST_CRASH_METHOD=examples/methods/imu_gyro_rates.itm $(BIN)/python -m pytest -q -p no:xdist tests/integration/test_crash_resume.py -k random
-	INERTEST_NOISE_LONG=1 $(BIN)/python -m pytest -q -p no:xdist tests/verification/test_dry_run_noise.py tests/verification/test_noise_coverage.py
+	INERTEST_NOISE_LONG=1 $(BIN)/python -m pytest -q -s -p no:xdist tests/verification/test_dry_run_noise.py tests/verification/test_dry_run_gyro_noise.py tests/verification/test_noise_coverage.py
 	INERTEST_RATEGYRO_MC=200 $(BIN)/python -m pytest -q -s -p no:xdist tests/verification/test_dry_run_rate_gyro.py tests/verification/test_dry_run_rate_gyro_scan.py tests/verification/test_dry_run_rate_gyro_runs.py -k "monte_carlo_coverage or (chi_square and not small)"
 	FLOATED_MC_TRIALS=200 $(BIN)/python -m pytest -q -s -p no:xdist tests/verification/test_mc_floated.py -k verify
 	INERTEST_CENTRIFUGE_MC=200 $(BIN)/python -m pytest -q -s -p no:xdist tests/verification/test_dry_run_centrifuge.py -k monte_carlo

@@ -78,7 +78,8 @@ def channels(data: Any, proc: str, *, channel: str | None = None, record: int = 
              scale_factors: Sequence[float] | None = None,
              prefer: str | None = None) -> list[Channel]:
     """The channels to analyse: all of the chosen record, or ``channel`` only; ``prefer``
-    (``gyro``) keeps only the ``gyro_*`` channels of a record that has them (an IMU record)."""
+    (``gyro``) keeps only the ``gyro_*`` channels of a record that has them (an IMU record),
+    or the rate word ``omega_out`` of an optical gyro's record."""
     series = as_series(data, sample_rate)
     if not series:
         raise ProcedureError(f"{proc}: no series record (the plan needs 'record ... as series')")
@@ -94,6 +95,8 @@ def channels(data: Any, proc: str, *, channel: str | None = None, record: int = 
         names = [channel]
     elif prefer is not None and any(n.startswith(prefer + "_") for n in names):
         names = [n for n in names if n.startswith(prefer + "_")]
+    elif prefer == "gyro" and "omega_out" in names:
+        names = ["omega_out"]  # an optical gyro's rate word (its raw counts carry the dither)
     if not names:
         raise ProcedureError(f"{proc}: {s.source or 'the record'} has no channels")
     tau0 = sample_interval(s, sample_rate, proc)

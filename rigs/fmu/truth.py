@@ -106,7 +106,12 @@ def noise_expected(truth: Mapping[str, Mapping[str, Any]], procedure: str,
         if triad != (axis is not None):
             continue
         if not triad:
-            return float(t.get(f"allan_{term}", 0.0))
+            value = float(t.get(f"allan_{term}", 0.0))
+            if term == "N" and "S0" in t:  # rate gyro: its white pickoff noise, in input units
+                fs, sigma = float(t.get("fs", 100.0)), float(t.get("sigma_u", 0.0))
+                white = sigma / (abs(float(t["S0"])) * fs**0.5) if fs > 0 else 0.0
+                value = (value**2 + white**2) ** 0.5
+            return value
         gyro = procedure == "noise.gyro_allan"
         pre, sf = ("gyro", "S") if gyro else ("accel", "K")
         i = "xyz".index(axis) + 1

@@ -21,7 +21,9 @@ SHORT = {
                        "warmup   : time = 10 min": "warmup   : time = 1 s",
                        "off_time : time = 10 min": "off_time : time = 1 s",
                        "[1 deg/s, 10 deg/s, 100 deg/s, 300 deg/s]": "[10 deg/s, 100 deg/s, 300 deg/s]",
-                       "[1, 1, 6, 17]": "[1, 1, 1]", "sf_steps : int = 4": "sf_steps : int = 3"},
+                       "[1, 1, 6, 17]": "[1, 1, 1]", "sf_steps : int = 4": "sf_steps : int = 3",
+                       "noise_record : time = 2 h": "noise_record : time = 5 min",
+                       "monte_carlo: 20": "monte_carlo: 4"},
     "rlg_lockin": {"fine            : int = 40": "fine            : int = 20",
                    "dwell           : time = 10 s": "dwell           : time = 5 s"},
 }

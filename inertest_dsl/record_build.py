@@ -59,7 +59,10 @@ class RunState:
             if doc.status == "done":
                 seg.last_step = max(seg.last_step, doc.n)
         elif isinstance(doc, Reading):
-            self.readings[doc.n] = doc
+            # the record needs the row only: holding the raw block here kept every record's
+            # samples of a run in memory (10 x 10 h at 100 Hz: gigabytes) until it ended
+            self.readings[doc.n] = doc if doc.block is None else \
+                doc.model_copy(update={"block": None})
         elif isinstance(doc, PromptAnswered):
             if not any(p.t == doc.t and p.text == doc.text for p in self.prompts):
                 self.prompts.append(doc)

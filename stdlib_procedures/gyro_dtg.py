@@ -22,7 +22,7 @@ from inertest_dsl.estimates import Column, Estimate, EstimateInput, Param, regis
 
 from ._linfit import LinearFit
 from ._result import Builder
-from ._rows import G_N, check_rows, col, has, readings, weighting
+from ._rows import G_N, OMEGA_E, check_rows, col, has, readings, weighting
 
 CH = "xz"
 _TERMS = ("x", "y", "z")
@@ -86,9 +86,15 @@ _COLS = {**{f"rate_{j}": Column(f"indicated rate, channel {j.upper()}", "angular
     "gyro.dtg_polar", outputs={n: _units(n) for n in ALL}, columns=_COLS, design=_design,
     params={"gravity": Param("site gravity [m/s^2], default 9.80665", "acceleration"),
             "gravity_u": Param("u(g) [m/s^2], default 0", "acceleration"),
-            "weights": "'auto' (absolute when rate_<j>_u given), 'absolute' or 'relative'"})
+            "weights": "'auto' (absolute when rate_<j>_u given), 'absolute' or 'relative'",
+            "tilt_1": Param("measured tilt of H toward case x (eps_1) [rad], default 0", "angle"),
+            "tilt_2": Param("measured tilt of H toward case z (eps_2) [rad], default 0", "angle"),
+            "drift_budget": Param("drift budget [rad/s]: a tilt leaking more Earth rate is "
+                                  "flagged (eps_max = budget / U); default none",
+                                  "angular_rate")})
 def dtg_polar(rows, *, gravity: float = G_N, gravity_u: float = 0.0,
-              weights: str = "auto") -> Estimate:
+              weights: str = "auto", tilt_1: float = 0.0, tilt_2: float = 0.0,
+              drift_budget: float | None = None) -> Estimate:
     """The 20 drift coefficients of a DTG (10 per channel) from the polar test and scheme II.
 
     Per channel one LS over all positions (drift = reading - rate about the axis) on the ten
@@ -122,7 +128,36 @@ def dtg_polar(rows, *, gravity: float = G_N, gravity_u: float = 0.0,
         dn = min(ii, key=lambda i: f[i, 2])
         b.extra["g_sens_z_scheme_II"] = {j: float((y[up] - y[dn]) / (f[up, 2] - f[dn, 2]))
                                          for j, y in zip(CH, ys)}
+    tilt_guard(b, tilt_1, tilt_2, drift_budget)
     return b.estimate()
+
+
+def tilt_leakage(tilt_1: float, tilt_2: float) -> dict[str, float]:
+    """Earth rate leaked into the channels by tilts eps_1, eps_2 of H relative to the base axes
+    (H polar): d_omega_x = U sin eps_1, d_omega_z = -U cos eps_1 sin eps_2."""
+    return {"x": OMEGA_E * float(np.sin(tilt_1)),
+            "z": -OMEGA_E * float(np.cos(tilt_1) * np.sin(tilt_2))}
+
+
+def tilt_guard(b: Builder, tilt_1: float, tilt_2: float, budget: float | None) -> None:
+    """The equipment-tilt guard: the predicted leakage in the record, a flag and a warning when
+    it exceeds the drift budget (the measured tilt is beyond eps_max = budget / U)."""
+    leak = tilt_leakage(tilt_1, tilt_2)
+    b.extra["tilt_leakage"] = {**leak, "tilt_1": float(tilt_1), "tilt_2": float(tilt_2),
+                               "tilt_max": None if budget is None else float(budget) / OMEGA_E}
+    if budget is None:
+        return
+    if budget <= 0:
+        raise ProcedureError(f"gyro.dtg_polar: drift_budget must be positive; got {budget:g}")
+    over = [j for j in CH if abs(leak[j]) > budget]
+    if over:
+        b.flag("tilt_exceeds_budget")
+        b.warnings.append(
+            "equipment tilt leaks Earth rate beyond the drift budget into channel(s) "
+            f"{', '.join(j.upper() for j in over)} ("
+            + ", ".join(f"{abs(leak[j]):.3g} rad/s" for j in over)
+            + f" > {budget:.3g} rad/s; tilt limit {budget / OMEGA_E:.3g} rad): re-level the "
+            "fixture before trusting the drift coefficients")
 
 
 def fourier(alpha: np.ndarray, y: np.ndarray) -> np.ndarray:

@@ -188,3 +188,31 @@ def test_virtual_rig_truth_file_is_consistent():
                       .read_text())
     for ch in "XZ":
         assert t[f"d{ch}xx"] == -t[f"d{ch}zz"]  # symmetric suspension
+
+
+def test_tilt_guard_predicts_the_earth_rate_leakage(kit, setup):
+    """20-gyros self-check: a tilt eps_1 of H leaks U sin(eps_1) into channel X (and eps_2
+    -U cos(eps_1) sin(eps_2) into Z); beyond the drift budget the estimate is flagged."""
+    from stdlib_procedures.gyro_dtg import tilt_leakage
+
+    rig, plan = setup
+    t = truth(np.random.default_rng(3), noise=False)
+    rows = _rows(kit.dry_run(plan, rig, {"dtg1": t}, seed=2), plan, "cal")
+    U = 7.2921150e-5
+    e1, e2 = 2e-3, -1.5e-3
+    leak = tilt_leakage(e1, e2)
+    assert leak["x"] == pytest.approx(U * e1, rel=1e-6)
+    assert leak["z"] == pytest.approx(-U * e2, rel=1e-5)
+    budget = 0.5 * U * e1  # eps_max = e1 / 2: channel X (U e1) and Z (U |e2|) both over
+    est = dtg_polar(rows, gravity=G, tilt_1=e1, tilt_2=e2, drift_budget=budget)
+    assert "tilt_exceeds_budget" in est.flags
+    assert any("tilt limit" in w and "X, Z" in w for w in est.warnings), est.warnings
+    assert est.extra["tilt_leakage"]["tilt_max"] == pytest.approx(e1 / 2)
+    quiet = dtg_polar(rows, gravity=G, tilt_1=e1, tilt_2=e2, drift_budget=2 * U * e1)
+    assert "tilt_exceeds_budget" not in quiet.flags
+    for n in ALL:  # the guard reports; it does not change the coefficients
+        assert quiet[n].value == est[n].value
+    from inertest_dsl.errors import ProcedureError
+
+    with pytest.raises(ProcedureError, match="drift_budget"):
+        dtg_polar(rows, gravity=G, drift_budget=0.0)

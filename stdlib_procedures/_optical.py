@@ -95,18 +95,19 @@ def reading_dofs(rows: Sequence[Mapping[str, Any]]) -> np.ndarray | None:
     return np.array([np.inf if x is None else float(x) for x in d])
 
 
-def reading_ws_dof(b: Builder, sl: slice, dofs: np.ndarray) -> dict[str, float | None]:
-    """Welch-Satterthwaite dof of every output of ``b`` when the readings in ``b.z[sl]`` carry
-    independent u of their own dof (absolute weights) and the other base values are Type B:
+def reading_ws_dof(b: Builder, sl: slice | Sequence[slice], dofs: np.ndarray
+                   ) -> dict[str, float | None]:
+    """Welch-Satterthwaite dof of every output of ``b`` when the readings in ``b.z[sl]`` (one
+    slice, or several slices of the same rows: one per channel) carry independent u of their own
+    dof (absolute weights) and the other base values are Type B:
     nu = u_c^4 / sum_i (c_i^2 u_i^2)^2 / nu_i, with the Type B part counted in u_c only."""
+    slices = [sl] if isinstance(sl, slice) else list(sl)
     z = np.asarray(b.z, float)
     cov = b.covA + b.covB
     J = jacobian(b.values, z, np.sqrt(np.clip(np.diag(cov), 0, None)))
-    var_i = np.diag(b.covA)[sl]
     out: dict[str, float | None] = {}
     for k, name in enumerate(b.names()):
         uc2 = float(J[k] @ cov @ J[k])
-        contrib = J[k, sl] ** 2 * var_i
-        den = float(np.sum(contrib**2 / dofs))
+        den = sum(float(np.sum((J[k, s] ** 2 * np.diag(b.covA)[s]) ** 2 / dofs)) for s in slices)
         out[name] = float(uc2**2 / den) if den > 0 and uc2 > 0 else None
     return out

@@ -21,6 +21,7 @@ from inertest_dsl.errors import ProcedureError
 from inertest_dsl.estimates import Column, Estimate, EstimateInput, Param, register_estimator
 
 from ._linfit import LinearFit
+from ._optical import reading_dofs, reading_ws_dof, tag
 from ._result import Builder
 from ._rows import G_N, OMEGA_E, check_rows, col, has, readings, weighting
 
@@ -107,9 +108,16 @@ def dtg_polar(rows, *, gravity: float = G_N, gravity_u: float = 0.0,
     A = design_rows(f)
     b = Builder(proc)
     fits, ys = [], []
+    nu = reading_dofs(rows)
+    # equal dwells of one white-noise channel: pool their batch-means variances (weights from
+    # 9-dof u's favour the readings whose u came out low, and the LS covariance then
+    # under-states u: 91.9 % k=2 coverage over 200 trials)
+    pool = nu is not None and len(set(tag(rows, "n").tolist())) == 1
     for j in CH:
         U, u = readings(rows, f"rate_{j}", proc)
         y = U - _rate(rows, j, proc)
+        if pool and u is not None:
+            u = np.full_like(u, np.sqrt(np.mean(u**2)))
         w, absolute = weighting(u, len(y), 9, proc, weights, policy="absolute")
         fits.append(LinearFit(proc, A, y, names(j), w, absolute, powers=_POW, g0=gravity))
         ys.append(y)
@@ -129,6 +137,11 @@ def dtg_polar(rows, *, gravity: float = G_N, gravity_u: float = 0.0,
         b.extra["g_sens_z_scheme_II"] = {j: float((y[up] - y[dn]) / (f[up, 2] - f[dn, 2]))
                                          for j, y in zip(CH, ys)}
     tilt_guard(b, tilt_1, tilt_2, drift_budget)
+    if nu is not None and fits[0].dof is None:
+        # absolute weights: the batch-means dof of the dwells (9 for short ones), pooled
+        nu_eff = np.full(len(nu), float(np.sum(nu))) if pool else nu
+        return b.estimate(dof_override={k: v for k, v in reading_ws_dof(b, sl, nu_eff).items()
+                                        if v is not None})
     return b.estimate()
 
 

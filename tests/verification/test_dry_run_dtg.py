@@ -216,3 +216,19 @@ def test_tilt_guard_predicts_the_earth_rate_leakage(kit, setup):
 
     with pytest.raises(ProcedureError, match="drift_budget"):
         dtg_polar(rows, gravity=G, drift_budget=0.0)
+
+
+def test_equal_dwells_pool_their_reading_variances(kit, setup):
+    """Weights from each dwell's own 9-dof u favoured the readings whose u came out low and
+    under-stated u (91.9 % k=2 coverage over 200 trials): equal dwells pool their variances,
+    and the outputs carry the pooled dof."""
+    rig, plan = setup
+    r = kit.dry_run(plan, rig, {"dtg1": truth(np.random.default_rng(6))}, seed=9)
+    rows = _rows(r, plan, "cal")
+    rms = {j: float(np.sqrt(np.mean([row[f"rate_{j}_u"] ** 2 for row in rows]))) for j in "xz"}
+    flat = dtg_polar([{**row, **{f"rate_{j}_u": rms[j] for j in "xz"}} for row in rows], gravity=G)
+    est = dtg_polar(rows, gravity=G)
+    for n in ALL:
+        assert est[n].u == pytest.approx(flat[n].u, rel=1e-9) and est[n].value == pytest.approx(
+            flat[n].value, rel=1e-9, abs=1e-18), n
+    assert min(est[n].dof for n in ALL) > 9 * len(rows) / 2  # pooled: ~9 per dwell, summed

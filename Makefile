@@ -37,6 +37,8 @@ bench: $(STAMP)
 	$(BIN)/python bench/noise.py
 	$(BIN)/python bench/predict.py
 	$(BIN)/python bench/long_record.py $(LONG_RECORD_ARGS)
+	@$(BIN)/python -c 'import imucal' 2>/dev/null || $(BIN)/pip install --quiet -e '.[bench]' >> $(VENV)/setup.log 2>&1
+	$(BIN)/python bench/estimators.py
 
 # longer checks than the suite: one command per line (others add theirs)
 verify: $(STAMP)

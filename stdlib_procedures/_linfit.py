@@ -20,6 +20,16 @@ from . import stats
 from ._result import Builder
 
 
+def _pinv_from_svd(U: np.ndarray, s: np.ndarray, Vt: np.ndarray) -> np.ndarray:
+    """``np.linalg.pinv`` of the matrix whose thin SVD this is (same cut-off, same arithmetic):
+    the fit's SVD is reused instead of a second one of the n x p design."""
+    s = s.copy()
+    large = s > 1e-15 * np.max(s, initial=0.0)      # pinv's default rcond
+    s = np.divide(1, s, where=large, out=s)
+    s[~large] = 0
+    return Vt.T @ (s[:, None] * U.T)
+
+
 class LinearFit:
     def __init__(self, proc: str, A0: np.ndarray, y: np.ndarray, names: Sequence[str],
                  weights: np.ndarray | None, absolute: bool,
@@ -36,12 +46,18 @@ class LinearFit:
         w = np.ones(n) if weights is None else np.asarray(weights, float)
         sw = np.sqrt(w)
         d = np.linalg.norm(A0 * sw[:, None], axis=0)
-        self.P = (np.linalg.pinv(A0 * sw[:, None] / d) / d[:, None]) * sw[None, :]
+        self.P = (_pinv_from_svd(*self.res.svd) / d[:, None]) * sw[None, :]
+        self.res.svd = None           # its U is n x p: not kept
         scale = 1.0 if absolute else self.res.sigma_hat**2
-        self.cov_y = np.diag(scale / w)
+        self.var_y = scale / w          # the readings' covariance is diagonal: kept as a vector
         self.dof = None if absolute else self.res.dof
         self.powers = np.zeros(len(self.names)) if powers is None else np.asarray(powers, float)
         self.g0 = g0
+
+    @property
+    def cov_y(self) -> np.ndarray:
+        """The readings' covariance as a dense matrix (small fits; :attr:`var_y` is its diagonal)."""
+        return np.diag(self.var_y)
 
     def coef(self, zy: np.ndarray, g: float | None = None) -> np.ndarray:
         key = (np.asarray(zy, float).tobytes(), g)
@@ -67,6 +83,6 @@ class LinearFit:
 def base_with_gravity(b: Builder, fits: Sequence[LinearFit], ys: Sequence[np.ndarray],
                       gravity: float, gravity_u: float) -> tuple[list[slice], int]:
     """Put the readings of each fit and the gravity into the builder base."""
-    sl = [b.add_base(y, f.cov_y, dof=f.dof) for f, y in zip(fits, ys)]
+    sl = [b.add_base(y, f.var_y, dof=f.dof) for f, y in zip(fits, ys)]
     gi = b.add_base([gravity], np.zeros((1, 1)), np.array([[gravity_u**2]])).start
     return sl, gi

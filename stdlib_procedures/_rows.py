@@ -7,6 +7,7 @@ from the tags the stdlib plans write.
 
 from __future__ import annotations
 
+from operator import itemgetter
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -45,12 +46,38 @@ def _num(v: Any) -> float | None:
     return x
 
 
+def _floats(rows: Sequence[Mapping[str, Any]], key: str) -> np.ndarray | None:
+    """The column as floats in one numpy conversion, or None when some value is not a number
+    (then the per-value path gives the exact answer or message)."""
+    try:
+        return np.fromiter(map(itemgetter(key), rows), dtype=float, count=len(rows))
+    except (KeyError, TypeError, ValueError, OverflowError):
+        pass
+    try:
+        return np.array([r.get(key) for r in rows], dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        return None
+
+
 def has(rows: Sequence[Mapping[str, Any]], *keys: str) -> bool:
     """True when every row has a number in every ``key``."""
-    return bool(rows) and all(_num(r.get(k)) is not None for r in rows for k in keys)
+    if not rows:
+        return False
+    for k in keys:
+        if _num(rows[0].get(k)) is None:
+            return False
+        fast = _floats(rows, k)
+        if fast is not None and fast.ndim == 1 and not np.any(np.isnan(fast)):
+            continue      # None converts to NaN: a NaN goes the per-value way
+        if not all(_num(r.get(k)) is not None for r in rows):
+            return False
+    return True
 
 
 def col(rows: Sequence[Mapping[str, Any]], key: str, proc: str) -> np.ndarray:
+    fast = _floats(rows, key)
+    if fast is not None and fast.ndim == 1 and np.all(np.isfinite(fast)):
+        return fast
     out = []
     for i, r in enumerate(rows):
         x = _num(r.get(key))
@@ -64,9 +91,11 @@ def col(rows: Sequence[Mapping[str, Any]], key: str, proc: str) -> np.ndarray:
 def readings(rows: Sequence[Mapping[str, Any]], ch: str, proc: str) -> tuple[np.ndarray, np.ndarray | None]:
     """Channel means and their standard uncertainties (None when ``<ch>_u`` is absent)."""
     y = col(rows, ch, proc)
-    if not has(rows, ch + "_u"):
-        return y, None
-    u = col(rows, ch + "_u", proc)
+    u = _floats(rows, ch + "_u")
+    if u is None or u.ndim != 1 or not np.all(np.isfinite(u)):
+        if not has(rows, ch + "_u"):
+            return y, None
+        u = col(rows, ch + "_u", proc)
     if np.any(u <= 0):
         raise ProcedureError(f"{proc}: column '{ch}_u' must be positive")
     return y, u
@@ -142,13 +171,35 @@ def up_north(mounting: str, angle: float, proc: str) -> tuple[np.ndarray, np.nda
     return C[2].copy(), C[1].copy()
 
 
+def _mounted_force(rows: Sequence[Mapping[str, Any]], proc: str, gravity: float,
+                   default_mount: str | None) -> np.ndarray | None:
+    """f^b from the tags mounting + angle, one rotation per distinct attitude; None when some
+    row lacks them (the per-row path then names it)."""
+    mounts = [r.get("mounting", default_mount) for r in rows]
+    ang = _floats(rows, "angle")
+    if ang is None or ang.ndim != 1 or not np.all(np.isfinite(ang)) or any(m is None for m in mounts):
+        return None
+    mu, mi = np.unique(np.array(mounts, dtype=object).astype(str), return_inverse=True)
+    au, ai = np.unique(ang, return_inverse=True)
+    code = mi.ravel().astype(np.int64) * au.size + ai.ravel()
+    cu, ci = np.unique(code, return_inverse=True)
+    F = np.array([gravity * up_north(str(mu[c // au.size]), float(au[c % au.size]), proc)[0]
+                  for c in cu])
+    return F[ci.ravel()]
+
+
 def specific_force(rows: Sequence[Mapping[str, Any]], proc: str, gravity: float,
                    default_mount: str | None = None, positions: bool = False) -> np.ndarray:
     """f^b (n x 3, m/s^2) per reading: columns f_x..f_z, else tags (``position`` when
     ``positions``; else ``mounting`` + ``angle``, ``default_mount`` when no mounting tag)."""
     if has(rows, "f_x", "f_y", "f_z"):
         return np.column_stack([col(rows, "f_" + a, proc) for a in AXES])
+    if not positions:
+        fast = _mounted_force(rows, proc, gravity, default_mount)
+        if fast is not None:
+            return fast
     out = []
+    seen: dict[tuple[str, float], np.ndarray] = {}   # a plan visits few attitudes, many times
     for i, r in enumerate(rows):
         pos = r.get("position")
         if positions and pos is not None and str(pos).strip() in POSITION_NAMES:
@@ -164,7 +215,10 @@ def specific_force(rows: Sequence[Mapping[str, Any]], proc: str, gravity: float,
             need = "'position' or " if positions else ""
             raise ProcedureError(f"{proc}: reading {i + 1} has neither the columns f_x, f_y, f_z nor "
                                  f"the tags {need}'mounting' and 'angle' (rad)")
-        out.append(gravity * up_north(str(mount), ang, proc)[0])
+        key = (str(mount), ang)
+        if key not in seen:
+            seen[key] = gravity * up_north(str(mount), ang, proc)[0]
+        out.append(seen[key])
     return np.array(out)
 
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 from typing import Any, Mapping, Sequence
 
 import numpy as np
+from scipy import stats as sps
 
 from inertest_dsl.errors import ProcedureError
 from inertest_dsl.estimates import Column, Estimate, Param, register_estimator
@@ -150,7 +151,7 @@ def fit_triad(rows, proc: str, *, triad: str, blocks: Sequence[str], squares: st
     info: dict[str, Any] = {"fits": {}, "names": {}, "R": R, "rows": rows}
     pre = "accel_" if triad == "accel" else "gyro_"
     units = {0: unit, 1: f"{unit}/(m/s^2)", 2: f"{unit}/(m/s^2)^2"}
-    fits, ys, defs = [], [], []
+    fits, ys, us, defs = [], [], [], []
     for j in AXES:
         A, names, pw = channel_columns(j, triad, blocks, squares, R)
         free = [k for k, nm in enumerate(names) if nm not in fixed]
@@ -165,10 +166,10 @@ def fit_triad(rows, proc: str, *, triad: str, blocks: Sequence[str], squares: st
         yfit = y - (A[:, fx] @ np.array([fixed[names[k]][0] for k in fx]) if fx else 0.0)
         fit = LinearFit(proc, A[:, free], yfit, [names[k] for k in free], w, absolute,
                         powers=[pw[k] for k in free], g0=gravity)
-        fits.append(fit), ys.append(y), defs.append((A, names, pw, free, fx, rep))
+        fits.append(fit), ys.append(y), us.append(u), defs.append((A, names, pw, free, fx, rep))
         info["fits"][j] = fit
         b.warnings.extend(f"channel {j}: {m}" for m in fit.res.warnings)
-    sl = [b.add_base(y, f.cov_y, dof=f.dof) for f, y in zip(fits, ys)]
+    sl = [b.add_base(y, f.var_y, dof=f.dof) for f, y in zip(fits, ys)]
     gi = b.add_base([gravity], np.zeros((1, 1)), np.array([[gravity_u**2]])).start
     ei = b.add_base([0.0], np.zeros((1, 1)), np.array([[rate_scale_u**2]])).start
     fnames = sorted({nm for (_, names, _, _, fx, _) in defs for nm in (names[k] for k in fx)})
@@ -183,39 +184,67 @@ def fit_triad(rows, proc: str, *, triad: str, blocks: Sequence[str], squares: st
     fi = b.add_base([fixed[nm][0] for nm in fnames], np.zeros((len(fnames),) * 2),
                     fcov) if fnames else None
     coef_fn: dict[str, Any] = {}
+    coef_jac: dict[str, Any] = {}
     for ch, (fit, s, (A, names, pw, free, fx, rep)) in enumerate(zip(fits, sl, defs)):
         pwf = np.array([pw[k] for k in fx], float)
         ratef = np.array([("rate" in blocks and names[k].startswith(("scale_factor", "cross_coupling"))
                            and triad == "gyro") for k in free])
+        fpos = [fi.start + fnames.index(names[k]) for k in fx] if fx else []
+        PAfx = fit.P @ A[:, fx] if fx else None
 
         memo: dict = {}
 
         def coefs(z, fit=fit, s=s, A=A, fx=fx, pwf=pwf, ratef=ratef, names=names, memo=memo):
-            key = z.tobytes()
-            if key in memo:
+            # cached by z's bytes on small bases only: copying a long base costs more than P @ y
+            key = z.tobytes() if z.size <= 4096 else None
+            if key is not None and key in memo:
                 return memo[key]
             memo.clear()
             yz = z[s]
             if fx:
                 th = np.array([z[fi][fnames.index(names[k])] for k in fx])
                 yz = yz - (A[:, fx] * (z[gi] / gravity) ** pwf) @ th
-            c = fit.coef(yz, z[gi])
-            memo[key] = out = np.where(ratef, c / (1.0 + z[ei]), c)
+            c = (fit.P @ yz) * (fit.g0 / z[gi]) ** fit.powers
+            out = np.where(ratef, c / (1.0 + z[ei]), c)
+            if key is not None:
+                memo[key] = out
             return out
+
+        def jac(z, i, fit=fit, s=s, fx=fx, pwf=pwf, ratef=ratef, fpos=fpos, PAfx=PAfx,
+                coefs=coefs):
+            # coefficient i = r (g0/g)^p_i [P (y - A_fx (g/g0)^pwf theta)]_i, r = 1/(1+e) on the
+            # rate columns: linear in the readings, the fixed values and e-free; exact gradient
+            g, r = z[gi], (1.0 / (1.0 + z[ei]) if ratef[i] else 1.0)
+            gp = (gravity / g) ** fit.powers[i]
+            out_i = coefs(z)[i]
+            segs = [(s.start, fit.P[i] * (gp * r))]
+            dg = -fit.powers[i] / g * out_i
+            if fx:
+                gf = (g / gravity) ** pwf
+                th = z[fpos]
+                dg += -r * gp * float(PAfx[i] @ (pwf / g * gf * th))
+                segs += [(p, np.array([-r * gp * PAfx[i, a] * gf[a]])) for a, p in enumerate(fpos)]
+            segs.append((gi, np.array([dg])))
+            if ratef[i]:
+                segs.append((ei, np.array([-out_i / (1.0 + z[ei])])))
+            return segs
 
         for k_free, k in enumerate(free):
             coef_fn[names[k]] = (lambda z, f=coefs, i=k_free: f(z)[i])
+            coef_jac[names[k]] = (lambda z, f=jac, i=k_free: f(z, i))
             unit_k = f"{unit}/(rad/s)" if (triad == "gyro" and pw[k] == 0 and names[k].startswith(
                 ("scale_factor", "cross_coupling"))) else units[pw[k]]
             if names[k].startswith("bias_drift"):
                 unit_k = f"{unit}/s"
-            b.out(names[k], unit_k, coef_fn[names[k]])
+            b.out(names[k], unit_k, coef_fn[names[k]], jac=coef_jac[names[k]])
         info["names"][AXES[ch]] = [names[k] for k in free]
     lin = "linear" if triad == "accel" else "rate"
     if lin in blocks and all(_kname(j, m) in coef_fn for j in AXES for m in AXES):
         for mis, ((r, c), sg) in _MIS.items():
             b.out(mis, "rad", lambda z, r=r, c=c, sg=sg: sg * coef_fn[_kname(r, c)](z)
-                  / coef_fn[_kname(r, r)](z))
+                  / coef_fn[_kname(r, r)](z), jac=lambda z, r=r, c=c, sg=sg: _ratio_jac(
+                      z, sg, coef_fn[_kname(r, c)], coef_jac[_kname(r, c)],
+                      coef_fn[_kname(r, r)], coef_jac[_kname(r, r)]))
         if any(fit.coef(y)[info["names"][j].index(_kname(j, j))] < 0
                for fit, y, j in zip(fits, ys, AXES)):
             b.flag("polarity_reversed")
@@ -224,17 +253,23 @@ def fit_triad(rows, proc: str, *, triad: str, blocks: Sequence[str], squares: st
     b.extra["birge"] = {j: f.res.birge for j, f in zip(AXES, fits)}
     b.extra["dof"] = {j: f.res.dof for j, f in zip(AXES, fits)}
     b.extra["observability"] = {j: d[5] for j, d in zip(AXES, defs)}
-    _outliers(b, fits, ys, rows, pre)
-    _repeats(b, rows, np.column_stack([R["f"], R["w"] * gravity]) if "w" in R else R["f"], ys, pre, proc)
+    _outliers(b, fits, us)
+    _repeats(b, rows, np.column_stack([R["f"], R["w"] * gravity]) if "w" in R else R["f"], ys, us)
     info.update(fits_list=fits, ys=ys, sl=sl, gi=gi, defs=defs, coef_fn=coef_fn, fi=fi,
-                fnames=fnames)
+                fnames=fnames, coef_jac=coef_jac)
     return b, info
 
 
-def _outliers(b: Builder, fits, ys, rows, pre: str) -> None:
-    for j, fit in zip(AXES, fits):
+def _ratio_jac(z, sg: float, fa, ja, fb, jb):
+    """Gradient segments of sg * a(z) / b(z) from those of a and b."""
+    a, bb = fa(z), fb(z)
+    return ([(st, v * (sg / bb)) for st, v in ja(z)]
+            + [(st, v * (-sg * a / bb**2)) for st, v in jb(z)])
+
+
+def _outliers(b: Builder, fits, us) -> None:
+    for j, fit, u in zip(AXES, fits, us):
         r = fit.res.residuals
-        y, u = readings(rows, pre + j, "")
         s = u if (u is not None and fit.res.weighting == "absolute") else (
             np.full(len(r), fit.sigma_out) if fit.sigma_out else None)
         if s is not None and np.any(np.abs(r) > 4 * s):
@@ -243,28 +278,82 @@ def _outliers(b: Builder, fits, ys, rows, pre: str) -> None:
                               + ", ".join(str(i + 1) for i in np.flatnonzero(np.abs(r) > 4 * s)))
 
 
-def _repeats(b: Builder, rows, f: np.ndarray, ys, pre: str, proc: str) -> None:
-    """Same attitude read twice: same mounting = closure (drift), other mounting = repeatability."""
+REPEAT_GROUP_MAX = 100    # readings of one attitude compared pairwise up to this many
+
+
+def _attitude_groups(f: np.ndarray) -> list[np.ndarray]:
+    """Row indices (ascending) of each attitude read more than once (f to 1e-6 of |f|max)."""
     g = np.max(np.linalg.norm(f, axis=1)) or 1.0
-    keys = [tuple(np.round(fi / g, 6)) for fi in f]
-    mounts = [str(r.get("mounting", "")) for r in rows]
+    keys = np.round(f / g, 6) + 0.0          # + 0.0: -0.0 and 0.0 are one attitude
+    if len(f) <= 2000:                       # few rows: a dict is quicker than the sorts
+        at: dict[tuple, list[int]] = {}
+        for i, key in enumerate(map(tuple, keys.tolist())):
+            at.setdefault(key, []).append(i)
+        return [np.array(v) for v in at.values() if len(v) > 1]
+    code = np.zeros(len(f), np.int64)
+    for c in range(keys.shape[1]):           # one integer per attitude, column by column
+        u, iv = np.unique(keys[:, c], return_inverse=True)
+        if code.max(initial=0) >= (2**62) // max(u.size, 1):
+            code = np.unique(code, return_inverse=True)[1].ravel()
+        code = code * u.size + iv.ravel()
+    _, inv, cnt = np.unique(code, return_inverse=True, return_counts=True)
+    inv = inv.ravel()
+    order = np.argsort(inv, kind="stable")
+    bounds = np.cumsum(cnt)[:-1]
+    return [grp for grp in np.split(order, bounds) if grp.size > 1]
+
+
+def _repeats(b: Builder, rows, f: np.ndarray, ys, us) -> None:
+    """Same attitude read twice: same mounting = closure (drift), other mounting = repeatability.
+
+    Grouped by attitude: each pair of readings of one attitude (listed in reading order); an
+    attitude read more than ``REPEAT_GROUP_MAX`` times gets one scatter record per channel
+    instead (reduced chi-square of its readings about their mean), which is linear in n.
+    """
+    pi, pk, big = [], [], []
+    for grp in _attitude_groups(f):
+        if grp.size > REPEAT_GROUP_MAX:
+            big.append(grp)
+            continue
+        i, k = np.triu_indices(grp.size, 1)
+        pi.append(grp[i]), pk.append(grp[k])
     out = []
-    for i in range(len(rows)):
-        for k in range(i + 1, len(rows)):
-            if keys[i] != keys[k]:
-                continue
-            kind = "closure" if mounts[i] == mounts[k] else "repeatability"
-            for j, y in zip(AXES, ys):
-                _, u = readings(rows, pre + j, proc)
-                d = y[k] - y[i]
-                lim = 2 * np.hypot(u[i], u[k]) if u is not None else None
+    if pi:
+        I, K = np.concatenate(pi), np.concatenate(pk)
+        o = np.lexsort((K, I))
+        I, K = I[o], K[o]
+        mount = {i: str(rows[i].get("mounting", "")) for i in np.union1d(I, K).tolist()}
+        same = np.array([mount[i] == mount[k] for i, k in zip(I.tolist(), K.tolist())])
+        D = [y[K] - y[I] for y in ys]
+        L = [2 * np.hypot(u[I], u[K]) if u is not None else None for u in us]
+        for t in range(I.size):
+            i, k = int(I[t]), int(K[t])
+            kind = "closure" if same[t] else "repeatability"
+            for c, j in enumerate(AXES):
+                d, lim = float(D[c][t]), (float(L[c][t]) if L[c] is not None else None)
                 out.append({"readings": (i + 1, k + 1), "channel": j, "kind": kind,
-                            "difference": float(d), "U": lim})
+                            "difference": d, "U": lim})
                 if lim is not None and abs(d) > lim:
                     if kind == "closure":
                         b.flag("drift")
                     b.warnings.append(f"channel {j}: {kind} difference of readings {i + 1} and "
                                       f"{k + 1} exceeds 2*sqrt(2)*u")
+    for grp in big:
+        for j, y, u in zip(AXES, ys, us):
+            yg = y[grp]
+            rec = {"readings": (int(grp[0]) + 1, int(grp[-1]) + 1), "count": int(grp.size),
+                   "channel": j, "kind": "scatter", "difference": float(np.ptp(yg)), "U": None}
+            if u is not None:
+                w = 1.0 / u[grp] ** 2
+                mean = float(np.sum(w * yg) / np.sum(w))
+                rec["chi2_reduced"] = chi2r = float(np.sum(w * (yg - mean) ** 2) / (grp.size - 1))
+                lim = float(sps.chi2.ppf(0.99, grp.size - 1) / (grp.size - 1))
+                rec["U"] = lim
+                if chi2r > lim:
+                    b.warnings.append(f"channel {j}: the {grp.size} readings of one attitude "
+                                      f"(first {grp[0] + 1}) scatter beyond their u (reduced "
+                                      f"chi-square {chi2r:.3g} > {lim:.3g})")
+            out.append(rec)
     b.extra["repeats"] = out
 
 

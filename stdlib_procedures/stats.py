@@ -187,6 +187,7 @@ def observability(A: Any, names: Sequence[str] | None = None, *, weights: Any = 
                   rtol: float = RANK_RTOL) -> dict[str, Any]:
     """Rank, condition and unobservable parameters of ``A`` (n x m) after column normalisation.
 
+    Thin: a QR of the n x m design first when n > m, so memory is O(n m).
     Returns ``{rank, condition, n_obs, n_params, unobservable, not_excited, null_space,
     alias_groups, warnings}``. ``null_space`` is the reduced row-echelon form of the parameter-
     space null vectors ``D^-1 V0`` as lists of ``(name, coef)``; ``alias_groups`` the names that
@@ -199,6 +200,10 @@ def observability(A: Any, names: Sequence[str] | None = None, *, weights: Any = 
         raise ProcedureError(f"observability: {m} columns but {len(names)} names")
     w = None if weights is None else np.asarray(weights, dtype=float)
     As, D, excited = _scaled(A, w)
+    if n > m:
+        # the singular values and right vectors of As are those of its m x m triangular factor:
+        # O(n m^2) time and O(n m) memory, never an n x n U
+        As = np.linalg.qr(As, mode="r")
     s = np.linalg.svd(As, compute_uv=False) if min(n, m) else np.zeros(0)
     _, _, Vt = np.linalg.svd(As) if min(n, m) else (None, None, np.eye(m))
     smax = s[0] if s.size else 0.0
@@ -299,9 +304,11 @@ def lsq_matrix(X: Any, y: Any, *, weights: Any = None, absolute: bool = False,
         cov = cov * (sigma_hat**2 if dof > 0 else np.nan)
         if dof == 0:
             warnings.append("dof = 0: no residual estimate of sigma; give absolute weights")
-    return LsqResult(a=a, cov=cov, residuals=res, sigma_hat=sigma_hat, dof=dof, rank=r,
-                     condition=rep["condition"], names=names, weighting=weighting, chi2=chi2,
-                     birge=birge, report=rep, warnings=warnings)
+    out = LsqResult(a=a, cov=cov, residuals=res, sigma_hat=sigma_hat, dof=dof, rank=r,
+                    condition=rep["condition"], names=names, weighting=weighting, chi2=chi2,
+                    birge=birge, report=rep, warnings=warnings)
+    out.svd = (U, s, Vt)          # of the scaled design, for callers that need its pseudo-inverse
+    return out
 
 
 def lsq_rows(Y: Any, X: Any, **kw: Any) -> tuple[np.ndarray, list[LsqResult]]:

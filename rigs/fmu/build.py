@@ -38,6 +38,7 @@ COMMON = SRC_ROOT / "common"
 MODELS = ("positioner", "climatic_chamber", "accel_single_axis", "imu_triads", "rate_gyro",
           "floated_gyro", "centrifuge", "helmholtz", "power_supply", "optical_gyro", "dtg", "shaker",
           "acoustic_chamber")
+STEPPER_SRC = COMMON / "blockstep.c"   # the native block stepper (no FMU: a helper library)
 _GEN_VERSION = "1"  # bump when the generated header or the archive layout changes
 _CFLAGS = ["-O2", "-fPIC", "-shared", "-std=c11", "-Wall", "-Wextra", "-fno-math-errno"]
 
@@ -79,7 +80,8 @@ def _inputs(model: str) -> list[Path]:
     """Every file the build depends on (model sources, shared sources, FMI headers)."""
     mdir = _model_dir(model)
     files = sorted(mdir.glob("*.c")) + sorted(mdir.glob("*.h")) + [mdir / "modelDescription.xml"]
-    files += sorted(COMMON.glob("*.c")) + sorted(COMMON.glob("*.h"))
+    files += sorted(f for f in COMMON.glob("*.c") if f.name != STEPPER_SRC.name)
+    files += sorted(COMMON.glob("*.h"))
     hdr = _fmi_headers_dir()
     files += [hdr / n for n in ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")]
     return files
@@ -218,8 +220,40 @@ def _build(model: str, out_dir: Path | None, force: bool) -> tuple[Path, Path]:
             fcntl.flock(lock, fcntl.LOCK_UN)
 
 
+def build_stepper(out_dir: Path | None = None) -> Path:
+    """Build (or reuse) the block-stepping helper ``blockstep-<hash>.so`` and return its path."""
+    out = Path(out_dir) if out_dir is not None else default_build_dir()
+    out.mkdir(parents=True, exist_ok=True)
+    digest = hashlib.sha256(STEPPER_SRC.read_bytes() + " ".join(_CFLAGS).encode()).hexdigest()
+    so = out / f"blockstep-{digest[:16]}.so"
+    with open(out / ".blockstep.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        try:
+            if so.is_file():
+                return so
+            cc = os.environ.get("CC", "gcc")
+            with tempfile.TemporaryDirectory(dir=out, prefix=".tmp-blockstep-") as tmp:
+                tmp_so = Path(tmp) / so.name
+                try:
+                    res = subprocess.run([cc, *_CFLAGS, str(STEPPER_SRC), "-o", str(tmp_so)],
+                                         capture_output=True, text=True)
+                except FileNotFoundError as e:
+                    raise FmuBuildError(f"C compiler {cc!r} not found") from e
+                if res.returncode != 0:
+                    raise FmuBuildError(f"compiling the block stepper failed:\n{res.stderr.strip()}")
+                os.replace(tmp_so, so)
+            for old in out.glob("blockstep-*.so"):
+                if old != so:
+                    old.unlink(missing_ok=True)
+            return so
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)
+
+
 def build_all(out_dir: Path | None = None, force: bool = False) -> dict[str, Path]:
-    return {m: build_fmu(m, out_dir, force) for m in available_models()}
+    out = {m: build_fmu(m, out_dir, force) for m in available_models()}
+    build_stepper(out_dir)
+    return out
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -330,6 +330,7 @@ class FmuInstance:
                         self._fail("get", b.fname, st)
                 return [bool(batches[i].vals[j]) if batches[i].typ == "Boolean"
                         else batches[i].vals[j] for i, j in where]
+        g.names = key  # type: ignore[attr-defined]  # what it reads (the native block stepper)
         self._get_cache[key] = g
         return g
 
@@ -364,6 +365,7 @@ class FmuInstance:
                     st = b.fn(c, b.vrs, b.n, b.vals)
                     if st > 1:
                         self._fail("set", b.fname, st)
+        s.names = key  # type: ignore[attr-defined]
         self._set_cache[key] = s
         return s
 

@@ -73,6 +73,20 @@ def iter_window(rig: "FmuRig", inst: FmuInstrument, duration: float, interval: f
         yield SampleBlock(t=t, channels=chans, context=context)
 
 
+def _native(inst: FmuInstrument):
+    """The instrument's native block stepper (built once per instrument), or None."""
+    st = inst.__dict__.get("_native_block", False)
+    if st is False:
+        from .blockstep import block_stepper
+
+        st = None
+        ins, outs = getattr(inst.set_inputs, "names", None), getattr(inst.read, "names", None)
+        if ins is not None and outs is not None and tuple(outs) == tuple(inst.channels()):
+            st = block_stepper(inst.fmu, tuple(ins), tuple(outs))
+        inst.__dict__["_native_block"] = st
+    return st
+
+
 def _block(rig, inst, pos, others, h, m, i, out, t, meas_angle, meas_rate, T_meas) -> None:
     """One equipment block of ``m`` samples into the arrays at ``i``."""
     tt = np.arange(m) * h
@@ -87,7 +101,11 @@ def _block(rig, inst, pos, others, h, m, i, out, t, meas_angle, meas_rate, T_mea
         f, w = rig._pose()
     fmu_step, read, set_in = inst.fmu.do_step, inst.read, inst.set_inputs
     t0 = rig.t
-    if rotating:
+    native = _native(inst)
+    if native is not None:      # the same FMI calls in one C call: bitwise the loop below
+        ins = np.hstack([f[:m], w[:m]]) if rotating else np.concatenate([f[0], w[0]])
+        native.run(t0, h, m, ins, out[i:i + m])
+    elif rotating:
         vals = []
         for j in range(m):
             set_in(*f[j], *w[j])
@@ -99,7 +117,8 @@ def _block(rig, inst, pos, others, h, m, i, out, t, meas_angle, meas_rate, T_mea
         for j in range(m):
             fmu_step(t0 + j * h, h)
             vals.append(read())
-    out[i:i + m] = vals
+    if native is None:
+        out[i:i + m] = vals
     rig.steps += m
     t[i:i + m] = t0 + tt + h
     for pid, p in rig.positioners.items():

@@ -1,15 +1,25 @@
 """Dry-run benchmark, side by side in one run.
 
-(a) real-time factor of a reference thermal triad calibration (3 temperatures x 8 positions x
-    60 s + soaks, about 6 h of rig time) on the bundled virtual rig;
-(b) ratio of the executor's wall time to a bare fmpy loop doing the same FMU steps (the same
-    doStep sequence with the same step sizes, and a getReal of the same outputs per step).
+Two reference methods on the bundled virtual rig, each with its Python floor measured in the
+same run:
 
-Goals: (a) >= 10 000x real time, (b) <= 1.2x. Medians of several runs; the machine is shared.
+* soak-dominated: a thermal triad calibration (3 temperatures x 8 positions x 60 s + soaks,
+  about 6.6 h of rig time), ``bench/thermal_triad.itm``;
+* record-dominated: one 10-h static IMU record at 100 Hz, ``bench/static_record.itm``.
+
+For each: (a) the executor's real-time factor (rig time / wall time); (b) the ratio of its wall
+time to a raw-ctypes replay of the same FMU steps (the instance's ``fmi2DoStep`` and one
+``fmi2GetReal`` of its outputs per step, called straight through ctypes in a Python loop: the
+floor of any Python executor). Record windows now step the DUT natively (one C call per block,
+``rigs/fmu/blockstep.py``), so (b) may be below 1. Goals: (a) >= 10 000x real time.
+Medians of --runs runs; the machine is shared. ``INERTEST_NATIVE_BLOCK=0`` measures the loop.
 """
 
 from __future__ import annotations
 
+import argparse
+import ctypes
+import os
 import statistics
 import sys
 import time
@@ -21,47 +31,53 @@ sys.path.insert(0, str(REPO))
 from fmpy import read_model_description  # noqa: E402
 from fmpy.fmi2 import FMU2Slave  # noqa: E402
 
+from inertest_dsl.api import plan_devices, run_method  # noqa: E402
 from inertest_dsl.check import check_file  # noqa: E402
-from inertest_dsl.api import run_method  # noqa: E402
+from rigs.fmu import blockstep as blockstep_mod  # noqa: E402
 from rigs.fmu import build  # noqa: E402
 from rigs.fmu import slave as slave_mod  # noqa: E402
 from rigs.fmu.rig import FmuRig  # noqa: E402
 
-METHOD = REPO / "bench" / "thermal_triad.itm"
+METHODS = {"soak-dominated thermal triad": REPO / "bench" / "thermal_triad.itm",
+           "record-dominated 10-h static record": REPO / "bench" / "static_record.itm"}
 RIG = REPO / "examples" / "rigs" / "virtual.toml"
-RUNS = 5
 DUT = {"serial": "BENCH-1"}
+GOAL = 10_000.0
 
 
-def run_once(plan, rigfile) -> tuple[float, float, int]:
-    rig = FmuRig(rigfile, seed=1)
+def run_once(plan, rigfile) -> tuple[float, float, float]:
+    rig = FmuRig(rigfile, seed=1, devices=plan_devices(plan))   # what `inertest run` opens
     try:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         r = run_method(plan, rig, dut=DUT, keep_raw=False, seed=1)
-        wall = time.perf_counter() - t0
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         assert r.status == "completed", r.fault
-        return wall, r.t_virtual, rig.steps
+        return wall, cpu, r.t_virtual
     finally:
         rig.close()
 
 
 def capture_steps(plan, rigfile):
-    """The (instance name, t, h, outputs read) sequence of one run."""
-    log: list[tuple[str, float, float]] = []
-    orig = slave_mod.FmuInstance.do_step
+    """The (instance name, t, h, n steps) sequence of one run: single doSteps and native blocks."""
+    log: list[tuple[str, float, float, int]] = []
+    step, block = slave_mod.FmuInstance.do_step, blockstep_mod.BlockStepper.run
 
     def logged(self, t, h):
-        log.append((self.name, t, h))
-        return orig(self, t, h)
+        log.append((self.name, t, h, 1))
+        return step(self, t, h)
 
-    slave_mod.FmuInstance.do_step = logged
+    def logged_block(self, t0, h, m, inputs, out):
+        log.append((self.inst.name, t0, h, m))
+        return block(self, t0, h, m, inputs, out)
+
+    slave_mod.FmuInstance.do_step, blockstep_mod.BlockStepper.run = logged, logged_block
     try:
-        rig = FmuRig(rigfile, seed=1)
+        rig = FmuRig(rigfile, seed=1, devices=plan_devices(plan))
         models = {i.name: i.model for i in rig.instances}
         run_method(plan, rig, dut=DUT, keep_raw=False, seed=1)
         rig.close()
     finally:
-        slave_mod.FmuInstance.do_step = orig
+        slave_mod.FmuInstance.do_step, blockstep_mod.BlockStepper.run = step, block
     return log, models
 
 
@@ -71,27 +87,29 @@ OUTPUTS = {"positioner": ["true_angle_1", "true_rate_1", "meas_angle_1", "meas_r
            "accel_single_axis": ["u", "T_sensor"]}
 
 
-def bare_fmpy(log, models) -> float:
-    """Replay the same doSteps through plain fmpy FMU2Slave objects."""
-    slaves, vrs = {}, {}
+def raw_ctypes(log, models) -> float:
+    """Replay the same doSteps straight through ctypes: fmi2DoStep + fmi2GetReal per step."""
+    slaves, calls = {}, {}
     for name, model in models.items():
         path = build.build_fmu(model)
-        unpacked = build.unpacked_dir(model)
         md = read_model_description(str(path))
-        s = FMU2Slave(guid=md.guid, unzipDirectory=str(unpacked),
+        s = FMU2Slave(guid=md.guid, unzipDirectory=str(build.unpacked_dir(model)),
                       modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
         s.instantiate()
         s.setupExperiment(startTime=0.0)
         s.enterInitializationMode()
         s.exitInitializationMode()
         by_name = {v.name: v.valueReference for v in md.modelVariables}
+        vrs = [by_name[o] for o in OUTPUTS.get(model, []) if o in by_name]
         slaves[name] = s
-        vrs[name] = [by_name[o] for o in OUTPUTS[model]]
+        calls[name] = (s.component, s.dll.fmi2DoStep, s.dll.fmi2GetReal,
+                       (ctypes.c_uint * len(vrs))(*vrs), len(vrs), (ctypes.c_double * len(vrs))())
     t0 = time.perf_counter()
-    for name, t, h in log:
-        s = slaves[name]
-        s.doStep(currentCommunicationPoint=t, communicationStepSize=h)
-        s.getReal(vrs[name])
+    for name, t, h, m in log:
+        c, do_step, get_real, vr, n, vals = calls[name]
+        for j in range(m):
+            do_step(c, t + j * h, h, 1)
+            get_real(c, vr, n, vals)
     wall = time.perf_counter() - t0
     for s in slaves.values():
         s.terminate()
@@ -99,31 +117,50 @@ def bare_fmpy(log, models) -> float:
     return wall
 
 
-def main() -> int:
-    build.build_all()
-    res = check_file(METHOD, RIG)
+def bench(label: str, path: Path, runs: int) -> bool:
+    res = check_file(path, RIG)
     if not res.ok:
         print(res.sink.render())
-        return 1
-    plan = res.plan
+        return False
     from inertest_dsl.rigfile import load_rig
 
     rigfile = load_rig(RIG)
-    log, models = capture_steps(plan, rigfile)
-    walls, bares = [], []
+    log, models = capture_steps(res.plan, rigfile)
+    walls, cpus, raws = [], [], []
     virtual = 0.0
-    for _ in range(RUNS):
-        w, virtual, _steps = run_once(plan, rigfile)
-        walls.append(w)
-        bares.append(bare_fmpy(log, models))
-    w, b = statistics.median(walls), statistics.median(bares)
-    print(f"reference thermal triad calibration: {virtual / 3600:.2f} h of rig time, "
-          f"{len(log)} FMU doSteps, {RUNS} runs")
-    print(f"(a) executor wall time          median {w:.3f} s  -> real-time factor "
-          f"{virtual / w:,.0f}x   (goal >= 10,000x)")
-    print(f"(b) bare fmpy loop, same steps  median {b:.3f} s  -> executor / bare = {w / b:.2f}x"
-          f"   (goal <= 1.2x)")
-    print(f"    all runs: executor {[round(x, 3) for x in walls]}, bare {[round(x, 3) for x in bares]}")
+    for _ in range(runs):
+        w, c, virtual = run_once(res.plan, rigfile)
+        walls.append(w), cpus.append(c)
+        raws.append(raw_ctypes(log, models))
+    os.environ["INERTEST_NATIVE_BLOCK"] = "0"       # the same runs with the per-sample loop
+    try:
+        loops = [run_once(res.plan, rigfile)[:2] for _ in range(max(1, runs // 2))]
+    finally:
+        os.environ.pop("INERTEST_NATIVE_BLOCK")
+    lw, lc = statistics.median(x[0] for x in loops), statistics.median(x[1] for x in loops)
+    w, c, r = statistics.median(walls), statistics.median(cpus), statistics.median(raws)
+    steps = sum(m for *_, m in log)
+    print(f"{label}: {virtual / 3600:.2f} h of rig time, {steps:,} FMU doSteps "
+          f"({sum(1 for *_, m in log if m > 1):,} native blocks), {runs} runs")
+    print(f"  (a) executor          median {w:8.3f} s wall ({c:.3f} s CPU) -> real-time factor "
+          f"{virtual / w:>9,.0f}x wall, {virtual / c:,.0f}x CPU   (goal >= {GOAL:,.0f}x)")
+    print(f"  (b) raw-ctypes replay median {r:8.3f} s                -> executor / raw = "
+          f"{w / r:.2f}x")
+    print(f"  (c) per-sample loop   median {lw:8.3f} s wall ({lc:.3f} s CPU) -> native block "
+          f"speed-up {lw / w:.2f}x wall, {lc / c:.2f}x CPU")
+    print(f"      all runs: executor {[round(x, 3) for x in walls]}, raw {[round(x, 3) for x in raws]}")
+    return virtual / w >= GOAL
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=5)
+    args = ap.parse_args()
+    build.build_all()
+    ok = True
+    for label, path in METHODS.items():
+        ok &= bench(label, path, args.runs)
+    print("goals met" if ok else "goal missed (see above)")
     return 0
 
 

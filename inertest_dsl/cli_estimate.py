@@ -16,7 +16,6 @@ from typing import Any
 
 import numpy as np
 
-from .console import report
 from .errors import ConfigError, InertestError, ProcedureError
 from .discover import plain
 from .estimate_params import parse_settings, spec_param_types
@@ -142,6 +141,8 @@ def _print_result(spec: EstimatorSpec, est: Estimate, rows: list, kwargs: dict, 
             doc["table"] = _finite(table)
         print(json.dumps(doc, indent=2, allow_nan=False))
     else:
+        from .console import report
+
         for p in est.parameters.values():
             if p.name in bad:
                 print(f"{p.name:<28} {'(not finite)':>14}   {p.unit}  non_finite")

@@ -13,9 +13,10 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from .documents import ResumeLog, RunStart, StepDone
+if TYPE_CHECKING:  # the pydantic documents load when a run is resumed, not to build the CLI
+    from .documents import ResumeLog, RunStart, StepDone
 from .errors import ConfigError
 
 EXIT_OK, EXIT_ERRORS, EXIT_USAGE = 0, 1, 2
@@ -23,6 +24,8 @@ EXIT_OK, EXIT_ERRORS, EXIT_USAGE = 0, 1, 2
 
 def resume_log(state: Any, limit: int) -> ResumeLog:
     """What the run had done, for the executor: finished steps, their rows, the run clock."""
+    from .documents import ResumeLog
+
     start: RunStart = state.start
     done = state.done_steps(limit)
     readings: dict[int, dict] = {}

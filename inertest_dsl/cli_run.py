@@ -15,7 +15,6 @@ from pathlib import Path
 from typing import Any
 
 from .cli_estimate import add_estimate_command
-from .console import report
 from .errors import ConfigError, InertestError, ProcedureError
 
 EXIT_OK, EXIT_ERRORS, EXIT_USAGE = 0, 1, 2
@@ -245,6 +244,17 @@ def add_commands(sub) -> None:
     d.add_argument("--seed", type=int, default=1)
     d.add_argument("--out", default="runs")
     d.set_defaults(func=cmd_demo)
+
+
+
+
+def __getattr__(name: str):
+    # console (pydantic documents) is imported when a run prints, not to build the CLI
+    if name == "report":
+        from .console import report
+
+        return report
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 __all__ = ["add_commands", "report", "ProcedureError", "InertestError"]

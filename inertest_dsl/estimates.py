@@ -294,6 +294,9 @@ def register_estimator(id: str, *, outputs: Mapping[str, str],
 def estimator(id: str) -> EstimatorSpec:
     """The registered estimator ``id``.
 
+    Imports only the module that registers it when the plugins' estimator modules are known
+    (:func:`inertest_dsl.plugins.estimator_modules`), else every plugin.
+
     Raises
     ------
     KeyError
@@ -301,17 +304,48 @@ def estimator(id: str) -> EstimatorSpec:
     ConfigError
         A procedure plugin is broken (cannot be imported).
     """
+    spec = _REGISTRY.get(id) or _import_for(id)
+    if spec is not None:
+        return spec
     _discover()
     return _REGISTRY[id]
 
 
 def estimator_ids() -> list[str]:
     """Ids of every registered estimator, sorted."""
+    from .plugins import estimator_modules, procedure_plugins
+
+    if not procedure_plugins.cache_info().currsize:
+        known = estimator_modules()
+        if known is not None:
+            return sorted(set(known) | set(_REGISTRY))
     _discover()
     return sorted(_REGISTRY)
 
 
-def _discover() -> None:
-    from .plugins import procedure_plugins  # plugins import this module to register
+def _import_for(id: str) -> EstimatorSpec | None:
+    """Import the one module known to register ``id``; None when that is not known."""
+    import importlib
 
-    procedure_plugins()
+    from .plugins import estimator_modules, procedure_plugins
+
+    if procedure_plugins.cache_info().currsize:
+        return None  # everything is imported already
+    module = (estimator_modules() or {}).get(id)
+    if module is None:
+        return None
+    try:
+        importlib.import_module(module)
+    except Exception:  # let the full discovery say what is broken
+        return None
+    return _REGISTRY.get(id)
+
+
+def _discover() -> None:
+    from .plugins import plugin_of_module, procedure_plugins, remember_estimator_modules
+
+    first = not procedure_plugins.cache_info().currsize
+    procedure_plugins()  # plugins import this module to register
+    if first:
+        remember_estimator_modules({k: v.module for k, v in _REGISTRY.items()
+                                    if plugin_of_module(v.module) is not None})

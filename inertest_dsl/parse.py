@@ -31,10 +31,36 @@ def grammar_text() -> str:
         return (Path(__file__).resolve().parent.parent / "grammar" / "inertest.lark").read_text("utf-8")
 
 
+_OPTIONS = dict(parser="lalr", lexer="contextual", propagate_positions=True,
+                maybe_placeholders=True)
+
+
 @functools.lru_cache(maxsize=1)
 def parser() -> Lark:
-    return Lark(grammar_text(), parser="lalr", lexer="contextual", propagate_positions=True,
-                maybe_placeholders=True, cache=False)
+    """The LALR parser of grammar/inertest.lark, loaded from the user cache when it was built
+    before from the same grammar text by the same lark (building it costs ~0.4 s)."""
+    import io
+
+    import lark
+
+    from . import user_cache
+
+    text = grammar_text()
+    key = user_cache.key_of("lark", lark.__version__, text, sorted(_OPTIONS.items()))
+    blob = user_cache.load("parser", key)
+    if isinstance(blob, bytes):
+        try:
+            return Lark.load(io.BytesIO(blob))
+        except Exception:  # a damaged entry: build it again
+            pass
+    built = Lark(text, cache=False, **_OPTIONS)
+    buf = io.BytesIO()
+    try:
+        built.save(buf)
+    except Exception:
+        return built
+    user_cache.store("parser", key, buf.getvalue())
+    return built
 
 
 def _tok_span(tok: Token) -> Span:

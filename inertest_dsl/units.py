@@ -7,12 +7,15 @@ angular rate (rad/s) is never confused with a frequency (1/s).
 
 from __future__ import annotations
 
+import atexit
 import functools
 import math
 import re
-from dataclasses import dataclass
+from dataclasses import astuple, dataclass
+from typing import TYPE_CHECKING
 
-import pint
+if TYPE_CHECKING:
+    import pint
 
 _DEFINITIONS = """
 meter = [length] = m
@@ -94,7 +97,10 @@ _NAMED = {
 
 
 @functools.lru_cache(maxsize=1)
-def registry() -> pint.UnitRegistry:
+def registry() -> "pint.UnitRegistry":
+    """The pint registry of the DSL's units (built on the first conversion the memo lacks)."""
+    import pint
+
     reg = pint.UnitRegistry(None, autoconvert_offset_to_baseunit=True, cache_folder=None)
     for line in _DEFINITIONS.strip().splitlines():
         reg.define(line)
@@ -149,9 +155,87 @@ class UnitInfo:
     dims: tuple = ()  # comparable SI dimensionality
 
 
+# Building the pint registry costs ~0.4 s of start-up, so conversions are remembered across
+# runs in the user cache (inertest_dsl/user_cache.py), keyed by this file, the pint install and
+# the definitions: a check whose units were all seen before never imports pint.
+_memo: dict | None = None
+_memo_dirty = False
+
+
+def _memo_key() -> str:
+    from importlib.util import find_spec
+
+    from . import user_cache
+
+    try:
+        spec = find_spec("pint")
+        pint_file = spec.origin if spec is not None else ""
+    except (ImportError, ValueError):
+        pint_file = ""
+    files = user_cache.files_fingerprint([__file__] + ([pint_file] if pint_file else []))
+    return user_cache.key_of("units", _DEFINITIONS, sorted(_NAMED.items()), files)
+
+
+def _memory() -> dict:
+    global _memo
+    if _memo is None:
+        from . import user_cache
+
+        key = _memo_key()
+        stored = user_cache.load("units", key)
+        _memo = {"key": key, "info": {}, "dims": {}}
+        if isinstance(stored, dict) and set(stored) >= {"info", "dims"}:
+            _memo["info"].update(stored["info"])
+            _memo["dims"].update(stored["dims"])
+    return _memo
+
+
+def _remember(table: str, text: str, value) -> None:
+    global _memo_dirty
+    mem = _memory()
+    mem[table][text] = value
+    if not _memo_dirty:
+        _memo_dirty = True
+        atexit.register(_save_memo)
+
+
+def _save_memo() -> None:
+    global _memo_dirty
+    if _memo is None or not _memo_dirty:
+        return
+    from . import user_cache
+
+    key = _memo["key"]
+    stored = user_cache.load("units", key)  # another process may have added entries meanwhile
+    info, dims = {}, {}
+    if isinstance(stored, dict) and set(stored) >= {"info", "dims"}:
+        info.update(stored["info"])
+        dims.update(stored["dims"])
+    info.update(_memo["info"])
+    dims.update(_memo["dims"])
+    user_cache.store("units", key, {"info": info, "dims": dims})
+    _memo_dirty = False
+
+
 @functools.lru_cache(maxsize=4096)
 def unit_info(text: str) -> UnitInfo:
     """Parse ``text`` (``deg/s``, ``mV/(deg/s)``, ``degC``, ``deg/√h``); raise UnitError."""
+    mem = _memory()["info"]
+    if text in mem:
+        known = mem[text]
+        if known is None:
+            raise UnitError(f"unknown unit '{text}'")
+        return UnitInfo(*known)
+    try:
+        info = _unit_info_pint(text)
+    except UnitError:
+        _remember("info", text, None)
+        raise
+    _remember("info", text, astuple(info))
+    return info
+
+
+def _unit_info_pint(text: str) -> UnitInfo:
     expr, absolute_c = _to_pint(text)
     reg = registry()
     try:
@@ -175,8 +259,12 @@ def unit_info(text: str) -> UnitInfo:
 def dims_of_dimension(name: str) -> tuple:
     """Comparable dimensionality of a named dimension (``angular_rate``)."""
     expr = _NAMED[name]
-    reg = registry()
-    return _key(reg.get_dimensionality(expr)) if expr else ()
+    mem = _memory()["dims"]
+    if name in mem:
+        return mem[name]
+    dims = _key(registry().get_dimensionality(expr)) if expr else ()
+    _remember("dims", name, dims)
+    return dims
 
 
 #: a number and an optional unit, as written in rig files and on the command line

@@ -1,10 +1,18 @@
 """inertest standard library: a procedure plugin like any other (entry point ``stdlib`` in the
-group ``inertest.procedures``). Importing it registers the estimators; ``PLANS`` is the folder
-of its ``.itm`` plans."""
+group ``inertest.procedures``). ``PLANS`` is the folder of its ``.itm`` plans; :func:`register`
+(which the plugin loader calls) imports every public module of the package, each registering
+its estimators, so that importing the package alone (to check a method) stays cheap."""
 
-from . import (  # noqa: F401  (registration)
-    accel_centrifuge, accel_dynamic, accel_emc, accel_static, accel_vibration, gyro_dtg, gyro_floated,
-    gyro_hysteresis, gyro_optical, gyro_rate, gyro_rate_runs, gyro_threshold, gyro_rlg, imu_accel, imu_gdrift,
-    imu_gyro, imu_scalar, noise_allan, noise_psd, stats, stats_estimators, thermal)
+from __future__ import annotations
 
 PLANS = "plans"
+
+
+def register() -> None:
+    """Import every public module of the package (their import registers the estimators)."""
+    import importlib
+    import pkgutil
+
+    for info in sorted(pkgutil.iter_modules(__path__), key=lambda m: m.name):
+        if not info.name.startswith("_"):
+            importlib.import_module(f"{__name__}.{info.name}")

@@ -12,7 +12,6 @@ from math import comb
 from typing import Any, Sequence
 
 import numpy as np
-from scipy import stats as _sps
 
 from inertest_dsl.errors import ProcedureError
 
@@ -47,6 +46,8 @@ def tg_grubbs(q: float, n: int) -> float:
     """Grubbs approximation of t_g(q, n) (extension beyond Table П1)."""
     if n < 3:
         raise ProcedureError(f"stats.outliers_tg needs n >= 3 values; got {n}")
+    from scipy import stats as _sps  # ~1 s to import: only when an estimator runs
+
     t = _sps.t.ppf(1.0 - q / n, n - 2)
     return float((n - 1) / np.sqrt(n) * np.sqrt(t * t / (n - 2 + t * t)))
 

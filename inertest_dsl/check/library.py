@@ -11,7 +11,8 @@ from .. import ast as A
 from ..errors import ConfigError
 from ..estimates import estimator
 from ..parse import parse_method
-from ..plugins import ProcedurePlugin, procedure_plugins
+from .. import plugins as _plugins
+from ..plugins import ProcedurePlugin
 from ..source import DiagnosticSink, SourceText
 from ..units import UnitError, unit_info
 
@@ -22,10 +23,19 @@ class ProcedureDef:
     source: SourceText
 
 
+def procedure_plugins() -> tuple[ProcedurePlugin, ...]:
+    """The plugins whose plans make the library (located, not imported: see plugins.py)."""
+    return _plugins.located_plugins()
+
+
 def _plugin_plans() -> list[tuple[ProcedurePlugin, str, str]]:
     """(plugin, display name, text) of every plan file of every installed procedure plugin."""
+    return _plugin_plans_of(procedure_plugins())
+
+
+def _plugin_plans_of(plugins) -> list[tuple[ProcedurePlugin, str, str]]:
     out = []
-    for plugin in procedure_plugins():
+    for plugin in plugins:
         for name, path in plugin.plan_files():
             try:
                 text = path.read_text(encoding="utf-8")
@@ -87,10 +97,18 @@ def stdlib() -> tuple[dict[str, ProcedureDef], tuple]:
         A plugin is broken: it cannot be imported, its plans declare outputs its estimators do
         not produce, or two plugins define the same procedure id.
     """
+    plugins = procedure_plugins()
+    key = _library_key(plugins)
+    if key is not None:
+        from .. import user_cache
+
+        found = user_cache.load("library", key)
+        if isinstance(found, tuple) and len(found) == 2:
+            return found
     procs: dict[str, ProcedureDef] = {}
     owner: dict[str, str] = {}
     problems = []
-    for plugin, name, text in _plugin_plans():
+    for plugin, name, text in _plugin_plans_of(plugins):
         src = SourceText(name, text)
         sink = DiagnosticSink(src)
         m = parse_method(src, sink)
@@ -104,7 +122,30 @@ def stdlib() -> tuple[dict[str, ProcedureDef], tuple]:
             cross_check(p, src, plugin)
             procs[p.id] = ProcedureDef(p, src)
             owner[p.id] = f"{name}:{p.span.line}"
+    if key is not None:
+        from .. import user_cache
+
+        user_cache.store("library", key, (procs, tuple(problems)))
     return procs, tuple(problems)
+
+
+def _library_key(plugins: tuple[ProcedurePlugin, ...]) -> str | None:
+    """Cache key of the parsed, cross-checked library: the plugins' files (plans and
+    estimator modules), the front end's own files and the grammar; None: do not cache."""
+    from importlib.util import find_spec
+
+    from .. import user_cache
+    from ..parse import grammar_text
+
+    key = _plugins.plugins_fingerprint(plugins)
+    if key is None:
+        return None
+    try:
+        spec = find_spec("lark")
+        lark_files = user_cache.files_fingerprint([spec.origin]) if spec and spec.origin else []
+    except (ImportError, ValueError):
+        lark_files = []
+    return user_cache.key_of("library", key, grammar_text(), lark_files)
 
 
 def load_uses(method: A.Method, src: SourceText, sink: DiagnosticSink) -> dict[str, ProcedureDef]:

@@ -312,7 +312,21 @@ def _last_leaf(v) -> Token | None:
 
 
 def parse_method(src: SourceText, sink: DiagnosticSink) -> A.Method | None:
-    """Parse ``src`` into an AST; ``None`` when the text has syntax errors."""
+    """Parse ``src`` into an AST; ``None`` when the text has syntax errors.
+
+    Valid text takes the fast path (fast_parse.py: the AST built during the LALR parse);
+    anything else goes through the lark tree, which locates and labels the errors.
+    """
+    from .fast_parse import parse_fast
+
+    method = parse_fast(src)
+    if method is not None:
+        return method
+    return parse_method_lark(src, sink)
+
+
+def parse_method_lark(src: SourceText, sink: DiagnosticSink) -> A.Method | None:
+    """:func:`parse_method` through the lark tree (the reference the fast path must equal)."""
     n_before = len(sink.errors)
     tree = parse_tree(src, sink)
     if tree is None or len(sink.errors) > n_before:

@@ -85,11 +85,12 @@ class _Tables:
         self.end = table.end_states["start"]
         if any(isinstance(k, str) for k in inner.parser.callbacks):
             raise RuntimeError("token callbacks: the fast path does not apply them")
-        self.plans = {}
-        for rule in inner.parser.callbacks:
-            if isinstance(rule, str):
-                continue
-            self.plans[rule] = self._plan(rule)
+        plans = {rule: self._plan(rule) for rule in inner.parser.callbacks}
+        # state -> terminal -> (None, next state) for a shift, (plan, None) for a reduction
+        self.actions = {state: {term: (None, arg) if act is _SHIFT else (plans[arg], None)
+                                for term, (act, arg) in row.items() if term.isupper() or
+                                term.startswith("$") or term.startswith("__")}
+                        for state, row in table.states.items()}
 
     @staticmethod
     def _plan(rule) -> tuple:
@@ -157,6 +158,7 @@ def _tokens(text: str, tb: _Tables):
     ignore = tb.ignore
     retype = tb.retype
     numbers = ("QUANTITY", "NUMBER")
+    new = str.__new__
     pos, line, line_start, n = 0, 1, 0, len(text)
     checked: dict[str, bool] = {}
     out = []
@@ -176,7 +178,10 @@ def _tokens(text: str, tb: _Tables):
             pos = end
             continue
         col = pos - line_start + 1
-        tok = Token(kind, value, pos, line, col, line, col + (end - pos), end)
+        tok = new(Token, value)  # Token(kind, value, pos, line, col, ...) without its wrappers
+        tok.type, tok.value, tok.start_pos, tok.end_pos = kind, value, pos, end
+        tok.line = tok.end_line = line
+        tok.column, tok.end_column = col, col + (end - pos)
         if kind in numbers:
             bad = checked.get(value)
             if bad is None:
@@ -192,7 +197,7 @@ def _parse(src: SourceText) -> A.Method:
     tb = _tables()
     toks = _tokens(src.text, tb)
     states = tb.states
-    plans = tb.plans
+    actions = tb.actions
     cbs = _callbacks()
     builder = ToAst(src)
     state_stack = [tb.start]
@@ -206,21 +211,21 @@ def _parse(src: SourceText) -> A.Method:
     for tok, alt in toks:
         is_end = alt is None and tok.type == "$END"
         # the contextual lexer types a token in the state before the reductions it triggers
-        if alt is not None and alt in states[state_stack[-1]]:
+        if alt is not None and alt in actions[state_stack[-1]]:
             tok.type = alt
         typ = tok.type
         while True:
-            action = states[state_stack[-1]].get(typ)
+            action = actions[state_stack[-1]].get(typ)
             if action is None:
                 raise _Decline
-            act, arg = action
-            if act is _SHIFT:
+            plan, shift_to = action
+            if plan is None:
                 if is_end:
                     raise _Decline
-                state_stack.append(arg)
+                state_stack.append(shift_to)
                 value_stack.append(tok)
                 break
-            size, origin, name, include, tail, expand1, inline, passthrough = plans[arg]
+            size, origin, name, include, tail, expand1, inline, passthrough = plan
             if passthrough:
                 state_stack[-1] = states[state_stack[-2]][origin][1]
                 continue

@@ -78,9 +78,9 @@ def digest(src: SourceText, rig) -> str:
     res = check_source(src, rig)
     diags = res.sink.render()
     plan = res.plan.model_dump_json() if res.plan is not None else ""
-    plan = plan.replace(str(ROOT), "<checkout>")  # the rig file's path names the checkout
     obs = json.dumps(res.observability, sort_keys=True, default=str) if res.observability else ""
-    h = hashlib.sha256("\x00".join([diags, plan, obs]).encode()).hexdigest()[:16]
+    text = "\x00".join([diags, plan, obs]).replace(str(ROOT), "<checkout>")  # rig file paths
+    h = hashlib.sha256(text.encode()).hexdigest()[:16]
     return f"{h} ok={res.ok} codes={','.join(res.sink.codes())}"
 
 

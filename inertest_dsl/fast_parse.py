@@ -20,6 +20,7 @@ other case declines.
 from __future__ import annotations
 
 import functools
+import gc
 import re
 from typing import Any
 
@@ -144,12 +145,18 @@ class _Decline(Exception):
 
 def parse_fast(src: SourceText) -> A.Method | None:
     """The AST of ``src``, or ``None`` when the lark path must parse it (see the module doc)."""
+    enabled = gc.isenabled()
+    if enabled:  # the parse allocates only acyclic nodes: collecting meanwhile is wasted time
+        gc.disable()
     try:
         return _parse(src)
     except _Decline:
         return None
     except RecursionError:
         return None
+    finally:
+        if enabled:
+            gc.enable()
 
 
 def _tokens(text: str, tb: _Tables):

@@ -64,14 +64,6 @@ def missing_models(rig: RigFile, bindings: dict, roles: set[str]) -> list[str]:
     return sorted(r for r in roles if thermal_chain(rig, bindings, r) is None)
 
 
-def _lag(x: float, ua: float, ub: float, h: float, tau: float) -> float:
-    """Exact first-order lag over ``h`` for an input linear from ``ua`` to ``ub``."""
-    if tau <= 0.0:
-        return ub
-    s = (ub - ua) / h
-    return ub - s * tau + (x - ua + s * tau) * math.exp(-h / tau)
-
-
 class ChamberState:
     """Ramp generator plus lag chain of one chamber, advanced along the plan's time line."""
 
@@ -84,7 +76,8 @@ class ChamberState:
         self.nodes = [chain.start] * (1 + len(chain.taus))  # air, fixture[, DUT]
         # the lag updates are exact for a linear input, so steps longer than a tiny time
         # constant stay stable; a quarter of the fastest one keeps the chain accurate
-        fastest = min((x for x in (chain.tau_air, *chain.taus) if x > 0), default=60.0)
+        self._taus = (chain.tau_air, *chain.taus)
+        fastest = min((x for x in self._taus if x > 0), default=60.0)
         self.h_max = max(min(fastest / 4.0, 30.0), 1.0)
 
     def command(self, t: float, target: float, rate: float) -> None:
@@ -106,20 +99,31 @@ class ChamberState:
             self._step(first)
             self._step(h - first)
             return
-        s0, s1 = self.setpoint, self._setpoint_after(h)
+        s0 = self.setpoint
+        gap = self.target - s0  # _setpoint_after(h), inlined
+        run = self.rate * h if self.rate > 0 else math.inf
+        s1 = self.target if run >= abs(gap) else s0 + math.copysign(run, gap)
         ua, ub = s0, s1
-        for i, tau in enumerate((self.chain.tau_air, *self.chain.taus)):
-            x0 = self.nodes[i]
-            x1 = _lag(x0, ua, ub, h, tau)
-            self.nodes[i] = x1
+        nodes = self.nodes
+        exp = math.exp
+        for i, tau in enumerate(self._taus):
+            x0 = nodes[i]
+            # the exact first-order lag over h for an input linear from ua to ub
+            if tau <= 0.0:
+                x1 = ub
+            else:
+                sl = (ub - ua) / h
+                x1 = ub - sl * tau + (x0 - ua + sl * tau) * exp(-h / tau)
+            nodes[i] = x1
             ua, ub = x0, x1
         self.setpoint = s1
         self.t += h
 
     def advance(self, t: float) -> None:
         h = max(self.h_max, (t - self.t) / MAX_SUBSTEPS)  # long gaps: coarser, still exact-ish
+        step = self._step
         while self.t < t - 1e-9:
-            self._step(min(h, t - self.t))
+            step(min(h, t - self.t))
 
     @property
     def air(self) -> float:
@@ -138,20 +142,29 @@ class ChamberState:
         need = 3 if dt == dt_run else min(3, 1 + int(window / dt))  # readings in the window
         tol_air = max(tolerance, 1.0)
         hist: deque[tuple[float, float]] = deque()
+        nodes = self.nodes
+        step, h_max = self._step, self.h_max
+        outside = 0  # readings in the window farther than the tolerance from the target
         elapsed = 0.0
         while True:
-            T = self.watched
+            T = nodes[-1]
             hist.append((elapsed, T))
+            if not abs(T - target) <= tolerance:
+                outside += 1
             while hist and hist[0][0] < elapsed - window:
-                hist.popleft()
+                if not abs(hist.popleft()[1] - target) <= tolerance:
+                    outside -= 1
             if (elapsed >= window and len(hist) >= need
-                    and abs(self.air - target) <= tol_air
-                    and all(abs(x - target) <= tolerance for _, x in hist)
+                    and abs(nodes[0] - target) <= tol_air
+                    and not outside
                     and abs(_slope(hist)) <= MAX_SLOPE):
                 return elapsed
             if elapsed > timeout:
                 return elapsed
-            self.advance(self.t + dt)
+            until = self.t + dt  # advance(self.t + dt), inlined
+            h = max(h_max, (until - self.t) / MAX_SUBSTEPS)
+            while self.t < until - 1e-9:
+                step(min(h, until - self.t))
             elapsed += dt
 
 

@@ -8,6 +8,10 @@ index were stored by an earlier run) and, with ``--empty-cache``, the check with
 (the first run after an install or a change of a plugin).
 
     .venv/bin/python bench/cold_start.py [--rounds 7] [--method examples/methods/...] [--empty-cache]
+
+The children run with bytecode caching on (``PYTHONDONTWRITEBYTECODE`` removed), as an installed
+package has it (pip compiles at install time, numpy's own modules are compiled in site-packages);
+``--no-bytecode`` keeps the variable (each run then compiles inertest's modules again).
 """
 
 from __future__ import annotations
@@ -45,9 +49,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--method", type=Path, default=METHOD)
     ap.add_argument("--empty-cache", action="store_true",
                     help="also time the check with an empty user cache each round")
+    ap.add_argument("--no-bytecode", action="store_true",
+                    help="keep PYTHONDONTWRITEBYTECODE from the environment")
     a = ap.parse_args(argv)
     py = sys.executable
     env = dict(os.environ)
+    if not a.no_bytecode:
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
     cache = tempfile.mkdtemp(prefix="inertest-bench-cache-")
     env["INERTEST_CACHE_DIR"] = cache
     check = [py, "-m", "inertest_dsl.cli", "check", str(a.method)]
@@ -64,6 +72,7 @@ def main(argv: list[str] | None = None) -> int:
             runs["inertest check (cache empty)"].append(_cpu_of(check, empty))
     lines = a.method.read_text("utf-8").count("\n")
     base = statistics.median(c for c, _ in runs["python -c 'import numpy'"])
+    print(f"bytecode caching: {'off' if 'PYTHONDONTWRITEBYTECODE' in env else 'on'}")
     print(f"cold start, {a.rounds} rounds, median per process; method "
           f"{a.method.relative_to(ROOT) if a.method.is_relative_to(ROOT) else a.method} "
           f"({lines} lines)")
@@ -73,7 +82,11 @@ def main(argv: list[str] | None = None) -> int:
         wall = statistics.median(w for _, w in xs)
         print(f"{name:<32} {cpu * 1e3:>6.0f} ms {wall * 1e3:>6.0f} ms {cpu / base:>11.2f}x")
     warm = statistics.median(c for c, _ in runs["inertest check (cache warm)"])
-    print(f"goal: check < 500 ms CPU: {'ok' if warm < 0.5 else 'SLOW'} ({warm * 1e3:.0f} ms)")
+    # the goal was set where the numpy import took 130 ms: scale by the comparator
+    scaled = warm / base * 0.130
+    print(f"goal: check < 500 ms CPU: {'ok' if warm < 0.5 else 'SLOW'} here ({warm * 1e3:.0f} ms);"
+          f" {scaled * 1e3:.0f} ms scaled to a 130 ms numpy import "
+          f"({'ok' if scaled < 0.5 else 'SLOW'})")
     return 0
 
 

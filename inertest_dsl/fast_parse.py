@@ -58,13 +58,24 @@ class _Value:
 
 
 class _Tables:
-    """Everything derived once from the lark parser: scanner, parse table, rule plans."""
+    """Everything the fast path needs, derived once from the lark parser (and kept in the user
+    cache, so that a warm start builds no lark parser): scanner, parse table, rule plans."""
 
-    def __init__(self, lark) -> None:
+    def __init__(self, data: dict) -> None:
+        self.scanner = re.compile(data["scanner"])
+        self.retype: dict[str, str] = data["retype"]
+        self.ignore: frozenset[str] = data["ignore"]
+        self.start, self.end = data["start"], data["end"]
+        self.actions: dict[int, dict] = data["actions"]
+        self.goto: dict[int, dict[str, int]] = data["goto"]
+
+    @staticmethod
+    def derive(lark) -> dict:
+        """The tables of ``lark`` as plain data (picklable)."""
         terms = list(lark.terminals)
         regex_terms = [t for t in terms if t.pattern.type == "re"]
         # str terminals a regex terminal matches fully are lexed as that regex, then retyped
-        self.retype: dict[str, str] = {}
+        retype: dict[str, str] = {}
         embedded = set()
         for t in terms:
             if t.pattern.type != "str":
@@ -72,26 +83,28 @@ class _Tables:
             for r in regex_terms:
                 if r.priority == t.priority and re.fullmatch(r.pattern.to_regexp(),
                                                              t.pattern.value):
-                    self.retype[t.pattern.value] = t.name
+                    retype[t.pattern.value] = t.name
                     embedded.add(t.name)
                     break
         scan = [t for t in terms if t.name not in embedded]
         scan.sort(key=lambda x: (-x.priority, -x.pattern.max_width, -len(x.pattern.value), x.name))
-        self.scanner = re.compile("|".join(f"(?P<{t.name}>{t.pattern.to_regexp()})" for t in scan))
-        self.ignore = frozenset(lark.lexer_conf.ignore)
         inner = lark.parser.parser
         table = inner._parse_table
-        self.states = table.states
-        self.start = table.start_states["start"]
-        self.end = table.end_states["start"]
         if any(isinstance(k, str) for k in inner.parser.callbacks):
             raise RuntimeError("token callbacks: the fast path does not apply them")
-        plans = {rule: self._plan(rule) for rule in inner.parser.callbacks}
+        plans = {rule: _Tables._plan(rule) for rule in inner.parser.callbacks}
         # state -> terminal -> (None, next state) for a shift, (plan, None) for a reduction
-        self.actions = {state: {term: (None, arg) if act is _SHIFT else (plans[arg], None)
-                                for term, (act, arg) in row.items() if term.isupper() or
-                                term.startswith("$") or term.startswith("__")}
-                        for state, row in table.states.items()}
+        actions = {state: {term: (None, arg) if act is _SHIFT else (plans[arg], None)
+                           for term, (act, arg) in row.items() if term.isupper() or
+                           term.startswith("$")}
+                   for state, row in table.states.items()}
+        goto = {state: {sym: arg for sym, (act, arg) in row.items()
+                        if not (sym.isupper() or sym.startswith("$")) and act is _SHIFT}
+                for state, row in table.states.items()}
+        return {"scanner": "|".join(f"(?P<{t.name}>{t.pattern.to_regexp()})" for t in scan),
+                "retype": retype, "ignore": frozenset(lark.lexer_conf.ignore),
+                "start": table.start_states["start"], "end": table.end_states["start"],
+                "actions": actions, "goto": goto}
 
     @staticmethod
     def _plan(rule) -> tuple:
@@ -122,9 +135,15 @@ class _Tables:
 
 @functools.lru_cache(maxsize=1)
 def _tables() -> _Tables:
-    from .parse import parser
+    from . import user_cache
+    from .parse import parser, parser_key
 
-    return _Tables(parser())
+    key = parser_key()
+    data = user_cache.load("fastparse", key)
+    if not isinstance(data, dict):
+        data = _Tables.derive(parser())
+        user_cache.store("fastparse", key, data)
+    return _Tables(data)
 
 
 @functools.lru_cache(maxsize=1)
@@ -203,7 +222,7 @@ def _tokens(text: str, tb: _Tables):
 def _parse(src: SourceText) -> A.Method:
     tb = _tables()
     toks = _tokens(src.text, tb)
-    states = tb.states
+    goto = tb.goto
     actions = tb.actions
     cbs = _callbacks()
     builder = ToAst(src)
@@ -234,7 +253,7 @@ def _parse(src: SourceText) -> A.Method:
                 break
             size, origin, name, include, tail, expand1, inline, passthrough = plan
             if passthrough:
-                state_stack[-1] = states[state_stack[-2]][origin][1]
+                state_stack[-1] = goto[state_stack[-2]][origin]
                 continue
             if size:
                 children = value_stack[-size:]
@@ -317,7 +336,7 @@ def _parse(src: SourceText) -> A.Method:
                     raise _Decline  # E110 / E111: the lark path reports them
                 meta = _Meta(line, col, end_line, end_col) if first is not None else _EMPTY
                 value = _Value(f(builder, meta, args), line, col, end_line, end_col, name, bd, ed)
-            state_stack.append(states[state_stack[-1]][origin][1])
+            state_stack.append(goto[state_stack[-1]][origin])
             value_stack.append(value)
             if is_end and state_stack[-1] == end_state:
                 result = value_stack[-1]

@@ -36,17 +36,25 @@ _OPTIONS = dict(parser="lalr", lexer="contextual", propagate_positions=True,
 
 
 @functools.lru_cache(maxsize=1)
+def parser_key() -> str:
+    """Cache key of everything derived from the grammar: its text, lark's version, options."""
+    import lark
+
+    from . import user_cache
+
+    return user_cache.key_of("lark", lark.__version__, grammar_text(), sorted(_OPTIONS.items()))
+
+
+@functools.lru_cache(maxsize=1)
 def parser() -> Lark:
     """The LALR parser of grammar/inertest.lark, loaded from the user cache when it was built
     before from the same grammar text by the same lark (building it costs ~0.4 s)."""
     import io
 
-    import lark
-
     from . import user_cache
 
     text = grammar_text()
-    key = user_cache.key_of("lark", lark.__version__, text, sorted(_OPTIONS.items()))
+    key = parser_key()
     blob = user_cache.load("parser", key)
     if isinstance(blob, bytes):
         try:

@@ -159,3 +159,25 @@ def test_warm_check_imports_only_what_it_calls(tmp_path):
     assert not [m for m in warm["modules"] if m.split(".")[0] in ("scipy", "pint")]
     assert "stdlib_procedures.thermal" not in warm["modules"]  # not called by this method
     assert "stdlib_procedures.imu_accel" in warm["modules"]  # its estimator's design is
+
+
+def test_cached_fast_parse_tables_equal_derived_ones(tmp_path, monkeypatch):
+    from inertest_dsl import fast_parse as F
+
+    monkeypatch.setenv("INERTEST_CACHE_DIR", str(tmp_path))
+    F._tables.cache_clear()
+    try:
+        F._tables()  # derived from the lark parser, stored
+        assert (tmp_path / "fastparse.pickle").is_file()
+        F._tables.cache_clear()
+        loaded = F._tables()
+        fresh = F._Tables.derive(P.parser())
+        assert loaded.actions == fresh["actions"] and loaded.goto == fresh["goto"]
+        assert loaded.scanner.pattern == fresh["scanner"] and loaded.retype == fresh["retype"]
+        src = SOURCES_FOR_TABLES[0]
+        assert F.parse_fast(src) == P.parse_method_lark(src, DiagnosticSink(src))
+    finally:
+        F._tables.cache_clear()
+
+
+SOURCES_FOR_TABLES = [SourceText(str(p), p.read_text("utf-8")) for p in SAMPLES[:1]]

@@ -32,6 +32,7 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python bench/check_speed.py
+	$(BIN)/python bench/cold_start.py --empty-cache
 	$(BIN)/python bench/dry_run.py
 	$(BIN)/python bench/driver_overhead.py
 	$(BIN)/python bench/noise.py

@@ -26,14 +26,14 @@ def cache_dir() -> Path | None:
     env = os.environ.get("INERTEST_CACHE_DIR")
     if env is not None and env.strip().lower() in ("", "0", "off", "none", "false"):
         return None
-    if env:
-        base = Path(env)
-    else:
-        xdg = os.environ.get("XDG_CACHE_HOME")
-        base = Path(xdg) / "inertest" if xdg else Path.home() / ".cache" / "inertest"
     try:
+        if env:
+            base = Path(env)
+        else:
+            xdg = os.environ.get("XDG_CACHE_HOME")
+            base = Path(xdg) / "inertest" if xdg else Path.home() / ".cache" / "inertest"
         base.mkdir(parents=True, exist_ok=True)
-    except OSError:
+    except (OSError, RuntimeError):  # no home directory, not creatable
         return None
     return base if os.access(base, os.W_OK | os.X_OK) else None
 

@@ -181,3 +181,18 @@ def test_cached_fast_parse_tables_equal_derived_ones(tmp_path, monkeypatch):
 
 
 SOURCES_FOR_TABLES = [SourceText(str(p), p.read_text("utf-8")) for p in SAMPLES[:1]]
+
+
+def test_no_home_directory_means_no_cache(monkeypatch):
+    from pathlib import Path as _Path
+
+    monkeypatch.delenv("INERTEST_CACHE_DIR", raising=False)
+    monkeypatch.delenv("XDG_CACHE_HOME", raising=False)
+
+    def no_home():
+        raise RuntimeError("Could not determine home directory.")
+
+    monkeypatch.setattr(_Path, "home", staticmethod(no_home))
+    assert user_cache.cache_dir() is None
+    user_cache.store("thing", "k", 1)  # silently nothing
+    assert user_cache.load("thing", "k") is None

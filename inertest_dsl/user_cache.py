@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any, Iterable
 
 _FORMAT = 1  # bump when the layout of an entry changes
+KEEP = 8  # entries kept per name
 
 
 def cache_dir() -> Path | None:
@@ -74,12 +75,12 @@ def key_of(*parts: Any) -> str:
 
 
 def load(name: str, key: str) -> Any | None:
-    """The object stored under ``name`` when it was stored with ``key``; else ``None``."""
+    """The object stored under ``name`` with ``key`` (one file per name and key); else ``None``."""
     folder = cache_dir()
     if folder is None:
         return None
     try:
-        with open(folder / f"{name}.pickle", "rb") as fh:
+        with open(folder / f"{name}-{key}.pickle", "rb") as fh:
             stored_key, value = pickle.load(fh)
     except Exception:  # missing, truncated, from another version: rebuild
         return None
@@ -96,7 +97,7 @@ def store(name: str, key: str, value: Any) -> None:
         try:
             with os.fdopen(fd, "wb") as fh:
                 pickle.dump((key, value), fh, protocol=pickle.HIGHEST_PROTOCOL)
-            os.replace(tmp, folder / f"{name}.pickle")
+            os.replace(tmp, folder / f"{name}-{key}.pickle")
         except BaseException:
             try:
                 os.unlink(tmp)
@@ -105,3 +106,16 @@ def store(name: str, key: str, value: Any) -> None:
             raise
     except Exception:  # read-only, full disk, unpicklable: only speed is lost
         return
+    _prune(folder, name, folder / f"{name}-{key}.pickle")
+
+
+def _prune(folder: Path, name: str, newest: Path) -> None:
+    """Keep the KEEP newest entries of ``name``, ``newest`` first (several checkouts or
+    environments each keep theirs; entries of files that changed since age out)."""
+    try:
+        others = sorted((p for p in folder.glob(f"{name}-*.pickle") if p != newest),
+                        key=lambda p: p.stat().st_mtime_ns, reverse=True)
+        for old in others[KEEP - 1:]:
+            old.unlink()
+    except OSError:
+        pass

@@ -26,8 +26,12 @@ def test_store_and_load_round_trip_and_key(tmp_path, monkeypatch):
     user_cache.store("thing", "k1", {"a": (1, 2.5)})
     assert user_cache.load("thing", "k1") == {"a": (1, 2.5)}
     assert user_cache.load("thing", "k2") is None  # another key: stale
-    (tmp_path / "thing.pickle").write_bytes(b"\x80garbage")
+    (tmp_path / "thing-k1.pickle").write_bytes(b"\x80garbage")
     assert user_cache.load("thing", "k1") is None  # damaged: rebuilt, not an error
+    for k in range(user_cache.KEEP + 3):  # several checkouts each keep their own entry
+        user_cache.store("many", f"key{k}", k)
+    assert len(list(tmp_path.glob("many-*.pickle"))) == user_cache.KEEP
+    assert user_cache.load("many", f"key{user_cache.KEEP + 2}") == user_cache.KEEP + 2
 
 
 def test_unwritable_or_disabled_cache_only_costs_speed(tmp_path, monkeypatch):
@@ -54,7 +58,7 @@ def test_cached_parser_parses_like_a_fresh_one(tmp_path, monkeypatch):
     P.parser.cache_clear()
     try:
         first = P.parser()  # built, stored
-        assert (tmp_path / "parser.pickle").is_file()
+        assert list(tmp_path.glob("parser-*.pickle"))
         P.parser.cache_clear()
         loaded = P.parser()  # from the cache
         fresh = Lark(P.grammar_text(), **P._OPTIONS)
@@ -124,7 +128,7 @@ def test_located_plugins_are_the_imported_ones():
 def test_cached_library_equals_a_fresh_parse(tmp_path, monkeypatch):
     monkeypatch.setenv("INERTEST_CACHE_DIR", str(tmp_path))
     fresh = library.stdlib.__wrapped__()  # computed, stored
-    assert (tmp_path / "library.pickle").is_file()
+    assert list(tmp_path.glob("library-*.pickle"))
     again = library.stdlib.__wrapped__()  # loaded
     assert again == fresh
     src = next(d.source for d in fresh[0].values())
@@ -168,7 +172,7 @@ def test_cached_fast_parse_tables_equal_derived_ones(tmp_path, monkeypatch):
     F._tables.cache_clear()
     try:
         F._tables()  # derived from the lark parser, stored
-        assert (tmp_path / "fastparse.pickle").is_file()
+        assert list(tmp_path.glob("fastparse-*.pickle"))
         F._tables.cache_clear()
         loaded = F._tables()
         fresh = F._Tables.derive(P.parser())

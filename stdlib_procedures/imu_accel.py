@@ -14,7 +14,6 @@ from __future__ import annotations
 from typing import Any, Mapping, Sequence
 
 import numpy as np
-from scipy import stats as sps
 
 from inertest_dsl.errors import ProcedureError
 from inertest_dsl.estimates import Column, Estimate, Param, register_estimator
@@ -347,6 +346,8 @@ def _repeats(b: Builder, rows, f: np.ndarray, ys, us) -> None:
                 w = 1.0 / u[grp] ** 2
                 mean = float(np.sum(w * yg) / np.sum(w))
                 rec["chi2_reduced"] = chi2r = float(np.sum(w * (yg - mean) ** 2) / (grp.size - 1))
+                from scipy import stats as sps  # ~1 s to import: not when a method is checked
+
                 lim = float(sps.chi2.ppf(0.99, grp.size - 1) / (grp.size - 1))
                 rec["U"] = lim
                 if chi2r > lim:

@@ -34,7 +34,9 @@ VERBS: dict[str, frozenset[str]] = {
         "identify", "lockout", "unlock", "interlock_open", "interlock_reset", "interlock_close",
         "interlock_status", "set_mode", "move_to", "set_rate", "set_accel", "read_angle",
         "read_rate", "read_accel", "in_position", "stop", "estop", "home", "servo_on",
-        "servo_off", "format"}),
+        "servo_off", "format",
+        # centrifuges behind a rate-table controller
+        "at_speed", "at_rest"}),
     "chamber": frozenset({
         "identify", "set_temperature", "read_temperature", "read_setpoint",
         "read_out_temperature", "set_ramp", "run", "stop", "hold", "set_mode", "read_mode",

@@ -3,6 +3,7 @@
 | dialect kind / transport | class |
 |---|---|
 | rate_table (scpi, ascii) | :class:`~rigs.drivers.table.ScpiRotaryTable` |
+| rate_table, device kind centrifuge | :class:`~rigs.drivers.centrifuge.ScpiCentrifuge` |
 | chamber (modbus)         | :class:`~rigs.drivers.modbus_chamber.ModbusChamber` |
 | chamber (scpi, ascii)    | :class:`~rigs.drivers.ascii_chamber.AsciiChamber` |
 | dmm (scpi)               | :class:`~rigs.drivers.dmm.Keysight344xxAcquirer` |
@@ -26,6 +27,43 @@ def quantity(text: Any) -> float | None:
     if q is None or (q[1] and q[1] not in UNITS):
         return None
     return to_si(q[0], q[1] or None)
+
+
+def si_quantity(text: Any, where: str) -> float:
+    """Any rig-file quantity (``"1.0 m"``, ``"60 g"``) -> SI float, or a one-line error."""
+    from inertest_dsl.units import to_si as units_to_si
+
+    if isinstance(text, (int, float)) and not isinstance(text, bool):
+        return float(text)
+    q = split_quantity(str(text))
+    try:
+        if q is None:
+            raise ValueError(text)
+        return float(units_to_si(q[0], q[1]))
+    except Exception:  # noqa: BLE001 - pint raises many kinds; the reason is the value
+        raise ConfigError(f"{where}: expected a quantity with a unit, got {text!r}") from None
+
+
+def _centrifuge(device: dict[str, Any], binding: dict[str, Any], where: str) -> dict[str, Any]:
+    """Radius, g rating and payload of a centrifuge binding, SI."""
+    from rigs.drivers.centrifuge import parse_capacity
+
+    env = device.get("envelope", {})
+    if "radius" not in env:
+        raise ConfigError(f"{where}.envelope.radius: a centrifuge driver needs the radius "
+                          "(the g limit is checked at it)")
+    out: dict[str, Any] = {"radius": si_quantity(env["radius"], f"{where}.envelope.radius")}
+    if "acceleration" in env:
+        out["accel_limit"] = si_quantity(env["acceleration"], f"{where}.envelope.acceleration")
+    if ("payload" in binding) != ("capacity" in binding):
+        raise ConfigError(f"{where}.driver: payload and capacity go together (the g limit with "
+                          "the payload is capacity / payload)")
+    if "payload" in binding:
+        out["payload"] = si_quantity(binding["payload"], f"{where}.driver.payload")
+        out["capacity"] = parse_capacity(binding["capacity"], f"{where}.driver.capacity")
+        if out["payload"] <= 0:
+            raise ConfigError(f"{where}.driver.payload: must be > 0")
+    return out
 
 
 def _envelope(device: dict[str, Any]) -> dict[str, Any]:
@@ -56,6 +94,7 @@ def make_driver(device: dict[str, Any], *, resource: str | None = None, device_i
     ``resource`` overrides the binding's ``resource``/``address`` (a simulator's).
     """
     from rigs.drivers.ascii_chamber import AsciiChamber
+    from rigs.drivers.centrifuge import ScpiCentrifuge
     from rigs.drivers.dmm import Keysight344xxAcquirer
     from rigs.drivers.imu_stream import ImuStreamAcquirer, parse_bind, parse_source
     from rigs.drivers.modbus_chamber import ModbusChamber
@@ -70,6 +109,10 @@ def make_driver(device: dict[str, Any], *, resource: str | None = None, device_i
         raise ConfigError(f"{source}: devices.{device_id}.driver: resource (or address) is required")
     env = _envelope(device)
     common = {"clock": clock, "time_scale": time_scale, "rig": device_id, **kw}
+    if spec.kind == "rate_table" and device.get("kind") == "centrifuge":
+        keep = {k: env[k] for k in ("rate_max", "accel_max") if k in env}
+        cf = _centrifuge(device, binding, f"{source}: devices.{device_id}")
+        return ScpiCentrifuge(res, spec, axis=int(binding.get("axis", 1)), **keep, **cf, **common)
     if spec.kind == "rate_table":
         keep = {k: env[k] for k in ("rate_max", "accel_max", "angle_limits") if k in env}
         axes = device.get("axes", 1)

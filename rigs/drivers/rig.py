@@ -134,7 +134,7 @@ class DriverRig:
                 aliases.update(zip(declared, native))  # rig file names the driver's channels
             return ChannelRole(self, target[0], drv, target[1] if len(target) > 1 else None,
                                aliases)
-        if self.kinds[target[0]] in POSITIONER_KINDS:
+        if self.kinds[target[0]] in POSITIONER_KINDS or self._arm(target[0]):
             return _PositionerRole(self, target[0], drv)
         if hasattr(drv, "set_temperature"):
             return _ChamberRole(self, target[0], drv)
@@ -217,7 +217,7 @@ class DriverRig:
 
     def _check_all(self) -> None:
         for dev_id, drv in self.drivers.items():
-            for check in ("check_interlocks", "check_alarms"):
+            for check in ("check_interlocks", "check_alarms", "check_envelope"):
                 fn = getattr(drv, check, None)
                 if fn is not None:
                     fn()
@@ -244,11 +244,16 @@ class DriverRig:
                                           f"the limit {math.degrees(env['rate']):g} deg/s",
                                           rig="driver", command="monitor", status="rate")
 
+    def _arm(self, dev_id: str) -> bool:
+        """A centrifuge: its rate (and arm angle) are measured around every acquisition."""
+        return catalogue.family(self.kinds.get(dev_id, "")) == "centrifuge"
+
     # ------------------------------------------------------------ kinematics for the executor
     def kinematic_snapshot(self) -> dict[str, tuple[float, float, float]]:
         snap: dict[str, tuple[float, float, float]] = {}
         for dev_id, drv in self.drivers.items():
-            if self.kinds[dev_id] in POSITIONER_KINDS and hasattr(drv, "angle"):
+            if (self.kinds[dev_id] in POSITIONER_KINDS or self._arm(dev_id)) and \
+                    hasattr(drv, "angle"):
                 for k in range(getattr(drv, "axes", 1)):
                     snap[f"pos:{dev_id}:{k}"] = (self.clock.now(), drv.angle(k),
                                                  drv.rate(k) if hasattr(drv, "rate") else 0.0)

@@ -66,12 +66,13 @@ class FmuBridge:
                 rig.advance(h, h)
                 if self.inst is not None and fine:
                     self.times.append(rig.t)
-                    self.values.append(list(self.inst.read()))
+                    self.values.append({d: list(i.read()) for d, i in rig.instruments.items()})
             if len(self.times) > 2 * self.keep:
                 del self.times[: -self.keep], self.values[: -self.keep]
 
-    def sample_at(self, t: float) -> list[float]:
-        """Instrument outputs of the first sample at or after ``t``."""
+    def sample_at(self, t: float, dev_id: str | None = None) -> list[float]:
+        """Outputs of instrument ``dev_id`` (the first when None) at the first sample at or
+        after ``t``."""
         with self.lock:
             if not self.sampling:
                 self.sampling = True
@@ -80,7 +81,9 @@ class FmuBridge:
             self.sample_until = max(self.sample_until, t + HOLD)
             self.sync(t)
             i = bisect.bisect_left(self.times, t - 1e-9)
-            return self.values[i] if i < len(self.times) else list(self.inst.read())
+            dev_id = dev_id or self.inst.id
+            return self.values[i][dev_id] if i < len(self.times) else \
+                list(self.rig.instruments[dev_id].read())
 
     def mount(self, fixture_role: str, C_b_p) -> None:
         """The virtual operator: a remount changes the model's mounting rotation."""
@@ -100,6 +103,10 @@ class FmuBridge:
                 out[dev_id] = ChamberBridge(self, dev_id)
             elif dev_id in self.rig.instruments:
                 out[dev_id] = InstrumentBridge(self, dev_id)
+            elif dev_id in self.rig.centrifuges:
+                from rigs.simulators.fmu_equipment import CentrifugeBridge
+
+                out[dev_id] = CentrifugeBridge(self, dev_id)
         return out
 
     def close(self) -> None:
@@ -219,7 +226,7 @@ class InstrumentBridge(_Bridged):
         pass
 
     def read(self, name: str) -> float:
-        return self._value(self.bridge.sample_at(self.bridge.now()), name)
+        return self._value(self.bridge.sample_at(self.bridge.now(), self.id), name)
 
     def read_at(self, name: str, t: float) -> float:
-        return self._value(self.bridge.sample_at(t), name)
+        return self._value(self.bridge.sample_at(t, self.id), name)

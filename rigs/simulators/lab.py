@@ -114,9 +114,16 @@ class Lab:
         faults.host = host
         port = int(dev.get("sim", {}).get("port", 0))
         if spec.transport in ("scpi", "ascii"):
-            if spec.kind == "rate_table":
-                model: Any = TableDevice(spec, host, faults, hosts=hosts,
-                                         first_axis=int(binding.get("axis", 1)))
+            if spec.kind == "rate_table" and dev.get("kind") == "centrifuge":
+                from rigs.drivers import quantity
+                from rigs.simulators.centrifuge_device import CentrifugeDevice
+
+                model: Any = CentrifugeDevice(spec, host, faults, hosts=hosts,
+                                              first_axis=int(binding.get("axis", 1)),
+                                              max_rate=quantity(dev.get("sim", {}).get("max_rpm")))
+            elif spec.kind == "rate_table":
+                model = TableDevice(spec, host, faults, hosts=hosts,
+                                    first_axis=int(binding.get("axis", 1)))
             else:
                 model = {"chamber": ChamberDevice, "dmm": DmmDevice}[spec.kind](spec, host, faults)
             server: Any = LineServer(spec, model, port=port, name=dev_id)

@@ -10,6 +10,11 @@ from pathlib import Path
 
 from tests.integration.lab_support import IMU_RIG
 
+# wall seconds after which a lab whose test died stops by itself; a test never waits for it:
+# it terminates the lab as soon as its run has ended
+ORPHAN_GUARD = 900
+STARTUP = 120  # s: at most this long for the lab to bind its ports (FMU builds under load)
+
 METHOD = """
 method "lab smoke test"
 version 1.0.0
@@ -33,13 +38,14 @@ def test_lab_serve_and_run_through_drivers(tmp_path):
     bound = tmp_path / "bound.toml"
     method = tmp_path / "smoke.itm"
     method.write_text(METHOD, encoding="utf-8")
+    # the lab lives until the run has ended (terminated below); --for only bounds an orphan
     cmd = [sys.executable, "-m", "inertest_dsl.cli", "lab", "serve", str(rig), "--fmu",
-           "--time-scale", "20", "--for", "25", "--write-rig", str(bound)]
+           "--time-scale", "20", "--for", str(ORPHAN_GUARD), "--write-rig", str(bound)]
     server = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
         lines = []
         t0 = time.monotonic()
-        while not bound.exists() and time.monotonic() - t0 < 20:
+        while not bound.exists() and time.monotonic() - t0 < STARTUP:
             line = server.stdout.readline()
             if line:
                 lines.append(line)
@@ -83,11 +89,12 @@ def test_virtual_lab_remounts_reach_the_model(tmp_path):
     bound = tmp_path / "bound.toml"
     server = subprocess.Popen([sys.executable, "-m", "inertest_dsl.cli", "lab", "serve",
                                str(repo / "examples/rigs/virtual-lab.toml"), "--fmu",
-                               "--time-scale", "40", "--for", "60", "--write-rig", str(bound)],
+                               "--time-scale", "40", "--for", str(ORPHAN_GUARD),
+                               "--write-rig", str(bound)],
                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
         t0 = time.monotonic()
-        while not bound.exists() and time.monotonic() - t0 < 20 and server.poll() is None:
+        while not bound.exists() and time.monotonic() - t0 < STARTUP and server.poll() is None:
             server.stdout.readline()
         assert bound.exists()
         run = subprocess.run([sys.executable, "-m", "inertest_dsl.cli", "run",

@@ -272,7 +272,7 @@ KINDS: dict[str, DeviceKind] = {k.name: k for k in (
     _k("shock_machine", "exciter", {"shaker"}, verbs=_EXCITE, param_types=("shaker",),
        envelope=("acceleration",)),
     _k("helmholtz", "exciter", verbs=("field", "off"), param_types=("coils",),
-       envelope=("field", "current"), fmu=_HELMHOLTZ_FMU),
+       envelope=("field", "current"), fmu=_HELMHOLTZ_FMU, dialect_class="power_supply"),
     _k("rocking_stand", "stand", envelope=("angle", "rate")),
     _k("acoustic", "exciter", verbs=("level", "off"), param_types=("acoustic",),
        envelope=("level", "frequency")),
@@ -280,7 +280,7 @@ KINDS: dict[str, DeviceKind] = {k.name: k for k in (
        envelope=("temperature", "ramp", "stability"), fmu=_CHAMBER_FMU,
        dialect_class="chamber"),
     _k("power_supply", "supply", verbs=("voltage", "off"), param_types=("supply",),
-       envelope=("voltage", "current"), fmu=_SUPPLY_FMU),
+       envelope=("voltage", "current"), fmu=_SUPPLY_FMU, dialect_class="power_supply"),
     _k("daq", "channel", _CHANNEL_ROLES, param_types=("channel",), envelope=("sample_rate",),
        aliases=("channel",), dialect_class="dmm"),
     _k("voltmeter", "channel", _CHANNEL_ROLES, param_types=("channel",),
@@ -312,7 +312,7 @@ DEVICE_KINDS: tuple[str, ...] = tuple(KINDS)
 ALIASES: dict[str, str] = {a: k.name for k in KINDS.values() for a in k.aliases}
 
 #: dialect device classes (``kind`` of a dialect file), in the order the dialects list them
-DIALECT_CLASSES: tuple[str, ...] = ("rate_table", "chamber", "dmm", "imu")
+DIALECT_CLASSES: tuple[str, ...] = ("rate_table", "chamber", "dmm", "imu", "power_supply")
 
 #: transports of a driver binding (``driver = { transport = "scpi", ... }``)
 TRANSPORTS: tuple[str, ...] = ("scpi", "ascii", "modbus", "udp")

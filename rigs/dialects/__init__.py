@@ -46,6 +46,10 @@ VERBS: dict[str, frozenset[str]] = {
         "sample_source", "sample_timer", "sample_count", "init", "trigger", "fetch", "abort",
         "opc", "read"}),
     "imu": frozenset({"identify", "start", "stop"}),
+    "power_supply": frozenset({
+        "identify", "reset", "clear", "select", "set_voltage", "set_current", "set_ovp",
+        "ovp_on", "output_on", "output_off", "polarity", "read_voltage", "read_current",
+        "ovp_tripped", "clear_protection"}),
 }
 
 

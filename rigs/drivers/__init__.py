@@ -8,6 +8,8 @@
 | chamber (scpi, ascii)    | :class:`~rigs.drivers.ascii_chamber.AsciiChamber` |
 | dmm (scpi)               | :class:`~rigs.drivers.dmm.Keysight344xxAcquirer` |
 | imu (udp)                | :class:`~rigs.drivers.imu_stream.ImuStreamAcquirer` |
+| power_supply (scpi), kind power_supply | :class:`~rigs.drivers.power_supply.ScpiDutSupply` |
+| power_supply (scpi), kind helmholtz | :class:`~rigs.drivers.power_supply.ScpiCoilSupply` |
 """
 
 from __future__ import annotations
@@ -64,6 +66,45 @@ def _centrifuge(device: dict[str, Any], binding: dict[str, Any], where: str) -> 
         if out["payload"] <= 0:
             raise ConfigError(f"{where}.driver.payload: must be > 0")
     return out
+
+
+def _supply(device: dict[str, Any], binding: dict[str, Any], spec: Any, res: str, where: str,
+            common: dict[str, Any]) -> Any:
+    """The DUT's supply (one output) or the coils' supply (three outputs, coil constants)."""
+    from rigs.drivers.power_supply import ScpiCoilSupply, ScpiDutSupply, coil_constants
+
+    env = device.get("envelope", {})
+    kind = device.get("kind")
+    if kind == "helmholtz":
+        if "current" not in env:
+            raise ConfigError(f"{where}.envelope.current: the coil driver needs the coils' "
+                              "current rating")
+        kw: dict[str, Any] = {"current_max": si_quantity(env["current"], f"{where}.envelope.current")}
+        if "field" in env:
+            kw["field_max"] = si_quantity(env["field"], f"{where}.envelope.field")
+        if "compliance" in binding:
+            kw["compliance"] = si_quantity(binding["compliance"], f"{where}.driver.compliance")
+        outputs = binding.get("outputs", [1, 2, 3])
+        if not isinstance(outputs, list) or len(outputs) != 3 or \
+                not all(isinstance(n, int) and not isinstance(n, bool) for n in outputs):
+            raise ConfigError(f"{where}.driver.outputs: expected the three outputs of the pairs "
+                              f"east, north, up, e.g. [1, 2, 3]; got {outputs!r}")
+        return ScpiCoilSupply(res, spec, constants=coil_constants(device, where),
+                              outputs=outputs, **kw, **common)
+    if kind != "power_supply":
+        raise ConfigError(f"{where}: a {spec.name} supply drives a power_supply or helmholtz "
+                          f"device, not a {kind}")
+    rng = env.get("voltage")
+    if not (isinstance(rng, list) and len(rng) == 2):
+        raise ConfigError(f"{where}.envelope.voltage: the supply driver needs the DUT's voltage "
+                          "range [min, max] (its top is the OVP level)")
+    lo, hi = (si_quantity(v, f"{where}.envelope.voltage") for v in rng)
+    kw = {"voltage_range": (lo, hi)}
+    if "current" in env:
+        kw["current_limit"] = si_quantity(env["current"], f"{where}.envelope.current")
+    if "power_on" in binding:
+        kw["power_on"] = si_quantity(binding["power_on"], f"{where}.driver.power_on")
+    return ScpiDutSupply(res, spec, output=int(binding.get("output", 1)), **kw, **common)
 
 
 def _envelope(device: dict[str, Any]) -> dict[str, Any]:
@@ -125,6 +166,8 @@ def make_driver(device: dict[str, Any], *, resource: str | None = None, device_i
         keep = {k: env[k] for k in ("T_range", "ramp_max") if k in env}
         cls = ModbusChamber if spec.transport == "modbus" else AsciiChamber
         return cls(res, spec, loop=int(binding.get("loop", 1)), **keep, **common)
+    if spec.kind == "power_supply":
+        return _supply(device, binding, spec, res, f"{source}: devices.{device_id}", common)
     if spec.kind == "dmm":
         return Keysight344xxAcquirer(res, spec, channel=binding.get("channel", "v"), **common)
     if spec.kind == "imu":

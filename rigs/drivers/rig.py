@@ -25,6 +25,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from inertest_dsl import catalogue
+from inertest_dsl import kinematics as K
 from inertest_dsl.errors import CapabilityError, ConfigError, InertestError, RigError
 from inertest_dsl.rig import SampleBlock
 from inertest_dsl.rigfile import POSITIONER_KINDS, RigFile
@@ -72,7 +73,7 @@ class DriverRig:
                  time_scale: float = 1.0, monitor_period: float = MONITOR_PERIOD,
                  on_mount: Callable[[str, np.ndarray], None] | None = None,
                  driver_options: Mapping[str, Mapping[str, Any]] | None = None,
-                 simulated: bool = False) -> None:
+                 simulated: bool = False, devices: Any = None) -> None:
         self.rigfile = rig
         self.simulated = bool(simulated)  # True when bound to the loopback lab's simulators
         self.truth: dict[str, dict[str, Any]] = {}  # real equipment hides nothing to compare
@@ -90,6 +91,8 @@ class DriverRig:
         self.setpoints: dict[str, float] = {}
         try:
             for dev_id, dev in rig.devices.items():
+                if devices is not None and dev_id not in devices:
+                    continue  # the run's plan does not bind it: not connected, not commanded
                 if dev.driver is None:
                     if dev.fmu is None:
                         continue
@@ -112,6 +115,8 @@ class DriverRig:
             raise
         self.roles = {r: t.split(".", 1) for r, t in rig.roles.items()}
         self.guards: dict[str, tuple[float, float]] = {}  # chamber -> (target K, band K)
+        self.mount_device: str | None = None   # where the DUT is mounted, and how
+        self.C_b_p = np.eye(3)
 
     def guard_temperature(self, role: str, target: float, band: float) -> None:
         """After a soak: the chamber must stay within ``band`` of ``target`` (CND-31 abort)."""
@@ -136,6 +141,8 @@ class DriverRig:
                                aliases)
         if self.kinds[target[0]] in POSITIONER_KINDS or self._arm(target[0]):
             return _PositionerRole(self, target[0], drv)
+        if hasattr(drv, "excite"):
+            return _ExciterRole(self, target[0], drv)
         if hasattr(drv, "set_temperature"):
             return _ChamberRole(self, target[0], drv)
         return _Tracked(self, target[0], drv)
@@ -149,8 +156,32 @@ class DriverRig:
 
         ``on_mount`` lets a virtual lab's simulated operator move the model accordingly.
         """
+        target = self.roles.get(fixture_role)
+        self.mount_device = target[0] if target else None
+        self.C_b_p = np.asarray(C_b_p, dtype=float).reshape(3, 3)
         if self.on_mount is not None:
             self.on_mount(fixture_role, C_b_p)
+        self.follow_fields()
+
+    def body_attitude(self) -> np.ndarray:
+        """C_b^l of the DUT from the mount and the demanded (else measured) positioner angles:
+        what a field held in body axes is solved with."""
+        dev_id = self.mount_device
+        drv = self.drivers.get(dev_id or "")
+        if drv is None or self.kinds[dev_id] not in POSITIONER_KINDS or not hasattr(drv, "angle"):
+            return self.C_b_p
+        dev = self.rigfile.devices[dev_id]
+        n = getattr(drv, "axes", 1)
+        targets = getattr(drv, "targets", {})
+        angles = [targets.get(k) if targets.get(k) is not None else drv.angle(k)
+                  for k in range(n)]
+        return K.chain(K.default_chain(dev.axes, dev.axis_vector()), angles, self.C_b_p)
+
+    def follow_fields(self) -> None:
+        """After a move or a remount, every coil driver with a field re-solves its currents."""
+        for drv in self.drivers.values():
+            if getattr(drv, "B_body", None) is not None and hasattr(drv, "follow"):
+                drv.follow(self.body_attitude())
 
     def safe_state(self) -> None:
         """Exciters first, then positioners, then chambers.
@@ -340,6 +371,7 @@ class _PositionerRole(_Tracked):
     def move_to(self, angle: float, rate: float | None = None, axis: int = 0) -> None:
         self._rig.monitor()
         self._drv.move_to(angle, rate, axis=axis)
+        self._rig.follow_fields()
 
     def set_rate(self, rate: float, axis: int = 0) -> None:
         self._rig.monitor()
@@ -364,6 +396,18 @@ class _PositionerRole(_Tracked):
     def rate_stable(self) -> bool:
         fn = getattr(self._drv, "rate_stable", None)
         return bool(fn()) if fn else True
+
+
+class _ExciterRole(_Tracked):
+    """Exciter over a supply or coil driver: a safety poll first; a field is solved at the
+    DUT's attitude."""
+
+    def excite(self, kind: str, params: Mapping[str, Any]) -> None:
+        self._rig.monitor()
+        self._drv.excite(kind, params, self._rig.body_attitude())
+
+    def off(self) -> None:
+        self._drv.off()
 
 
 class _ChamberRole(_Tracked):
@@ -416,7 +460,9 @@ def open_rig(rigfile: RigFile, *, seed: int | None = None, truth_file: str | Non
 
     A rig file bound to the virtual lab (``inertest lab serve --fmu --write-rig``) names the
     lab's simulated operator as ``resources.virtual_operator``: remounts are then forwarded to
-    it (unless ``on_mount`` is given) and the rig reports ``simulated = True``.
+    it (unless ``on_mount`` is given) and the rig reports ``simulated = True``. With
+    ``devices`` (the plan's), only those devices are connected: a lab's other equipment is
+    neither opened nor commanded.
     """
     virtual = rigfile.resources.get("virtual_operator")
     if on_mount is None and virtual is not None:
@@ -424,4 +470,4 @@ def open_rig(rigfile: RigFile, *, seed: int | None = None, truth_file: str | Non
 
         on_mount = remote_mount(virtual)
     return DriverRig(rigfile, resources=rigfile.resources, time_scale=time_scale,
-                     on_mount=on_mount, simulated=virtual is not None)
+                     on_mount=on_mount, simulated=virtual is not None, devices=devices)

@@ -22,6 +22,7 @@ from rigs.simulators.faults import Faults
 log = logging.getLogger(__name__)
 
 _SPLIT = re.compile(rb"[\r\n]+")
+_QUICKACK = getattr(socket, "TCP_QUICKACK", None)  # Linux
 
 
 def _literal(pattern: str | None) -> str:
@@ -48,6 +49,11 @@ class _Handler(socketserver.BaseRequestHandler):
                     return
                 if not chunk:
                     return
+                if _QUICKACK is not None:  # ack at once: a client's Nagle-held next line
+                    try:                   # (write, then query) must not wait for our
+                        sock.setsockopt(socket.IPPROTO_TCP, _QUICKACK, 1)  # delayed ack
+                    except OSError:
+                        pass
                 buf += chunk
                 *lines, buf = _SPLIT.split(buf)
                 for raw in lines:

@@ -107,6 +107,13 @@ class FmuBridge:
                 from rigs.simulators.fmu_equipment import CentrifugeBridge
 
                 out[dev_id] = CentrifugeBridge(self, dev_id)
+            elif dev_id in self.rig.exciters and self.rig.exciters[dev_id].model in (
+                    "power_supply", "helmholtz"):
+                from rigs.simulators.fmu_supply_bridge import CoilBridge, SupplyBridge
+
+                cls = SupplyBridge if self.rig.exciters[dev_id].model == "power_supply" \
+                    else CoilBridge
+                out[dev_id] = cls(self, dev_id)
         return out
 
     def close(self) -> None:

@@ -58,6 +58,10 @@ def default_physics(spec: DialectSpec, device: Mapping[str, Any]) -> Physics | l
         return ChamberPhysics(tau=float(sim.get("tau", 300.0)), tau_out=float(sim.get("tau_out", 600.0)),
                               ambient=float(sim.get("ambient", 296.15)),
                               ramp_max=float(sim.get("ramp_max", 5.0 / 60.0)))
+    if spec.kind == "power_supply":
+        from rigs.simulators.supply_device import SupplyPhysics
+
+        return SupplyPhysics()
     if spec.kind == "dmm":
         sig = sim.get("signal")
         return dmm_physics(sig if callable(sig) else None)
@@ -124,6 +128,11 @@ class Lab:
             elif spec.kind == "rate_table":
                 model = TableDevice(spec, host, faults, hosts=hosts,
                                     first_axis=int(binding.get("axis", 1)))
+            elif spec.kind == "power_supply":
+                from rigs.simulators.supply_device import SupplyDevice
+
+                model = SupplyDevice(spec, host, faults,
+                                     load_ohm=float(dev.get("sim", {}).get("load_ohm", 100.0)))
             else:
                 model = {"chamber": ChamberDevice, "dmm": DmmDevice}[spec.kind](spec, host, faults)
             server: Any = LineServer(spec, model, port=port, name=dev_id)

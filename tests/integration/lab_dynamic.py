@@ -54,3 +54,97 @@ sequence {
 }
 teardown { arm.stop }
 """
+
+# ---------------------------------------------------------------- supplies and coils (E36xx)
+_AK10 = {"k1": 0.102, "K0": 0.2, "delta_o": 2e-4, "delta_p": -1.5e-4, "allan_N": 4.9e-4,
+         "V_nom": 15.0, "supply_sens_bias": 3e-3, "supply_sens_sf_rel": -1e-3,
+         "mag_sens_bias_x": 15.0, "mag_sens_bias_y": -10.0, "mag_sens_bias_z": 8.0,
+         "mag_sens_sf_x": 1.5, "mag_sens_sf_y": -1.0, "mag_sens_sf_z": 0.5,
+         "mag_sens_bias_quad": 2e3}
+_PARAMS = "\n".join(f"{k} = {v!r}" for k, v in _AK10.items())
+
+EMC_RIG = f"""
+name = "driver-path supplies"
+{_SITE}
+[devices.odg5]
+kind = "dividing_head"
+spindle = "horizontal"
+fmu = "positioner"
+driver = {{ transport = "scpi", dialect = "acutrol", resource = "TCPIP::127.0.0.1::1::SOCKET" }}
+[devices.odg5.envelope]
+angle = ["-720 deg", "720 deg"]
+rate = "360 deg/s"
+accel = "720 deg/s^2"
+
+[devices.hc1]
+kind = "helmholtz"
+fmu = "helmholtz"
+driver = {{ transport = "scpi", dialect = "keysight-e36xx", resource = "TCPIP::127.0.0.1::1::SOCKET", outputs = [1, 2, 3], compliance = "12 V" }}
+sim = {{ load_ohm = 0.5 }}
+[devices.hc1.envelope]
+field = "2 mT"
+current = "20 A"
+[devices.hc1.parameters]
+par_coil_constant_1 = 1.0e-4
+par_coil_constant_2 = 1.0e-4
+par_coil_constant_3 = 1.0e-4
+
+[devices.ps1]
+kind = "power_supply"
+fmu = "power_supply"
+driver = {{ transport = "scpi", dialect = "keysight-e36xx", resource = "TCPIP::127.0.0.1::1::SOCKET", power_on = "15 V" }}
+[devices.ps1.envelope]
+voltage = ["0 V", "18 V"]
+current = "0.5 A"
+[devices.ps1.parameters]
+cmd_V = 15.0
+
+[devices.ak10]
+kind = "accelerometer"
+fmu = "accel_single_axis"
+channels = ["u"]
+driver = {{ transport = "scpi", dialect = "keysight-344xx", resource = "TCPIP::127.0.0.1::1::SOCKET" }}
+[devices.ak10.parameters]
+{_PARAMS}
+
+[roles]
+head = "odg5"
+coils = "hc1"
+supply = "ps1"
+meter = "ak10.u"
+"""
+
+_EMC = """method "driver-path {pid}"
+version 1.0.0
+purpose "the plan through the supply and coil drivers"
+dut accelerometer {{ model "AK-10" serial required }}
+rig {{
+  head : dividing_head(axes: 1, spindle: horizontal)
+  coils : helmholtz
+  supply : power_supply
+  meter : voltmeter
+}}
+sequence {{
+  cal = {call}
+}}
+teardown {{ coils.off  supply.voltage 15 V  head.move 0 deg }}
+"""
+_FAST = "dwell: 2 s, settle: 0.5 s, rate: 360 deg/s"
+EMC_METHODS = {
+    "accel.supply_sensitivity": _EMC.format(
+        pid="supply sensitivity",
+        call="accel.supply_sensitivity(head: head, supply: supply, meter: meter, "
+             f"supplies: [14 V, 15 V, 16 V], warmup: 1 s, {_FAST})"),
+    "emc.accel_helmholtz": _EMC.format(
+        pid="magnetic susceptibility",
+        call=f"emc.accel_helmholtz(head: head, coils: coils, meter: meter, field: 1 mT, {_FAST})"),
+}
+_cc = __import__("math").cos(_AK10["delta_p"]) * __import__("math").cos(_AK10["delta_o"])
+EMC_TRUTH = {
+    "accel.supply_sensitivity": {"supply_sens_bias": _AK10["supply_sens_bias"],
+                                 "supply_sens_sf_rel": _AK10["supply_sens_sf_rel"],
+                                 "scale_factor_x": _AK10["k1"] * _cc},
+    "emc.accel_helmholtz": {**{f"mag_sens_bias_{a}": _AK10[f"mag_sens_bias_{a}"] / _cc
+                               for a in "xyz"},
+                            **{f"mag_sens_sf_{a}": _AK10[f"mag_sens_sf_{a}"] for a in "xyz"}},
+}

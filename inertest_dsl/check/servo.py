@@ -45,16 +45,36 @@ def _declared(elab, device, what: str):
                                            mark_accuracy=0.0)
 
 
-def _driver_path(elab, scope, role: str, what: str, span) -> bool:
-    """A driver-bound positioner: no dialect speaks servo mode or crossings yet (E306)."""
+def _driver_path(elab, scope, role: str, what: str, span, feature: str) -> bool:
+    """A driver-bound positioner whose dialect does not declare ``feature`` (``servo``: an
+    external-input mode; ``crossings``: a crossing latch): E306."""
     b = elab.bindings.get(role)
     if b is None or b.placeholder or b.device.driver is None:
         return False
+    if feature in _dialect_features(b.device.driver):
+        return False
+    dialect = b.device.driver.dialect
+    name = f"'{dialect}'" if isinstance(dialect, str) else "(inline)"
     scope.sink.error("E306", f"{what} is not supported by this dialect: role '{role}' is bound "
-                             f"to device '{b.device_id}' through a driver "
-                             f"({elab.rig.where('devices', b.device_id)}); run it on the "
+                             f"to device '{b.device_id}' through dialect {name} "
+                             f"({elab.rig.where('devices', b.device_id)}), which declares no "
+                             f"{'external-input mode' if feature == 'servo' else 'crossing latch'}"
+                             "; use a dialect that does (acutrol-servo) or run it on the "
                              "virtual rig", span)
     return True
+
+
+def _dialect_features(driver) -> frozenset[str]:
+    """The binding's dialect features; imported from the drivers only here and only when they
+    are installed (the core runs without them: then no dialect declares anything)."""
+    try:
+        from rigs.dialects import features
+    except ImportError:
+        return frozenset()
+    try:
+        return features(driver.model_dump(exclude_none=True))
+    except Exception:  # noqa: BLE001 - a broken binding was reported when the rig file loaded
+        return frozenset()
 
 
 def _axis(elab, scope, s, role: RoleRef, declared: str, what: str) -> int | None:
@@ -108,7 +128,7 @@ def build_servo(elab, scope, s: A.DeviceCmd, role: RoleRef, vals: dict, axis: in
                                  f"declare [devices.{b.device_id}.servo] in {elab.rig.path}",
                          s.span)
         return
-    if _driver_path(elab, scope, role.role, "servo mode", s.span):
+    if _driver_path(elab, scope, role.role, "servo mode", s.span, "servo"):
         return
     k = _axis(elab, scope, s, role, decl.axis, "servo")
     if k is None:
@@ -182,7 +202,7 @@ def record_crossings(elab, s: A.RecordCrossings, scope) -> None:
                                  f"reader: declare [devices.{b.device_id}.crossing_reader] in "
                                  f"{elab.rig.path}", s.span)
         return
-    if _driver_path(elab, scope, role.role, "crossing timestamps", s.span):
+    if _driver_path(elab, scope, role.role, "crossing timestamps", s.span, "crossings"):
         return
     k = _axis(elab, scope, s, role, reader.axis, "crossing_reader")
     if k is None:

@@ -36,7 +36,10 @@ VERBS: dict[str, frozenset[str]] = {
         "read_rate", "read_accel", "in_position", "stop", "estop", "home", "servo_on",
         "servo_off", "format",
         # centrifuges behind a rate-table controller
-        "at_speed", "at_rest"}),
+        "at_speed", "at_rest",
+        # servo (external-input) mode and the crossing latch of a servo table
+        "external_source", "servo_locked", "crossing_arm", "crossing_disarm", "crossing_read",
+        "read_time"}),
     "chamber": frozenset({
         "identify", "set_temperature", "read_temperature", "read_setpoint",
         "read_out_temperature", "set_ramp", "run", "stop", "hold", "set_mode", "read_mode",
@@ -300,6 +303,19 @@ def resolve_dialect(driver: dict[str, Any], source: str = "<rig file>") -> Diale
         if key in driver:
             over[key] = driver[key]
     return validate_dialect(_merge(data, over) if over else data, where)
+
+
+def features(driver: dict[str, Any], source: str = "<rig file>") -> frozenset[str]:
+    """What a binding's dialect can do beyond the basics of its class: ``servo`` (an
+    external-input mode that slaves an axis to an analog input) and ``crossings`` (a latch of
+    angle-crossing timestamps with a controller-time query)."""
+    spec = resolve_dialect(driver, source)
+    out = set()
+    if "external" in spec.modes and "external_source" in spec.commands:
+        out.add("servo")
+    if all(v in spec.commands for v in ("crossing_arm", "crossing_read", "read_time")):
+        out.add("crossings")
+    return frozenset(out)
 
 
 # ---------------------------------------------------------------- template helpers

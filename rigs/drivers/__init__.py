@@ -3,6 +3,7 @@
 | dialect kind / transport | class |
 |---|---|
 | rate_table (scpi, ascii) | :class:`~rigs.drivers.table.ScpiRotaryTable` |
+| rate_table with an external-input mode | :class:`~rigs.drivers.table_servo.ScpiServoTable` |
 | rate_table, device kind centrifuge | :class:`~rigs.drivers.centrifuge.ScpiCentrifuge` |
 | chamber (modbus)         | :class:`~rigs.drivers.modbus_chamber.ModbusChamber` |
 | chamber (scpi, ascii)    | :class:`~rigs.drivers.ascii_chamber.AsciiChamber` |
@@ -155,13 +156,16 @@ def make_driver(device: dict[str, Any], *, resource: str | None = None, device_i
         cf = _centrifuge(device, binding, f"{source}: devices.{device_id}")
         return ScpiCentrifuge(res, spec, axis=int(binding.get("axis", 1)), **keep, **cf, **common)
     if spec.kind == "rate_table":
+        from rigs.drivers.table_servo import ScpiServoTable, speaks_servo
+
+        table_cls = ScpiServoTable if speaks_servo(spec) else ScpiRotaryTable
         keep = {k: env[k] for k in ("rate_max", "accel_max", "angle_limits") if k in env}
         axes = device.get("axes", 1)
         if isinstance(axes, bool) or not isinstance(axes, int) or not 1 <= axes <= 6:
             raise ConfigError(f"{source}: devices.{device_id}.axes: expected an integer 1..6, "
                               f"got {axes!r}")
-        return ScpiRotaryTable(res, spec, axis=int(binding.get("axis", 1)), axes=axes, **keep,
-                               **common)
+        return table_cls(res, spec, axis=int(binding.get("axis", 1)), axes=axes, **keep,
+                         **common)
     if spec.kind == "chamber":
         keep = {k: env[k] for k in ("T_range", "ramp_max") if k in env}
         cls = ModbusChamber if spec.transport == "modbus" else AsciiChamber

@@ -380,6 +380,23 @@ class _PositionerRole(_Tracked):
     def stop(self, axis: int | None = None) -> None:
         self._drv.stop(axis)
 
+    def servo_from(self, source: Any, axis: int = 0, lock_window: float = 60.0) -> None:
+        """Servo mode from the analog input the source's pickoff is wired to (the rig file's
+        ``servo.sources``: input n is the n-th entry)."""
+        decl = self._rig.rigfile.devices[self._id].servo
+        fn = getattr(self._drv, "servo_from", None)
+        if decl is None or fn is None:
+            raise CapabilityError(f"{self._id}: no servo mode on this driver", rig="driver",
+                                  command="servo", status="capability")
+        src = getattr(source, "id", None)
+        inputs = [i for i, s in enumerate(decl.sources, 1) if s.split(".", 1)[0] == src]
+        if not inputs:
+            raise CapabilityError(f"{self._id}: '{src}' is not wired to the servo amplifier "
+                                  f"(sources: {', '.join(decl.sources)})", rig="driver",
+                                  command="servo", status="wiring")
+        self._rig.monitor()
+        fn(inputs[0], axis=axis, lock_window=lock_window)
+
     def angle(self, axis: int = 0) -> float:
         return self._drv.angle(axis)
 

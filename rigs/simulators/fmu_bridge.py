@@ -16,6 +16,7 @@ from typing import Any, Mapping
 from inertest_dsl.rigfile import RigFile
 from rigs.fmu import build
 from rigs.fmu.rig import FmuRig
+from rigs.fmu.servo import SERVO_STEP
 
 COARSE = 1.0  # s: equipment step while nothing samples the instrument
 HOLD = 30.0  # s of lab time: fine steps continue this long after the last sample request
@@ -60,15 +61,26 @@ class FmuBridge:
             # fine steps only while someone samples: a soak between records is stepped
             # coarsely, so that a x100 lab does not need 10^4 model steps per wall second
             # through hours of soak (it fell behind under load and the queries timed out)
+            coarse = self._coarse()
             while rig.t < t - 1e-9:
                 fine = self.sampling and rig.t < self.sample_until
-                h = min((1.0 / self.fs) if fine else COARSE, t - rig.t)
+                h = min((1.0 / self.fs) if fine else coarse, t - rig.t)
                 rig.advance(h, h)
                 if self.inst is not None and fine:
                     self.times.append(rig.t)
                     self.values.append({d: list(i.read()) for d, i in rig.instruments.items()})
             if len(self.times) > 2 * self.keep:
                 del self.times[: -self.keep], self.values[: -self.keep]
+
+    def _coarse(self) -> float:
+        """The equipment step while nothing samples: COARSE, longer on a fast lab clock (at most
+        ~1000 steps per wall second), the servo step while an axis runs in servo mode (its
+        integration and crossing times do not depend on the step)."""
+        scale = float(getattr(self.clock, "time_scale", 1.0))
+        h = max(COARSE, scale * 1e-3)
+        if any(p.servos for p in self.rig.positioners.values()):
+            h = max(h, SERVO_STEP)
+        return h
 
     def sample_at(self, t: float, dev_id: str | None = None) -> list[float]:
         """Outputs of instrument ``dev_id`` (the first when None) at the first sample at or
@@ -96,9 +108,12 @@ class FmuBridge:
         out: dict[str, Any] = {}
         for dev_id in devices:
             if dev_id in self.rig.positioners:
-                n = self.rig.positioners[dev_id].n
-                out[dev_id] = TableBridge(self, dev_id) if n == 1 else \
-                    [TableBridge(self, dev_id, k) for k in range(n)]
+                pos = self.rig.positioners[dev_id]
+                n, cls = pos.n, TableBridge
+                if pos.device.servo is not None or pos.device.crossing_reader is not None:
+                    from rigs.simulators.fmu_equipment import ServoTableBridge as cls
+                out[dev_id] = cls(self, dev_id) if n == 1 else \
+                    [cls(self, dev_id, k) for k in range(n)]
             elif dev_id in self.rig.chambers:
                 out[dev_id] = ChamberBridge(self, dev_id)
             elif dev_id in self.rig.instruments:

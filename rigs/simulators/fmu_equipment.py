@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from rigs.simulators.fmu_bridge import _Bridged
+from rigs.simulators.fmu_bridge import TableBridge, _Bridged
 
 
 class CentrifugeBridge(_Bridged):
@@ -48,3 +48,55 @@ class CentrifugeBridge(_Bridged):
                       "at_speed": float(arm.rate_stable()), "at_rest": float(arm.settled()),
                       "in_position": float(arm.settled())}
             return values[name]
+
+
+class ServoTableBridge(TableBridge):
+    """One positioner axis with servo mode and the crossing latch (the FMU rig's own).
+
+    ``external_source`` n selects the n-th entry of the rig file's ``servo.sources``; mode
+    ``external`` slaves the axis to that floated gyro (:meth:`FmuPositioner.servo_from`); any
+    other mode or demand leaves servo mode first.
+    """
+
+    def __init__(self, *a: Any, **kw: Any) -> None:
+        super().__init__(*a, **kw)
+        self.source = 1
+
+    def command(self, name: str, value: Any) -> None:
+        b = self.bridge
+        with b.lock:
+            b.sync()
+            p = b.rig.positioners[self.id]
+            if name == "external_source":
+                self.source = int(value)
+                return
+            if name == "crossing_arm":
+                p.crossing_events(float(value), 0.0, axis=self.axis)
+                return
+            if name == "crossing_disarm":
+                p.crossing_events(0.0, 0.0, axis=self.axis, enable=False)
+                return
+            if name == "mode" and str(value) == "external":
+                decl = p.device.servo
+                if decl is None or not 1 <= self.source <= len(decl.sources):
+                    raise KeyError("external_source")
+                dev_id = decl.sources[self.source - 1].split(".", 1)[0]
+                p.servo_from(b.rig.instruments[dev_id], axis=self.axis, lock_window=0.0)
+                return
+            if self.axis in p.servos:
+                p.leave_servo(self.axis)
+                if name == "mode" and str(value) == "rate":
+                    return                  # rate mode at the servo's last rate
+        super().command(name, value)
+
+    def read(self, name: str) -> float:
+        if name == "servo_locked":
+            with self.bridge.lock:
+                self.bridge.sync()
+                return float(self.axis in self.bridge.rig.positioners[self.id].servos)
+        return super().read(name)
+
+    def take_crossings(self) -> list[tuple[int, float, float, int]]:
+        with self.bridge.lock:
+            self.bridge.sync()
+            return self.bridge.rig.positioners[self.id].read_crossings(self.axis)

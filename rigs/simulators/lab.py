@@ -126,8 +126,11 @@ class Lab:
                                               first_axis=int(binding.get("axis", 1)),
                                               max_rate=quantity(dev.get("sim", {}).get("max_rpm")))
             elif spec.kind == "rate_table":
-                model = TableDevice(spec, host, faults, hosts=hosts,
-                                    first_axis=int(binding.get("axis", 1)))
+                from rigs.drivers.table_servo import speaks_servo
+                from rigs.simulators.servo_device import ServoTableDevice
+
+                cls = ServoTableDevice if speaks_servo(spec) else TableDevice
+                model = cls(spec, host, faults, hosts=hosts, first_axis=int(binding.get("axis", 1)))
             elif spec.kind == "power_supply":
                 from rigs.simulators.supply_device import SupplyDevice
 

@@ -148,3 +148,52 @@ EMC_TRUTH = {
                                for a in "xyz"},
                             **{f"mag_sens_sf_{a}": _AK10[f"mag_sens_sf_{a}"] for a in "xyz"}},
 }
+
+# ---------------------------------------------------------------- servo table (acutrol-servo)
+SERVO_RIG = f"""
+name = "driver-path servo table"
+[site]
+latitude = "50.45 deg"
+gravity = "9.8107 m/s^2"
+azimuth = "0 deg"
+[devices.tt2]
+kind = "table_2axis"
+axes = 2
+fmu = "positioner"
+settle = "0.1 s"
+driver = {{ transport = "scpi", dialect = "acutrol-servo", resource = "TCPIP::127.0.0.1::1::SOCKET" }}
+[devices.tt2.envelope]
+angle = ["-1e6 deg", "1e6 deg"]
+rate = "100 deg/s"
+accel = "500 deg/s^2"
+[devices.tt2.servo]
+axis = "inner"
+sources = ["fg1.u_po"]
+[devices.tt2.crossing_reader]
+axis = "inner"
+steps = ["1 deg", "10 deg"]
+[devices.fg1]
+kind = "floated_gyro"
+fmu = "floated_gyro"
+channels = ["i_tm", "omega_ind", "u_po"]
+driver = {{ transport = "scpi", dialect = "keysight-344xx", resource = "TCPIP::127.0.0.1::1::SOCKET" }}
+[devices.fg1.envelope]
+sample_rate = "100 Hz"
+[roles]
+table = "tt2"
+gyro = "fg1"
+"""
+
+SERVO_METHOD = """method "driver-path servo"
+version 1.0.0
+purpose "servo scheme through the external-input mode and the crossing latch"
+dut gyro { model "FG-1" serial required }
+rig {
+  table : table_2axis
+  gyro : channel
+}
+sequence {
+  r = gyro.servo_vertical(servo_table: table, fgyro: gyro, revolutions: 0.25)
+}
+teardown { table.stop }
+"""

@@ -55,12 +55,12 @@ def _driver_path(elab, scope, role: str, what: str, span, feature: str) -> bool:
         return False
     dialect = b.device.driver.dialect
     name = f"'{dialect}'" if isinstance(dialect, str) else "(inline)"
+    missing = "external-input mode" if feature == "servo" else "crossing latch"
     scope.sink.error("E306", f"{what} is not supported by this dialect: role '{role}' is bound "
                              f"to device '{b.device_id}' through dialect {name} "
                              f"({elab.rig.where('devices', b.device_id)}), which declares no "
-                             f"{'external-input mode' if feature == 'servo' else 'crossing latch'}"
-                             "; use a dialect that does (acutrol-servo) or run it on the "
-                             "virtual rig", span)
+                             f"{missing}; use a dialect that does (acutrol-servo) or run it on "
+                             "the virtual rig", span)
     return True
 
 

@@ -5,7 +5,7 @@ Both drivers implement the ``Exciter`` protocol and share :class:`ScpiSupplyBase
 addressed with the dialect's ``select``, protection set at enable (OVP from the envelope, the
 current limit), every demand checked against the envelope **before** anything is sent, a
 readback (``MEAS:VOLT?`` / ``MEAS:CURR?``) after every change that must agree with the
-setpoint, and output off as the safe state.
+setpoint, and output off as the safe state (the DUT supply: its declared nominal level, if any).
 
 * :class:`ScpiDutSupply`: ``excite("voltage", {"voltage": V})`` in constant voltage with the
   envelope's current as the limit.
@@ -138,8 +138,8 @@ class ScpiDutSupply(ScpiSupplyBase):
     current_limit : float, optional
         The output's current limit, A (envelope ``current``).
     power_on : float, optional
-        The DUT's nominal supply, V, switched on at enable (the DUT is powered throughout the
-        run; the safe state switches it off).
+        The DUT's nominal supply, V: switched on at enable (the DUT is powered throughout the
+        run) and the safe state's level; without it the safe state is output off.
     """
 
     kinds = ("voltage",)
@@ -182,6 +182,19 @@ class ScpiDutSupply(ScpiSupplyBase):
         self.clock.wait(self.settle_s)
         self._readback(n, "voltage", V)
         self._readback(n, "current", None)
+
+    def safe_state(self) -> list[str]:
+        """Back to the DUT's nominal supply (``power_on``) when the rig file declares one, as
+        the FMU rig does (the DUT stays powered at its safe level); else, or if that fails,
+        output off."""
+        if self.power_on is not None:
+            try:
+                self._voltage({"voltage": self.power_on})
+                self.active = False
+                return []
+            except Exception as exc:  # noqa: BLE001 - then at least switch the output off
+                return [f"safe level: {type(exc).__name__}: {exc}"] + super().safe_state()
+        return super().safe_state()
 
     def voltage(self) -> float:
         """Measured output voltage, V."""

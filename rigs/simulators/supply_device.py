@@ -57,7 +57,8 @@ class SupplyDevice(LineDevice):
                  load_ohm: float = 100.0) -> None:
         super().__init__(dialect, host, faults)
         n = int(dialect.options.get("outputs", 1))
-        self.outputs = {k: _Output() for k in range(1, n + 1)}
+        self.i_max = float(dialect.options.get("i_max", 25.0))
+        self.outputs = {k: _Output(amps=self.i_max) for k in range(1, n + 1)}  # power-on limit
         self.sel = 1
         self.load_ohm = float(load_ohm)
 
@@ -83,7 +84,7 @@ class SupplyDevice(LineDevice):
 
     def do_reset(self, a: dict) -> None:
         for n in self.outputs:
-            self.outputs[n] = _Output()
+            self.outputs[n] = _Output(amps=self.i_max)
             self._apply(n)
 
     def do_clear(self, a: dict) -> None:
@@ -104,7 +105,7 @@ class SupplyDevice(LineDevice):
 
     def do_set_current(self, a: dict) -> None:
         i = self.si("set_current", a)
-        if not 0.0 <= i <= float(self.d.options.get("i_max", 25.0)):
+        if not 0.0 <= i <= self.i_max:
             raise SimError("range")
         self.o.amps = i
         self._apply()

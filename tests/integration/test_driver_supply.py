@@ -29,6 +29,9 @@ def _devices():
     return {
         "ps1": {"kind": "power_supply", "envelope": {"voltage": ["0 V", "18 V"], "current": "0.5 A"},
                 "driver": {"transport": "scpi", "dialect": "keysight-e36xx", "resource": RES}},
+        "ps2": {"kind": "power_supply", "envelope": {"voltage": ["0 V", "18 V"]},
+                "driver": {"transport": "scpi", "dialect": "keysight-e36xx", "resource": RES,
+                           "power_on": "15 V"}},
         "hc1": {"kind": "helmholtz", "envelope": {"field": "2 mT", "current": "20 A"},
                 "parameters": {"par_coil_constant_1": 1e-4, "par_coil_constant_2": 2e-4,
                                "par_coil_constant_3": 5e-5},
@@ -70,6 +73,19 @@ def test_dut_supply_voltage_with_readback_and_limits(lab) -> None:
         assert ps.safe_state() == []
         assert ps.voltage() == 0.0
         assert [e.command for e in ps.transport.trace if e.command != "SYST:ERR?"][-2] == "OUTP OFF"
+    finally:
+        ps.close()
+
+
+def test_declared_nominal_supply_is_on_from_connect_and_is_the_safe_level(lab) -> None:
+    ps = _open(lab, "ps2")
+    try:
+        assert ps.voltage() == pytest.approx(15.0)          # powered from the connect on
+        ps.excite("voltage", {"voltage": 17.0})
+        assert ps.safe_state() == []
+        assert ps.voltage() == pytest.approx(15.0)          # back at its nominal level, on
+        ps.off()
+        assert ps.voltage() == 0.0
     finally:
         ps.close()
 

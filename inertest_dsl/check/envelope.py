@@ -8,6 +8,7 @@ command table); a rule names the envelope key it compares with and the operand t
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 
 from .. import catalogue as C
@@ -31,6 +32,7 @@ class EnvelopeCheck:
     whole: Span
     spans: dict
     params: dict | None = None  # the device's rig-file parameters (model start values)
+    driver: dict | None = None  # the device's driver binding (drivers' own limits), if any
 
     def span(self, operand: str | None) -> Span:
         return self.spans.get(operand, self.whole) if operand else self.whole
@@ -71,8 +73,32 @@ class EnvelopeChecker:
         env = b.device.envelope
         if not env:
             return
+        drv = b.device.driver.model_dump(exclude_none=True) if b.device.driver else None
         rule(EnvelopeCheck(self.rig, sink, b.role, b.device_id, env, whole, spans or {},
-                           dict(b.device.parameters)), step)
+                           dict(b.device.parameters), drv), step)
+
+
+G0 = 9.80665
+CAPACITY = re.compile(r"^\s*(\d+(?:\.\d*)?(?:[eE][-+]?\d+)?)\s*(?:g\s*[*· ]\s*kg|kg\s*[*· ]\s*g)\s*$")
+
+
+def payload_rating(driver: dict | None) -> tuple[float, float] | None:
+    """(payload kg, capacity kg·m/s²) of a centrifuge's driver binding (``payload = "2 kg"``,
+    ``capacity = "150 g*kg"``), or None when it declares none or cannot be read (the driver
+    reports a malformed binding when it opens)."""
+    if not driver or "payload" not in driver or "capacity" not in driver:
+        return None
+    from ..units import split_quantity, to_si
+
+    q = split_quantity(str(driver["payload"]))
+    m = CAPACITY.match(str(driver["capacity"]))
+    try:
+        payload = float(to_si(q[0], q[1])) if q is not None else float("nan")
+    except Exception:  # noqa: BLE001 - not a mass: the driver says so in one line
+        return None
+    if m is None or not payload > 0:
+        return None
+    return payload, float(m.group(1)) * G0
 
 
 # ---------------------------------------------------------------- rules, one per verb
@@ -96,6 +122,16 @@ def spin(c: EnvelopeCheck, step: P.Spin) -> None:
         a = step.rate ** 2 * env["radius"]
         if a > env["acceleration"] + 1e-9:
             c.limit("E206", "centripetal acceleration", a, "acceleration", "acceleration")
+    rating = payload_rating(c.driver)
+    if rating is not None and "radius" in env:
+        a = step.rate ** 2 * env["radius"]
+        payload, capacity = rating
+        if a > capacity / payload * (1 + 1e-9):
+            c.sink.error("E320", f"centripetal acceleration {display(a, 'acceleration')} exceeds "
+                                 f"the arm's capacity {capacity / G0:g} g*kg with the "
+                                 f"{payload:g} kg payload ({display(capacity / payload, 'acceleration')}) "
+                                 f"of role '{c.role}' (device '{c.device_id}' in "
+                                 f"{c.where('driver')})", c.span(None))
     if "rate" in env and abs(step.rate) > env["rate"]:
         c.limit("E204", "rate", abs(step.rate), "angular_rate", "rate", None, "rate limit")
 

@@ -15,21 +15,19 @@ a centrifuge needs on top of :class:`~rigs.drivers.table.ScpiRotaryTable`:
 from __future__ import annotations
 
 import math
-import re
 from typing import Any
 
 from inertest_dsl.errors import CapabilityError, ConfigError, DeviceFault
 from rigs.drivers.table import ScpiRotaryTable
 
-G0 = 9.80665
-_CAPACITY = re.compile(r"^\s*([-+]?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?)\s*(?:g\s*[*· ]\s*kg|kg\s*[*· ]\s*g)\s*$")
+from inertest_dsl.check.envelope import CAPACITY, G0
 
 
 def parse_capacity(text: Any, where: str) -> float:
     """``"500 g*kg"`` -> kg·(m/s²) (the arm's rating: payload mass times centripetal g)."""
     if isinstance(text, (int, float)) and not isinstance(text, bool):
         return float(text) * G0
-    m = _CAPACITY.match(str(text))
+    m = CAPACITY.match(str(text))
     if m is None or float(m.group(1)) <= 0:
         raise ConfigError(f"{where}: expected a capacity such as \"500 g*kg\", got {text!r}")
     return float(m.group(1)) * G0

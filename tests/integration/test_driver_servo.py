@@ -100,3 +100,26 @@ def test_E306_only_for_a_dialect_without_the_servo_mode(tmp_path) -> None:
         assert ("E306" in codes) is refused, res.sink.render()
         if refused:
             assert "declares no external-input mode" in res.sink.render()
+
+
+def test_safe_state_in_servo_mode_ends_out_of_servo_at_rest(tmp_path) -> None:
+    import numpy as np
+
+    from inertest_dsl import kinematics as K
+
+    rig = write_rig(tmp_path, SERVO_RIG)
+    with servo_lab(rig, {"fg1": FK.truth(None, noise=False)}) as (lab, drv, bridge):
+        table = drv.device("table")
+        drv.mount("table", K.triad(np.array([0, 1.0, 0]), np.array([1.0, 0, 0]),
+                                   np.array([0, 0, 1.0]), np.array([1.0, 0, 0])))
+        table.move_to(math.radians(90 + 50.45), axis=0)        # inner axis polar
+        table.servo_from(drv.device("gyro"), axis=1, lock_window=60.0)
+        tt2 = bridge.rig.positioners["tt2"]
+        assert 1 in tt2.servos and table.servo_locked(1)
+        drv.safe_state()
+        assert not tt2.servos
+        assert np.all(np.abs(tt2.state[:, 1]) < 1e-12)        # both axes at rest
+        cmds = [e["command"] or "" for e in drv.transactions()]
+        ext = max(i for i, c in enumerate(cmds) if c.startswith(":mode:external"))
+        assert any(c.startswith(":mode:rate 2") for c in cmds[ext:])
+        assert any(c.startswith(":interlock:open 2") for c in cmds[ext:])

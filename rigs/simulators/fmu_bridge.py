@@ -20,6 +20,7 @@ from rigs.fmu.servo import SERVO_STEP
 
 COARSE = 1.0  # s: equipment step while nothing samples the instrument
 HOLD = 30.0  # s of lab time: fine steps continue this long after the last sample request
+HOLD_TIMED = 1.0  # s: the same after a timed acquisition's sample (a DMM knows its window)
 
 
 class FmuBridge:
@@ -82,15 +83,15 @@ class FmuBridge:
             h = max(h, SERVO_STEP)
         return h
 
-    def sample_at(self, t: float, dev_id: str | None = None) -> list[float]:
+    def sample_at(self, t: float, dev_id: str | None = None, hold: float = HOLD) -> list[float]:
         """Outputs of instrument ``dev_id`` (the first when None) at the first sample at or
-        after ``t``."""
+        after ``t``; fine steps go on ``hold`` s of lab time after ``t``."""
         with self.lock:
             if not self.sampling:
                 self.sampling = True
             if self.sample_until < self.rig.t:  # the first request after a pause: from here
                 self.sample_until = self.rig.t
-            self.sample_until = max(self.sample_until, t + HOLD)
+            self.sample_until = max(self.sample_until, t + hold)
             self.sync(t)
             i = bisect.bisect_left(self.times, t - 1e-9)
             dev_id = dev_id or self.inst.id
@@ -117,7 +118,7 @@ class FmuBridge:
             elif dev_id in self.rig.chambers:
                 out[dev_id] = ChamberBridge(self, dev_id)
             elif dev_id in self.rig.instruments:
-                out[dev_id] = InstrumentBridge(self, dev_id)
+                out[dev_id] = InstrumentBridge(self, dev_id, _timed(devices[dev_id]))
             elif dev_id in self.rig.centrifuges:
                 from rigs.simulators.fmu_equipment import CentrifugeBridge
 
@@ -232,7 +233,15 @@ class ChamberBridge(_Bridged):
 
 
 class InstrumentBridge(_Bridged):
-    """DMM (``voltage``) or IMU stream (``accel_x`` ..., ``temperature`` in degC)."""
+    """DMM (``voltage``) or IMU stream (``accel_x`` ..., ``temperature`` in degC).
+
+    ``timed``: read by timed acquisitions (a DMM), so the fine steps stop soon after the last
+    sample instead of carrying on as for a stream that may ask again at any moment.
+    """
+
+    def __init__(self, bridge: FmuBridge, dev_id: str, timed: bool = False) -> None:
+        super().__init__(bridge, dev_id)
+        self.hold = HOLD_TIMED if timed else HOLD
 
     def _value(self, vals: list[float], name: str) -> float:
         inst = self.bridge.rig.instruments[self.id]
@@ -248,7 +257,20 @@ class InstrumentBridge(_Bridged):
         pass
 
     def read(self, name: str) -> float:
-        return self._value(self.bridge.sample_at(self.bridge.now(), self.id), name)
+        return self._value(self.bridge.sample_at(self.bridge.now(), self.id, self.hold), name)
 
     def read_at(self, name: str, t: float) -> float:
-        return self._value(self.bridge.sample_at(t, self.id), name)
+        return self._value(self.bridge.sample_at(t, self.id, self.hold), name)
+
+
+def _timed(device: Mapping[str, Any]) -> bool:
+    """A device read by timed acquisitions: its driver's dialect is a DMM's."""
+    binding = device.get("driver") if isinstance(device, Mapping) else None
+    if not isinstance(binding, Mapping):
+        return False
+    try:
+        from rigs.dialects import resolve_dialect
+
+        return resolve_dialect(dict(binding)).kind == "dmm"
+    except Exception:  # noqa: BLE001 - the lab reports a bad binding when it starts the server
+        return False

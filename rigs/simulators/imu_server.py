@@ -82,9 +82,11 @@ class ImuStreamServer:
                 time.sleep(self.faults.delay_s)
                 next_t = clock.now()
             now = clock.now()
-            if not self._subs:
+            if not self._subs:  # nobody listens: no frames (each one samples the physics)
                 next_t = max(next_t, now)
-            elif now - next_t > self.max_lag:  # cannot keep up: skip frames, as a gap
+                time.sleep(min(0.001, period / clock.time_scale))
+                continue
+            if now - next_t > self.max_lag:  # cannot keep up: skip frames, as a gap
                 skipped = int((now - next_t) / period)
                 self._counter = (self._counter + skipped) & 0xFFFF
                 self.skipped += skipped

@@ -13,7 +13,13 @@ from rigs.simulators.fmu_bridge import TableBridge, _Bridged
 
 
 class CentrifugeBridge(_Bridged):
-    """Rate-axis physics over the ``centrifuge`` FMU of the bridge's FmuRig (one axis)."""
+    """Rate-axis physics over the ``centrifuge`` FMU of the bridge's FmuRig (one axis).
+
+    The FMU's status outputs reflect a command only after a doStep: at speed and at rest stay
+    false until the model has been stepped past the last command.
+    """
+
+    t_command = -1.0
 
     def _arm(self):
         return self.bridge.rig.centrifuges[self.id]
@@ -23,6 +29,7 @@ class CentrifugeBridge(_Bridged):
         with b.lock:
             b.sync()
             arm = self._arm()
+            self.t_command = b.rig.t
             if name == "mode":
                 if str(value) != "rate":
                     arm.fmu.set(cmd_mode=0)       # off: decelerate to rest at the stop limit
@@ -44,9 +51,11 @@ class CentrifugeBridge(_Bridged):
         with b.lock:
             b.sync()
             arm = self._arm()
+            fresh = b.rig.t > self.t_command + 1e-9
             values = {"rate": arm.rate(), "angle": arm.angle(), "accel": float(arm.state[1]),
-                      "at_speed": float(arm.rate_stable()), "at_rest": float(arm.settled()),
-                      "in_position": float(arm.settled())}
+                      "at_speed": float(fresh and arm.rate_stable()),
+                      "at_rest": float(fresh and arm.settled()),
+                      "in_position": float(fresh and arm.settled())}
             return values[name]
 
 

@@ -179,7 +179,8 @@ def _coil_current(c: EnvelopeCheck, field: float) -> None:
     """A field held fixed in body axes may fall on any coil pair as the DUT turns: the current
     of the weakest pair (smallest coil constant) is what the field may need."""
     consts = [float(v) for k, v in (c.params or {}).items()
-              if k.startswith("par_coil_constant_") and "error" not in k and float(v) > 0]
+              if k.startswith("par_coil_constant_") and "error" not in k
+              and isinstance(v, (int, float)) and not isinstance(v, bool) and float(v) > 0]
     if not consts:
         return
     current = abs(field) / min(consts)

@@ -5,8 +5,6 @@ emc.accel_helmholtz recover the injected sensitivities)."""
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 

@@ -265,7 +265,8 @@ KINDS: dict[str, DeviceKind] = {k.name: k for k in (
     _table("rate_table", {"rotary_table", "table_1axis"}),
     _k("centrifuge", "centrifuge", verbs=("spin", "stop"), param_types=("centrifuge",),
        envelope=("rate", "acceleration", "radius", "accel"), fmu=_CENTRIFUGE_FMU),
-    _k("shaker", "exciter", verbs=_EXCITE, param_types=("shaker",), envelope=_SHAKE_ENV),
+    _k("shaker", "exciter", verbs=_EXCITE, param_types=("shaker",), envelope=_SHAKE_ENV,
+       dialect_class="shaker"),
     _k("vibro_centrifuge", "exciter", {"centrifuge", "shaker"}, verbs=("spin",) + _EXCITE,
        param_types=("shaker",), envelope=("rate", "radius") + _SHAKE_ENV),
     _k("shock_machine", "exciter", {"shaker"}, verbs=_EXCITE, param_types=("shaker",),
@@ -311,7 +312,7 @@ DEVICE_KINDS: tuple[str, ...] = tuple(KINDS)
 ALIASES: dict[str, str] = {a: k.name for k in KINDS.values() for a in k.aliases}
 
 #: dialect device classes (``kind`` of a dialect file), in the order the dialects list them
-DIALECT_CLASSES: tuple[str, ...] = ("rate_table", "chamber", "dmm", "imu")
+DIALECT_CLASSES: tuple[str, ...] = ("rate_table", "chamber", "dmm", "imu", "shaker")
 
 #: transports of a driver binding (``driver = { transport = "scpi", ... }``)
 TRANSPORTS: tuple[str, ...] = ("scpi", "ascii", "modbus", "udp")

@@ -22,6 +22,7 @@ from .. import plan as P
 from ..units import dims_of_dimension, temperature_difference
 from . import envelope as E
 from . import servo as S
+from . import shaker_driver
 from . import timing as T
 from .values import Q, RoleRef
 
@@ -135,6 +136,7 @@ def build_excite(elab, scope, s, role, vals, axis, spans) -> None:
             params[k] = [float(x) for x in vec]
         elif isinstance(v, str):
             params[k] = v
+    shaker_driver.check(elab, scope, s.op, role.role, params, spans, s.span)
     elab.emit(scope, s.span, P.Excite, role=role.role, kind=s.op, params=params, hold=hold)
 
 

@@ -81,6 +81,8 @@ def _random(c, p: dict) -> None:
     params = c.rig.devices[c.device_id].parameters
     text = params.get(PSD_PREFIX + name)
     where = c.rig.where("devices", c.device_id, "parameters")
+    if not isinstance(text, str) and c.rig.devices[c.device_id].driver is not None:
+        return  # a driver-bound controller: E361/E363 say it (check/shaker_driver.py)
     if not isinstance(text, str):
         known = sorted(k[len(PSD_PREFIX):] for k, v in params.items()
                        if k.startswith(PSD_PREFIX) and isinstance(v, str))

@@ -44,6 +44,11 @@ VERBS: dict[str, frozenset[str]] = {
         "sample_source", "sample_timer", "sample_count", "init", "trigger", "fetch", "abort",
         "opc", "read"}),
     "imu": frozenset({"identify", "start", "stop"}),
+    "shaker": frozenset({  # vibration controllers (rigs/drivers/shaker.py)
+        "identify", "clear", "set_frequency", "set_level", "start_sine", "set_f_start",
+        "set_f_stop", "set_sweep_rate", "start_sweep", "select_profile", "set_rms",
+        "start_random", "shock_shape", "shock_peak", "shock_duration", "start_shock", "abort",
+        "level_reached", "status", "read_control", "read_frequency"}),
 }
 
 

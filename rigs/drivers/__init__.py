@@ -7,6 +7,7 @@
 | chamber (scpi, ascii)    | :class:`~rigs.drivers.ascii_chamber.AsciiChamber` |
 | dmm (scpi)               | :class:`~rigs.drivers.dmm.Keysight344xxAcquirer` |
 | imu (udp)                | :class:`~rigs.drivers.imu_stream.ImuStreamAcquirer` |
+| shaker (scpi)            | :class:`~rigs.drivers.shaker.ScpiShaker` |
 """
 
 from __future__ import annotations
@@ -84,6 +85,10 @@ def make_driver(device: dict[str, Any], *, resource: str | None = None, device_i
         return cls(res, spec, loop=int(binding.get("loop", 1)), **keep, **common)
     if spec.kind == "dmm":
         return Keysight344xxAcquirer(res, spec, channel=binding.get("channel", "v"), **common)
+    if spec.kind == "shaker":
+        from rigs.drivers.shaker import make_shaker
+
+        return make_shaker(device, binding, spec, res, f"{source}: devices.{device_id}", **common)
     if spec.kind == "imu":
         common.pop("retries", None)
         where = f"{source}: devices.{device_id}.driver"

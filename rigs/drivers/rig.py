@@ -138,6 +138,8 @@ class DriverRig:
             return _PositionerRole(self, target[0], drv)
         if hasattr(drv, "set_temperature"):
             return _ChamberRole(self, target[0], drv)
+        if hasattr(drv, "excite"):
+            return _ExciterRole(self, target[0], drv)
         return _Tracked(self, target[0], drv)
 
     def ambient(self) -> dict[str, float]:
@@ -359,6 +361,18 @@ class _PositionerRole(_Tracked):
     def rate_stable(self) -> bool:
         fn = getattr(self._drv, "rate_stable", None)
         return bool(fn()) if fn else True
+
+
+class _ExciterRole(_Tracked):
+    """Exciter over a driver (a vibration controller): a safety poll before each command."""
+
+    def excite(self, kind: str, params: Mapping[str, Any]) -> None:
+        if kind != "off":
+            self._rig.monitor()
+        self._drv.excite(kind, params)
+
+    def off(self) -> None:
+        self._drv.off()
 
 
 class _ChamberRole(_Tracked):

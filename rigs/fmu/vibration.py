@@ -37,6 +37,11 @@ _MODE = {"sine": 1, "sweep": 2, "random": 3, "shock": 4}
 _SHOCK = {"half_sine": 3, "terminal_peak_sawtooth": 4, "sawtooth": 4, "trapezoid": 5}
 
 
+def shock_span(T: float) -> float:
+    """Time a shock pulse of length ``T`` takes with its ring-down (the excitation then ends)."""
+    return 3.0 * T + 0.01
+
+
 def _peak(params: Mapping[str, Any]) -> float:
     a = float(params.get("amplitude") or 0.0)
     q = params.get("qualifier")
@@ -90,47 +95,65 @@ class FmuShaker(FmuExciter):
         self.log.append({"t": t0, "kind": kind, **{k: v for k, v in params.items()
                                                     if isinstance(v, (int, float, str))}})
 
+    def begin(self, kind: str, params: Mapping[str, Any]) -> None:
+        """Command ``kind`` without waiting (what a controller's remote command does): the
+        blocking statements below and the virtual lab's shaker simulator share it."""
+        if kind == "sine":
+            f = float(params["frequency"])
+            self._command("sine", {"cmd_freq": f, "cmd_level": _peak(params), "cmd_sweep_k": 0.0,
+                                   "cmd_f_end": 0.0}, {"vib_kind": 1, "vib_freq": f}, params)
+        elif kind == "sweep":
+            f1, f2 = float(params["f_start"]), float(params["f_stop"])
+            k = math.log(2.0) * float(params["sweep_rate"]) * (1.0 if f2 >= f1 else -1.0)
+            self._command("sweep", {"cmd_freq": f1, "cmd_sweep_k": k, "cmd_f_end": f2,
+                                    "cmd_level": _peak(params)},
+                          {"vib_kind": 1, "vib_freq": f1, "vib_sweep_k": k}, params)
+        elif kind == "random":
+            name = str(params.get("profile", ""))
+            text = self.device.parameters.get(PSD_PREFIX + name)
+            if not isinstance(text, str):
+                raise RigError(f"{self.id}: no random profile '{name}' (declare "
+                               f"parameters.{PSD_PREFIX}{name} in the rig file)", rig="fmu",
+                               command="random", status="profile")
+            pts = parse_psd(text, f"devices.{self.id}.parameters.{PSD_PREFIX}{name}")
+            rms = random_rms(params.get("amplitude"), params.get("qualifier"), pts)
+            dut: dict[str, Any] = {"vib_kind": 2, "vib_psd_n": len(pts)}
+            for i, (f, s) in enumerate(pts, 1):
+                dut[f"vib_psd_f_{i}"], dut[f"vib_psd_S_{i}"] = f, s
+            self._command("random", {"cmd_level": rms, "cmd_freq": 0.0}, dut, params)
+        elif kind == "shock":
+            shape = str(params.get("shape", "half_sine"))
+            if shape not in _SHOCK:
+                raise RigError(f"{self.id}: unknown shock shape '{shape}' (known: "
+                               f"{', '.join(sorted(_SHOCK))})", rig="fmu", command="shock",
+                               status="shape")
+            self._command("shock", {"cmd_level": float(params["peak"]), "cmd_freq": 0.0},
+                          {"vib_kind": _SHOCK[shape], "vib_pulse_T": float(params["duration"])},
+                          params)
+        else:
+            raise RigError(f"{self.id}: cannot '{kind}'", rig="fmu", command=kind,
+                           status="capability")
+        self.active = True
+        self.version += 1
+
     def _sine(self, params: Mapping[str, Any]) -> None:
-        f = float(params["frequency"])
-        self._command("sine", {"cmd_freq": f, "cmd_level": _peak(params), "cmd_sweep_k": 0.0,
-                               "cmd_f_end": 0.0}, {"vib_kind": 1, "vib_freq": f}, params)
+        self.begin("sine", params)
         self._settle("sine: level")
         self._converge()
 
     def _sweep(self, params: Mapping[str, Any]) -> None:
-        f1, f2 = float(params["f_start"]), float(params["f_stop"])
-        k = math.log(2.0) * float(params["sweep_rate"]) * (1.0 if f2 >= f1 else -1.0)
-        self._command("sweep", {"cmd_freq": f1, "cmd_sweep_k": k, "cmd_f_end": f2,
-                                "cmd_level": _peak(params)},
-                      {"vib_kind": 1, "vib_freq": f1, "vib_sweep_k": k}, params)
+        self.begin("sweep", params)
         self._settle("sweep: level")
         self._converge()
 
     def _random(self, params: Mapping[str, Any]) -> None:
-        name = str(params.get("profile", ""))
-        text = self.device.parameters.get(PSD_PREFIX + name)
-        if not isinstance(text, str):
-            raise RigError(f"{self.id}: no random profile '{name}' (declare "
-                           f"parameters.{PSD_PREFIX}{name} in the rig file)", rig="fmu",
-                           command="random", status="profile")
-        pts = parse_psd(text, f"devices.{self.id}.parameters.{PSD_PREFIX}{name}")
-        rms = random_rms(params.get("amplitude"), params.get("qualifier"), pts)
-        dut: dict[str, Any] = {"vib_kind": 2, "vib_psd_n": len(pts)}
-        for i, (f, s) in enumerate(pts, 1):
-            dut[f"vib_psd_f_{i}"], dut[f"vib_psd_S_{i}"] = f, s
-        self._command("random", {"cmd_level": rms, "cmd_freq": 0.0}, dut, params)
+        self.begin("random", params)
         self.rig.advance(0.01, 0.01)
 
     def _shock(self, params: Mapping[str, Any]) -> None:
-        shape = str(params.get("shape", "half_sine"))
-        if shape not in _SHOCK:
-            raise RigError(f"{self.id}: unknown shock shape '{shape}' (known: "
-                           f"{', '.join(sorted(_SHOCK))})", rig="fmu", command="shock",
-                           status="shape")
+        self.begin("shock", params)
         T = float(params["duration"])
-        self._command("shock", {"cmd_level": float(params["peak"]), "cmd_freq": 0.0},
-                      {"vib_kind": _SHOCK[shape], "vib_pulse_T": T}, params)
-        self.rig.advance(3.0 * T + 0.01, max(T, 1e-3))
+        self.rig.advance(shock_span(T), max(T, 1e-3))
         self.off()
 
     def _converge(self, max_time: float = 5.0) -> None:
@@ -251,4 +274,4 @@ def _to_duts(rig: "FmuRig", values: dict[str, Any]) -> None:
         inst.set_extra(values)
 
 
-__all__ = ["FmuAcoustic", "FmuShaker"]
+__all__ = ["FmuAcoustic", "FmuShaker", "shock_span"]

@@ -100,6 +100,10 @@ class FmuBridge:
                 out[dev_id] = ChamberBridge(self, dev_id)
             elif dev_id in self.rig.instruments:
                 out[dev_id] = InstrumentBridge(self, dev_id)
+            elif dev_id in self.rig.exciters and self.rig.exciters[dev_id].model == "shaker":
+                from rigs.simulators.shaker_device import ShakerBridge
+
+                out[dev_id] = ShakerBridge(self, dev_id)
         return out
 
     def close(self) -> None:

@@ -58,6 +58,10 @@ def default_physics(spec: DialectSpec, device: Mapping[str, Any]) -> Physics | l
         return ChamberPhysics(tau=float(sim.get("tau", 300.0)), tau_out=float(sim.get("tau_out", 600.0)),
                               ambient=float(sim.get("ambient", 296.15)),
                               ramp_max=float(sim.get("ramp_max", 5.0 / 60.0)))
+    if spec.kind == "shaker":  # the shaker FMU alone behind the controller
+        from rigs.simulators.shaker_device import one_shaker_physics
+
+        return one_shaker_physics("shaker", device)
     if spec.kind == "dmm":
         sig = sim.get("signal")
         return dmm_physics(sig if callable(sig) else None)
@@ -113,13 +117,19 @@ class Lab:
         faults = Faults()
         faults.host = host
         port = int(dev.get("sim", {}).get("port", 0))
-        if spec.transport in ("scpi", "ascii"):
+        if spec.kind == "shaker":
+            from rigs.simulators.shaker_device import ShakerDevice, ShakerServer
+
+            server: Any = ShakerServer(spec, ShakerDevice(spec, host, faults,
+                                                          profiles=binding.get("profiles")),
+                                       port=port, name=dev_id)
+        elif spec.transport in ("scpi", "ascii"):
             if spec.kind == "rate_table":
                 model: Any = TableDevice(spec, host, faults, hosts=hosts,
                                          first_axis=int(binding.get("axis", 1)))
             else:
                 model = {"chamber": ChamberDevice, "dmm": DmmDevice}[spec.kind](spec, host, faults)
-            server: Any = LineServer(spec, model, port=port, name=dev_id)
+            server = LineServer(spec, model, port=port, name=dev_id)
         elif spec.transport == "modbus":
             if self._loop is None:
                 self._loop = AsyncLoopThread()

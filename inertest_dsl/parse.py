@@ -31,10 +31,44 @@ def grammar_text() -> str:
         return (Path(__file__).resolve().parent.parent / "grammar" / "inertest.lark").read_text("utf-8")
 
 
+_OPTIONS = dict(parser="lalr", lexer="contextual", propagate_positions=True,
+                maybe_placeholders=True)
+
+
+@functools.lru_cache(maxsize=1)
+def parser_key() -> str:
+    """Cache key of everything derived from the grammar: its text, lark's version, options."""
+    import lark
+
+    from . import user_cache
+
+    return user_cache.key_of("lark", lark.__version__, grammar_text(), sorted(_OPTIONS.items()))
+
+
 @functools.lru_cache(maxsize=1)
 def parser() -> Lark:
-    return Lark(grammar_text(), parser="lalr", lexer="contextual", propagate_positions=True,
-                maybe_placeholders=True, cache=False)
+    """The LALR parser of grammar/inertest.lark, loaded from the user cache when it was built
+    before from the same grammar text by the same lark (building it costs ~0.4 s)."""
+    import io
+
+    from . import user_cache
+
+    text = grammar_text()
+    key = parser_key()
+    blob = user_cache.load("parser", key)
+    if isinstance(blob, bytes):
+        try:
+            return Lark.load(io.BytesIO(blob))
+        except Exception:  # a damaged entry: build it again
+            pass
+    built = Lark(text, cache=False, **_OPTIONS)
+    buf = io.BytesIO()
+    try:
+        built.save(buf)
+    except Exception:
+        return built
+    user_cache.store("parser", key, buf.getvalue())
+    return built
 
 
 def _tok_span(tok: Token) -> Span:
@@ -286,7 +320,21 @@ def _last_leaf(v) -> Token | None:
 
 
 def parse_method(src: SourceText, sink: DiagnosticSink) -> A.Method | None:
-    """Parse ``src`` into an AST; ``None`` when the text has syntax errors."""
+    """Parse ``src`` into an AST; ``None`` when the text has syntax errors.
+
+    Valid text takes the fast path (fast_parse.py: the AST built during the LALR parse);
+    anything else goes through the lark tree, which locates and labels the errors.
+    """
+    from .fast_parse import parse_fast
+
+    method = parse_fast(src)
+    if method is not None:
+        return method
+    return parse_method_lark(src, sink)
+
+
+def parse_method_lark(src: SourceText, sink: DiagnosticSink) -> A.Method | None:
+    """:func:`parse_method` through the lark tree (the reference the fast path must equal)."""
     n_before = len(sink.errors)
     tree = parse_tree(src, sink)
     if tree is None or len(sink.errors) > n_before:

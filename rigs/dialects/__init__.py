@@ -53,6 +53,11 @@ VERBS: dict[str, frozenset[str]] = {
         "identify", "reset", "clear", "select", "set_voltage", "set_current", "set_ovp",
         "ovp_on", "output_on", "output_off", "polarity", "read_voltage", "read_current",
         "ovp_tripped", "clear_protection"}),
+    "shaker": frozenset({  # vibration controllers (rigs/drivers/shaker.py)
+        "identify", "clear", "set_frequency", "set_level", "start_sine", "set_f_start",
+        "set_f_stop", "set_sweep_rate", "start_sweep", "select_profile", "set_rms",
+        "start_random", "shock_shape", "shock_peak", "shock_duration", "start_shock", "abort",
+        "level_reached", "status", "read_control", "read_frequency"}),
 }
 
 

@@ -11,6 +11,7 @@
 | imu (udp)                | :class:`~rigs.drivers.imu_stream.ImuStreamAcquirer` |
 | power_supply (scpi), kind power_supply | :class:`~rigs.drivers.power_supply.ScpiDutSupply` |
 | power_supply (scpi), kind helmholtz | :class:`~rigs.drivers.power_supply.ScpiCoilSupply` |
+| shaker (scpi)            | :class:`~rigs.drivers.shaker.ScpiShaker` |
 """
 
 from __future__ import annotations
@@ -174,6 +175,10 @@ def make_driver(device: dict[str, Any], *, resource: str | None = None, device_i
         return _supply(device, binding, spec, res, f"{source}: devices.{device_id}", common)
     if spec.kind == "dmm":
         return Keysight344xxAcquirer(res, spec, channel=binding.get("channel", "v"), **common)
+    if spec.kind == "shaker":
+        from rigs.drivers.shaker import make_shaker
+
+        return make_shaker(device, binding, spec, res, f"{source}: devices.{device_id}", **common)
     if spec.kind == "imu":
         common.pop("retries", None)
         where = f"{source}: devices.{device_id}.driver"

@@ -145,6 +145,8 @@ class DriverRig:
             return _ExciterRole(self, target[0], drv)
         if hasattr(drv, "set_temperature"):
             return _ChamberRole(self, target[0], drv)
+        if hasattr(drv, "excite"):
+            return _ExciterRole(self, target[0], drv)
         return _Tracked(self, target[0], drv)
 
     def ambient(self) -> dict[str, float]:
@@ -416,12 +418,18 @@ class _PositionerRole(_Tracked):
 
 
 class _ExciterRole(_Tracked):
-    """Exciter over a supply or coil driver: a safety poll first; a field is solved at the
-    DUT's attitude."""
+    """Exciter over a driver (DUT supply, coil supply, vibration controller): a safety poll
+    before each command; a coil field is solved at the DUT's attitude."""
 
     def excite(self, kind: str, params: Mapping[str, Any]) -> None:
-        self._rig.monitor()
-        self._drv.excite(kind, params, self._rig.body_attitude())
+        from rigs.drivers.power_supply import ScpiSupplyBase
+
+        if kind != "off":
+            self._rig.monitor()
+        if isinstance(self._drv, ScpiSupplyBase):
+            self._drv.excite(kind, params, self._rig.body_attitude())
+        else:
+            self._drv.excite(kind, params)
 
     def off(self) -> None:
         self._drv.off()

@@ -130,6 +130,10 @@ class FmuBridge:
                 cls = SupplyBridge if self.rig.exciters[dev_id].model == "power_supply" \
                     else CoilBridge
                 out[dev_id] = cls(self, dev_id)
+            elif dev_id in self.rig.exciters and self.rig.exciters[dev_id].model == "shaker":
+                from rigs.simulators.shaker_device import ShakerBridge
+
+                out[dev_id] = ShakerBridge(self, dev_id)
         return out
 
     def close(self) -> None:

@@ -62,6 +62,10 @@ def default_physics(spec: DialectSpec, device: Mapping[str, Any]) -> Physics | l
         from rigs.simulators.supply_device import SupplyPhysics
 
         return SupplyPhysics()
+    if spec.kind == "shaker":  # the shaker FMU alone behind the controller
+        from rigs.simulators.shaker_device import one_shaker_physics
+
+        return one_shaker_physics("shaker", device)
     if spec.kind == "dmm":
         sig = sim.get("signal")
         return dmm_physics(sig if callable(sig) else None)
@@ -117,7 +121,13 @@ class Lab:
         faults = Faults()
         faults.host = host
         port = int(dev.get("sim", {}).get("port", 0))
-        if spec.transport in ("scpi", "ascii"):
+        if spec.kind == "shaker":
+            from rigs.simulators.shaker_device import ShakerDevice, ShakerServer
+
+            server: Any = ShakerServer(spec, ShakerDevice(spec, host, faults,
+                                                          profiles=binding.get("profiles")),
+                                       port=port, name=dev_id)
+        elif spec.transport in ("scpi", "ascii"):
             if spec.kind == "rate_table" and dev.get("kind") == "centrifuge":
                 from rigs.drivers import quantity
                 from rigs.simulators.centrifuge_device import CentrifugeDevice
@@ -138,7 +148,7 @@ class Lab:
                                      load_ohm=float(dev.get("sim", {}).get("load_ohm", 100.0)))
             else:
                 model = {"chamber": ChamberDevice, "dmm": DmmDevice}[spec.kind](spec, host, faults)
-            server: Any = LineServer(spec, model, port=port, name=dev_id)
+            server = LineServer(spec, model, port=port, name=dev_id)
         elif spec.transport == "modbus":
             if self._loop is None:
                 self._loop = AsyncLoopThread()

@@ -24,6 +24,7 @@ from typing import Any, Callable, Iterable
 
 import numpy as np
 
+from . import branches as _branches  # parallel blocks (and their markers' handlers)
 from . import calls as _calls  # noqa: F401 - registers the call handlers
 from . import documents as D
 from . import handlers as _handlers  # noqa: F401 - registers the device handlers
@@ -123,6 +124,7 @@ class Executor:
         self.scoped = ScopedResults()  # by (scope, name): a procedure's names are its own
         self.stopped_calls: dict[int, str] = {}  # call id -> why its estimator's watch stopped it
         self.replaying = False
+        self.share: Any = None  # the branches' shared time while a parallel block runs
         self.t_offset = float(resume.t_virtual) if resume is not None else 0.0
         self._faults: list[str] = []  # estimator and subscriber failures of a run that goes on
         self._sub_failures: dict[int, int] = {}
@@ -345,27 +347,37 @@ class Executor:
 
     def _walk(self, steps: list) -> None:
         done = self.resume.done_steps if self.resume is not None else 0
-        for step in steps:
+        it = iter(steps)
+        for step in it:
             self._n += 1
+            if isinstance(step, P.ParallelBegin):
+                _branches.walk_block(self, step, [(self._n + 1 + k, next(it))
+                                                  for k in range(sum(step.branches))], done)
+                continue
             if self._n <= done:
                 self._replay(step)
                 continue
             if done and self._n == done + 1 and step.section != "teardown":
                 self._restore(step)  # a completed sequence needs none: teardown sets its own
-            if self.pause_requested and step.section != "teardown":
-                self.pause_requested = False
-                where = f"{step.op} at {step.where.file}:{step.where.line}"
-                choice = self.operator.pause(where)
-                self.prompted(f"pause: {where}", True, choice)
-                if choice != "resume":
-                    from .errors import RunAborted
+            self._run_step(self._n, step, pause=True)
 
-                    raise RunAborted(f"operator aborted the run before {where}")
-            if step.call in self.stopped_calls and step.op in STOPPED_SKIPS:
-                continue  # its call was stopped by its watch: skip what excites or measures
-            if self.progress:
-                self.progress(self._n, self._total, step, self)
-            self._step(self._n, step.op, step, self._handler(step))
+    def _run_step(self, n: int, step: Any, pause: bool = False) -> None:
+        """One live step: the pause point (between steps of the main walk), the skip of a
+        stopped call's exciting and measuring steps, progress, dispatch."""
+        if pause and self.pause_requested and step.section != "teardown":
+            self.pause_requested = False
+            where = f"{step.op} at {step.where.file}:{step.where.line}"
+            choice = self.operator.pause(where)
+            self.prompted(f"pause: {where}", True, choice)
+            if choice != "resume":
+                from .errors import RunAborted
+
+                raise RunAborted(f"operator aborted the run before {where}")
+        if step.call in self.stopped_calls and step.op in STOPPED_SKIPS:
+            return  # its call was stopped by its watch: skip what excites or measures
+        if self.progress:
+            self.progress(n, self._total, step, self)
+        self._step(n, step.op, step, self._handler(step))
 
     def _handler(self, step: Any) -> Callable[[Any], None]:
         fn = self.handlers.get(step.op)

@@ -10,6 +10,7 @@ track state and never touch the rig. Procedure calls and estimators are in
 
 from __future__ import annotations
 
+import contextlib
 from typing import Any
 
 import numpy as np
@@ -195,13 +196,43 @@ def _replay_record(ex: Any, s: P.Record) -> None:
     _add_row(ex, s, ex.replayed_row(s))
 
 
+def _branch_share(ex: Any) -> Any:
+    """The shared time of the parallel block whose branch is running, or None."""
+    share = getattr(ex, "share", None)
+    return share if share is not None and share.in_branch() else None
+
+
+def _blocks(ex: Any, dev: Any, s: P.Record, chans: list[str]):
+    """The record's sample blocks; in a branch of a parallel block one equipment block at a
+    time, the other branches acting between blocks (the samples are the same, bitwise)."""
+    share = _branch_share(ex)
+    if share is None:
+        yield from dev.acquire_blocks(s.seconds, s.interval, chans)
+        return
+    share.checkpoint()  # the branches due now act before the window starts
+    for block in dev.acquire_blocks(s.seconds, s.interval, chans, 1):
+        yield block
+        share.checkpoint()
+
+
+def _acquire(ex: Any, dev: Any, s: P.Record, chans: list[str]) -> SampleBlock:
+    if _branch_share(ex) is None or not isinstance(dev, BlockAcquirer):
+        return dev.acquire(s.seconds, s.interval, chans)
+    parts = list(_blocks(ex, dev, s, chans))
+    if len(parts) == 1:
+        return parts[0]
+    return SampleBlock(np.concatenate([p.t for p in parts]),
+                       {k: np.concatenate([p.channels[k] for p in parts]) for k in parts[0].channels},
+                       {k: np.concatenate([p.context[k] for p in parts]) for k in parts[0].context})
+
+
 def _record_streamed(ex: Any, s: P.Record, dev: Any, chans: list[str]) -> None:
     """A long record: averaged block by block and its raw samples written as they come (the
     run folder's raw file of this step), so that memory does not grow with its length."""
     red = StreamReducer(ex.plan, s, ex.mount, dev.samples(s.seconds, s.interval))
     sinks = ex.raw_streams(s.call)
     try:
-        for block in dev.acquire_blocks(s.seconds, s.interval, chans):
+        for block in _blocks(ex, dev, s, chans):
             if ex.t_offset:
                 block = SampleBlock(np.asarray(block.t) + ex.t_offset, block.channels,
                                     block.context)
@@ -227,13 +258,15 @@ def record(ex: Any, s: P.Record) -> None:
         chans = [c for c in chans if c == s.channel or c.startswith(s.channel + "_")]
         if not chans:
             raise RigError(f"role '{s.role}' has no channel '{s.channel}'", command="record")
-    # a series record hands its samples to a series estimator: it is never streamed
-    if not s.series and isinstance(dev, BlockAcquirer) \
-            and dev.samples(s.seconds, s.interval) > STREAM_SAMPLES:
-        _record_streamed(ex, s, dev, chans)
-        watch_reading(ex)
-        return
-    block = dev.acquire(s.seconds, s.interval, chans)
+    share = _branch_share(ex)
+    with share.recording() if share is not None else contextlib.nullcontext():
+        # a series record hands its samples to a series estimator: it is never streamed
+        if not s.series and isinstance(dev, BlockAcquirer) \
+                and dev.samples(s.seconds, s.interval) > STREAM_SAMPLES:
+            _record_streamed(ex, s, dev, chans)
+            watch_reading(ex)
+            return
+        block = _acquire(ex, dev, s, chans)
     if ex.t_offset:  # a resumed run: samples on the run's time line
         block = SampleBlock(np.asarray(block.t) + ex.t_offset, block.channels, block.context)
     row = reduce_record(ex.plan, s, block, ex.mount, ex.now())

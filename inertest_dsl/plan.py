@@ -173,6 +173,22 @@ class EndCall(_Step):
     id: int
 
 
+class ParallelBegin(_Step):
+    """``parallel { ... }``: the next ``sum(branches)`` steps are its branches, one after
+    another (``branches[k]`` steps of branch k); they run together up to ``ParallelEnd``."""
+
+    op: Literal["parallel"] = "parallel"
+    id: int
+    branches: list[int] = Field(default_factory=list)
+
+
+class ParallelEnd(_Step):
+    """The join of the branches of ``ParallelBegin`` ``id``."""
+
+    op: Literal["join"] = "join"
+    id: int
+
+
 class Derive(_Step):
     """``tc = thermal.accel_linear(cal, nominal: 25 degC)``: an estimator over earlier results."""
 
@@ -186,7 +202,7 @@ class Derive(_Step):
 
 Step = Annotated[Union[MoveAxis, SetRate, StopAxis, ServoAxis, RecordCrossings, Spin, Excite, SetTemperature,
                        SoakUntilStable, Wait, WaitUntil, Record, Prompt, Mount, BeginCall, EndCall,
-                       Derive], Field(discriminator="op")]
+                       Derive, ParallelBegin, ParallelEnd], Field(discriminator="op")]
 
 
 class CriterionSpec(BaseModel):

@@ -8,7 +8,8 @@ third-party package, are found through the entry-point group ``inertest.rigs``
 Devices (``rig.device(role)``) implement some of :class:`RotaryAxis`, :class:`RateAxis`,
 :class:`Settling`, :class:`ThermalChamber`, :class:`Exciter` and :class:`Acquirer`; the rig
 itself implements :class:`Rig`, which is made of :class:`Mount`, :class:`Ambient`,
-:class:`ConditionGuard` and :class:`RunRecordSource`. :func:`require` and :func:`predicate` are
+:class:`ConditionGuard` and :class:`RunRecordSource`; :class:`SharedTime` is optional (a
+``parallel`` block's branches then run together). :func:`require` and :func:`predicate` are
 how the executor gets a capability with a one-line :class:`~inertest_dsl.errors.CapabilityError`
 when the bound device does not have it.
 """
@@ -249,6 +250,27 @@ class Rig(Mount, Ambient, ConditionGuard, RunRecordSource, Protocol):
 
     def close(self) -> None:
         """Release every resource (FMU instances, connections). Idempotent."""
+
+
+@runtime_checkable
+class SharedTime(Protocol):
+    """Optional: a rig on which the branches of a ``parallel`` block share time.
+
+    While a block runs, the executor hands the rig a scheduler (:mod:`inertest_dsl.concurrent`)
+    and every wait of the rig and its devices made from a branch goes through it: on a rig in
+    virtual time (``time_kind = "virtual"``) ``share.wait(dt, h_max)`` and
+    ``share.wait_until(done, timeout) -> bool`` (the scheduler then drives the time with
+    :meth:`pass_time`); on a rig in wall time (``"wall"``) ``share.sleep(wall_seconds)``.
+    Without it, the branches run one after another.
+    """
+
+    time_kind: str  # "virtual" | "wall"
+
+    def share_time(self, share: Any) -> None:
+        """Route the waits of branch threads through ``share`` (None: wait directly again)."""
+
+    def pass_time(self, dt: float, h_max: float) -> None:
+        """Let ``dt`` s pass for the whole rig, in steps of at most ``h_max`` (virtual time)."""
 
 
 # ---------------------------------------------------------------------------- executor helpers

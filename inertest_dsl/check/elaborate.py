@@ -22,7 +22,7 @@ from .. import plan as P
 from ..estimates import estimator_ids
 from ..rigfile import RigFile
 from ..source import DiagnosticSink, SourceText, Span
-from . import calls, commands, pose, servo
+from . import calls, commands, parallel, pose, servo
 from .envelope import EnvelopeChecker
 from .library import ProcedureDef
 from .roles import Binding
@@ -51,6 +51,8 @@ class Elaborator:
         self.method_results: set[str] = set()  # names the method's own sections assign
         self.inner_results: dict[tuple, ResultInfo] = {}  # (call, name) the method also uses
         self.n_calls = 0
+        self.n_parallel = 0  # parallel blocks with concurrent branches so far (their ids)
+        self.parallel_depth = 0  # > 0 while a branch of a parallel block is elaborated
         self.mounts: dict[str, tuple[str, np.ndarray]] = {}  # dut -> (role, C_b_p)
         self.servo: dict[tuple[str, int], tuple] = {}  # (role, axis) in servo mode -> geometry
         self.kinematics_cache: dict = {}
@@ -352,16 +354,10 @@ class Elaborator:
         self.emit(scope, s.span, P.Prompt, text=s.text, confirm=True)
 
     def _during(self, s: A.During, scope: Scope) -> None:
-        commands.device_command(self, s.cmd, scope)
-        self.block(s.body, scope)
-        role = scope.env.get(s.cmd.role)
-        if isinstance(role, RoleRef):
-            self.emit(scope, s.span, P.Excite, role=role.role, kind="off")
+        parallel.during(self, s, scope)
 
     def _parallel(self, s: A.Parallel, scope: Scope) -> None:
-        scope.sink.warning("W257", "'parallel' runs its statements in order on this interpreter",
-                           s.span)
-        self.block(s.body, scope)
+        parallel.parallel(self, s, scope)
 
 
 def _same_key(a, b) -> bool:

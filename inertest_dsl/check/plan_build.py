@@ -11,6 +11,7 @@ from ..rigfile import RigFile
 from ..source import SourceText
 from ..units import temperature_difference
 from .elaborate import Elaborator
+from .parallel import planned_duration
 from .pose import chain_axes
 from .roles import Binding
 from .values import Evaluator, Q
@@ -65,7 +66,7 @@ def build_plan(method: A.Method, src: SourceText, rig: RigFile, bindings: dict[s
              for r, b in bindings.items()]
     decision = method.decision
     steps = elab.steps
-    total = sum(s.duration for s in steps["setup"] + steps["sequence"] + steps["teardown"])
+    total = planned_duration(steps["setup"] + steps["sequence"] + steps["teardown"])
     return P.Plan(
         title=title or method.title or "", version=method.version or "0.0.0",
         method_file=src.name, method_sha256=hashlib.sha256(src.text.encode()).hexdigest(),

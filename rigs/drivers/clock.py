@@ -19,11 +19,16 @@ class WallClock:
             raise ValueError("time_scale must be > 0")
         self.time_scale = float(time_scale)
         self._t0 = time.monotonic()
+        self.share: object | None = None  # a parallel block's scheduler, while it runs
 
     def now(self) -> float:
         return (time.monotonic() - self._t0) * self.time_scale
 
     def wait(self, dt: float) -> None:
+        share = self.share
+        if share is not None and share.in_branch():  # type: ignore[attr-defined]
+            share.sleep(max(dt, 0.0) / self.time_scale)  # type: ignore[attr-defined]
+            return  # the other branches went on meanwhile
         if dt > 0:
             time.sleep(dt / self.time_scale)
 

@@ -113,6 +113,16 @@ class DriverRig:
         self.roles = {r: t.split(".", 1) for r, t in rig.roles.items()}
         self.guards: dict[str, tuple[float, float]] = {}  # chamber -> (target K, band K)
 
+    # ------------------------------------------------------------ shared time (parallel blocks)
+    time_kind = "wall"
+
+    def share_time(self, share: Any) -> None:
+        """While a parallel block runs, a branch's waits let the other branches go on."""
+        self.clock.inner.share = share
+
+    def pass_time(self, dt: float, h_max: float) -> None:
+        self.clock.wait(dt)
+
     def guard_temperature(self, role: str, target: float, band: float) -> None:
         """After a soak: the chamber must stay within ``band`` of ``target`` (CND-31 abort)."""
         target_dev = self.roles.get(role)

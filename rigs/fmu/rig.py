@@ -66,6 +66,7 @@ class FmuRig:
         self.on_mount: Callable[[str, np.ndarray], None] | None = None  # e.g. a test's observer
         self.t = 0.0
         self.clock = VirtualClock(self)
+        self.time_share: Any = None  # a parallel block's scheduler (SharedTime), while it runs
         self.positioners: dict[str, FmuPositioner] = {}
         self.chambers: dict[str, FmuChamber] = {}
         self.instruments: dict[str, FmuInstrument] = {}
@@ -373,7 +374,29 @@ class FmuRig:
         self.steps += (len(self.positioners) + len(self.chambers) + len(self.centrifuges)
                        + len(self.exciters))
 
+    # ------------------------------------------------------------ shared time (parallel blocks)
+    time_kind = "virtual"
+
+    def share_time(self, share: Any) -> None:
+        """While a parallel block runs, its branches wait through ``share`` (``SharedTime``)."""
+        self.time_share = share
+
+    def pass_time(self, dt: float, h_max: float) -> None:
+        """The scheduler lets ``dt`` s pass for every model."""
+        self._advance(dt, h_max)
+
+    def _branch_share(self) -> Any:
+        share = self.time_share
+        return share if share is not None and share.in_branch() else None
+
     def advance(self, dt: float, h_max: float = COARSE_STEP) -> None:
+        share = self._branch_share()
+        if share is not None:
+            share.wait(dt, h_max)
+            return
+        self._advance(dt, h_max)
+
+    def _advance(self, dt: float, h_max: float = COARSE_STEP) -> None:
         end = self.t + dt
         loops = [lp for p in self.positioners.values() for lp in p.servos.values()]
         if loops:
@@ -392,6 +415,12 @@ class FmuRig:
     def advance_until(self, done, timeout: float, what: str) -> None:
         """Step until ``done()``; the first step comes before the first test, because the
         status outputs only reflect a new command after a doStep."""
+        share = self._branch_share()
+        if share is not None:  # a branch of a parallel block: the scheduler polls
+            if not share.wait_until(done, timeout):
+                raise RigError(f"{what}: not done after {timeout:g} s of virtual time",
+                               rig="fmu", command=what, function="doStep", status="timeout")
+            return
         t0 = self.t
         self.advance(POLL_STEP, POLL_STEP)
         while not done():

@@ -367,7 +367,9 @@ def test_E256_unknown_predicate():
 
 
 def test_W257_parallel_runs_in_order():
-    d = diag(seq("parallel {", "  wait 1 s", "}"), "W257", 2, "in order")
+    # parallel runs its branches together since E340-E343; W257 is left for what cannot
+    d = diag(seq("parallel {", "  wait 1 s", '  prompt "now"', "}"), "W257", 2, "in order",
+             "operator step")
     assert d.severity == "warning"
 
 

@@ -197,9 +197,11 @@ def _replay_record(ex: Any, s: P.Record) -> None:
 
 
 def _branch_share(ex: Any) -> Any:
-    """The shared time of the parallel block whose branch is running, or None."""
+    """The shared virtual time of the parallel block whose branch is running, or None (on a
+    wall-time rig a record keeps the turn for its acquisition: nothing to interleave)."""
     share = getattr(ex, "share", None)
-    return share if share is not None and share.in_branch() else None
+    return share if share is not None and share.kind == "virtual" and share.in_branch() \
+        else None
 
 
 def _blocks(ex: Any, dev: Any, s: P.Record, chans: list[str]):

@@ -118,6 +118,16 @@ class DriverRig:
         self.mount_device: str | None = None   # where the DUT is mounted, and how
         self.C_b_p = np.eye(3)
 
+    # ------------------------------------------------------------ shared time (parallel blocks)
+    time_kind = "wall"
+
+    def share_time(self, share: Any) -> None:
+        """While a parallel block runs, a branch's waits let the other branches go on."""
+        self.clock.inner.share = share
+
+    def pass_time(self, dt: float, h_max: float) -> None:
+        self.clock.wait(dt)
+
     def guard_temperature(self, role: str, target: float, band: float) -> None:
         """After a soak: the chamber must stay within ``band`` of ``target`` (CND-31 abort)."""
         target_dev = self.roles.get(role)

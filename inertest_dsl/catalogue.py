@@ -263,7 +263,8 @@ KINDS: dict[str, DeviceKind] = {k.name: k for k in (
     _table("table_3axis", {"rotary_table", "rate_table", "table_2axis"},
            ("servo_table", "two_axis_table")),
     _table("rate_table", {"rotary_table", "table_1axis"}),
-    _k("centrifuge", "centrifuge", verbs=("spin", "stop"), param_types=("centrifuge",),
+    # move: index the fixture stage on the arm (about the spin axis), e.g. 45 deg steps
+    _k("centrifuge", "centrifuge", verbs=("spin", "stop", "move"), param_types=("centrifuge",),
        envelope=("rate", "acceleration", "radius", "accel"), fmu=_CENTRIFUGE_FMU),
     _k("shaker", "exciter", verbs=_EXCITE, param_types=("shaker",), envelope=_SHAKE_ENV,
        dialect_class="shaker"),

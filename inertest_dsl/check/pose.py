@@ -189,11 +189,13 @@ def _mean_kinematics(axes: list[np.ndarray], angles: list[float], rates: list[fl
 
 def _arm_kinematics(elab, role: str, b, C_b_c: np.ndarray) -> dict[str, float]:
     """A DUT on a centrifuge arm at the commanded spin rate: f^c = (-ω²R, 0, g), mean over a
-    turn (the Earth rate, rotating with the arm, averages out)."""
-    _, rates = elab.timing.state(role)
+    turn (the Earth rate, rotating with the arm, averages out); the fixture stage at its
+    commanded index angle."""
+    angles, rates = elab.timing.state(role)
     radius = b.device.envelope.get("radius") or 0.0
     site = elab.rig.site
-    f, w, _ = K.centrifuge_pose(rates[0], 0.0, radius, 0.0, C_b_c, site.gravity, 0.0)
+    f, w, _ = K.centrifuge_pose(rates[0], 0.0, radius, 0.0, C_b_c, site.gravity, 0.0,
+                                stage_angle=angles[0])
     return {"f_x": float(f[0]), "f_y": float(f[1]), "f_z": float(f[2]),
             "omega_x": float(w[0]), "omega_y": float(w[1]), "omega_z": float(w[2])}
 

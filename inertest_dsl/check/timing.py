@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 
+from .. import catalogue
 from .. import plan as P
 from ..rigfile import RigFile
 from .roles import Binding
@@ -18,6 +19,8 @@ DEFAULT_RATE = math.radians(10.0)  # rad/s, when neither the method nor the rig 
 DEFAULT_ACCEL = math.radians(20.0)  # rad/s^2
 DEFAULT_RAMP = 1.0 / 60.0  # K/s (1 K/min)
 DEFAULT_T = 298.15
+STAGE_RATE = math.radians(30.0)  # rad/s, a centrifuge's fixture stage indexing
+STAGE_ACCEL = math.radians(60.0)  # rad/s^2
 
 
 def move_time(distance: float, rate: float, accel: float) -> float:
@@ -51,6 +54,11 @@ class Timing:
         b = self.bindings.get(role)
         return (b.device.settle if b else None) or 0.0
 
+    def is_arm(self, role: str) -> bool:
+        """Whether ``role`` is a centrifuge (its one angle is the fixture stage's)."""
+        b = self.bindings.get(role)
+        return b is not None and catalogue.family(b.device.kind) == "centrifuge"
+
     def axes(self, role: str) -> int:
         b = self.bindings.get(role)
         return b.device.axes if b else 1
@@ -78,6 +86,10 @@ class Timing:
 def move(t: Timing, step: P.MoveAxis) -> float:
     env = t.env(step.role)
     angles, rates = t.state(step.role)
+    if t.is_arm(step.role):  # the fixture stage on a centrifuge arm: the arm keeps its rate
+        d = move_time(step.angle - angles[0], step.rate or STAGE_RATE, STAGE_ACCEL)
+        angles[0] = step.angle
+        return d + t.settle(step.role)
     ax = min(step.axis, len(angles) - 1)
     rate = step.rate or env.get("rate") or DEFAULT_RATE
     accel = env.get("accel") or DEFAULT_ACCEL

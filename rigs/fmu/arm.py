@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from inertest_dsl import kinematics as K
 from inertest_dsl.errors import CapabilityError
 from inertest_dsl.rigfile import Device
 
@@ -19,6 +20,8 @@ from .slave import FmuInstance
 if TYPE_CHECKING:
     from .rig import FmuRig
 
+STAGE_RATE = math.radians(30.0)  # rad/s, fixture-stage indexing without a commanded rate
+POLL = 0.1  # s, time step while the stage turns
 _NAMES = ("true_rate", "true_rate_dot", "true_angle", "true_radius", "meas_rate", "stage_rate",
           "stage_angle", "sts_at_speed", "sts_stopped")
 
@@ -37,6 +40,22 @@ def centrifuge_start(device: Device, seed: int) -> dict[str, Any]:
     return out
 
 
+def arm_pose_series(rig: "FmuRig", arm: "FmuCentrifuge", dt: np.ndarray):
+    """f^b, ω^b of the DUT on the arm at times ``dt`` after now (arm angle advancing at the
+    present rate): per sample, so that the Earth rate through a horizontal axis turns."""
+    rate, rate_dot, theta, radius, stage_rate, stage_angle = arm.true
+    tilt = float(arm.fmu.get("par_tilt")[0]) if rig._arm_tilt is None else rig._arm_tilt
+    rig._arm_tilt = tilt
+    site = rig.rigfile.site
+    f = np.empty((len(dt), 3))
+    w = np.empty((len(dt), 3))
+    for j, d in enumerate(dt):
+        f[j], w[j], _ = K.centrifuge_pose(rate, rate_dot, radius, theta + rate * d, rig.C_b_p,
+                                          site.gravity, site.latitude or 0.0, tilt,
+                                          stage_angle + stage_rate * d, stage_rate)
+    return f, w
+
+
 class FmuCentrifuge:
     """RateAxis + Settling over the ``centrifuge`` FMU (one axis: the arm)."""
 
@@ -45,11 +64,12 @@ class FmuCentrifuge:
     def __init__(self, rig: "FmuRig", dev_id: str, device: Device, fmu: FmuInstance) -> None:
         self.rig, self.id, self.device, self.fmu = rig, dev_id, device, fmu
         self._read = fmu.getter(*_NAMES)
-        self.state = np.zeros(len(_NAMES))
+        self.stage_index = 0.0  # rad, the fixture stage's index (move_to)
         self.refresh()
 
     def refresh(self) -> None:
         self.state = np.asarray(self._read(), dtype=float)
+        self.state[6] += self.stage_index  # the stage angle: counter-rotation plus index
 
     # true state, for the rig's kinematics
     @property
@@ -84,6 +104,21 @@ class FmuCentrifuge:
     def angle(self, axis: int = 0) -> float:
         self._axis(axis)
         return float(self.state[2])
+
+    def move_to(self, angle: float, rate: float | None = None, axis: int = 0) -> None:
+        """Index the fixture stage on the arm to ``angle`` about the spin axis (a motorised
+        stage; it may turn while the arm spins). The index adds to the counter-rotation."""
+        self._axis(axis)
+        rate = abs(rate) if rate else STAGE_RATE
+        dt = abs(angle - self.stage_index) / rate
+        self.state[6] += float(angle) - self.stage_index
+        self.stage_index = float(angle)
+        if dt > 0:
+            self.rig.advance(dt, POLL)
+
+    def stage_angle(self) -> float:
+        """The fixture stage's index angle (rad)."""
+        return self.stage_index
 
     def counter_rotate(self, on: bool) -> None:
         """Counter-rotating stage on the arm at minus the arm rate (gyro tests)."""

@@ -15,7 +15,10 @@ from typing import Any, Mapping
 from inertest_dsl.truthfile import load_truth  # re-exported: the FMU rig and its tests use it here
 
 TRIAD_KEYS = ("K_11", "B_a_1", "S_11", "B_w_1", "accel_sigma")  # an imu_triads truth
-FLOATED_PROCEDURES = ("gyro.servo_", "gyro.tf_")
+FLOATED_PROCEDURES = ("gyro.servo_", "gyro.tf_", "gyro.centrifuge", "vib.gyro_aniso_")
+#: emc.gyro_magnetic output -> floated_gyro FMU parameter
+MAG_NAMES = {"mag_sens_bias_x": "mag_s_O", "mag_sens_bias_y": "mag_s_I",
+             "mag_sens_bias_z": "mag_s_S", "mag_sens_bias_quad": "mag_quad"}
 #: floated-gyro output name -> floated_gyro FMU parameter
 FLOATED_NAMES = {"bias": "w0", "g_sens_O": "kO", "g_sens_I": "kI", "g_sens_S": "kS",
                  "g2_OS": "kOS", "g2_SS": "kSS", "g2_IO": "kIO", "g2_II": "kII",
@@ -36,6 +39,10 @@ def expected_value(truth: Mapping[str, Mapping[str, Any]], procedure: str, param
     """
     if procedure.startswith("noise."):
         return noise_expected(truth, procedure, parameter)
+    if procedure == "emc.gyro_magnetic":
+        t = next((t for t in truth.values() if "kSS" in t), None)
+        return None if t is None or parameter not in MAG_NAMES else \
+            float(t.get(MAG_NAMES[parameter], 0.0))
     if procedure.startswith(FLOATED_PROCEDURES):
         t = next((t for t in truth.values() if "kSS" in t), None)
         return None if t is None else floated_expected(t, parameter, gravity)

@@ -19,6 +19,8 @@ from .devices import FmuInstrument
 if TYPE_CHECKING:
     from .rig import FmuRig
 
+from .arm import arm_pose_series
+
 BLOCK = 1.0  # s of samples between equipment steps inside a record window
 
 
@@ -93,8 +95,11 @@ def _block(rig, inst, pos, others, h, m, i, out, t, meas_angle, meas_rate, T_mea
     rig._update_dut_inputs()  # exciter inputs (field, supply) of this block
     T = rig._dut_temperature()
     inst.set_temp(T)
-    rotating = pos is not None and pos.moving()
-    if rotating:
+    arm = rig.centrifuges.get(rig.mount_role or "") if pos is None else None
+    rotating = (pos is not None and pos.moving()) or (arm is not None and arm.true[0] != 0.0)
+    if rotating and pos is None:  # on a spinning arm: the Earth rate turns with the arm
+        f, w = arm_pose_series(rig, arm, tt + 0.5 * h)
+    elif rotating:
         offs = np.outer(tt + h, pos.state[:, 1])
         f, w = rig._pose(offs)
     else:

@@ -15,16 +15,20 @@
  *   2 servo            the float as in open loop with i = 0; the table servo of the rig nulls
  *                      the pickoff. omega_float (every mode) is w_I + w* + drift noise, the rate
  *                      the float integrates: the rig's kinematic servo shortcut reads it.
+ * Environmental inputs (magnetic field, acoustic pressure, vibration with rectification and
+ * structural modes, a vibration dose with passport shifts) are in gyro_env.c; all default off.
  * A doStep with h = 0 evaluates the outputs at the present inputs without advancing any state
  * or drawing noise (the slow noise states are included), which the servo shortcut uses. */
 #include <math.h>
 #include "fmu_common.h"
 #include "noise.h"
+#include "gyro_env.h"
 
 typedef struct {
     Rng rng;
     NoiseChan drift;
     double beta, beta_dot, i;
+    EnvState env;
 } State;
 
 size_t model_state_size(void) { return sizeof(State); }
@@ -80,6 +84,7 @@ static void evaluate(Instance *m, double h, int advance) {
     double n = advance ? noise_sample(&s->drift, &s->rng, h, m->time + h)
                        : noise_sample(&s->drift, &s->rng, 0.0, m->time);
     double rate = RV(w_y) + drift_model(m) + n;   /* what the float integrates */
+    if (env_active(m, &s->env)) rate += env_drift(m, &s->env, &s->rng, m->time, h, advance);
     double i_out = s->i;
     int mode = IV(mode) < 0 || IV(mode) > 2 ? 1 : IV(mode);
     if (mode == 1) {
@@ -108,6 +113,9 @@ static void evaluate(Instance *m, double h, int advance) {
     RV(omega_ind) = -kTM * i_out / H;
     RV(beta) = s->beta;
     RV(u_po) = RV(k_PO) * s->beta;
+    RV(vib_re) = s->env.re;
+    RV(vib_im) = s->env.im;
+    RV(vib_dose) = s->env.dose;
 }
 
 int model_init(Instance *m) {
@@ -128,6 +136,7 @@ int model_init(Instance *m) {
                RV(drift_R));
     s->beta = s->beta_dot = 0.0;
     s->i = 0.0;
+    s->env.dose = s->env.re = s->env.im = 0.0;
     if (IV(mode) == 1) {  /* start locked: the loop has settled before the run */
         double rate = RV(w_y) + drift_model(m);
         s->i = -RV(H) * rate / RV(k_TM);

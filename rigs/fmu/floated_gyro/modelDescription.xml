@@ -12,6 +12,12 @@
     <Unit name="N.m"><BaseUnit kg="1" m="2" s="-2"/></Unit>
     <Unit name="N.m.s"><BaseUnit kg="1" m="2" s="-1"/></Unit>
     <Unit name="N.m/A"><BaseUnit kg="1" m="2" s="-2" A="-1"/></Unit>
+    <Unit name="T"><BaseUnit kg="1" s="-2" A="-1"/></Unit>
+    <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/></Unit>
+    <Unit name="rad/s/T"><BaseUnit rad="1" s="1" A="1" kg="-1"/></Unit>
+    <Unit name="rad/s/T2"><BaseUnit rad="1" s="3" A="2" kg="-2"/></Unit>
+    <Unit name="rad/s/Pa2"><BaseUnit rad="1" s="3" m="2" kg="-2"/></Unit>
+    <Unit name="1/Pa2"><BaseUnit s="4" m="2" kg="-2"/></Unit>
     <Unit name="V"><BaseUnit kg="1" m="2" s="-3" A="-1"/></Unit>
     <Unit name="V/rad"><BaseUnit kg="1" m="2" s="-3" A="-1" rad="-1"/></Unit>
     <Unit name="kg.m2"><BaseUnit kg="1" m="2"/></Unit>
@@ -183,6 +189,178 @@
     <ScalarVariable name="u_po" valueReference="37" causality="output" variability="continuous" description="pickoff output k_PO beta">
       <Real unit="V"/>
     </ScalarVariable>
+    <!-- index 39 -->
+    <ScalarVariable name="B_b_x" valueReference="38" causality="input" variability="continuous" description="magnetic field on case axis x (O)">
+      <Real unit="T" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 40 -->
+    <ScalarVariable name="B_b_y" valueReference="39" causality="input" variability="continuous" description="magnetic field on case axis y (I)">
+      <Real unit="T" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 41 -->
+    <ScalarVariable name="B_b_z" valueReference="40" causality="input" variability="continuous" description="magnetic field on case axis z (S)">
+      <Real unit="T" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 42 -->
+    <ScalarVariable name="vib_kind" valueReference="41" causality="input" variability="discrete" description="shaker excitation: 0 off, 1 sine or log sweep, 2 random (rms vib_amp), other kinds: no drift effect">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <!-- index 43 -->
+    <ScalarVariable name="vib_t0" valueReference="42" causality="input" variability="continuous" description="start time of the excitation (phase zero, sweep start)">
+      <Real unit="s" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 44 -->
+    <ScalarVariable name="vib_freq" valueReference="43" causality="input" variability="continuous" description="dwell frequency or log-sweep start frequency">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 45 -->
+    <ScalarVariable name="vib_sweep_k" valueReference="44" causality="input" variability="continuous" description="log sweep rate k: f = vib_freq exp(k (t - vib_t0)); 0 for a dwell">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 46 -->
+    <ScalarVariable name="vib_amp" valueReference="45" causality="input" variability="continuous" description="table acceleration at the DUT: peak (sine) or rms (random)">
+      <Real unit="m/s2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 47 -->
+    <ScalarVariable name="vib_dir_b_x" valueReference="46" causality="input" variability="continuous" description="shaker axis in case axes, x (O)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 48 -->
+    <ScalarVariable name="vib_dir_b_y" valueReference="47" causality="input" variability="continuous" description="shaker axis in case axes, y (I)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 49 -->
+    <ScalarVariable name="vib_dir_b_z" valueReference="48" causality="input" variability="continuous" description="shaker axis in case axes, z (S)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 50 -->
+    <ScalarVariable name="ac_kind" valueReference="49" causality="input" variability="discrete" description="acoustic input: 0 off, otherwise on at ac_p">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <!-- index 51 -->
+    <ScalarVariable name="ac_p" valueReference="50" causality="input" variability="continuous" description="acoustic rms pressure at the DUT">
+      <Real unit="Pa" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 52 -->
+    <ScalarVariable name="mag_s_O" valueReference="51" causality="parameter" variability="fixed" initial="exact" description="drift per field along O [(rad/s)/T]">
+      <Real unit="rad/s/T" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 53 -->
+    <ScalarVariable name="mag_s_I" valueReference="52" causality="parameter" variability="fixed" initial="exact" description="drift per field along I [(rad/s)/T]">
+      <Real unit="rad/s/T" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 54 -->
+    <ScalarVariable name="mag_s_S" valueReference="53" causality="parameter" variability="fixed" initial="exact" description="drift per field along S [(rad/s)/T]">
+      <Real unit="rad/s/T" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 55 -->
+    <ScalarVariable name="mag_quad" valueReference="54" causality="parameter" variability="fixed" initial="exact" description="drift per |B|^2 [(rad/s)/T^2] (even term)">
+      <Real unit="rad/s/T2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 56 -->
+    <ScalarVariable name="ac_c0" valueReference="55" causality="parameter" variability="fixed" initial="exact" description="acoustic drift per p^2 [(rad/s)/Pa^2]">
+      <Real unit="rad/s/Pa2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 57 -->
+    <ScalarVariable name="ac_c1" valueReference="56" causality="parameter" variability="fixed" initial="exact" description="acoustic scale-factor change per p^2 [1/Pa^2]">
+      <Real unit="1/Pa2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 58 -->
+    <ScalarVariable name="ac_sigma" valueReference="57" causality="parameter" variability="fixed" initial="exact" description="acoustic white noise per sample at fs per p^2 [(rad/s)/Pa^2]">
+      <Real unit="rad/s/Pa2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 59 -->
+    <ScalarVariable name="res_fn_1" valueReference="58" causality="parameter" variability="fixed" initial="exact" description="structural mode 1: natural frequency (0: none)">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 60 -->
+    <ScalarVariable name="res_q_1" valueReference="59" causality="parameter" variability="fixed" initial="exact" description="structural mode 1: quality factor">
+      <Real start="10.0"/>
+    </ScalarVariable>
+    <!-- index 61 -->
+    <ScalarVariable name="res_gO_1" valueReference="60" causality="parameter" variability="fixed" initial="exact" description="mode 1: gyro rate per case acceleration along O [(rad/s)/(m/s2)]">
+      <Real unit="s3/m2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 62 -->
+    <ScalarVariable name="res_gI_1" valueReference="61" causality="parameter" variability="fixed" initial="exact" description="mode 1: gyro rate per case acceleration along I">
+      <Real unit="s3/m2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 63 -->
+    <ScalarVariable name="res_gS_1" valueReference="62" causality="parameter" variability="fixed" initial="exact" description="mode 1: gyro rate per case acceleration along S">
+      <Real unit="s3/m2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 64 -->
+    <ScalarVariable name="res_fn_2" valueReference="63" causality="parameter" variability="fixed" initial="exact" description="structural mode 2: natural frequency (0: none)">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 65 -->
+    <ScalarVariable name="res_q_2" valueReference="64" causality="parameter" variability="fixed" initial="exact" description="structural mode 2: quality factor">
+      <Real start="10.0"/>
+    </ScalarVariable>
+    <!-- index 66 -->
+    <ScalarVariable name="res_gO_2" valueReference="65" causality="parameter" variability="fixed" initial="exact" description="mode 2: gyro rate per case acceleration along O [(rad/s)/(m/s2)]">
+      <Real unit="s3/m2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 67 -->
+    <ScalarVariable name="res_gI_2" valueReference="66" causality="parameter" variability="fixed" initial="exact" description="mode 2: gyro rate per case acceleration along I">
+      <Real unit="s3/m2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 68 -->
+    <ScalarVariable name="res_gS_2" valueReference="67" causality="parameter" variability="fixed" initial="exact" description="mode 2: gyro rate per case acceleration along S">
+      <Real unit="s3/m2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 69 -->
+    <ScalarVariable name="res_fn_3" valueReference="68" causality="parameter" variability="fixed" initial="exact" description="structural mode 3: natural frequency (0: none)">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 70 -->
+    <ScalarVariable name="res_q_3" valueReference="69" causality="parameter" variability="fixed" initial="exact" description="structural mode 3: quality factor">
+      <Real start="10.0"/>
+    </ScalarVariable>
+    <!-- index 71 -->
+    <ScalarVariable name="res_gO_3" valueReference="70" causality="parameter" variability="fixed" initial="exact" description="mode 3: gyro rate per case acceleration along O [(rad/s)/(m/s2)]">
+      <Real unit="s3/m2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 72 -->
+    <ScalarVariable name="res_gI_3" valueReference="71" causality="parameter" variability="fixed" initial="exact" description="mode 3: gyro rate per case acceleration along I">
+      <Real unit="s3/m2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 73 -->
+    <ScalarVariable name="res_gS_3" valueReference="72" causality="parameter" variability="fixed" initial="exact" description="mode 3: gyro rate per case acceleration along S">
+      <Real unit="s3/m2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 74 -->
+    <ScalarVariable name="dmg_dose" valueReference="73" causality="parameter" variability="fixed" initial="exact" description="vibration dose integral a_ms dt [(m/s2)^2 s] after which the shifts apply (0: never)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 75 -->
+    <ScalarVariable name="dmg_w0" valueReference="74" causality="parameter" variability="fixed" initial="exact" description="bias shift after the dose">
+      <Real unit="rad/s" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 76 -->
+    <ScalarVariable name="dmg_kO" valueReference="75" causality="parameter" variability="fixed" initial="exact" description="kO shift after the dose">
+      <Real unit="s3/m2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 77 -->
+    <ScalarVariable name="dmg_kI" valueReference="76" causality="parameter" variability="fixed" initial="exact" description="kI shift after the dose">
+      <Real unit="s3/m2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 78 -->
+    <ScalarVariable name="dmg_kS" valueReference="77" causality="parameter" variability="fixed" initial="exact" description="kS shift after the dose">
+      <Real unit="s3/m2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 79 -->
+    <ScalarVariable name="vib_re" valueReference="78" causality="output" variability="continuous" description="tracking filter at the drive frequency: in-phase (with the table acceleration) part of the rate oscillation">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- index 80 -->
+    <ScalarVariable name="vib_im" valueReference="79" causality="output" variability="continuous" description="tracking filter: quadrature part of the rate oscillation">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- index 81 -->
+    <ScalarVariable name="vib_dose" valueReference="80" causality="output" variability="continuous" description="accumulated vibration dose integral a_ms dt [(m/s2)^2 s]">
+      <Real />
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -191,6 +369,9 @@
       <Unknown index="36"/>
       <Unknown index="37"/>
       <Unknown index="38"/>
+      <Unknown index="79"/>
+      <Unknown index="80"/>
+      <Unknown index="81"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="34"/>
@@ -198,6 +379,9 @@
       <Unknown index="36"/>
       <Unknown index="37"/>
       <Unknown index="38"/>
+      <Unknown index="79"/>
+      <Unknown index="80"/>
+      <Unknown index="81"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,0 +1,153 @@
+"""``emc.gyro_magnetic``: sensitivity of a gyro's drift to an external magnetic field.
+
+Dwells in record order, each ``phase`` "off" (coils off) or "on" (field ``sign * field`` along
+body ``axis`` x, y or z = O, I, S of a floated gyro). The shift of a field state is
+``on - (off before + off after) / 2`` (a linear drift trend cancels); the shifts share their
+baselines, so they are correlated and their covariance is carried exactly. The sensitivity
+vector s (and the even term q of |B|^2 when both polarities were run) is the generalised least
+squares of the shifts on the field in case axes: ``shift = s . B + q |B|^2``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from inertest_dsl.errors import ProcedureError
+from inertest_dsl.estimates import Column, Estimate, Param, register_estimator
+
+from ._result import Builder, stat_param
+
+PROC = "emc.gyro_magnetic"
+AXES = {"x": 0, "y": 1, "z": 2}
+STATES = [f"{a}{s}" for a in "xyz" for s in "pn"]
+OUTPUTS = {"mag_sens_bias_x": "rad/s/T", "mag_sens_bias_y": "rad/s/T",
+           "mag_sens_bias_z": "rad/s/T", "mag_sens_bias_quad": "rad/s/T^2",
+           "mag_sens_bias_max": "rad/s/T",
+           **{f"mag_shift_bias_{s}": "rad/s" for s in STATES}}
+COLUMNS = {
+    "phase": Column("'off' (coils off) or 'on' (field applied)", None, True),
+    "axis": Column("body axis of the field: x, y or z (O, I, S)"),
+    "sign": Column("polarity of the field: 1 or -1", "dimensionless"),
+    "field": Column("field magnitude", "magnetic_field"),
+    "i_tm": Column("mean torquer current", "current", True),
+    "i_tm_u": Column("its standard uncertainty", "current")}
+PARAMS = {"torquer_scale": Param("torquer conversion S_TM = -k_TM/H [rad/s/A]",
+                                 "torquer_scale"),
+          "torquer_scale_u": Param("its standard uncertainty [rad/s/A], default 0",
+                                   "torquer_scale")}
+
+
+def shifts(rows: Sequence[Mapping[str, Any]]) -> tuple[np.ndarray, list[int], list[str]]:
+    """The map L (shifts = L y) from the dwell means to the shifts of the "on" dwells, their
+    row indices, and warnings (a state without a baseline after it)."""
+    phase = [str(r.get("phase", "")).strip() for r in rows]
+    bad = sorted({p for p in phase if p not in ("on", "off")})
+    if bad:
+        raise ProcedureError(f"{PROC}: unknown phase {bad[0]!r} (phases: on, off)")
+    off = [k for k, p in enumerate(phase) if p == "off"]
+    on = [k for k, p in enumerate(phase) if p == "on"]
+    if not off or not on:
+        raise ProcedureError(f"{PROC}: needs coils-off baselines and field-on dwells")
+    L = np.zeros((len(on), len(rows)))
+    warn = []
+    for j, k in enumerate(on):
+        before = [o for o in off if o < k]
+        after = [o for o in off if o > k]
+        L[j, k] = 1.0
+        refs = ([before[-1]] if before else []) + ([after[0]] if after else [])
+        if len(refs) < 2:
+            warn.append(f"field state at dwell {k + 1} has a baseline on one side only: a "
+                        "drift trend does not cancel")
+        for o in refs:
+            L[j, o] -= 1.0 / len(refs)
+    return L, on, warn
+
+
+def field_vectors(rows, on: list[int]) -> np.ndarray:
+    B = np.zeros((len(on), 3))
+    for j, k in enumerate(on):
+        r = rows[k]
+        ax = str(r.get("axis", "")).strip()
+        if ax not in AXES:
+            raise ProcedureError(f"{PROC}: dwell {k + 1}: field axis {ax!r} (axes: x, y, z)")
+        B[j, AXES[ax]] = float(r.get("sign", 1.0)) * float(r.get("field", 0.0))
+    return B
+
+
+def _trend(y: np.ndarray, var: np.ndarray, off: list[int]) -> list[str]:
+    out = []
+    for a, b in zip(off, off[1:]):
+        d, u = y[b] - y[a], math.sqrt(var[a] + var[b])
+        if u > 0 and abs(d) > 2 * u:
+            out.append(f"drift trend: baselines {a + 1} and {b + 1} differ by {d:.3g} rad/s "
+                       f"(U = {2 * u:.3g}); the bracketing removes a linear trend only")
+            break
+    return out
+
+
+@register_estimator(PROC, outputs=OUTPUTS, columns=COLUMNS, params=PARAMS)
+def gyro_magnetic(rows, *, torquer_scale: float | None = None,
+                  torquer_scale_u: float = 0.0) -> Estimate:
+    """Field sensitivity vector s = d(drift)/dB in case axes, the even term, the shift of each
+    field state (the largest magnitude), from bracketed torque-feedback dwells."""
+    rows = list(rows)
+    if torquer_scale is None or torquer_scale == 0:
+        raise ProcedureError(f"{PROC} needs the torquer conversion torquer_scale (rad/s/A)")
+    i = np.array([float(r["i_tm"]) for r in rows])
+    ui = np.array([float(r.get("i_tm_u", 0.0) or 0.0) for r in rows])
+    y = torquer_scale * i
+    absolute = bool(np.all(ui > 0))
+    var = (torquer_scale * ui) ** 2 if absolute else np.ones(len(rows))
+    L, on, warn = shifts(rows)
+    B = field_vectors(rows, on)
+    X = np.column_stack([B, np.sum(B * B, axis=1)])
+    names = ["mag_sens_bias_x", "mag_sens_bias_y", "mag_sens_bias_z", "mag_sens_bias_quad"]
+    if np.linalg.matrix_rank(X / np.linalg.norm(X, axis=0).clip(1e-300)) < 4:
+        X = X[:, :3]  # one polarity only: the even term is not separable
+        warn.append("one polarity per axis: the even |B|^2 term is not determined (set 0)")
+    if np.linalg.matrix_rank(X[:, :3]) < 3:
+        raise ProcedureError(f"{PROC}: the field states span fewer than 3 non-coplanar "
+                             "directions: the sensitivity vector is not determined")
+    d = L @ y
+    Cd = L @ np.diag(var) @ L.T
+    W = np.linalg.inv(Cd)
+    P = np.linalg.inv(X.T @ W @ X)
+    G = P @ X.T @ W  # s = G d
+    res = d - X @ (G @ d)
+    dof = len(d) - X.shape[1]
+    scale = 1.0
+    if not absolute:
+        if dof <= 0:
+            raise ProcedureError(f"{PROC}: without per-dwell uncertainties (i_tm_u) the "
+                                 "states leave no degrees of freedom")
+        scale = float(res @ W @ res) / dof
+    b = Builder(PROC)
+    b.add_base(d, Cd * scale, dof=None if absolute else dof)
+    if torquer_scale_u:
+        b.add_covB(d / torquer_scale, torquer_scale_u ** 2)
+    for k, n in enumerate(names[:X.shape[1]]):
+        b.out(n, OUTPUTS[n], lambda z, k=k: float((G @ z)[k]))
+    if X.shape[1] == 3:
+        b.out("mag_sens_bias_quad", OUTPUTS["mag_sens_bias_quad"], lambda z: 0.0)
+    b.out("mag_sens_bias_max", "rad/s/T", lambda z: float(np.linalg.norm((G @ z)[:3])))
+    Bmax = float(np.max(np.abs(B)))
+    for s in STATES:
+        ax, pol = AXES[s[0]], 1.0 if s[1] == "p" else -1.0
+        js = [j for j in range(len(on)) if abs(B[j, ax] - pol * Bmax) <= 1e-9 * Bmax]
+        if js:
+            b.out(f"mag_shift_bias_{s}", "rad/s", lambda z, j=js[-1]: float(z[j]))
+    s_hat = G @ d
+    nrm = float(np.linalg.norm(s_hat[:3]))
+    b.extra["max_direction"] = [float(v / nrm) for v in s_hat[:3]] if nrm > 0 else None
+    b.extra["states"] = [{"B": [float(v) for v in B[j]], "shift": float(d[j])}
+                         for j in range(len(on))]
+    b.residuals = res
+    if dof > 0:
+        b.stat_params.append(stat_param("rms_residual", float(np.sqrt(res @ res / dof)), dof,
+                                        "rad/s"))
+    off = [k for k, r in enumerate(rows) if str(r.get("phase")).strip() == "off"]
+    b.warnings.extend(warn + _trend(y, var if absolute else np.zeros(len(rows)), off))
+    return b.estimate()

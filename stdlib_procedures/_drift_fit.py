@@ -1,4 +1,4 @@
-"""Weighted least squares of floated-gyro dwell drifts on given regressors (E2 of 20-gyros §0.6).
+"""Weighted least squares of floated-gyro dwell drifts on given regressors (direct least squares).
 
 Shared by the environmental gyro procedures (centrifuge, vibration): each dwell gives the drift
 ``y = S_TM i - e_I . omega`` with the standard uncertainty of its torquer-current mean and an

@@ -1,9 +1,9 @@
 """``gyro.centrifuge``: the nine drift coefficients of a floated SDF gyro on a centrifuge.
 
-Torque feedback on the fixture stage of the arm (20-gyros, gyro.centrifuge). Each dwell is the
+Torque feedback on the fixture stage of the arm (textbook §3.5). Each dwell is the
 mean torquer current at one (orientation, level w, stage angle); its specific force on the case
 axes comes from the arm kinematics (f = g up + w inward, turned by the stage), so any stage sense
-or mount works (E2 of §0.6). With two or more nonzero levels kII and kSS separate; with one,
+or mount works (direct least squares). With two or more nonzero levels kII and kSS separate; with one,
 ``symmetric_bearing`` (kII = -kSS) is needed. The Earth rate through the turning input axis
 averages out only over whole revolutions: its residue for an unknown arm phase is carried as a
 per-dwell Type B variance. Extra: Fourier C0..C4 per orientation and level and the closed forms.

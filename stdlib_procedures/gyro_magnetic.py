@@ -33,7 +33,8 @@ COLUMNS = {
     "sign": Column("polarity of the field: 1 or -1", "dimensionless"),
     "field": Column("field magnitude", "magnetic_field"),
     "i_tm": Column("mean torquer current", "current", True),
-    "i_tm_u": Column("its standard uncertainty", "current")}
+    "i_tm_u": Column("its standard uncertainty", "current"),
+    "n": Column("samples in the dwell (pools the dwell uncertainties)", "dimensionless")}
 PARAMS = {"torquer_scale": Param("torquer conversion S_TM = -k_TM/H [rad/s/A]",
                                  "torquer_scale"),
           "torquer_scale_u": Param("its standard uncertainty [rad/s/A], default 0",
@@ -101,6 +102,11 @@ def gyro_magnetic(rows, *, torquer_scale: float | None = None,
     y = torquer_scale * i
     absolute = bool(np.all(ui > 0))
     var = (torquer_scale * ui) ** 2 if absolute else np.ones(len(rows))
+    n = np.array([float(r.get("n") or 0) for r in rows])
+    if absolute and np.all(n > 0):
+        # one gyro, one noise: the per-sample variance pooled over every dwell (each dwell's
+        # own batch-means u has few degrees of freedom; k = 2 would under-cover)
+        var = float(np.mean(var * n)) / n
     L, on, warn = shifts(rows)
     B = field_vectors(rows, on)
     X = np.column_stack([B, np.sum(B * B, axis=1)])

@@ -19,6 +19,11 @@ from . import envelope_vib
 from .roles import Binding
 
 
+#: single-axis DUT kinds whose rate range limits the rate about their input axis only (a floated
+#: gyro on a centrifuge arm turns about its output axis at the arm rate by design)
+INPUT_AXIS = {"floated_gyro": "omega_y"}
+
+
 @dataclass
 class EnvelopeCheck:
     """One step against one device envelope: what a rule needs to report a violation."""
@@ -177,11 +182,13 @@ def record(c: EnvelopeCheck, step: P.Record) -> None:
                     None, "input range")
     lim = env.get("rate_range")
     if lim and lim > 0:
-        w = max(abs(n.get("omega_x", 0.0)), abs(n.get("omega_y", 0.0)),
-                abs(n.get("omega_z", 0.0)))
+        dev = c.rig.devices.get(c.device_id)
+        axis = INPUT_AXIS.get(dev.kind) if dev is not None else None
+        w = abs(n.get(axis, 0.0)) if axis else max(
+            abs(n.get("omega_x", 0.0)), abs(n.get("omega_y", 0.0)), abs(n.get("omega_z", 0.0)))
         if w > lim * (1 + 1e-9):
-            c.limit("E235", "the DUT's angular rate", w, "angular_rate", "rate_range", None,
-                    "rate range")
+            what = "the DUT's rate about its input axis" if axis else "the DUT's angular rate"
+            c.limit("E235", what, w, "angular_rate", "rate_range", None, "rate range")
 
 
 __all__ = ["EnvelopeCheck", "EnvelopeChecker", "excite", "move", "rate", "record", "spin",

@@ -31,6 +31,7 @@ fmu = "floated_gyro"
 channels = ["i_tm", "omega_ind", "u_po"]
 [devices.fg1.envelope]
 sample_rate = "100 Hz"
+{extra}
 """
 CENTRIFUGE = """
 [devices.cf1]
@@ -73,11 +74,12 @@ RIG_BLOCK = {"centrifuge": "  arm : centrifuge\n  gyro : channel\n",
              "magnetic": "  table : table_2axis\n  coils : helmholtz\n  gyro : channel\n"}
 
 
-def write_rig(dir_: Path, which: str, lat: float = 50.45, rate_noise: float = 0.0) -> RigFile:
+def write_rig(dir_: Path, which: str, lat: float = 50.45, rate_noise: float = 0.0,
+              gyro_envelope: str = "") -> RigFile:
     body = _SITE.format(lat=lat, g=G)
     body += CENTRIFUGE.format(rate_noise=rate_noise) if which == "centrifuge" else TABLE + COILS
-    body += _GYRO + "[roles]\n" + ROLES[which]
-    p = Path(dir_) / f"{which}_{lat:g}_{rate_noise:g}.toml"
+    body += _GYRO.format(extra=gyro_envelope) + "[roles]\n" + ROLES[which]
+    p = Path(dir_) / f"{which}_{lat:g}_{rate_noise:g}_{len(gyro_envelope)}.toml"
     p.write_text(body, encoding="utf-8")
     return load_rig(p)
 

@@ -1,7 +1,7 @@
 /* Environmental drift terms of the floated gyro (see gyro_env.h).
  *
  * Vibration: f(t) = f0 + a(t) d, a = A sin(phi), phi = 2 pi f_v (t - t0) (dwell) or
- * 2 pi f_v (e^{k (t - t0)} - 1) / k (log sweep). The quadratic drift of §0.3 averaged over a step
+ * 2 pi f_v (e^{k (t - t0)} - 1) / k (log sweep). The quadratic drift averaged over a step
  * is exactly  w*(f0) + (grad w*(f0) . d) A <sin phi> + (d' Q d) A^2 <sin^2 phi>  (the rectified
  * anisoelastic drift); a random excitation (rms A) contributes its expectation (d' Q d) A^2.
  * Structural modes add a rate oscillation Im(A sum_k c_k H_k(f) e^{i phi}), c_k = g_k . d,

@@ -1,4 +1,4 @@
-/* Environmental inputs of the floated gyro (20-gyros §3.5-§3.7, §1.6.11 of the acoustic test):
+/* Environmental inputs of the floated gyro (textbook §3.5-§3.7 and the acoustic test):
  * magnetic field, acoustic pressure, shaker vibration (rectified drift, structural modes,
  * tracking-filter phasor) and a vibration dose after which passport shifts apply. Every input
  * and parameter defaults to 0 ("off"): then none of this contributes and the outputs are

@@ -1,0 +1,145 @@
+"""Closed-loop dry runs of gyro.centrifuge: floated gyro on the fixture stage of the centrifuge
+arm (centrifuge + floated_gyro FMUs) -> all nine drift coefficients.
+
+Noise-free at the pole (no Earth rate through the turning input axis) to ~1e-10 with unequal kII
+and kSS from three levels; the Earth-rate residue at a mid latitude inside the reported u; a
+seeded Monte-Carlo coverage (INERTEST_GYROENV_MC=200 in `make verify`); errata of the spec: the
+spin rate is computed from w = omega^2 R, the kI/kS pairing, the centrifuge signs agree with
+specific force, one level cannot separate kII from kSS.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+import pytest
+
+import gyroenv_kit as K
+
+FAST = "dwell: 5 s, settle: 1 s"
+
+
+def call(extra: str = "") -> str:
+    return f"gyro.centrifuge(arm: arm, fgyro: gyro, radius: 1 m, {FAST}{extra})"
+
+
+@pytest.fixture(scope="module")
+def rigs(tmp_path_factory):
+    d = tmp_path_factory.mktemp("gcf")
+    return {"pole": K.write_rig(d, "centrifuge", lat=90.0),
+            "mid": K.write_rig(d, "centrifuge", lat=50.45, rate_noise=1e-5)}
+
+
+def test_noise_free_recovers_all_nine_with_unequal_kII_kSS(rigs):
+    rig = rigs["pole"]
+    plan = K.plan_for(rig, "centrifuge", call(", levels: [10 g, 20 g, 30 g]"))
+    t = K.truth(None, noise=False)  # kII = -0.06, kSS = 0.04 (deg/h)/g^2: asymmetric
+    est = K.dry_run(plan, rig, t)
+    for n, k in K.FLOATED.items():
+        assert est.parameters[n].value == pytest.approx(t[k], rel=1e-10, abs=1e-22), n
+    # the closed forms of the spec (symmetric bearing) per level: kII - kSS and the rest exact
+    for cf in est.extra["closed_form"].values():
+        assert cf["g2_II_minus_SS"] == pytest.approx(t["kII"] - t["kSS"], rel=1e-9)
+        for n in ("g_sens_O", "g_sens_I", "g_sens_S", "g2_OS", "g2_IO", "g2_IS"):
+            assert cf[n] == pytest.approx(t[K.FLOATED[n]], rel=1e-8), n
+
+
+def test_errata_spin_rate_from_w_and_textbook_signs(rigs):
+    """C.9: the rate is sqrt(w/R), never a printed table; C.2: centrifuge signs agree with
+    specific force (kI > 0 gives C2 > 0 in both orientations); C.1: kI multiplies f_I."""
+    rig = rigs["pole"]
+    plan = K.plan_for(rig, "centrifuge", call(", levels: [10 g, 20 g]"))
+    spins = sorted({round(s.rate, 12) for s in plan.commands() if type(s).__name__ == "Spin"})
+    assert spins == [pytest.approx(math.sqrt(10 * K.GN / 1.0), rel=1e-15),
+                     pytest.approx(math.sqrt(20 * K.GN / 1.0), rel=1e-15)]
+    zero = {k: 0.0 for k in K.FLOATED.values()}
+    est = K.dry_run(plan, rig, K.truth(None, noise=False, **{**zero, "kI": 1e-7}))
+    for key, C in est.extra["fourier"].items():
+        assert C[2] == pytest.approx(1e-7 * float(key.split("@")[1]), rel=1e-9), key
+    assert est.parameters["g_sens_I"].value == pytest.approx(1e-7, rel=1e-10)
+    assert abs(est.parameters["g_sens_S"].value) < 1e-17
+    est = K.dry_run(plan, rig, K.truth(None, noise=False, **{**zero, "kS": 1e-7}))
+    assert est.parameters["g_sens_S"].value == pytest.approx(1e-7, rel=1e-10)
+    assert abs(est.parameters["g_sens_I"].value) < 1e-17
+
+
+def test_one_level_needs_the_symmetric_bearing(rigs):
+    rig = rigs["pole"]
+    res = K.check(rig, "centrifuge", call(", levels: [10 g]"))
+    assert res.plan is None
+    text = res.sink.render()
+    assert "E280" in text and "two or more nonzero levels" in text
+    plan = K.plan_for(rig, "centrifuge", call(", levels: [10 g], symmetric_bearing: true"))
+    t = K.truth(None, noise=False, kII=-K.truth(None)["kSS"])
+    est = K.dry_run(plan, rig, t)
+    for n, k in K.FLOATED.items():
+        assert est.parameters[n].value == pytest.approx(t[k], rel=1e-10, abs=1e-22), n
+
+
+def test_stage_indexes_while_the_arm_spins(rigs):
+    """The stage moves do not stop the arm: every dwell of a level sees the same w."""
+    rig = rigs["pole"]
+    plan = K.plan_for(rig, "centrifuge", call(", levels: [10 g, 20 g]"))
+    from inertest_dsl.api import run_method
+    from rigs.fmu.rig import FmuRig
+
+    fr = FmuRig(rig, truth={"fg1": K.truth(None, noise=False)}, seed=2)
+    try:
+        r = run_method(plan, fr, dut={"serial": "x"}, keep_raw=False, seed=2)
+        assert not fr.centrifuges["cf1"].moving() and fr.centrifuges["cf1"].stage_index == 0.0
+    finally:
+        fr.close()
+    rows = [x.row for x in r.readings]
+    for row in rows:
+        assert row["spin_rate_sq"] == pytest.approx(row["level"], rel=1e-12)
+    assert sorted({round(x["angle"], 9) for x in rows}) == [round(math.radians(a), 9)
+                                                             for a in range(0, 360, 45)]
+
+
+def _coverage(rig, n: int, seed0: int) -> tuple[float, list[dict]]:
+    plan = K.plan_for(rig, "centrifuge", call(""))
+    zs = []
+    for k in range(n):
+        rng = np.random.default_rng(seed0 + k)
+        t = K.truth(rng)
+        zs.append(K.normalised_errors(K.dry_run(plan, rig, t, seed=seed0 + k), t, K.FLOATED))
+    return K.coverage(zs), zs
+
+
+def test_seeded_monte_carlo_mid_latitude(rigs):
+    """With noise and the Earth rate turning through the IA: every coefficient within 4u,
+    k = 2 coverage of the 12 x 9 values plausible."""
+    cov, zs = _coverage(rigs["mid"], 12, 700)
+    assert max(abs(v) for z in zs for v in z.values()) < 4.0
+    assert cov >= 0.85
+
+
+@pytest.mark.skipif(not os.environ.get("INERTEST_GYROENV_MC"),
+                    reason="coverage run: INERTEST_GYROENV_MC=200 (make verify)")
+def test_coverage_200():
+    import pathlib
+    import tempfile
+
+    n = int(os.environ["INERTEST_GYROENV_MC"])
+    rig = K.write_rig(pathlib.Path(tempfile.mkdtemp()), "centrifuge", lat=50.45,
+                      rate_noise=1e-5)
+    cov, _ = _coverage(rig, n, 10_000)
+    print(f"gyro.centrifuge k=2 coverage over {n} runs x 9 coefficients: {cov:.3f}")
+    assert 0.92 <= cov <= 0.98
+
+
+def test_rate_range_limits_the_input_axis_only(tmp_path):
+    """The arm turns the gyro about its OA at hundreds of deg/s by design; the rate range of
+    the floated gyro limits the rate about its IA (E235 when the IA is along the spin axis)."""
+    rig = K.write_rig(tmp_path, "centrifuge", gyro_envelope='rate_range = "10 deg/s"')
+    assert K.check(rig, "centrifuge", call("")).plan is not None
+    src = K.method("centrifuge", "x").replace(
+        "  r = x\n", "  mount dut on arm: y along spin, x along inward\n"
+        "  arm.spin 10 g\n  record gyro.i_tm for 1 s as r()\n  arm.stop\n")
+    from inertest_dsl.check import check_source
+    from inertest_dsl.source import SourceText
+
+    text = check_source(SourceText("ia.itm", src), rig).sink.render()
+    assert "E235" in text and "rate about its input axis" in text, text

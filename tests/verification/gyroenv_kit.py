@@ -28,7 +28,7 @@ _GYRO = """
 [devices.fg1]
 kind = "floated_gyro"
 fmu = "floated_gyro"
-channels = ["i_tm", "omega_ind", "u_po"]
+channels = ["i_tm", "omega_ind", "u_po", "vib_re", "vib_im"]
 [devices.fg1.envelope]
 sample_rate = "100 Hz"
 {extra}
@@ -68,6 +68,77 @@ par_coil_constant_1 = 1.0e-4
 par_coil_constant_2 = 1.0e-4
 par_coil_constant_3 = 1.0e-4
 """
+SHAKER_V = """
+[devices.shk1]
+kind = "shaker"
+fmu = "shaker"
+spindle = "vertical"
+[devices.shk1.envelope]
+frequency = ["5 Hz", "3 kHz"]
+acceleration = "50 g"
+force = "5000 N"
+displacement = "12.5 mm"
+velocity = "1.5 m/s"
+moving_mass = "7.5 kg"
+[devices.shk1.parameters]
+psd_nav = "20 0.002, 80 0.01, 350 0.01, 2000 0.002"
+"""
+SLIP = """
+[devices.slip1]
+kind = "shaker"
+fmu = "shaker"
+spindle = "horizontal"
+axis = [1.0, 0.0, 0.0]
+[devices.slip1.envelope]
+frequency = ["5 Hz", "2 kHz"]
+acceleration = "30 g"
+force = "5000 N"
+displacement = "12.5 mm"
+velocity = "1.5 m/s"
+moving_mass = "12 kg"
+"""
+HEAD = """
+[devices.vfx1]
+kind = "dividing_head"
+spindle = "horizontal"
+fmu = "positioner"
+settle = "0.1 s"
+[devices.vfx1.envelope]
+angle = ["-720 deg", "720 deg"]
+rate = "30 deg/s"
+accel = "60 deg/s^2"
+"""
+RATE_TABLE = """
+[devices.rt1]
+kind = "rate_table"
+spindle = "vertical"
+fmu = "positioner"
+settle = "0.1 s"
+[devices.rt1.envelope]
+angle = ["-1e9 deg", "1e9 deg"]
+rate = "500 deg/s"
+accel = "200 deg/s^2"
+"""
+HORN = """
+[devices.ac1]
+kind = "acoustic"
+fmu = "acoustic_chamber"
+[devices.ac1.envelope]
+level = "160 dB_SPL"
+[devices.ac1.parameters]
+par_tau = {tau!r}
+"""
+VIB_SETUPS = {
+    "horizontal": (TABLE + SLIP, 'vib = "slip1"\ntable = "tt2"\ngyro = "fg1"\n',
+                   "  vib : shaker\n  table : table_2axis\n  gyro : channel\n"),
+    "vertical": (TABLE + SHAKER_V, 'vib = "shk1"\ntable = "tt2"\ngyro = "fg1"\n',
+                 "  vib : shaker\n  table : table_2axis\n  gyro : channel\n"),
+    "life": (TABLE + SHAKER_V + HEAD, 'vib = "shk1"\nhead = "vfx1"\ntable = "tt2"\ngyro = "fg1"\n',
+             "  vib : shaker\n  head : dividing_head\n  table : table_2axis\n  gyro : channel\n"),
+    "acoustic": (RATE_TABLE + HORN, 'rt = "rt1"\nhorn = "ac1"\ngyro = "fg1"\n',
+                 "  rt : rate_table\n  horn : acoustic\n  gyro : channel\n"),
+}
+
 ROLES = {"centrifuge": 'arm = "cf1"\ngyro = "fg1"\n',
          "magnetic": 'table = "tt2"\ncoils = "hc1"\ngyro = "fg1"\n'}
 RIG_BLOCK = {"centrifuge": "  arm : centrifuge\n  gyro : channel\n",
@@ -75,19 +146,25 @@ RIG_BLOCK = {"centrifuge": "  arm : centrifuge\n  gyro : channel\n",
 
 
 def write_rig(dir_: Path, which: str, lat: float = 50.45, rate_noise: float = 0.0,
-              gyro_envelope: str = "") -> RigFile:
+              gyro_envelope: str = "", horn_tau: float = 0.0) -> RigFile:
     body = _SITE.format(lat=lat, g=G)
-    body += CENTRIFUGE.format(rate_noise=rate_noise) if which == "centrifuge" else TABLE + COILS
-    body += _GYRO.format(extra=gyro_envelope) + "[roles]\n" + ROLES[which]
+    if which in VIB_SETUPS:
+        body += VIB_SETUPS[which][0].format(tau=horn_tau)
+    else:
+        body += (CENTRIFUGE.format(rate_noise=rate_noise) if which == "centrifuge"
+                 else TABLE + COILS)
+    roles = VIB_SETUPS[which][1] if which in VIB_SETUPS else ROLES[which]
+    body += _GYRO.format(extra=gyro_envelope) + "[roles]\n" + roles
     p = Path(dir_) / f"{which}_{lat:g}_{rate_noise:g}_{len(gyro_envelope)}.toml"
     p.write_text(body, encoding="utf-8")
     return load_rig(p)
 
 
 def method(which: str, call: str) -> str:
+    block = VIB_SETUPS[which][2] if which in VIB_SETUPS else RIG_BLOCK[which]
     return ('method "gyro environment"\nversion 1.0.0\npurpose "closed loop"\n'
             'dut gyro { model "FG-1" serial required }\n'
-            f"rig {{\n{RIG_BLOCK[which]}}}\nsequence {{\n  r = {call}\n}}\n")
+            f"rig {{\n{block}}}\nsequence {{\n  r = {call}\n}}\n")
 
 
 def check(rig: RigFile, which: str, call: str):

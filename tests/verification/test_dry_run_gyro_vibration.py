@@ -158,3 +158,22 @@ def test_coverage_200_vibration(tmp_path):
     print(f"dyn.acoustic_gyro_rate_table k=2 coverage of S, c0, c1 over {n} runs: {cov:.3f}; "
           f"c0 = c1 = 0 reported not significant in {frac:.3f} of {n} runs")
     assert 0.92 <= cov <= 0.98 and frac >= 0.90
+
+
+@pytest.mark.skipif(not os.environ.get("INERTEST_GYROENV_MC"),
+                    reason="coverage run: INERTEST_GYROENV_MC=200 (make verify)")
+def test_coverage_200_random_life_false_alarms(tmp_path):
+    """No change injected: each passport parameter is flagged 'changed' in about 5 % of runs."""
+    n = int(os.environ["INERTEST_GYROENV_MC"])
+    rig = K.write_rig(tmp_path, "life")
+    plan = K.plan_for(rig, "life", "vib.gyro_random_life(vib: vib, head: head, servo_table: "
+                                   "table, fgyro: gyro, exposure: 2 s, spin_up: 0.5 s, "
+                                   "record_dwell: 2 s, cal_dwell: 5 s, cal_settle: 0.5 s)")
+    flags = []
+    for k in range(n):
+        rng = np.random.default_rng(60_000 + k)
+        p = K.dry_run(plan, rig, K.truth(rng), seed=60_000 + k).parameters
+        flags += ["changed" in p[f"delta_{m}"].flags for m in K.FLOATED if f"delta_{m}" in p]
+    rate = float(np.mean(flags))
+    print(f"vib.gyro_random_life false-alarm rate at 2 sigma over {n} runs: {rate:.3f}")
+    assert 0.02 <= rate <= 0.08

@@ -16,12 +16,6 @@ import numpy as np
 import pytest
 
 import gyroenv_kit as K
-from rigs.fmu import build
-
-# the shaker and acoustic-chamber models land with the shaker work; until then these skip
-pytestmark = pytest.mark.skipif(
-    not {"shaker", "acoustic_chamber"} <= set(build.available_models()),
-    reason="the shaker and acoustic_chamber FMU models are not in this checkout")
 
 FAST = "dwell: 2 s, settle: 0.5 s"
 ANISO = {"vib.gyro_aniso_horizontal_I": ("horizontal", ("g2_IS", "g2_II", "g2_SS")),

@@ -57,6 +57,7 @@ def _rows(rows: Sequence[Mapping[str, Any]], channel: str):
         out.append(dict(step=str(r.get("step", "")).strip(), rate=float(r.get("rate", 0.0)),
                         spl=float(r.get("spl", 0.0) or 0.0), y=float(y),
                         u=float(r.get(f"{channel}_u", r.get("y_u", 0.0)) or 0.0),
+                        n=float(r.get("n") or 0.0),
                         sd=float(r.get(f"{channel}_sd", r.get("y_sd", 0.0)) or 0.0)))
     return out
 
@@ -81,6 +82,12 @@ def acoustic_gyro_rate_table(rows, *, latitude: float | None = None, axis_up: bo
     u = np.array([r["u"] for r in rs])
     if not np.all(u > 0):
         raise ProcedureError(f"{PROC}: every record needs the standard uncertainty of its mean")
+    n = np.array([r["n"] for r in rs])
+    sd = np.array([r["sd"] or r["u"] * math.sqrt(max(r["n"], 1.0)) for r in rs])
+    if np.all(n > 0):
+        # one gyro, one noise: the per-sample variance pooled over the records (each record's
+        # own batch-means u has few degrees of freedom; k = 2 would under-cover)
+        u = np.sqrt(float(np.mean(u * u * n)) / n)
     i2, i3, i4, i4b = (_one(rs, s) for s in ("S2", "S3", "S4", "S4b"))
     i1, i6 = _one(rs, "S1"), _one(rs, "S6")
     rate = rs[i2]["rate"]
@@ -143,7 +150,7 @@ def acoustic_gyro_rate_table(rows, *, latitude: float | None = None, axis_up: bo
             params[nm] = param(nm, p.value, math.hypot(p.u, b.extra["c_mic_u"][k]), p.unit,
                                p.dof, p.flags)
     # noise increase at equal rate (S3 against S2): negative means none measurable
-    s_on, s_off = rs[i3]["sd"], rs[i2]["sd"]
+    s_on, s_off = sd[i3], sd[i2]
     inc = s_on ** 2 - s_off ** 2
     noise = param("acoustic_noise_increase", math.sqrt(inc) if inc > 0 else 0.0, 0.0, "rad/s",
                   flags=("statistic",))

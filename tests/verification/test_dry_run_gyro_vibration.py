@@ -124,8 +124,8 @@ def _acoustic_mc(rig, n, seed0, zero=False):
         zs.append({"S": (p["scale_factor"].value - 1.0) / p["scale_factor"].u,
                    "c0": (p["acoustic_c0"].value - c0) / p["acoustic_c0"].u,
                    "c1": (p["acoustic_c1"].value - c1) / p["acoustic_c1"].u})
-        insignificant.append(all(abs(p[m].value) <= 2 * p[m].u
-                                 for m in ("acoustic_c0", "acoustic_c1")))
+        insignificant += [abs(p[m].value) <= 2 * p[m].u
+                          for m in ("acoustic_c0", "acoustic_c1", "acoustic_bias_shift")]
     return zs, insignificant
 
 
@@ -150,8 +150,9 @@ def test_coverage_200_vibration(tmp_path):
     _, ins = _acoustic_mc(K.write_rig(tmp_path, "acoustic"), n, 50_000, zero=True)
     cov, frac = K.coverage(zs), float(np.mean(ins))
     print(f"dyn.acoustic_gyro_rate_table k=2 coverage of S, c0, c1 over {n} runs: {cov:.3f}; "
-          f"c0 = c1 = 0 reported not significant in {frac:.3f} of {n} runs")
-    assert 0.92 <= cov <= 0.98 and frac >= 0.90
+          f"c0 = c1 = 0: c0, c1 and the bias shift not significant in {frac:.3f} of "
+          f"{n} runs x 3")
+    assert 0.92 <= cov <= 0.98 and frac >= 0.92
 
 
 @pytest.mark.skipif(not os.environ.get("INERTEST_GYROENV_MC"),

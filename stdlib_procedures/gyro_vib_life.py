@@ -143,13 +143,10 @@ def fit_modes(f: np.ndarray, H: np.ndarray, peaks: Sequence[int]):
     sol = least_squares(res, np.ones(len(x0)), xtol=1e-15, ftol=1e-15, gtol=1e-15,
                         method="lm", max_nfev=4000)
     x = sol.x * scale
-    r = sol.fun * (np.max(np.abs(H)) or 1.0)
-    dof = max(len(r) - len(x), 1)
-    s2 = float(r @ r) / dof
-    J = sol.jac / (np.max(np.abs(H)) or 1.0) * (np.max(np.abs(H)) or 1.0)
+    dof = max(len(sol.fun) - len(x), 1)
+    s2 = float(sol.fun @ sol.fun) / dof  # residual variance in the normalised units
     try:
-        cov = np.linalg.inv(J.T @ J) * s2 / np.outer(1 / scale, 1 / scale) \
-            * (np.max(np.abs(H)) or 1.0) ** 2
+        cov = np.linalg.inv(sol.jac.T @ sol.jac) * s2 * np.outer(scale, scale)
     except np.linalg.LinAlgError:
         cov = np.full((len(x), len(x)), np.nan)
     return x, cov

@@ -89,3 +89,17 @@ def test_acoustic_no_effect_is_not_significant():
     for n in ("acoustic_c0", "acoustic_c1", "acoustic_bias_shift"):
         p = est.parameters[n]
         assert abs(p.value) <= 2 * p.u
+
+
+def test_resonance_uncertainty_with_a_noisy_frf():
+    f = np.geomspace(20, 400, 60)
+    true = [0.0, 3e-8, 120.0, 15.0]
+    rng = np.random.default_rng(5)
+    H = _modes(f, np.array(true), 1)
+    H = H + 2e-9 * (rng.standard_normal(f.size) + 1j * rng.standard_normal(f.size))
+    rows = [dict(orientation="I", freq=x, level=1.0, vib_re=h.real, vib_im=h.imag)
+            for x, h in zip(f, H)]
+    p = resonance_sweep(rows).parameters
+    fn, q = p["resonance_f_1"], p["resonance_q_1"]
+    assert 0 < fn.u < 1.0 and abs(fn.value - 120.0) < 4 * fn.u
+    assert abs(q.value - 15.0) < 0.1 * 15.0 and abs(q.value - 15.0) < 4 * q.u

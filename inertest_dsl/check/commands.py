@@ -63,6 +63,11 @@ def _si(v) -> float | None:
 def build_move(elab, scope, s: A.DeviceCmd, role: RoleRef, vals: dict, axis: int,
                spans: dict) -> None:
     rate = vals["rate"]
+    if role.kind == "centrifuge" and shaker_driver.driver_bound(elab, role.role) is not None:
+        scope.sink.error("E321", f"'{role.role}.move' indexes the fixture stage on the arm; the "
+                                 f"centrifuge's driver has no stage command (only the simulated "
+                                 f"centrifuge of the FMU rig has one)", s.span)
+        return
     elab.emit(scope, s.span, P.MoveAxis, spans=spans, role=role.role, axis=axis,
               angle=vals["angle"].si, rate=abs(rate.si) if rate is not None else None)
 

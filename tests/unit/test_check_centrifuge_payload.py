@@ -61,3 +61,14 @@ def test_within_capacity_or_without_payload_passes(tmp_path):
     assert _check(tmp_path, "", "55 g").ok                      # only the 60 g rating applies
     res = _check(tmp_path, "", "61 g")
     assert [e[0] for e in _errors(res)] == ["E206"]
+
+
+def test_stage_move_on_a_driver_bound_centrifuge_is_E321_located(tmp_path):
+    """The stage index of the FMU rig's arm has no driver command: refused before anything is
+    sent, not half-way through the run."""
+    p = tmp_path / "rig.toml"
+    p.write_text(RIG.format(extra=""), encoding="utf-8")
+    text = METHOD.replace("  arm.spin LEVEL\n", "  arm.move 45 deg\n")
+    res = check_source(SourceText("m.itm", text), load_rig(p))
+    assert _errors(res) == [("E321", 8, 3)], res.sink.render()
+    assert "no stage command" in res.sink.render() and res.plan is None

@@ -277,7 +277,7 @@ KINDS: dict[str, DeviceKind] = {k.name: k for k in (
        envelope=("field", "current"), fmu=_HELMHOLTZ_FMU, dialect_class="power_supply"),
     _k("rocking_stand", "stand", envelope=("angle", "rate")),
     _k("acoustic", "exciter", verbs=("level", "off"), param_types=("acoustic",),
-       envelope=("level", "frequency")),
+       envelope=("level", "frequency"), dialect_class="acoustic"),
     _k("climatic_chamber", "chamber", verbs=("temperature", "soak"), param_types=("chamber",),
        envelope=("temperature", "ramp", "stability"), fmu=_CHAMBER_FMU,
        dialect_class="chamber"),
@@ -315,7 +315,7 @@ ALIASES: dict[str, str] = {a: k.name for k in KINDS.values() for a in k.aliases}
 
 #: dialect device classes (``kind`` of a dialect file), in the order the dialects list them
 DIALECT_CLASSES: tuple[str, ...] = ("rate_table", "chamber", "dmm", "imu", "power_supply",
-                                    "shaker")
+                                    "shaker", "acoustic")
 
 #: transports of a driver binding (``driver = { transport = "scpi", ... }``)
 TRANSPORTS: tuple[str, ...] = ("scpi", "ascii", "modbus", "udp")

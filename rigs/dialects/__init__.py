@@ -58,6 +58,9 @@ VERBS: dict[str, frozenset[str]] = {
         "set_f_stop", "set_sweep_rate", "start_sweep", "select_profile", "set_rms",
         "start_random", "shock_shape", "shock_peak", "shock_duration", "start_shock", "abort",
         "level_reached", "status", "read_control", "read_frequency"}),
+    "acoustic": frozenset({  # sound-level controllers (rigs/drivers/acoustic.py)
+        "identify", "clear", "set_band_low", "set_band_high", "set_spl", "start", "abort",
+        "level_reached", "status", "read_spl"}),
 }
 
 

@@ -12,6 +12,7 @@
 | power_supply (scpi), kind power_supply | :class:`~rigs.drivers.power_supply.ScpiDutSupply` |
 | power_supply (scpi), kind helmholtz | :class:`~rigs.drivers.power_supply.ScpiCoilSupply` |
 | shaker (scpi)            | :class:`~rigs.drivers.shaker.ScpiShaker` |
+| acoustic (scpi)          | :class:`~rigs.drivers.acoustic.ScpiAcoustic` |
 """
 
 from __future__ import annotations
@@ -179,6 +180,11 @@ def make_driver(device: dict[str, Any], *, resource: str | None = None, device_i
         from rigs.drivers.shaker import make_shaker
 
         return make_shaker(device, binding, spec, res, f"{source}: devices.{device_id}", **common)
+    if spec.kind == "acoustic":
+        from rigs.drivers.acoustic import make_acoustic
+
+        return make_acoustic(device, binding, spec, res, f"{source}: devices.{device_id}",
+                             **common)
     if spec.kind == "imu":
         common.pop("retries", None)
         where = f"{source}: devices.{device_id}.driver"

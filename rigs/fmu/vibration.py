@@ -235,10 +235,15 @@ class FmuAcoustic(FmuExciter):
         self.on = False
         super().__init__(rig, dev_id, device, fmu, start)
 
-    def _level(self, params: Mapping[str, Any]) -> None:
+    def begin(self, kind: str, params: Mapping[str, Any]) -> None:
+        """Command ``level`` without waiting (what a controller's remote command does): the
+        blocking statement and the virtual lab's acoustic simulator share it."""
         self.fmu.set(cmd_spl=float(params["level"]))
         self.t0, self.on = self.rig.t, True
         self.version += 1
+
+    def _level(self, params: Mapping[str, Any]) -> None:
+        self.begin("level", params)
         self._settle("level: spl_stable")
 
     def off(self) -> None:

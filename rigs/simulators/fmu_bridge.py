@@ -134,6 +134,11 @@ class FmuBridge:
                 from rigs.simulators.shaker_device import ShakerBridge
 
                 out[dev_id] = ShakerBridge(self, dev_id)
+            elif dev_id in self.rig.exciters and \
+                    self.rig.exciters[dev_id].model == "acoustic_chamber":
+                from rigs.simulators.acoustic_device import AcousticBridge
+
+                out[dev_id] = AcousticBridge(self, dev_id)
         return out
 
     def close(self) -> None:

@@ -66,6 +66,10 @@ def default_physics(spec: DialectSpec, device: Mapping[str, Any]) -> Physics | l
         from rigs.simulators.shaker_device import one_shaker_physics
 
         return one_shaker_physics("shaker", device)
+    if spec.kind == "acoustic":  # the acoustic FMU alone behind the controller
+        from rigs.simulators.acoustic_device import one_acoustic_physics
+
+        return one_acoustic_physics("acoustic", device)
     if spec.kind == "dmm":
         sig = sim.get("signal")
         return dmm_physics(sig if callable(sig) else None)
@@ -127,6 +131,11 @@ class Lab:
             server: Any = ShakerServer(spec, ShakerDevice(spec, host, faults,
                                                           profiles=binding.get("profiles")),
                                        port=port, name=dev_id)
+        elif spec.kind == "acoustic":
+            from rigs.simulators.acoustic_device import AcousticDevice, AcousticServer
+
+            server = AcousticServer(spec, AcousticDevice(spec, host, faults), port=port,
+                                    name=dev_id)
         elif spec.transport in ("scpi", "ascii"):
             if spec.kind == "rate_table" and dev.get("kind") == "centrifuge":
                 from rigs.drivers import quantity

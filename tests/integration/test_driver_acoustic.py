@@ -1,0 +1,214 @@
+"""The generic SCPI sound-level controller (``generic-acoustic``) against its loopback simulator.
+
+The simulator has the acoustic-chamber FMU behind it (alone here; with the whole lab's FMU rig
+in ``test_acoustic_statement_runs_on_the_driver_path``): band and set point, start, the
+level-reached and status queries, the control-microphone readback, abort; limits refused before
+anything is sent; an open door interlock is a ``DeviceFault`` with the source off.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from inertest_dsl.errors import CapabilityError, ConfigError, DeviceFault
+from inertest_dsl.rig import Exciter
+from rigs.simulators import Lab
+from rigs.simulators.testing import port_is_closed
+
+# wall-clock timing against time-scaled simulators: run in make test's serial phase
+pytestmark = pytest.mark.wallclock
+
+SCALE = 50.0
+
+
+def acoustic_table(**params) -> dict:
+    return {"kind": "acoustic",
+            "envelope": {"level": "150 dB_SPL", "frequency": ["45 Hz", "10 kHz"]},
+            "parameters": {"par_f_lo": "100 Hz", "par_f_hi": "8 kHz", "par_fluct": 0.0,
+                           "par_band_error": 0.0, "par_mic_error": 0.0, **params},
+            "driver": {"transport": "scpi", "dialect": "generic-acoustic",
+                       "resource": "TCPIP::10.0.0.8::5025::SOCKET"}}
+
+
+@pytest.fixture
+def lab():
+    with Lab.from_config({"ac1": acoustic_table()}, time_scale=SCALE) as lab:
+        yield lab
+    assert all(port_is_closed(r) for r in lab.resources.values())
+
+
+@pytest.fixture
+def horn(lab: Lab):
+    d = lab.driver("ac1", timeout=0.5)
+    d.connect()
+    d.enable()
+    yield d
+    d.close()
+
+
+def sent(d) -> list[str]:
+    return [e.command for e in d.transport.trace if e.kind == "write"]
+
+
+def test_level_is_reached_and_read_back_then_off(horn) -> None:
+    assert isinstance(horn, Exciter)
+    horn.excite("level", {"level": 140.0})
+    assert horn.level_reached() and horn.status() == "RUN"
+    # the control microphone holds the level (the model's within its stable band)
+    assert horn.spl == pytest.approx(140.0, abs=1.0)
+    assert horn.read_spl() == pytest.approx(140.0, abs=1.0)
+    assert sent(horn)[-4:] == ["BAND:LOW 100", "BAND:HIGH 8000", "SOUR:SPL 140", "SOUR:INIT"]
+    assert "MEAS:SPL?" in [e.command for e in horn.transport.trace]
+    horn.excite("level", {"level": 130.0})  # a new set point: the running source off first
+    assert sent(horn)[-5:] == ["ABOR", "BAND:LOW 100", "BAND:HIGH 8000", "SOUR:SPL 130",
+                               "SOUR:INIT"]
+    assert horn.read_spl() == pytest.approx(130.0, abs=1.0)
+    horn.excite("off", {})
+    assert horn.status() == "IDLE" and sent(horn)[-1] == "ABOR" and horn.read_spl() == 0.0
+    # every exchange is in the trace, the error queue read after each command
+    tr = horn.transport.trace
+    for e, nxt in zip(tr, tr[1:]):
+        if e.kind == "write" and e.command != "ABOR":  # abort never waits on the queue
+            assert nxt.command == "SYST:ERR?", (e.command, nxt.command)
+
+
+@pytest.mark.parametrize("level, words", [(155.0, "above the maximum 150 dB"),
+                                          (0.0, "not a source level")])
+def test_limits_are_checked_before_anything_is_sent(horn, level, words) -> None:
+    n = len(horn.transport.trace)
+    with pytest.raises(CapabilityError, match=words):
+        horn.excite("level", {"level": level})
+    assert len(horn.transport.trace) == n  # nothing went to the controller
+    with pytest.raises(CapabilityError, match="cannot 'sine'"):
+        horn.excite("sine", {"frequency": 100.0, "amplitude": 1.0})
+    assert len(horn.transport.trace) == n
+
+
+def test_a_band_outside_the_envelope_is_refused_before_sending() -> None:
+    with Lab.from_config({"ac1": acoustic_table(par_f_hi="12 kHz")}, time_scale=SCALE) as lab:
+        with lab.driver("ac1", timeout=0.5) as d:
+            n = len(d.transport.trace)
+            with pytest.raises(CapabilityError, match=r"band \[100, 12000\] Hz outside"):
+                d.excite("level", {"level": 120.0})
+            assert len(d.transport.trace) == n
+
+
+def test_door_interlock_trips_the_source_and_safe_state_is_off(horn, lab) -> None:
+    horn.excite("level", {"level": 135.0})
+    lab.faults("ac1").trip_interlock()
+    with pytest.raises(DeviceFault, match="ALARM"):
+        horn.check_alarms()
+    with pytest.raises(Exception, match="Interlock|interlock"):
+        horn.excite("level", {"level": 135.0})
+    lab.faults("ac1").reset_interlock()
+    assert horn.safe_state() == [] and sent(horn)[-1] == "ABOR" and horn.status() == "IDLE"
+
+
+def test_a_binding_without_the_limits_is_a_one_line_error() -> None:
+    from rigs.drivers import make_driver
+
+    table = acoustic_table()
+    del table["envelope"]["level"]
+    with pytest.raises(ConfigError, match=r"devices\.ac1\.envelope: .*level") as e:
+        make_driver(table, device_id="ac1", source="lab.toml")
+    assert "\n" not in str(e.value)
+    table = acoustic_table(par_f_lo="9 kHz")
+    with pytest.raises(ConfigError, match=r"devices\.ac1\.parameters: band .* is empty"):
+        make_driver(table, device_id="ac1", source="lab.toml")
+
+
+LAB_RIG = """
+name = "acoustic lab"
+[site]
+latitude = "50.45 deg"
+gravity = "9.80665 m/s^2"
+
+[devices.ac1]
+kind = "acoustic"
+fmu = "acoustic_chamber"
+driver = { transport = "scpi", dialect = "generic-acoustic", resource = "TCPIP::127.0.0.1::1::SOCKET" }
+[devices.ac1.envelope]
+level = "150 dB_SPL"
+frequency = ["45 Hz", "10 kHz"]
+[devices.ac1.parameters]
+par_fluct = 0.0
+{extra}
+
+[devices.dmm1]                       # the DUT behind a DMM
+kind = "accelerometer"
+fmu = "accel_single_axis"
+driver = { transport = "scpi", dialect = "keysight-344xx", resource = "TCPIP::127.0.0.1::1::SOCKET" }
+channels = ["u_mean"]
+[devices.dmm1.parameters]
+k1 = 0.1
+K0 = 0.0
+allan_N = 1.0e-5
+
+[roles]
+horn = "ac1"
+meter = "dmm1"
+"""
+
+LAB_METHOD = """
+method "acoustic level through the sound-level controller"
+version 1.0.0
+purpose "an SPL statement on the driver path"
+unattended allowed
+dut accelerometer { model "AV-20" serial required output voltage }
+rig { horn : acoustic  meter : voltmeter }
+sequence {
+  record meter for 1 s as level(spl: 0)
+  horn.level 140 dB for 1 s
+  record meter for 1 s as level(spl: 140)
+  horn.off
+}
+teardown { horn.off }
+"""
+
+
+def _lab_run(tmp_path, extra: str = ""):
+    """The FMU-backed lab in this process, a rig file bound to it, ``api.run_method`` on the
+    driver path; the run's record (results and transaction trace) read back from its folder."""
+    import json
+    import tomllib
+
+    from inertest_dsl import api
+    from rigs.simulators.fmu_bridge import FmuBridge
+    from tests.integration.lab_support import servers_closed, write_rig
+
+    text = LAB_RIG.replace("{extra}", extra)
+    rig = write_rig(tmp_path, text)
+    method = tmp_path / "acoustic.itm"
+    method.write_text(LAB_METHOD, encoding="utf-8")
+    bridge = FmuBridge.from_rig(rig, seed=2)
+    devices = tomllib.loads(text)["devices"]
+    try:
+        with Lab.from_config(devices, time_scale=20.0, physics=bridge.physics_for(devices)) as lab:
+            bridge.attach(lab.clock)
+            bound = tmp_path / "bound.toml"
+            bound.write_text(text + "\n[resources]\n" + "".join(
+                f'{k} = "{v}"\n' for k, v in lab.resources.items()), encoding="utf-8")
+            result = api.run_method(method, bound, dut={"serial": "S1"}, path="drivers",
+                                    yes=True, time_scale=20.0, out=tmp_path / "runs",
+                                    handle_signals=False)
+        assert servers_closed(lab)
+    finally:
+        bridge.close()
+    folder = next(p for p in (tmp_path / "runs").iterdir() if p.is_dir())
+    record = json.loads((folder / "record.json").read_text())
+    return result, record["transactions"]
+
+
+def test_acoustic_statement_runs_on_the_driver_path(tmp_path) -> None:
+    """The SPL statement goes out as the controller's commands against the lab's acoustic model,
+    the microphone readback is recorded, and the run ends with the source off."""
+    result, trace = _lab_run(tmp_path)
+    assert result.status == "completed", result.fault
+    ac = [t for t in trace if t["device"] == "ac1"]
+    cmds = [t["command"] for t in ac]
+    for cmd in ("BAND:LOW 45", "BAND:HIGH 10000", "SOUR:SPL 140", "SOUR:INIT", "STAT:LEV?"):
+        assert cmd in cmds, cmd
+    mic = [float(t["reply"]) for t in ac if t["command"] == "MEAS:SPL?" and t.get("reply")]
+    assert mic and mic[0] == pytest.approx(140.0, abs=1.5)
+    assert [t["command"] for t in ac if t["kind"] == "write"][-1] == "ABOR"
+    assert any(t["kind"] == "safe_state" and t["reply"] == "safe" for t in ac)

@@ -20,6 +20,7 @@ from .. import catalogue as C
 from .. import kinematics as K
 from .. import plan as P
 from ..units import dims_of_dimension, temperature_difference
+from . import acoustic_driver
 from . import envelope as E
 from . import servo as S
 from . import shaker_driver
@@ -142,6 +143,7 @@ def build_excite(elab, scope, s, role, vals, axis, spans) -> None:
         elif isinstance(v, str):
             params[k] = v
     shaker_driver.check(elab, scope, s.op, role.role, params, spans, s.span)
+    acoustic_driver.check(elab, scope, s.op, role.role, params, spans, s.span)
     elab.emit(scope, s.span, P.Excite, role=role.role, kind=s.op, params=params, hold=hold)
 
 

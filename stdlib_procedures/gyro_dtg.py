@@ -230,6 +230,7 @@ def dtg_drift_stability(rows, *, coefficients: Estimate | None = None,
         vals, (_, C) = from_estimate(coefficients, cn, proc, "input 'coefficients'")
         ci = b.add_base([vals[nm][0] for nm in cn], np.zeros((16, 16)), C)
         b.extra["g_terms_subtracted"] = True
+    firsts: list[slice] = []
     for c, j in enumerate(CH):
         U, u = readings(rows, f"rate_{j}", proc)
         y = U - _rate(rows, j, proc)
@@ -237,6 +238,7 @@ def dtg_drift_stability(rows, *, coefficients: Estimate | None = None,
         sd = float(np.std(y - g, ddof=1))
         u0 = float(u[0]) if u is not None else sd
         s = b.add_base([y[0]], np.array([[u0**2]]))
+        firsts.append(s)
         m = b.add_base([float(np.mean(y))], np.array([[sd**2 / n]]), dof=n - 1)
         r = b.add_base([sd], np.array([[sd**2 / (2 * (n - 1))]]), dof=n - 1)
 
@@ -247,12 +249,21 @@ def dtg_drift_stability(rows, *, coefficients: Estimate | None = None,
               lambda z, s=s, gt=gterm: z[s.start] - float(np.atleast_1d(gt(z, slice(0, 1)))[0]))
         b.out(f"systematic_drift_mean_{j}", "rad/s",
               lambda z, m=m, gt=gterm: z[m.start] - float(np.mean(gt(z))))
-        b.out(f"random_drift_sigma_{j}", "rad/s", r.start)
+        # an SD of the window means: u = value / sqrt(2 (n - 1)) describes a chi, not a
+        # normal, spread (4u excursions below the truth): a statistic, as elsewhere
+        b.out(f"random_drift_sigma_{j}", "rad/s", r.start, flags=("statistic",))
         b.extra[f"window_means_{j}"] = [float(x) for x in y - g]
     if n < min_windows:
         b.flag("few_windows")
         b.warnings.append(f"{n} windows (< {min_windows}): the random drift is poorly determined")
-    return b.estimate()
+    nu = reading_dofs(rows[:1])
+    if nu is None or not has(rows, "rate_x_u", "rate_z_u"):
+        return b.estimate()
+    # the first window's u is its own batch-means u (9 dof for a short window), not the
+    # scatter of the n windows: its dof, not n - 1 (4u excursions of a t_9 otherwise)
+    ws = reading_ws_dof(b, firsts, nu)
+    return b.estimate(dof_override={f"systematic_drift_{j}": ws[f"systematic_drift_{j}"]
+                                    for j in CH if ws.get(f"systematic_drift_{j}")})
 
 
 __all__: Sequence[str] = ("dtg_polar", "dtg_drift_stability", "polar_closed_form", "fourier")

@@ -232,3 +232,26 @@ def test_equal_dwells_pool_their_reading_variances(kit, setup):
         assert est[n].u == pytest.approx(flat[n].u, rel=1e-9) and est[n].value == pytest.approx(
             flat[n].value, rel=1e-9, abs=1e-18), n
     assert min(est[n].dof for n in ALL) > 9 * len(rows) / 2  # pooled: ~9 per dwell, summed
+
+
+# random_drift_sigma is a statistic (chi-distributed, u from itself): not in the k=2 check
+STAB = [f"{k}_{j}" for j in "xz" for k in ("systematic_drift", "systematic_drift_mean")]
+
+
+def _stab_case(rng):
+    t = truth(rng)
+    e = {}
+    for j in "xz":
+        e[f"systematic_drift_{j}"] = e[f"systematic_drift_mean_{j}"] = t[f"d{j.upper()}0"]
+    return {"dtg1": t}, e
+
+
+def test_drift_stability_monte_carlo(kit, setup):
+    rig, plan = setup
+    runs = int(os.environ.get("INERTEST_DTGIMU_MC", "0"))
+    cov = kit.monte_carlo("gyro.dtg_drift_stability", plan, rig, _stab_case, target="stab",
+                          runs=runs or 5, seed=78, names=STAB)
+    if runs:
+        cov.check()
+    else:
+        assert cov.zmax < 5, cov.summary()

@@ -25,7 +25,7 @@ def coverage(rig, proc: str, trials: int, seed0: int) -> tuple[float, int, dict]
     for k in range(trials):
         rng = np.random.default_rng(seed0 + k)
         t = FK.truth(rng, noise=True)
-        extra = PROCS[proc].format(w0=t["w0"])
+        extra = PROCS[proc].format(w0=float(t["w0"]))  # a numpy scalar reprs as np.float64(..)
         if plan is None or "{w0" in PROCS[proc]:
             plan = FK.plan_for(rig, proc, extra)
         est = FK.dry_run(plan, rig, t, seed=seed0 + k).estimates["r"]

@@ -203,6 +203,12 @@ sequence {
 teardown { vib.off }
 """
 
+# The FMU-backed lab's clock runs LAB_SCALE times the wall clock: a process starved for 20 ms
+# skips LAB_SCALE x 20 ms
+# of model time. At x20 that was enough, on a loaded machine, to cut the 2-s vibration record
+# short of its level (the rectified mean came out 21 % low once in a suite); x5 keeps it whole.
+LAB_SCALE = 5.0
+
 
 def _lab_run(tmp_path, extra: str = ""):
     """The FMU-backed lab in this process, a rig file bound to it, ``api.run_method`` on the
@@ -221,13 +227,13 @@ def _lab_run(tmp_path, extra: str = ""):
     bridge = FmuBridge.from_rig(rig, seed=2)
     devices = tomllib.loads(text)["devices"]
     try:
-        with Lab.from_config(devices, time_scale=20.0, physics=bridge.physics_for(devices)) as lab:
+        with Lab.from_config(devices, time_scale=LAB_SCALE, physics=bridge.physics_for(devices)) as lab:
             bridge.attach(lab.clock)
             bound = tmp_path / "bound.toml"
             bound.write_text(text + "\n[resources]\n" + "".join(
                 f'{k} = "{v}"\n' for k, v in lab.resources.items()), encoding="utf-8")
             result = api.run_method(method, bound, dut={"serial": "S1"}, path="drivers",
-                                    yes=True, time_scale=20.0, out=tmp_path / "runs",
+                                    yes=True, time_scale=LAB_SCALE, out=tmp_path / "runs",
                                     handle_signals=False)
         assert servers_closed(lab)
     finally:

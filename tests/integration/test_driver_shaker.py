@@ -204,8 +204,7 @@ teardown { vib.off }
 """
 
 # The FMU-backed lab's clock runs LAB_SCALE times the wall clock: a process starved for 20 ms
-# skips LAB_SCALE x 20 ms
-# of model time. At x20 that was enough, on a loaded machine, to cut the 2-s vibration record
+# skips LAB_SCALE x 20 ms of model time. At x20 that was enough, on a loaded machine, to cut the 2-s vibration record
 # short of its level (the rectified mean came out 21 % low once in a suite); x5 keeps it whole.
 LAB_SCALE = 5.0
 

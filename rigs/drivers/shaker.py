@@ -20,8 +20,8 @@ from typing import Any, Mapping
 
 from inertest_dsl.errors import CapabilityError, ConfigError, DeviceFault, RigError
 from inertest_dsl.psd_profile import PSD_PREFIX, parse_psd, psd_moments, random_rms
-from inertest_dsl.units import split_quantity, to_si
 from rigs.dialects import DialectSpec
+from rigs.drivers import si_quantity
 from rigs.drivers.base import LineDriver
 from rigs.drivers.clock import make_clock
 from rigs.drivers.dialect_io import bind
@@ -39,18 +39,6 @@ KIND_VERBS: dict[str, tuple[str, ...]] = {
     "shock": ("shock_shape", "shock_peak", "shock_duration", "start_shock"),
 }
 ENVELOPE_KEYS = ("frequency", "acceleration", "force", "moving_mass", "displacement", "velocity")
-
-
-def _si(text: Any, where: str) -> float:
-    if isinstance(text, (int, float)) and not isinstance(text, bool):
-        return float(text)
-    q = split_quantity(str(text))
-    try:
-        if q is None:
-            raise ValueError(text)
-        return float(to_si(q[0], q[1])) if q[1] else q[0]
-    except Exception:  # noqa: BLE001 - the unit library raises many kinds; the value is the reason
-        raise ConfigError(f"{where}: expected a quantity, got {text!r}") from None
 
 
 def peak_of(params: Mapping[str, Any]) -> float:
@@ -84,16 +72,16 @@ class ShakerLimits:
         f = env["frequency"]
         if not (isinstance(f, list) and len(f) == 2):
             raise ConfigError(f"{where}.envelope.frequency: expected [low, high]")
-        lo, hi = (_si(v, f"{where}.envelope.frequency") for v in f)
+        lo, hi = (si_quantity(v, f"{where}.envelope.frequency") for v in f)
         psd = {}
         for k, v in dict(device.get("parameters", {})).items():
             if k.startswith(PSD_PREFIX) and isinstance(v, str):
                 psd[k[len(PSD_PREFIX):]] = parse_psd(v, f"{where}.parameters.{k}")
-        opt = {k: _si(env[k], f"{where}.envelope.{k}") for k in ("displacement", "velocity")
+        opt = {k: si_quantity(env[k], f"{where}.envelope.{k}") for k in ("displacement", "velocity")
                if k in env}
-        return cls((lo, hi), _si(env["acceleration"], f"{where}.envelope.acceleration"),
-                   _si(env["force"], f"{where}.envelope.force"),
-                   _si(env["moving_mass"], f"{where}.envelope.moving_mass"),
+        return cls((lo, hi), si_quantity(env["acceleration"], f"{where}.envelope.acceleration"),
+                   si_quantity(env["force"], f"{where}.envelope.force"),
+                   si_quantity(env["moving_mass"], f"{where}.envelope.moving_mass"),
                    opt.get("displacement"), opt.get("velocity"), psd)
 
     def violations(self, kind: str, params: Mapping[str, Any]) -> list[str]:

@@ -26,7 +26,7 @@ NEEDED_ENVELOPE = ("level", "frequency")
 def _level_verbs() -> tuple[str, ...]:
     try:
         from rigs.drivers.acoustic import LEVEL_VERBS
-    except ImportError:
+    except ModuleNotFoundError:  # drivers not installed (a name missing inside one is a bug)
         return ()
     return LEVEL_VERBS
 

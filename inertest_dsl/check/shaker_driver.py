@@ -35,7 +35,7 @@ def driver_bound(elab, role: str):
 def _dialect(binding):
     try:
         from rigs.dialects import resolve_dialect
-    except ImportError:
+    except ModuleNotFoundError:  # drivers not installed (a name missing inside one is a bug)
         return None
     try:
         return resolve_dialect(binding.device.driver.model_dump(exclude_none=True))
@@ -46,7 +46,7 @@ def _dialect(binding):
 def _verbs_of(kind: str) -> tuple[str, ...]:
     try:
         from rigs.drivers.shaker import KIND_VERBS
-    except ImportError:
+    except ModuleNotFoundError:  # drivers not installed (a name missing inside one is a bug)
         return ()
     return KIND_VERBS.get(kind, ())
 

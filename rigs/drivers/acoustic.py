@@ -24,7 +24,7 @@ from rigs.drivers.base import LineDriver
 from rigs.drivers.clock import make_clock
 from rigs.drivers.dialect_io import bind
 from rigs.drivers.scpi import ScpiTransport
-from rigs.drivers.shaker import _si
+from rigs.drivers import si_quantity
 
 LEVEL_VERBS = ("set_spl", "start", "abort", "level_reached", "status")
 BAND_VERBS = ("set_band_low", "set_band_high")
@@ -50,13 +50,13 @@ class AcousticLimits:
         f = env["frequency"]
         if not (isinstance(f, list) and len(f) == 2):
             raise ConfigError(f"{where}.envelope.frequency: expected [low, high]")
-        lo, hi = (_si(v, f"{where}.envelope.frequency") for v in f)
+        lo, hi = (si_quantity(v, f"{where}.envelope.frequency") for v in f)
         par = device.get("parameters", {})
-        band = tuple(_si(par[k], f"{where}.parameters.{k}") if k in par else d
+        band = tuple(si_quantity(par[k], f"{where}.parameters.{k}") if k in par else d
                      for k, d in (("par_f_lo", lo), ("par_f_hi", hi)))
         if not 0 < band[0] < band[1]:
             raise ConfigError(f"{where}.parameters: band [{band[0]:g}, {band[1]:g}] Hz is empty")
-        return cls(_si(env["level"], f"{where}.envelope.level"), (lo, hi), band)  # type: ignore[arg-type]
+        return cls(si_quantity(env["level"], f"{where}.envelope.level"), (lo, hi), band)  # type: ignore[arg-type]
 
     def violations(self, level: float) -> list[str]:
         """What a demand would exceed (empty: it may be sent)."""

@@ -1,11 +1,11 @@
-"""``docs/language.md``: the language reference, generated from the code and the samples.
+"""``docs/reference.md``: the language reference, generated from the code and the samples.
 
 The statement and criteria sections are written out here once; the type list comes from the
 checker's type table, the units from the unit registry's display units, the diagnostic-code
 table from every ``error("E...")`` / ``warning("W...")`` call in the package (found by parsing
 the source), and each code's example from the invalid sample that demonstrates it
 (``grammar/samples/invalid``), checked and rendered as the checker prints it. A test keeps the
-file in sync; regenerate it with ``python -m inertest_dsl.langref > docs/language.md``.
+file in sync; regenerate it with ``python -m inertest_dsl.langref > docs/reference.md``.
 """
 
 from __future__ import annotations
@@ -233,7 +233,7 @@ def _codes() -> str:
 
 
 def render() -> str:
-    """The whole of ``docs/language.md``."""
+    """The whole of ``docs/reference.md``."""
     return "\n".join([INTRO, STATEMENTS, _types(), CRITERIA, _codes(), REQUIREMENTS]).rstrip() \
         + "\n"
 

@@ -18,13 +18,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Mapping
 
-from inertest_dsl.errors import CapabilityError, ConfigError, DeviceFault, RigError
+from inertest_dsl.errors import CapabilityError, ConfigError, RigError
 from rigs.dialects import DialectSpec
-from rigs.drivers.base import LineDriver
 from rigs.drivers.clock import make_clock
 from rigs.drivers.dialect_io import bind
-from rigs.drivers.scpi import ScpiTransport
 from rigs.drivers import si_quantity
+from rigs.drivers.scpi import ScpiTransport
+from rigs.drivers.run_controller import RunAbortController
 
 LEVEL_VERBS = ("set_spl", "start", "abort", "level_reached", "status")
 BAND_VERBS = ("set_band_low", "set_band_high")
@@ -72,7 +72,7 @@ class AcousticLimits:
         return out
 
 
-class ScpiAcoustic(LineDriver):
+class ScpiAcoustic(RunAbortController):
     """One sound-level controller driven through a dialect of kind ``acoustic``.
 
     Parameters
@@ -89,6 +89,8 @@ class ScpiAcoustic(LineDriver):
         Device seconds for the level to be reached (dialect option ``level_timeout_s``).
     """
 
+    OUTPUT, ALARM_CAUSE = "source", "an acoustic limit"
+
     def __init__(self, resource: str | ScpiTransport,
                  dialect: str | DialectSpec | dict = "generic-acoustic", *,
                  limits: AcousticLimits, clock: Any = None, time_scale: float = 1.0,
@@ -102,7 +104,7 @@ class ScpiAcoustic(LineDriver):
         self.level_timeout = float(level_timeout if level_timeout is not None
                                    else opt.get("level_timeout_s", 120.0))
         self.poll = float(opt.get("poll_s", 0.2))
-        self.active = False
+        self.active: str | None = None
         self.spl: float | None = None  # last control-microphone readback, dB re 20 uPa
 
     # ------------------------------------------------------------------ lifecycle
@@ -140,7 +142,7 @@ class ScpiAcoustic(LineDriver):
             self.io.send("set_band_high", self.limits.band[1])
         self.io.send("set_spl", level)
         self.io.send("start")
-        self.active = True
+        self.active = "level"
         self._wait_level()
 
     def _wait_level(self) -> None:
@@ -152,7 +154,7 @@ class ScpiAcoustic(LineDriver):
             if self.level_reached():
                 break
             if self.clock.now() > end:
-                self._abort_raise(f"level not reached within {self.level_timeout:g} s")
+                self._abort_raise("level", f"level not reached within {self.level_timeout:g} s")
             self.clock.wait(self.poll)
         if self.io.has("read_spl"):
             self.read_spl()
@@ -161,55 +163,14 @@ class ScpiAcoustic(LineDriver):
         try:
             self.io.check_errors(command="level")  # the controller's reason, if it queued one
         except RigError as e:
-            self._abort_raise(str(e).split(": ", 1)[-1])
-        self._abort_raise("the controller aborted the source (ALARM)")
-
-    def _abort_raise(self, why: str) -> None:
-        try:
-            self.off()
-        finally:
-            raise DeviceFault(f"{self.rig}: level: {why}; source off", rig=self.rig,
-                              command="level", function="status", status="alarm")
-
-    def off(self) -> None:
-        """Source off (``abort``)."""
-        self.active = False
-        self.io.send("abort", check=False)
+            self._abort_raise("level", str(e).split(": ", 1)[-1])
+        self._abort_raise("level", "the controller aborted the source (ALARM)")
 
     # ------------------------------------------------------------------ status
-    def status(self) -> str:
-        """``IDLE``, ``RUN`` or ``ALARM``."""
-        return self.io.ask_text("status").upper()
-
-    def level_reached(self) -> bool:
-        return self.io.ask_text("level_reached") == "1"
-
     def read_spl(self) -> float:
         """The control microphone's overall level now, dB re 20 uPa."""
         self.spl = self.io.ask_value("read_spl")
         return self.spl
-
-    def check_alarms(self) -> None:
-        """For the rig's safety monitor: a controller alarm is a ``DeviceFault``."""
-        if self.status() == "ALARM":
-            self.active = False
-            raise DeviceFault(f"{self.rig}: the controller reports ALARM (an acoustic limit "
-                              "aborted the source)", rig=self.rig, command="monitor",
-                              function="status", status="alarm")
-
-    def safe_state(self) -> list[str]:
-        """Source off, then confirm the controller is not running; never raises."""
-        failures: list[str] = []
-        try:
-            self.off()
-        except Exception as e:  # noqa: BLE001 - report, the rig goes on with other devices
-            failures.append(f"abort: {type(e).__name__}: {e}")
-        try:
-            if self.status() == "RUN":
-                failures.append("abort: the controller still reports RUN")
-        except Exception as e:  # noqa: BLE001
-            failures.append(f"status: {type(e).__name__}: {e}")
-        return failures
 
 
 def make_acoustic(device: Mapping[str, Any], binding: Mapping[str, Any], spec: DialectSpec,

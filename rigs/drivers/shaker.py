@@ -18,14 +18,14 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
-from inertest_dsl.errors import CapabilityError, ConfigError, DeviceFault, RigError
+from inertest_dsl.errors import CapabilityError, ConfigError, RigError
 from inertest_dsl.psd_profile import PSD_PREFIX, parse_psd, psd_moments, random_rms
 from rigs.dialects import DialectSpec
 from rigs.drivers import si_quantity
-from rigs.drivers.base import LineDriver
 from rigs.drivers.clock import make_clock
 from rigs.drivers.dialect_io import bind
 from rigs.drivers.scpi import ScpiTransport
+from rigs.drivers.run_controller import RunAbortController
 
 CLIP_SIGMA = 3.0            # drive peak of a random test: 3 x rms (as the checker assumes)
 RANDOM_FORCE_RATIO = 0.3    # random force rating of a sine-rated shaker
@@ -180,7 +180,7 @@ def parse_profiles(table: Any, where: str) -> dict[str, int]:
     return out
 
 
-class ScpiShaker(LineDriver):
+class ScpiShaker(RunAbortController):
     """One vibration controller driven through a dialect of kind ``shaker``.
 
     Parameters
@@ -198,6 +198,8 @@ class ScpiShaker(LineDriver):
     level_timeout : float, optional
         Device seconds for the level to be reached (dialect option ``level_timeout_s``).
     """
+
+    OUTPUT, ALARM_CAUSE = "drive", "a shaker limit"
 
     def __init__(self, resource: str | ScpiTransport, dialect: str | DialectSpec | dict = "generic-vcs",
                  *, limits: ShakerLimits, profiles: Mapping[str, int] | None = None,
@@ -326,52 +328,11 @@ class ScpiShaker(LineDriver):
             self._abort_raise(what, str(e).split(": ", 1)[-1])
         self._abort_raise(what, "the controller aborted the drive (ALARM)")
 
-    def _abort_raise(self, what: str, why: str) -> None:
-        try:
-            self.off()
-        finally:
-            raise DeviceFault(f"{self.rig}: {what}: {why}; drive off", rig=self.rig,
-                              command=what, function="status", status="alarm")
-
-    def off(self) -> None:
-        """Drive off (``abort``)."""
-        self.active = None
-        self.io.send("abort", check=False)
-
     # ------------------------------------------------------------------ status
-    def status(self) -> str:
-        """``IDLE``, ``RUN``, ``DONE`` or ``ALARM``."""
-        return self.io.ask_text("status").upper()
-
-    def level_reached(self) -> bool:
-        return self.io.ask_text("level_reached") == "1"
-
     def read_control(self) -> float:
         """The control accelerometer's level now, SI (peak for sine and sweep, rms random)."""
         self.control_level = self.io.ask_value("read_control")
         return self.control_level
-
-    def check_alarms(self) -> None:
-        """For the rig's safety monitor: a controller alarm (limit abort) is a ``DeviceFault``."""
-        if self.status() == "ALARM":
-            self.active = None
-            raise DeviceFault(f"{self.rig}: the controller reports ALARM (a shaker limit "
-                              "aborted the drive)", rig=self.rig, command="monitor",
-                              function="status", status="alarm")
-
-    def safe_state(self) -> list[str]:
-        """Drive off, then confirm the controller is not running; never raises."""
-        failures: list[str] = []
-        try:
-            self.off()
-        except Exception as e:  # noqa: BLE001 - report, the rig goes on with other devices
-            failures.append(f"abort: {type(e).__name__}: {e}")
-        try:
-            if self.status() == "RUN":
-                failures.append("abort: the controller still reports RUN")
-        except Exception as e:  # noqa: BLE001
-            failures.append(f"status: {type(e).__name__}: {e}")
-        return failures
 
 
 def make_shaker(device: Mapping[str, Any], binding: Mapping[str, Any], spec: DialectSpec,

@@ -16,7 +16,7 @@ from rigs.dialects import DialectSpec
 from rigs.simulators.ascii_server import LineServer
 from rigs.simulators.devices import LineDevice, SimError
 from rigs.simulators.faults import Faults
-from rigs.simulators.fmu_bridge import FmuBridge, _Bridged
+from rigs.simulators.fmu_bridge import FmuBridge, _Bridged, lone_model_bridge
 from rigs.simulators.physics import PhysicsHost
 
 EQUIPMENT_STEP = 0.05  # s: acoustic model step of a one-source rig
@@ -76,16 +76,7 @@ class AcousticBridge(_Bridged):
 
 def one_acoustic_physics(dev_id: str, device: Mapping[str, Any], seed: int = 1) -> AcousticBridge:
     """The acoustic FMU alone behind a controller (``inertest lab serve`` without ``--fmu``)."""
-    from inertest_dsl.rigfile import RigFile
-    from rigs.fmu import build
-    from rigs.fmu.rig import FmuRig
-
-    table = {k: v for k, v in device.items() if k not in ("driver", "sim")}
-    table["fmu"] = "acoustic_chamber"
-    rig = RigFile(name=f"{dev_id}-acoustic", path=f"<simulator {dev_id}>", sha256="", text="",
-                  devices={dev_id: table}, roles={})
-    build.build_fmu("acoustic_chamber")
-    return AcousticBridge(FmuBridge(FmuRig(rig, seed=seed)), dev_id, own=True)
+    return AcousticBridge(lone_model_bridge(dev_id, device, "acoustic_chamber", seed), dev_id, own=True)
 
 
 class AcousticDevice(LineDevice):

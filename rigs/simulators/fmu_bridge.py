@@ -272,6 +272,18 @@ class InstrumentBridge(_Bridged):
         return self._value(self.bridge.sample_at(t, self.id, self.hold), name)
 
 
+def lone_model_bridge(dev_id: str, device: Mapping[str, Any], fmu: str,
+                      seed: int = 1) -> FmuBridge:
+    """A bridge over one rig-file device's ``fmu`` model alone (a controller simulator served
+    without the whole lab's FMU rig, ``inertest lab serve`` without ``--fmu``)."""
+    table = {k: v for k, v in device.items() if k not in ("driver", "sim")}
+    table["fmu"] = fmu
+    rig = RigFile(name=f"{dev_id}-{fmu}", path=f"<simulator {dev_id}>", sha256="", text="",
+                  devices={dev_id: table}, roles={})
+    build.build_fmu(fmu)
+    return FmuBridge(FmuRig(rig, seed=seed))
+
+
 def _timed(device: Mapping[str, Any]) -> bool:
     """A device read by timed acquisitions: its driver's dialect is a DMM's."""
     binding = device.get("driver") if isinstance(device, Mapping) else None

@@ -18,7 +18,7 @@ from rigs.fmu.vibration import shock_span
 from rigs.simulators.ascii_server import LineServer
 from rigs.simulators.devices import LineDevice, SimError
 from rigs.simulators.faults import Faults
-from rigs.simulators.fmu_bridge import FmuBridge, _Bridged
+from rigs.simulators.fmu_bridge import FmuBridge, _Bridged, lone_model_bridge
 from rigs.simulators.physics import PhysicsHost
 
 EQUIPMENT_STEP = 0.05  # s: shaker model step of a one-shaker rig
@@ -92,16 +92,7 @@ class ShakerBridge(_Bridged):
 
 def one_shaker_physics(dev_id: str, device: Mapping[str, Any], seed: int = 1) -> ShakerBridge:
     """The shaker FMU alone behind a controller (``inertest lab serve`` without ``--fmu``)."""
-    from inertest_dsl.rigfile import RigFile
-    from rigs.fmu import build
-    from rigs.fmu.rig import FmuRig
-
-    table = {k: v for k, v in device.items() if k not in ("driver", "sim")}
-    table["fmu"] = "shaker"
-    rig = RigFile(name=f"{dev_id}-shaker", path=f"<simulator {dev_id}>", sha256="", text="",
-                  devices={dev_id: table}, roles={})
-    build.build_fmu("shaker")
-    return ShakerBridge(FmuBridge(FmuRig(rig, seed=seed)), dev_id, own=True)
+    return ShakerBridge(lone_model_bridge(dev_id, device, "shaker", seed), dev_id, own=True)
 
 
 class ShakerDevice(LineDevice):

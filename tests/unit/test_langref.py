@@ -1,4 +1,4 @@
-"""docs/language.md is generated: it matches its generator, which reads the code and samples."""
+"""docs/reference.md is generated: it matches its generator, which reads the code and samples."""
 
 from __future__ import annotations
 
@@ -17,9 +17,9 @@ def rendered() -> str:
 
 
 def test_language_reference_is_in_sync_with_the_code(rendered):
-    text = (REPO / "docs" / "language.md").read_text(encoding="utf-8")
+    text = (REPO / "docs" / "reference.md").read_text(encoding="utf-8")
     assert text == rendered, \
-        "docs/language.md is stale: python -m inertest_dsl.langref > docs/language.md"
+        "docs/reference.md is stale: python -m inertest_dsl.langref > docs/reference.md"
 
 
 def test_every_emitted_code_is_listed_with_an_example_or_its_message(rendered):

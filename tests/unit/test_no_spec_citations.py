@@ -71,4 +71,4 @@ def test_every_cited_document_ships_with_the_repository():
 def test_the_md_pattern():
     assert MD.findall("see docs/rig-files.md and (protocols.md §3)") == ["docs/rig-files.md",
                                                                        "protocols.md"]
-    assert not _resolves("protocols.md") and _resolves("docs/language.md")
+    assert not _resolves("protocols.md") and _resolves("docs/reference.md")

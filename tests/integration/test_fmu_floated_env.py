@@ -14,8 +14,11 @@ from rigs.fmu.slave import FmuInstance
 
 COEF = dict(w0=2.4e-6, kO=4.9e-8, kI=1.5e-7, kS=-9.9e-8, kOS=1.5e-9, kSS=2e-9, kIO=-1e-9,
             kII=-2.5e-9, kIS=1.3e-9, H=0.05, k_TM=2e-3)
-# sha256 of the trace below, produced by the model before the environmental inputs existed
-GOLDEN = "9c646a896fa4f76cc35582ded3e33be59988994181045c7f558859c53e93be81"
+# sha256 of the trace below. Recorded first with the model before the environmental inputs
+# existed (9c646a89...); re-recorded when the drift noise moved to noise_terms.h, whose B, K and R
+# terms (all on in this trace) are exact step means and so draw a different stream; the
+# zero-B/K/R scenarios of floated_noise_golden.py hold the older streams bit for bit.
+GOLDEN = "3912750e55b7262c084c2bdbb6b8f4d1aa7b0501b7a0411b4c449adbe1cc5c02"
 
 
 def _trace(extra: dict | None = None) -> str:

@@ -3,7 +3,10 @@
  * Case axes: x = O (output, float axis), y = I (input), z = S (spin). The drift of §0.3 in
  * specific force on case axes (no f_O^2 term):
  *   w* = w0 + kO fO + kI fI + kS fS + kOS fO fS + kSS fS^2 + kIO fI fO + kII fI^2 + kIS fI fS
- * plus drift noise (white N, Gauss-Markov B, random walk K, ramp R). The float equation
+ * plus drift noise from noise_terms.h: white N, bias instability B (a flicker bank flat over
+ * [drift_B_tau_min, drift_B_tau_max], or with drift_B_tau_max not above 0 one Gauss-Markov
+ * process peaking at drift_tau_B), rate random walk K and ramp R, each as the exact mean over
+ * the step. The float equation
  *   I b'' + f_d b' + c b = H (w_I + w*) + k_TM i
  * is stepped exactly for inputs held over the step (zero-order hold).
  *
@@ -21,12 +24,12 @@
  * or drawing noise (the slow noise states are included), which the servo shortcut uses. */
 #include <math.h>
 #include "fmu_common.h"
-#include "noise.h"
+#include "noise_terms.h"
 #include "gyro_env.h"
 
 typedef struct {
     Rng rng;
-    NoiseChan drift;
+    NoiseTerms drift;
     double beta, beta_dot, i;
     EnvState env;
 } State;
@@ -81,8 +84,8 @@ static void float_step(State *s, double I, double fd, double c, double M, double
 static void evaluate(Instance *m, double h, int advance) {
     State *s = (State *)m->s;
     const double H = RV(H), kTM = RV(k_TM);
-    double n = advance ? noise_sample(&s->drift, &s->rng, h, m->time + h)
-                       : noise_sample(&s->drift, &s->rng, 0.0, m->time);
+    double n = advance ? nt_sample(&s->drift, &s->rng, h, m->time + h)
+                       : nt_sample(&s->drift, &s->rng, 0.0, m->time);
     double rate = RV(w_y) + drift_model(m) + n;   /* what the float integrates */
     if (env_active(m, &s->env)) rate += env_drift(m, &s->env, &s->rng, m->time, h, advance);
     double i_out = s->i;
@@ -132,8 +135,12 @@ int model_init(Instance *m) {
         return 1;
     }
     rng_seed(&s->rng, (uint64_t)(uint32_t)IV(rng_seed));
-    noise_init(&s->drift, &s->rng, RV(drift_N), RV(drift_B), RV(drift_tau_B), RV(drift_K),
-               RV(drift_R));
+    /* no quantization term (Q = 0 draws nothing): with B, K, R zero the white drift noise and
+     * the other draws keep the random stream of the older noise.h model bit for bit */
+    const int bank = RV(drift_B_tau_max) > 0.0;
+    nt_init(&s->drift, &s->rng, 0.0, RV(drift_N), RV(drift_B),
+            bank ? RV(drift_B_tau_min) : RV(drift_tau_B), bank ? RV(drift_B_tau_max) : 0.0,
+            RV(drift_K), RV(drift_R));
     s->beta = s->beta_dot = 0.0;
     s->i = 0.0;
     s->env.dose = s->env.re = s->env.im = 0.0;

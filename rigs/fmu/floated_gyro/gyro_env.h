@@ -7,7 +7,7 @@
 #define GYRO_ENV_H
 
 #include "fmu_common.h"
-#include "noise.h"
+#include "rng.h"
 
 typedef struct {
     double dose;      /* integral of the mean-square acceleration, (m/s^2)^2 s */

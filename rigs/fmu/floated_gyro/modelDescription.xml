@@ -142,7 +142,7 @@
       <Real unit="rad/s.5" start="0.0"/>
     </ScalarVariable>
     <!-- index 27 -->
-    <ScalarVariable name="drift_B" valueReference="26" causality="parameter" variability="fixed" initial="exact" description="drift noise: bias instability B (one Gauss-Markov process)">
+    <ScalarVariable name="drift_B" valueReference="26" causality="parameter" variability="fixed" initial="exact" description="drift noise: bias instability B (flicker bank or one Gauss-Markov process)">
       <Real unit="rad/s" start="0.0"/>
     </ScalarVariable>
     <!-- index 28 -->
@@ -360,6 +360,14 @@
     <!-- index 81 -->
     <ScalarVariable name="vib_dose" valueReference="80" causality="output" variability="continuous" description="accumulated vibration dose integral a_ms dt [(m/s2)^2 s]">
       <Real />
+    </ScalarVariable>
+    <!-- index 82 -->
+    <ScalarVariable name="drift_B_tau_min" valueReference="81" causality="parameter" variability="fixed" initial="exact" description="flicker bias instability: start of the flat Allan floor (drift_B_tau_max not above 0: one Gauss-Markov process peaking at drift_tau_B)">
+      <Real unit="s" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 83 -->
+    <ScalarVariable name="drift_B_tau_max" valueReference="82" causality="parameter" variability="fixed" initial="exact" description="flicker bias instability: end of the flat Allan floor">
+      <Real unit="s" start="0.0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -128,11 +128,15 @@ def bind_by_kind(roles: tuple[A.Role, ...], rig: RigFile) -> RigFile:
     for r in roles:
         need = next((int(a.value.value) for a in r.args if a.name == "axes"
                      and isinstance(a.value, A.Number)), 1)
+        fits = C.devices_for_role(r.kind)
         target = rig.roles.get(r.name)
-        if target is not None and rig.devices[target.split(".", 1)[0]].axes < need:
-            target = None  # a library procedure that drives more axes than this role's device
+        if target is not None:
+            dev = rig.devices[target.split(".", 1)[0]]
+            if dev.kind not in fits or dev.axes < need:
+                # a rig role of the same name but another kind (a library `supply: rotary_axis`
+                # on a rig whose `supply` is a power supply), or fewer axes than the procedure drives
+                target = None
         if target is None:
-            fits = C.devices_for_role(r.kind)
             cands = [t for t in rig.roles.values() if rig.devices[t.split(".", 1)[0]].kind in fits]
             target = next((t for t in cands if rig.devices[t.split(".", 1)[0]].axes >= need),
                           cands[0] if cands else None)

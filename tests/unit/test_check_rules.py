@@ -470,3 +470,26 @@ def test_acoustic_level_in_dB_and_dB_SPL():
         assert res.ok, res.sink.render()
     diag(seq("horn.level 170 dB"), "E209", 2, "sound level", rig=LAB,
          roles="rig {\n  horn : acoustic\n}\n")
+
+
+LIBRARY_ROLE_NAMED_LIKE_ANOTHER_KIND = '''procedure t.turn(supply: rotary_axis, meter: channel, dwell: time = 1 s)
+  estimator accel.tumble_2pos
+  outputs { bias_x: "V", scale_factor_x: "V/(m/s^2)", bias_in_x: "m/s^2" }
+{
+  for angle in [270 deg, 90 deg] {
+    supply.move angle at 10 deg/s
+    record meter for dwell as position(angle: angle)
+  }
+}
+'''
+
+
+def test_library_check_binds_by_kind_not_by_a_rig_role_of_the_same_name():
+    """The virtual rig's role ``supply`` is a power supply; a library procedure's parameter
+    ``supply: rotary_axis`` must bind to a dividing head, not fail with E231 on ps1."""
+    res = check_source(SourceText("lib.itm", LIBRARY_ROLE_NAMED_LIKE_ANOTHER_KIND), VIRTUAL)
+    codes = [d.code for d in res.sink.items]
+    assert res.sink.ok(), codes
+    assert res.plan is not None
+    moves = [s for s in res.plan.sequence if s.op == "move"]
+    assert moves and {b.device for b in res.plan.roles if b.role == "supply"} == {"odg5"}

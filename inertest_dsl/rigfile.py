@@ -35,7 +35,9 @@ THERMAL_KEYS = {"chamber": {"start": "temperature", "tau_air": "time", "tau_fixt
                 "dut": {"tau": "time"}}
 
 
-def _si(text: Any, dimension: str, where: str) -> float:
+def _si(text: Any, dimension: str | None, where: str) -> float:
+    """``text`` ("10 deg/s") in SI, checked to be of ``dimension``; None takes any unit (or
+    none) and scales it without offset, as for a difference such as a noise σ."""
     if not isinstance(text, str):
         raise ValueError(f"{where}: expected a quantity string such as \"10 deg/s\", got {text!r}")
     q = split_quantity(text)
@@ -50,12 +52,14 @@ def _si(text: Any, dimension: str, where: str) -> float:
     if not math.isfinite(si):
         raise ValueError(f"{where}: {text!r} is too large (not a finite number)")
     if info is None:
-        if dimension == "dimensionless":
+        if dimension in ("dimensionless", None):
             return value
         raise ValueError(f"{where}: {text!r} has no unit; expected {_a(dimension)}")
+    if dimension is None:
+        return value * info.factor
     if info.dims != dims_of_dimension(dimension):
         raise ValueError(f"{where}: {text!r} is {_a(info.dimension)}, expected {_a(dimension)}")
-    return value * info.factor + info.offset
+    return si
 
 
 def _a(dimension: str) -> str:
@@ -153,15 +157,11 @@ class ServoDecl(BaseModel):
     lock_tol: float = 0.01
     lock_window: float = 60.0
 
-    @field_validator("lock_tol", mode="before")
+    @field_validator("lock_tol", "lock_window", mode="before")
     @classmethod
-    def _tol(cls, v: Any) -> float:
-        return _si(v, "voltage", "servo.lock_tol")
-
-    @field_validator("lock_window", mode="before")
-    @classmethod
-    def _win(cls, v: Any) -> float:
-        return _si(v, "time", "servo.lock_window")
+    def _quantity(cls, v: Any, info) -> float:
+        dim = {"lock_tol": "voltage", "lock_window": "time"}[info.field_name]
+        return _si(v, dim, f"servo.{info.field_name}")
 
 
 class CrossingReaderDecl(BaseModel):
@@ -184,15 +184,11 @@ class CrossingReaderDecl(BaseModel):
             raise ValueError("crossing_reader.steps: every step must be > 0")
         return out
 
-    @field_validator("timestamp_jitter", mode="before")
+    @field_validator("timestamp_jitter", "mark_accuracy", mode="before")
     @classmethod
-    def _jit(cls, v: Any) -> float:
-        return _si(v, "time", "crossing_reader.timestamp_jitter")
-
-    @field_validator("mark_accuracy", mode="before")
-    @classmethod
-    def _acc(cls, v: Any) -> float:
-        return _si(v, "angle", "crossing_reader.mark_accuracy")
+    def _quantity(cls, v: Any, info) -> float:
+        dim = {"timestamp_jitter": "time", "mark_accuracy": "angle"}[info.field_name]
+        return _si(v, dim, f"crossing_reader.{info.field_name}")
 
 
 class Device(BaseModel):
@@ -267,20 +263,7 @@ class Device(BaseModel):
         """``noise = { accel = "3e-4 V" }``: the DUT's per-sample noise prior, output units."""
         if not isinstance(v, dict):
             raise ValueError("noise must be a table of channel group = \"sigma unit\"")
-        out = {}
-        for key, val in v.items():
-            q = split_quantity(str(val))
-            if q is None:
-                raise ValueError(f"noise.{key}: {val!r} is not a number with a unit")
-            value, unit = q
-            try:
-                info = unit_info(unit) if unit else None
-            except UnitError:
-                raise ValueError(f"noise.{key}: unknown unit {unit!r}") from None
-            out[key] = value * (info.factor if info else 1.0)
-            if not math.isfinite(out[key]):
-                raise ValueError(f"noise.{key}: {val!r} is too large (not a finite number)")
-        return out
+        return {key: _si(str(val), None, f"noise.{key}") for key, val in v.items()}
 
     @field_validator("thermal", mode="before")
     @classmethod
@@ -299,15 +282,11 @@ class Device(BaseModel):
                 raise ValueError(f"thermal.{key}: {val!r} must be a finite time >= 0")
         return out
 
-    @field_validator("settle", mode="before")
+    @field_validator("settle", "safe_temperature", mode="before")
     @classmethod
-    def _settle(cls, v: Any) -> float:
-        return _si(v, "time", "settle")
-
-    @field_validator("safe_temperature", mode="before")
-    @classmethod
-    def _safe_t(cls, v: Any) -> float:
-        return _si(v, "temperature", "safe_temperature")
+    def _quantity(cls, v: Any, info) -> float:
+        dim = {"settle": "time", "safe_temperature": "temperature"}[info.field_name]
+        return _si(v, dim, info.field_name)
 
     def axis_vector(self) -> tuple[float, float, float]:
         """Positioner axis in the base frame at zero."""

@@ -195,6 +195,12 @@ class ScpiTransport:
                 t0 = time.monotonic()
                 try:
                     reply = self._once(kind, command, timeout)
+                except (KeyboardInterrupt, SystemExit) as exc:
+                    # a signal (SIGTERM -> RunInterrupted) between the write and the reply: the
+                    # reply may still arrive and would answer the safe-state commands that follow
+                    self._record(t0, kind, command, None, attempt, repr(exc))
+                    self.reset()
+                    raise
                 except Exception as exc:
                     # pyvisa-py reports a failed (re)connect as a bare Exception("could not
                     # connect: ...") : an I/O failure like the others, not a programming error

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import logging
 import math
+import time
 
 import pytest
 
@@ -123,3 +124,32 @@ def test_drift_out_of_tolerance_fails_settle(lab: Lab, table) -> None:
 def test_safe_state_never_raises_after_link_loss(lab: Lab, table) -> None:
     lab.faults("t1").drop(None)
     table.safe_state()
+
+
+def test_a_signal_between_query_and_reply_does_not_shift_the_replies(
+        lab: Lab, table, caplog: pytest.LogCaptureFixture) -> None:
+    """SIGTERM (RunInterrupted, a KeyboardInterrupt) lands while a reply is in flight: the late
+    reply must not answer the safe-state commands that follow (the link is dropped and reopened)."""
+    import signal
+
+    from inertest_dsl.executor import RunInterrupted
+
+    def interrupt(signum, frame):
+        raise RunInterrupted("SIGTERM received")
+
+    old = signal.signal(signal.SIGALRM, interrupt)
+    lab.faults("t1").delay(0.2, count=1)
+    try:
+        signal.setitimer(signal.ITIMER_REAL, 0.05)
+        with pytest.raises(RunInterrupted):
+            table.angle()
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+    time.sleep(0.3)  # the delayed reply has now been sent
+    table.move_to(0.5)
+    table.stop()
+    assert math.isfinite(table.angle())
+    # a stale reply would have answered the next command ("unexpected reply", a resend)
+    assert not [r for r in caplog.records if "unexpected reply" in r.getMessage()]
+    assert any(e.error and "RunInterrupted" in e.error for e in table.transport.trace)

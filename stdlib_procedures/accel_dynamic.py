@@ -19,6 +19,7 @@ from inertest_dsl.errors import ProcedureError
 from inertest_dsl.estimates import Column, Estimate, Param, register_estimator
 
 from ._result import Builder
+from ._resonance_fit import fit_peak, half_power_q, peak_freq
 from ._rows import check_rows
 
 _PHASOR_COLS = {
@@ -241,48 +242,77 @@ def _cross(lf, db, i, level, step) -> float | None:
 def resonance_search(rows: Sequence[Mapping[str, Any]], *, prominence: float = 3.0,
                      mismatch: float = 0.01) -> Estimate:
     """Transmissibility T(f) = |Y/Y_ctrl| from tracking-filter windows of a log sweep (up and
-    down); peaks with >= ``prominence`` dB, f_r by parabolic interpolation over log f, Q from
-    the half-power points. The two most prominent peaks are reported by frequency (the sweep
-    up when both directions were run; their difference gives the u of f_r and flags
-    ``up_down_mismatch``); more than one peak flags ``fixture_resonance_in_band``."""
+    down); peaks with >= ``prominence`` dB placed on the dB curve, then f_r and the half-power
+    Q from a local second-order fit of each sweep's complex windows (``_resonance_fit``; the
+    mean of up and down, u from the fits' residuals). The gain is the peak finder's (u: half
+    the up/down difference). The two most prominent peaks are reported by frequency; an
+    up/down f_r difference above ``mismatch`` flags ``up_down_mismatch``, more than one peak
+    ``fixture_resonance_in_band``, a local fit that does not converge ``peak_fit_failed``
+    (the peak finder's values then)."""
     proc = "vib.accel_resonance_search"
     rows = check_rows(rows, proc, 8)
     dirs = sorted({str(r.get("direction", "up")) for r in rows})
     found: dict[str, list[dict[str, float]]] = {}
-    tables = {}
+    tables, data = {}, {}
     for d in dirs:
         sel = [r for r in rows if str(r.get("direction", "up")) == d]
-        f, H, _ = transfer(sel, proc)
+        f, H, sig = transfer(sel, proc)
+        # the log span of one window: the log step between back-to-back windows (time order)
+        tt = np.array([float(r.get("t", 0.0)) for r in sel])
+        steps = np.diff(np.log(f[np.argsort(tt)]))
+        kappa = float(np.median(steps)) if len(steps) else 0.0
         o = np.argsort(f)
-        f, T = f[o], np.abs(H[o])
+        f, H, sig = f[o], H[o], sig[o]
+        T = np.abs(H)
         db = 20 * np.log10(T / T[0])
         pk = sorted(find_peaks_db(f, db, prominence), key=lambda x: -x["gain_db"])[:2]
         found[d] = sorted(pk, key=lambda x: x["f_r"])
         tables[d] = [{"f": float(a), "T": float(t)} for a, t in zip(f, T)]
+        data[d] = (f, H, sig, kappa)
     ref = found.get("up", found[dirs[0]])
     if not ref:
         raise ProcedureError(f"{proc}: no resonance with {prominence:g} dB prominence in the "
                              f"band")
     b = Builder(proc)
     other = found.get("down") if "up" in found and "down" in found else None
-    vals, us = [], []
+    ref_dir = "up" if "up" in found else dirs[0]
+    fits = []
     for i in range(2):
-        pk = ref[i] if i < len(ref) else {"f_r": 0.0, "Q": 0.0, "gain_db": 0.0}
-        o = None
-        if other:
-            o = min(other, key=lambda x: abs(x["f_r"] - pk["f_r"]), default=None)
-        for key in ("f_r", "Q", "gain_db"):
-            v = pk[key]
-            u = abs(v - o[key]) / 2 if o is not None and i < len(ref) else 0.0
-            vals.append(v)
-            us.append(u)
-        if o is not None and i < len(ref) and abs(o["f_r"] / pk["f_r"] - 1) > mismatch:
+        if i >= len(ref):
+            sl = b.add_base([0.0, 0.0, 0.0], np.zeros((3, 3)))
+            for j, name in enumerate(("freq", "q", "gain_db")):
+                b.out(f"resonance_{name}_{i + 1}", "Hz" if name == "freq" else "1", sl.start + j)
+            continue
+        pk = ref[i]
+        o = min(other, key=lambda x: abs(x["f_r"] - pk["f_r"]), default=None) if other else None
+        if o is not None and abs(o["f_r"] / pk["f_r"] - 1) > mismatch:
             b.flag("up_down_mismatch")
-    sl = b.add_base(vals, np.diag(np.square(us)))
-    for i in range(2):
-        b.out(f"resonance_freq_{i + 1}", "Hz", sl.start + 3 * i)
-        b.out(f"resonance_q_{i + 1}", "1", sl.start + 3 * i + 1)
-        b.out(f"resonance_gain_db_{i + 1}", "1", sl.start + 3 * i + 2)
+        # f_r and Q from local fits of each sweep (their mean: the sweep lag is odd in the
+        # direction); the peak finder's values where a fit fails
+        per = [(ref_dir, pk)] + ([("down", o)] if o is not None else [])
+        pf = [fit_peak(*data[d][:3], p["f_r"], p["Q"], data[d][3]) for d, p in per]
+        gain = [p["gain_db"] for _, p in per]
+        ug = abs(gain[0] - gain[1]) / 2 if len(gain) > 1 else 0.0
+        if all(x is not None for x in pf):
+            s0 = b.add_base([pf[0].f0, pf[0].xi], pf[0].cov, dof=pf[0].dof).start
+            for x in pf[1:]:
+                b.add_base([x.f0, x.xi], x.cov, dof=x.dof)
+            b.add_base([float(np.mean(gain))], [ug ** 2])
+            n = len(pf)
+            b.out(f"resonance_freq_{i + 1}", "Hz", lambda z, n=n, s0=s0: float(np.mean(
+                [peak_freq(z[s0 + 2 * k], z[s0 + 2 * k + 1]) for k in range(n)])))
+            b.out(f"resonance_q_{i + 1}", "1", lambda z, n=n, s0=s0: float(np.mean(
+                [half_power_q(z[s0 + 2 * k], z[s0 + 2 * k + 1]) for k in range(n)])))
+            b.out(f"resonance_gain_db_{i + 1}", "1", s0 + 2 * n)
+            fits.append([{"f0": x.f0, "xi": x.xi, "chi2": x.chi2, "dof": x.dof} for x in pf])
+        else:
+            b.flag("peak_fit_failed")
+            vals = [pk["f_r"], pk["Q"], pk["gain_db"]]
+            us = [abs(pk[k] - o[k]) / 2 if o is not None else 0.0 for k in ("f_r", "Q", "gain_db")]
+            sl = b.add_base(vals, np.diag(np.square(us)))
+            for j, name in enumerate(("freq", "q", "gain_db")):
+                b.out(f"resonance_{name}_{i + 1}", "Hz" if name == "freq" else "1", sl.start + j)
+    b.extra["peak_fits"] = fits
     if len(ref) > 1:
         b.flag("fixture_resonance_in_band")
     b.extra["resonances"] = found

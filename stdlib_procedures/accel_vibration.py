@@ -15,6 +15,7 @@ import math
 from typing import Any, Mapping, Sequence
 
 import numpy as np
+from scipy import stats as sps
 
 from inertest_dsl.errors import ProcedureError
 from inertest_dsl.estimates import Column, Estimate, Param, register_estimator
@@ -42,6 +43,19 @@ def _level(r: Mapping[str, Any]) -> float:
         if a > 0:
             return a
     return _f(r, "level")
+
+
+def _level_u(rows: Sequence[Mapping[str, Any]]) -> tuple[float, float]:
+    """Mean measured level of ``rows`` and its standard uncertainty from the control channel's
+    ``_u`` (0 when the level is the tag)."""
+    A = float(np.mean([_level(r) for r in rows]))
+    u2 = 0.0
+    for r in rows:
+        if r.get("u_ctrl_re") is not None and _level(r) > 0:
+            c = complex(_f(r, "u_ctrl_re"), _f(r, "u_ctrl_im", 0.0))
+            ur, ui = _f(r, "u_ctrl_re_u", 0.0), _f(r, "u_ctrl_im_u", 0.0)
+            u2 += ((c.real * ur) ** 2 + (c.imag * ui) ** 2) / abs(c) ** 2
+    return A, math.sqrt(u2) / len(rows)
 
 
 def shifts(rows: Sequence[Mapping[str, Any]], proc: str, group: Sequence[str]):
@@ -188,11 +202,16 @@ def vibropendulous(rows: Sequence[Mapping[str, Any]], *, scale_factor: float,
     coef = cov @ M.T @ (y / u)
     n, p = len(y), M.shape[1]
     chi2 = float(np.sum((M @ coef - y / u) ** 2))
-    if n - p >= 3:
+    # the shifts' u come from the data (batch means, ~50 dof each): weights are absolute while
+    # the residuals agree with them; a failed chi-square test (p < 1 %) scales by the Birge
+    # ratio with n - p dof (a Birge scale on 8 points every time costs t_5 coverage for nothing)
+    scaled = n - p >= 3 and sps.chi2.sf(chi2, n - p) < 0.01
+    if scaled:
         cov = cov * chi2 / (n - p)
     k1 = float(scale_factor)
     b = Builder(proc)
-    sl = b.add_base(coef, cov, dof=(n - p) if n - p >= 3 else None)
+    sl = b.add_base(coef, cov, dof=(n - p) if scaled else None)
+    b.extra["chi2"] = {"value": chi2, "dof": n - p, "scaled": bool(scaled)}
     i = sl.start
     b.out("vibropendulous_x", "V/(m/s^2)^2", i)
     b.out("vibropendulous_in_x", "1/(m/s^2)", lambda z: z[i] / k1)
@@ -238,7 +257,7 @@ def stability(rows: Sequence[Mapping[str, Any]], *, scale_factor: float,
     Y = np.mean([complex(_f(r, "u_dre"), _f(r, "u_dim")) for r in by["during"]])
     uY = math.sqrt(sum(_f(r, "u_dre_u", 0.0) ** 2 + _f(r, "u_dim_u", 0.0) ** 2
                        for r in by["during"]) / 2) / len(by["during"])
-    A = np.mean([_level(r) for r in by["during"]])
+    A, uA = _level_u(by["during"])
     f = np.mean([_f(r, "u_freq", 0.0) for r in by["during"]])
     mu = 1.0
     if natural_freq > 0 and f > 0:
@@ -246,12 +265,13 @@ def stability(rows: Sequence[Mapping[str, Any]], *, scale_factor: float,
         mu = 1 / math.sqrt((1 - z * z) ** 2 + 4 * damping_ratio ** 2 * z * z)
     k1 = float(scale_factor)
     b = Builder(proc)
-    sl = b.add_base([mb, md, mp, abs(Y)], np.diag([ub ** 2, ud ** 2, up ** 2, uY ** 2]))
+    sl = b.add_base([mb, md, mp, abs(Y), A], np.diag([ub ** 2, ud ** 2, up ** 2, uY ** 2, uA ** 2]))
     i = sl.start
     b.out("vib_mean_shift_x", "V", lambda z: z[i + 1] - z[i])
     b.out("vib_mean_shift_in_x", "m/s^2", lambda z: (z[i + 1] - z[i]) / k1)
     b.out("vib_ac_amplitude_x", "V", i + 3)
-    b.out("vib_ac_ratio_x", "1", lambda z: z[i + 3] / (abs(k1) * A * mu))
+    # the ratio's u carries the control channel's: its noise is the level's uncertainty
+    b.out("vib_ac_ratio_x", "1", lambda z: z[i + 3] / (abs(k1) * z[i + 4] * mu))
     b.out("vib_post_shift_x", "V", lambda z: z[i + 2] - z[i])
     if input_range > 0 and abs((md - mb) / k1) + A * mu + abs(mb / k1) > input_range:
         b.flag("saturated")
@@ -307,6 +327,14 @@ def equiv_accel(level_db: float, area: float, mass: float, peak_factor: bool = F
     return area * P_MIN * 10 ** (level_db / 20) / mass * (math.sqrt(2) if peak_factor else 1.0)
 
 
+def band_leak(f_lo: float, f_hi: float, slope: float, f0: float, xi: float) -> float:
+    """Band average of 1/(2 pi f)^2 [s^2] weighted by the output PSD f^slope mu^2."""
+    f = np.geomspace(f_lo, f_hi, 4000)
+    z = f / f0 if f0 > 0 else 0 * f
+    S = f ** slope / ((1 - z * z) ** 2 + 4 * xi * xi * z * z)
+    return float(np.trapezoid(S / (2 * np.pi * f) ** 2, f) / np.trapezoid(S, f))
+
+
 def band_mu_rms(f_lo: float, f_hi: float, slope: float, f0: float, xi: float) -> float:
     """sqrt of the band average of mu^2 weighted by the PSD f^slope."""
     f = np.geomspace(f_lo, f_hi, 4000)
@@ -328,11 +356,13 @@ def band_mu_rms(f_lo: float, f_hi: float, slope: float, f0: float, xi: float) ->
             "natural_freq": Param("f0 [Hz]"), "damping_ratio": Param("xi"),
             "f_lo": Param("band lower edge [Hz]"), "f_hi": Param("band upper edge [Hz]"),
             "slope": Param("PSD exponent of the band (-1: pink)"),
-            "peak_factor": "use sqrt(2) S P / m"})
+            "peak_factor": "use sqrt(2) S P / m",
+            "dwell": Param("record length [s] of a reading (the band's residue in its mean)",
+                           "time")})
 def acoustic(rows: Sequence[Mapping[str, Any]], *, scale_factor: float, area: float,
              mass: float, natural_freq: float = 0.0, damping_ratio: float = 0.7,
              f_lo: float = 45.0, f_hi: float = 10000.0, slope: float = -1.0,
-             peak_factor: bool = False) -> Estimate:
+             peak_factor: bool = False, dwell: float = 0.0) -> Estimate:
     """Acoustic test at the highest level recorded: Delta mean = on - baseline, Delta rms of the
     acoustic part, the predicted equivalent acceleration n0 = S P_min 10^(L/20)/m and the
     measured-over-predicted rms ratio (prediction k1 n0 times the band rms of mu(f/f0))."""
@@ -347,7 +377,16 @@ def acoustic(rows: Sequence[Mapping[str, Any]], *, scale_factor: float, area: fl
     mb = np.mean([_f(r, "u_mean") for r in base])
     ub = math.sqrt(sum(_f(r, "u_mean_u", 0.0) ** 2 for r in base)) / len(base)
     mo = np.mean([_f(r, "u_mean") for r in on])
-    uo = math.sqrt(sum(_f(r, "u_mean_u", 0.0) ** 2 for r in on)) / len(on)
+    # the band (f_lo >> 1/dwell) has no power near DC: the record mean of an 'on' reading
+    # scatters with the DUT's own noise only, whose level per sample the baseline gives; the
+    # batch means of the 'on' record count the acoustic signal itself as noise
+    # count the acoustic signal itself as noise; what the band leaves in a mean over the dwell
+    # T is a line's incomplete cycles: var = 2 ms <1/(2 pi f T)^2> over the band seen at the
+    # output (PSD f^slope times mu^2), with ms the reading's own u_ms
+    s2 = float(np.mean([_f(r, "u_mean_u", 0.0) ** 2 * max(float(r.get("n", 1)), 1.0) for r in base]))
+    leak = band_leak(f_lo, f_hi, slope, natural_freq, damping_ratio) / dwell ** 2 if dwell > 0 else 0.0
+    uo = math.sqrt(sum(min(_f(r, "u_mean_u", 0.0) ** 2, s2 / max(float(r.get("n", 1)), 1.0))
+                       + 2 * max(_f(r, "u_ms", 0.0), 0.0) * leak for r in on)) / len(on)
     ms = float(np.mean([_f(r, "u_ms") for r in on]))
     ums = math.sqrt(sum(_f(r, "u_ms_u", 0.0) ** 2 for r in on)) / len(on)
     n0 = equiv_accel(L, area, mass, peak_factor)
@@ -365,5 +404,5 @@ def acoustic(rows: Sequence[Mapping[str, Any]], *, scale_factor: float, area: fl
     return b.estimate()
 
 
-__all__ = ["acoustic", "band_mu_rms", "equiv_accel", "rectification", "shifts", "stability",
+__all__ = ["acoustic", "band_leak", "band_mu_rms", "equiv_accel", "rectification", "shifts", "stability",
            "strength", "vibropendulous"]

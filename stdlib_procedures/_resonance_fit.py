@@ -1,0 +1,115 @@
+"""Local second-order fit of a transmissibility peak (``vib.accel_resonance_search``).
+
+The peak finder places a resonance from the dB curve; its f_r and Q then come from a weighted
+least-squares fit of the complex windows around it, so that their uncertainty is the data's:
+
+    H(f) = (c0 + c1 x + c2 x^2) / (1 - z^2 + 2 j xi z),   z = f / f0,  x = (f - f_p) / f_p
+
+with complex c0, c1, c2 (the gain, the delay's phase and a neighbouring fixture resonance,
+locally quadratic: a linear background left Q 1-3 % low next to a fixture at twice f_r) and the weights sigma of each window's H (``accel_dynamic.transfer``). The resonance is
+the amplitude peak f_r = f0 sqrt(1 - 2 xi^2); Q = f_r / (f2 - f1) from the half-power points of
+the fitted model (the peak finder's definition, exact for the model).
+
+A tracking-filter window on a log sweep averages H over the frequencies the sweep passes in it
+(a log span kappa = ln(f_end / f_start)): near a sharp peak that average broadens it (Q low by
+about 2 % at Q = 10, 2 oct/min, 0.5 s windows). The model is averaged the same way over the
+window, from its mean frequency and kappa (the log step between back-to-back windows).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import least_squares
+
+MIN_POINTS = 10
+
+
+@dataclass(frozen=True)
+class PeakFit:
+    """(f0, xi) of one sweep's local fit, their covariance and the fit's chi-square."""
+
+    f0: float
+    xi: float
+    cov: np.ndarray
+    chi2: float
+    dof: int
+
+
+def peak_freq(f0: float, xi: float) -> float:
+    """Amplitude peak of the second-order model (f0 when xi >= 1/sqrt(2): no peak)."""
+    return f0 * math.sqrt(max(1.0 - 2.0 * xi * xi, 0.0))
+
+
+def half_power_q(f0: float, xi: float) -> float:
+    """f_r / (f2 - f1) with f1, f2 where |H|^2 is half its peak."""
+    a, b = 1.0 - 2.0 * xi * xi, 2.0 * xi * math.sqrt(max(1.0 - xi * xi, 0.0))
+    z1, z2 = math.sqrt(max(a - b, 0.0)), math.sqrt(max(a + b, 0.0))
+    return math.sqrt(max(a, 0.0)) / (z2 - z1) if z2 > z1 else float("nan")
+
+
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
+_GL_X, _GL_W = (_GL_X + 1) / 2, _GL_W / 2
+
+
+def window_freqs(f_mean: np.ndarray, kappa: float) -> np.ndarray:
+    """Gauss-Legendre nodes (in time) of windows of mean frequency ``f_mean`` on a log sweep of
+    log span ``kappa`` per window: rows = windows, columns = nodes."""
+    if abs(kappa) < 1e-12:
+        return f_mean[:, None] * np.ones(len(_GL_X))
+    fa = f_mean * kappa / math.expm1(kappa)
+    return fa[:, None] * np.exp(kappa * _GL_X)[None, :]
+
+
+def _model(p: np.ndarray, fw: np.ndarray, fp: float) -> np.ndarray:
+    f0, xi, c0r, c0i, c1r, c1i, c2r, c2i = p
+    z, x = fw / f0, (fw - fp) / fp
+    h = (complex(c0r, c0i) + complex(c1r, c1i) * x + complex(c2r, c2i) * x * x) \
+        / (1 - z * z + 2j * xi * z)
+    return h @ _GL_W
+
+
+def _res(p, f, H, s, fp):
+    r = (H - _model(p, f, fp)) / s
+    return np.concatenate([r.real, r.imag])
+
+
+def fit_peak(f: np.ndarray, H: np.ndarray, s: np.ndarray, fp: float, q: float,
+             kappa: float = 0.0) -> PeakFit | None:
+    """Fit the windows within +-1 half-power bandwidth (at least MIN_POINTS nearest) of the peak
+    at ``fp`` with the peak finder's ``q``; ``kappa``: the log span of a window (0: a dwell).
+    None when the fit does not converge to a peak."""
+    bw = fp / q if q > 0 and math.isfinite(q) else 0.1 * fp
+    sel = np.abs(f - fp) <= bw
+    if sel.sum() < MIN_POINTS:
+        sel = np.zeros(len(f), bool)
+        sel[np.argsort(np.abs(f - fp))[:MIN_POINTS]] = True
+    f, H, s = f[sel], H[sel], s[sel]
+    xi0 = min(0.5 / q if q > 0 and math.isfinite(q) else 0.1, 0.6)
+    f00 = fp / math.sqrt(max(1 - 2 * xi0 * xi0, 0.1))
+    z = f / f00
+    c0 = np.median(H * (1 - z * z + 2j * xi0 * z))
+    p0 = np.array([f00, xi0, c0.real, c0.imag, 0.0, 0.0, 0.0, 0.0])
+    scale = np.array([f00, xi0] + [abs(c0)] * 6)
+    sol = least_squares(_res, p0, args=(window_freqs(f, kappa), H, s, fp), x_scale=scale, method="lm",
+                        xtol=1e-14, ftol=1e-14, gtol=1e-14, max_nfev=4000)
+    f0, xi = float(sol.x[0]), float(sol.x[1])
+    if not sol.success or not (f0 > 0 and 0 < xi < 1 / math.sqrt(2)):
+        return None
+    J = sol.jac
+    try:
+        cov = np.linalg.inv(J.T @ J)[:2, :2]
+    except np.linalg.LinAlgError:
+        return None
+    chi2, dof = float(np.sum(sol.fun ** 2)), 2 * len(f) - len(p0)
+    # the windows' sigma are shapes, not levels: a window's batch-means u on a sweep holds the
+    # response's own change across the window (near the peak far above the noise), so the
+    # scale comes from the residuals (Birge ratio, dof of the fit)
+    if dof >= 3 and chi2 > 0:
+        cov = cov * chi2 / dof
+    return PeakFit(f0, xi, cov, chi2, dof)
+
+
+__all__ = ["PeakFit", "fit_peak", "half_power_q", "peak_freq", "window_freqs"]

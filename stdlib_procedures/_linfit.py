@@ -54,6 +54,21 @@ class LinearFit:
         self.powers = np.zeros(len(self.names)) if powers is None else np.asarray(powers, float)
         self.g0 = g0
 
+    @classmethod
+    def from_solution(cls, proc: str, res: "stats.LsqResult", P: np.ndarray, w: np.ndarray,
+                      absolute: bool, names: Sequence[str], powers: Sequence[int] | None,
+                      g0: float) -> "LinearFit":
+        """The fit whose ``stats.lsq_matrix`` result ``res`` and map ``P`` (``c = P y``) were
+        computed elsewhere (the stacked triad solve): the attributes ``__init__`` gives."""
+        self = cls.__new__(cls)
+        self.proc, self.names, self.res, self.P = proc, list(names), res, P
+        scale = 1.0 if absolute else res.sigma_hat**2
+        self.var_y = scale / w
+        self.dof = None if absolute else res.dof
+        self.powers = np.zeros(len(self.names)) if powers is None else np.asarray(powers, float)
+        self.g0 = g0
+        return self
+
     @property
     def cov_y(self) -> np.ndarray:
         """The readings' covariance as a dense matrix (small fits; :attr:`var_y` is its diagonal)."""

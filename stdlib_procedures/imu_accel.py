@@ -21,6 +21,7 @@ from inertest_dsl.estimates import Column, Estimate, Param, register_estimator
 from . import stats
 from ._linfit import LinearFit
 from ._result import Builder
+from ._triad_solve import TriadBuilder, stacked_fits
 from ._rows import (AXES, G_N, angular_rate, check_rows, col, has, readings, specific_force,
                     weighting)
 
@@ -146,26 +147,29 @@ def fit_triad(rows, proc: str, *, triad: str, blocks: Sequence[str], squares: st
     rows = check_rows(rows, proc)
     R = regressors(rows, proc, blocks, gravity, latitude)
     fixed = dict(fixed or {})
-    b = Builder(proc)
+    b = TriadBuilder(proc)
     info: dict[str, Any] = {"fits": {}, "names": {}, "R": R, "rows": rows}
     pre = "accel_" if triad == "accel" else "gyro_"
     units = {0: unit, 1: f"{unit}/(m/s^2)", 2: f"{unit}/(m/s^2)^2"}
-    fits, ys, us, defs = [], [], [], []
-    for j in AXES:
-        A, names, pw = channel_columns(j, triad, blocks, squares, R)
-        free = [k for k, nm in enumerate(names) if nm not in fixed]
-        fx = [k for k, nm in enumerate(names) if nm in fixed]
-        rep = stats.observability(A[:, free], [names[k] for k in free])
-        if rep["unobservable"]:
-            raise ProcedureError(f"{proc}: the plan does not determine {', '.join(rep['unobservable'])} "
-                                 f"(rank {rep['rank']} of {len(free)}; not excited: "
-                                 f"{', '.join(rep['not_excited']) or 'none'})")
-        y, u = readings(rows, pre + j, proc)
-        w, absolute = weighting(u, len(y), len(free), proc, weights, policy="absolute")
-        yfit = y - (A[:, fx] @ np.array([fixed[names[k]][0] for k in fx]) if fx else 0.0)
-        fit = LinearFit(proc, A[:, free], yfit, [names[k] for k in free], w, absolute,
-                        powers=[pw[k] for k in free], g0=gravity)
-        fits.append(fit), ys.append(y), us.append(u), defs.append((A, names, pw, free, fx, rep))
+    parts = [channel_columns(j, triad, blocks, squares, R) for j in AXES]
+    frees = [[k for k, nm in enumerate(names) if nm not in fixed] for _, names, _ in parts]
+    fxs = [[k for k, nm in enumerate(names) if nm in fixed] for _, names, _ in parts]
+    fits, ys, us, defs = _stacked(rows, proc, pre, parts, frees, fxs, fixed, weights, gravity)
+    if fits is None:
+        fits, ys, us, defs = [], [], [], []
+        for j, (A, names, pw), free, fx in zip(AXES, parts, frees, fxs):
+            rep = stats.observability(A[:, free], [names[k] for k in free])
+            if rep["unobservable"]:
+                raise ProcedureError(f"{proc}: the plan does not determine {', '.join(rep['unobservable'])} "
+                                     f"(rank {rep['rank']} of {len(free)}; not excited: "
+                                     f"{', '.join(rep['not_excited']) or 'none'})")
+            y, u = readings(rows, pre + j, proc)
+            w, absolute = weighting(u, len(y), len(free), proc, weights, policy="absolute")
+            fit = LinearFit(proc, A[:, free], _yfit(y, A, names, fx, fixed),
+                            [names[k] for k in free], w, absolute, powers=[pw[k] for k in free],
+                            g0=gravity)
+            fits.append(fit), ys.append(y), us.append(u), defs.append((A, names, pw, free, fx, rep))
+    for j, fit in zip(AXES, fits):
         info["fits"][j] = fit
         b.warnings.extend(f"channel {j}: {m}" for m in fit.res.warnings)
     sl = [b.add_base(y, f.var_y, dof=f.dof) for f, y in zip(fits, ys)]
@@ -184,10 +188,12 @@ def fit_triad(rows, proc: str, *, triad: str, blocks: Sequence[str], squares: st
                     fcov) if fnames else None
     coef_fn: dict[str, Any] = {}
     coef_jac: dict[str, Any] = {}
+    ratefs, mis_at = [], []
     for ch, (fit, s, (A, names, pw, free, fx, rep)) in enumerate(zip(fits, sl, defs)):
         pwf = np.array([pw[k] for k in fx], float)
         ratef = np.array([("rate" in blocks and names[k].startswith(("scale_factor", "cross_coupling"))
                            and triad == "gyro") for k in free])
+        ratefs.append(ratef)
         fpos = [fi.start + fnames.index(names[k]) for k in fx] if fx else []
         PAfx = fit.P @ A[:, fx] if fx else None
 
@@ -244,9 +250,13 @@ def fit_triad(rows, proc: str, *, triad: str, blocks: Sequence[str], squares: st
                   / coef_fn[_kname(r, r)](z), jac=lambda z, r=r, c=c, sg=sg: _ratio_jac(
                       z, sg, coef_fn[_kname(r, c)], coef_jac[_kname(r, c)],
                       coef_fn[_kname(r, r)], coef_jac[_kname(r, r)]))
+            nm = info["names"][r]
+            mis_at.append((AXES.index(r), nm.index(_kname(r, c)), nm.index(_kname(r, r)), sg))
         if any(fit.coef(y)[info["names"][j].index(_kname(j, j))] < 0
                for fit, y, j in zip(fits, ys, AXES)):
             b.flag("polarity_reversed")
+    if fi is None:
+        b.set_triad(fits, ys, gi, ei, gravity, ratefs, mis_at)
     b.residuals = np.column_stack([f.res.residuals for f in fits])
     b.extra["sigma_hat"] = {j: f.sigma_out for j, f in zip(AXES, fits)}
     b.extra["birge"] = {j: f.res.birge for j, f in zip(AXES, fits)}
@@ -257,6 +267,32 @@ def fit_triad(rows, proc: str, *, triad: str, blocks: Sequence[str], squares: st
     info.update(fits_list=fits, ys=ys, sl=sl, gi=gi, defs=defs, coef_fn=coef_fn, fi=fi,
                 fnames=fnames, coef_jac=coef_jac)
     return b, info
+
+
+def _yfit(y, A, names, fx, fixed):
+    return y - (A[:, fx] @ np.array([fixed[names[k]][0] for k in fx]) if fx else 0.0)
+
+
+def _stacked(rows, proc, pre, parts, frees, fxs, fixed, weights, gravity):
+    """The three channels by one stacked solve (``_triad_solve.stacked_fits``); Nones when some
+    channel needs the per-channel path (its diagnostics)."""
+    try:
+        ys, us, ws, ab = [], [], [], []
+        for j, free in zip(AXES, frees):
+            y, u = readings(rows, pre + j, proc)
+            w, absolute = weighting(u, len(y), len(free), proc, weights, policy="absolute")
+            ys.append(y), us.append(u), ws.append(w), ab.append(absolute)
+    except ProcedureError:
+        return None, None, None, None
+    names = [[nm[k] for k in free] for (_, nm, _), free in zip(parts, frees)]
+    got = stacked_fits(proc, [A[:, free] for (A, _, _), free in zip(parts, frees)],
+                       [_yfit(y, A, nm, fx, fixed) for y, (A, nm, _), fx in zip(ys, parts, fxs)],
+                       ws, ab, names, [[pw[k] for k in free] for (_, _, pw), free in zip(parts, frees)],
+                       gravity)
+    if got is None:
+        return None, None, None, None
+    defs = [(A, nm, pw, free, fx, rep) for (A, nm, pw), free, fx, (_, rep) in zip(parts, frees, fxs, got)]
+    return [f for f, _ in got], ys, us, defs
 
 
 def _ratio_jac(z, sg: float, fa, ja, fb, jb):

@@ -59,6 +59,37 @@ def _floats(rows: Sequence[Mapping[str, Any]], key: str) -> np.ndarray | None:
         return None
 
 
+def columns(rows: Sequence[Mapping[str, Any]], keys: Sequence[str]) -> np.ndarray | None:
+    """The columns ``keys`` of every row as one (n, k) float array in one conversion, or None
+    when some row lacks one or holds something that is not a finite number (the per-column
+    functions then give the exact answer or message)."""
+    if not rows:
+        return None
+    get = itemgetter(*keys)
+    try:
+        X = np.array([get(r) for r in rows], dtype=float)
+    except (KeyError, TypeError, ValueError, OverflowError):
+        return None
+    if X.shape != (len(rows), len(keys)) or not np.isfinite(X).all():
+        return None
+    return X
+
+
+def triad_readings(rows: Sequence[Mapping[str, Any]], pre: str, proc: str):
+    """:func:`readings` of the channels ``pre + x``, ``pre + y``, ``pre + z``: (ys, us)."""
+    ch = [pre + j for j in AXES]
+    X = columns(rows, ch + [c + "_u" for c in ch])
+    if X is not None and not (X[:, 3:] <= 0).any():
+        Xt = np.ascontiguousarray(X.T)
+        return list(Xt[:3]), list(Xt[3:])
+    if X is None and not any(c + "_u" in r for r in rows for c in ch):
+        X = columns(rows, ch)
+        if X is not None:
+            return list(np.ascontiguousarray(X.T)), [None, None, None]
+    got = [readings(rows, c, proc) for c in ch]
+    return [y for y, _ in got], [u for _, u in got]
+
+
 def has(rows: Sequence[Mapping[str, Any]], *keys: str) -> bool:
     """True when every row has a number in every ``key``."""
     if not rows:
@@ -192,6 +223,9 @@ def specific_force(rows: Sequence[Mapping[str, Any]], proc: str, gravity: float,
                    default_mount: str | None = None, positions: bool = False) -> np.ndarray:
     """f^b (n x 3, m/s^2) per reading: columns f_x..f_z, else tags (``position`` when
     ``positions``; else ``mounting`` + ``angle``, ``default_mount`` when no mounting tag)."""
+    X = columns(rows, ("f_x", "f_y", "f_z"))
+    if X is not None:
+        return X
     if has(rows, "f_x", "f_y", "f_z"):
         return np.column_stack([col(rows, "f_" + a, proc) for a in AXES])
     if not positions:
@@ -230,6 +264,9 @@ def angular_rate(rows: Sequence[Mapping[str, Any]], proc: str, latitude: float |
     """Mean inertial rate in body axes (n x 3, rad/s): columns omega_x..z, else tags ``axis`` +
     ``rate`` (vertical table, +axis up, whole revolutions: (rate + Omega_E sin lat) e_axis; a
     leading '-' means the axis points down), else static ``mounting`` + ``angle`` (Earth rate)."""
+    X = columns(rows, ("omega_x", "omega_y", "omega_z"))
+    if X is not None:
+        return X
     if has(rows, "omega_x", "omega_y", "omega_z"):
         return np.column_stack([col(rows, "omega_" + a, proc) for a in AXES])
     if latitude is None:

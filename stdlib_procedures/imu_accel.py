@@ -11,6 +11,7 @@ when the ``_u`` columns exist, else sigma-hat from the residuals.
 
 from __future__ import annotations
 
+from functools import lru_cache
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -23,7 +24,7 @@ from ._linfit import LinearFit
 from ._result import Builder
 from ._triad_solve import TriadBuilder, stacked_fits
 from ._rows import (AXES, G_N, angular_rate, check_rows, col, has, readings, specific_force,
-                    weighting)
+                    triad_readings, weighting)
 
 BLOCKS = ("bias", "linear", "products", "squares", "rate", "drift")
 _PROD = ("xy", "yz", "zx")
@@ -39,34 +40,58 @@ def _kname(j: str, m: str) -> str:
     return f"scale_factor_{j}" if j == m else f"cross_coupling_{j}{m}"
 
 
-def channel_columns(j: str, triad: str, blocks: Sequence[str], squares: str, R: Mapping[str, np.ndarray]):
-    """Design columns, parameter names and g-powers of channel ``j``."""
-    cols, names, pw = [], [], []
+@lru_cache(maxsize=512)
+def _layout(j: str, triad: str, blocks: tuple[str, ...], squares: str):
+    """Regressor sources ``(R key, column)``, parameter names and g-powers of channel ``j``."""
+    src, names, pw = [], [], []
     for blk in BLOCKS:
         if blk not in blocks:
             continue
         if blk == "bias":
-            cols.append(np.ones(len(R["f"]))), names.append(f"bias_{j}"), pw.append(0)
+            src.append(("1", None)), names.append(f"bias_{j}"), pw.append(0)
         elif blk == "linear":
             for k, m in enumerate(AXES):
-                cols.append(R["f"][:, k]), pw.append(1)
+                src.append(("f", k)), pw.append(1)
                 names.append(_kname(j, m) if triad == "accel" else f"g_sens_matrix_{j}{m}")
         elif blk == "products":
             for k, pr in enumerate(_PROD):
-                cols.append(R["q"][:, k]), pw.append(2)
+                src.append(("q", k)), pw.append(2)
                 names.append(f"cross_product_{j}_{pr}" if triad == "accel" else f"g2_matrix_{j}_{pr}")
         elif blk == "squares" and squares != "none":
             for k, m in enumerate(AXES):
                 if squares == "structural" and triad == "accel" and _STRUCT_ZERO[j] == m + m:
                     continue
-                cols.append(R["s"][:, k]), pw.append(2)
+                src.append(("s", k)), pw.append(2)
                 names.append(f"square_{j}_{m}{m}" if triad == "accel" else f"g2sq_matrix_{j}_{m}{m}")
         elif blk == "rate":
             for k, m in enumerate(AXES):
-                cols.append(R["w"][:, k]), names.append(_kname(j, m)), pw.append(0)
+                src.append(("w", k)), names.append(_kname(j, m)), pw.append(0)
         elif blk == "drift":
-            cols.append(R["t"]), names.append(f"bias_drift_{j}"), pw.append(0)
-    return np.column_stack(cols), names, pw
+            src.append(("t", None)), names.append(f"bias_drift_{j}"), pw.append(0)
+    return tuple(src), tuple(names), tuple(pw)
+
+
+def _source(R: Mapping[str, np.ndarray], key: str, k: int | None) -> np.ndarray:
+    if key == "1":
+        return np.ones(len(R["f"]))
+    return R[key] if k is None else R[key][:, k]
+
+
+def channel_columns(j: str, triad: str, blocks: Sequence[str], squares: str, R: Mapping[str, np.ndarray]):
+    """Design columns, parameter names and g-powers of channel ``j``."""
+    src, names, pw = _layout(j, triad, tuple(blocks), squares)
+    return np.column_stack([_source(R, key, k) for key, k in src]), list(names), list(pw)
+
+
+def channel_designs(triad: str, blocks: Sequence[str], squares: str, R: Mapping[str, np.ndarray]):
+    """:func:`channel_columns` of the three channels, from one matrix of the regressors."""
+    lays = [_layout(j, triad, tuple(blocks), squares) for j in AXES]
+    keys = list(dict.fromkeys(sk for lay in lays for sk in lay[0]))
+    M = np.column_stack([_source(R, key, k) for key, k in keys])
+    if all(lay[0] == tuple(keys) for lay in lays):
+        return [(M, list(names), list(pw)) for _, names, pw in lays]
+    at = {sk: i for i, sk in enumerate(keys)}
+    return [(M[:, [at[sk] for sk in src]], list(names), list(pw)) for src, names, pw in lays]
 
 
 def regressors(rows, proc: str, blocks: Sequence[str], gravity: float, latitude: float | None):
@@ -121,7 +146,7 @@ def triad_design(rows, *, triad: str = "accel", blocks: Sequence[str] = ("bias",
     _check_blocks(proc, triad, blocks, squares)
     rows = check_rows(rows, proc)
     R = regressors(rows, proc, blocks, gravity, latitude)
-    parts = [channel_columns(j, triad, blocks, squares, R) for j in AXES]
+    parts = channel_designs(triad, blocks, squares, R)
     n, m = len(rows), sum(p[0].shape[1] for p in parts)
     A = np.zeros((3 * n, m))
     c = 0
@@ -151,7 +176,7 @@ def fit_triad(rows, proc: str, *, triad: str, blocks: Sequence[str], squares: st
     info: dict[str, Any] = {"fits": {}, "names": {}, "R": R, "rows": rows}
     pre = "accel_" if triad == "accel" else "gyro_"
     units = {0: unit, 1: f"{unit}/(m/s^2)", 2: f"{unit}/(m/s^2)^2"}
-    parts = [channel_columns(j, triad, blocks, squares, R) for j in AXES]
+    parts = channel_designs(triad, blocks, squares, R)
     frees = [[k for k, nm in enumerate(names) if nm not in fixed] for _, names, _ in parts]
     fxs = [[k for k, nm in enumerate(names) if nm in fixed] for _, names, _ in parts]
     fits, ys, us, defs = _stacked(rows, proc, pre, parts, frees, fxs, fixed, weights, gravity)
@@ -277,14 +302,14 @@ def _stacked(rows, proc, pre, parts, frees, fxs, fixed, weights, gravity):
     """The three channels by one stacked solve (``_triad_solve.stacked_fits``); Nones when some
     channel needs the per-channel path (its diagnostics)."""
     try:
-        ys, us, ws, ab = [], [], [], []
-        for j, free in zip(AXES, frees):
-            y, u = readings(rows, pre + j, proc)
-            w, absolute = weighting(u, len(y), len(free), proc, weights, policy="absolute")
-            ys.append(y), us.append(u), ws.append(w), ab.append(absolute)
+        ys, us = triad_readings(rows, pre, proc)
+        ws, ab = zip(*[weighting(u, len(y), len(free), proc, weights, policy="absolute")
+                       for y, u, free in zip(ys, us, frees)])
     except ProcedureError:
         return None, None, None, None
     names = [[nm[k] for k in free] for (_, nm, _), free in zip(parts, frees)]
+    # A[:, free] also when free is every column: the fancy-indexed copy has the memory layout
+    # the per-channel path reduces over, so both give the same bits
     got = stacked_fits(proc, [A[:, free] for (A, _, _), free in zip(parts, frees)],
                        [_yfit(y, A, nm, fx, fixed) for y, (A, nm, _), fx in zip(ys, parts, fxs)],
                        ws, ab, names, [[pw[k] for k in free] for (_, _, pw), free in zip(parts, frees)],

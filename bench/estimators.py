@@ -42,6 +42,18 @@ def _median(fn, runs: int) -> tuple[float, object]:
     return statistics.median(times), out
 
 
+def _medians_interleaved(fns, runs: int) -> list[tuple[float, object]]:
+    """Median time of each of ``fns``, run in turn (so the machine's load hits all alike)."""
+    outs = [fn() for fn in fns]
+    times: list[list[float]] = [[] for _ in fns]
+    for _ in range(runs):
+        for k, fn in enumerate(fns):
+            t = time.perf_counter()
+            outs[k] = fn()
+            times[k].append(time.perf_counter() - t)
+    return [(statistics.median(t), o) for t, o in zip(times, outs)]
+
+
 # --------------------------------------------------------------------------- Ferraris data
 
 def _rot(axis: int, th: np.ndarray) -> np.ndarray:
@@ -121,8 +133,8 @@ def ferraris(runs: int) -> bool:
     truth, regions, kin = ferraris_data()
     sr = FerrarisSignalRegions(**regions)
     cal = FerrarisCalibration(grav=G, expected_angle=-2 * np.pi)
-    ti, ci = _median(lambda: cal.compute(sr, FS, "a.u.", "a.u."), runs)
-    tm, (ea, eg) = _median(lambda: inertest_ferraris(regions, kin), runs)
+    (ti, ci), (tm, (ea, eg)) = _medians_interleaved(
+        [lambda: cal.compute(sr, FS, "a.u.", "a.u."), lambda: inertest_ferraris(regions, kin)], runs)
     kn = lambda j, m: f"scale_factor_{j}" if j == m else f"cross_coupling_{j}{m}"  # noqa: E731
     err = {"imucal": {"K_a": ci.K_a @ ci.R_a, "b_a": ci.b_a, "K_g": ci.K_g @ ci.R_g,
                       "b_g": ci.b_g, "K_ga": ci.K_ga},
@@ -132,7 +144,8 @@ def ferraris(runs: int) -> bool:
     tr = {"K_a": truth["Ka"], "b_a": truth["ba"], "K_g": truth["Kg"], "b_g": truth["bg"],
           "K_ga": truth["Kga"]}
     print("Ferraris calibration (6 positions + 3 turns, 100 Hz, the same raw samples)")
-    print(f"  imucal FerrarisCalibration.compute  {ti * 1e3:8.3f} ms (median of {runs})")
+    print(f"  imucal FerrarisCalibration.compute  {ti * 1e3:8.3f} ms (median of {runs}, "
+          "interleaved)")
     print(f"  inertest imu.general_lsq x2         {tm * 1e3:8.3f} ms   ratio {tm / ti:.2f} "
           f"(goal <= 1)")
     ok = tm <= ti

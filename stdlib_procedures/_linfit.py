@@ -91,8 +91,11 @@ class LinearFit:
     @property
     def sigma_out(self) -> float | None:
         """Unweighted residual standard deviation sqrt(RSS/dof), in output units."""
-        r, d = self.res.residuals, self.res.dof
-        return float(np.sqrt(np.sum(r**2) / d)) if d > 0 else None
+        if getattr(self, "_sigma_out_of", None) is not self.res.residuals:
+            r, d = self.res.residuals, self.res.dof
+            self._sigma_out = float(np.sqrt(np.sum(r**2) / d)) if d > 0 else None
+            self._sigma_out_of = r
+        return self._sigma_out
 
 
 def base_with_gravity(b: Builder, fits: Sequence[LinearFit], ys: Sequence[np.ndarray],

@@ -218,15 +218,20 @@ class TriadBuilder(Builder):
             dof = [None if a <= 0 else d for a, d in zip(uA2.tolist(), ws)]
         small = (np.isfinite(u) & (np.abs(vals) < 2.0 * u)).tolist()
         params: dict[str, ParameterEstimate] = {}
-        for k, ((name, unit, _, fl), v, uk, d) in enumerate(zip(self._outs, vals.tolist(),
-                                                                u.tolist(), dof)):
-            flags = list(dict.fromkeys(fl + (tuple(per_flags.get(name, ())) if per_flags else ())))
-            if small[k] and "not_significant" not in flags:
-                flags.append("not_significant")
+        NS = ("not_significant",)
+        for (name, unit, _, fl), v, uk, d, sm in zip(self._outs, vals.tolist(), u.tolist(), dof,
+                                                      small):
+            if fl or (per_flags and name in per_flags):       # as _result.param: no duplicates
+                flags = list(dict.fromkeys(fl + tuple(per_flags.get(name, ()) if per_flags else ())))
+                if sm and "not_significant" not in flags:
+                    flags.append("not_significant")
+                flags = tuple(flags)
+            else:
+                flags = NS if sm else ()
             if dof_override and name in dof_override:
                 d = dof_override[name]
-            params[name] = ParameterEstimate(name=name, value=v, u=uk, unit=unit,
-                                             dof=None if d is None else float(d), flags=tuple(flags))
+            params[name] = ParameterEstimate(name, v, uk, unit, None if d is None else float(d),
+                                             flags)
         for p in self.stat_params:
             params[p.name] = p
         return Estimate(procedure=self.procedure, parameters=params, covariance=C,

@@ -328,14 +328,22 @@ def _ratio_jac(z, sg: float, fa, ja, fb, jb):
 
 
 def _outliers(b: Builder, fits, us) -> None:
-    for j, fit, u in zip(AXES, fits, us):
-        r = fit.res.residuals
-        s = u if (u is not None and fit.res.weighting == "absolute") else (
-            np.full(len(r), fit.sigma_out) if fit.sigma_out else None)
-        if s is not None and np.any(np.abs(r) > 4 * s):
+    """Residuals above 4 sigma: u with absolute weights, else the channel's sigma-hat."""
+    n = len(fits[0].res.residuals)
+    S = np.full((len(fits), n), np.nan)
+    for k, (fit, u) in enumerate(zip(fits, us)):
+        if u is not None and fit.res.weighting == "absolute":
+            S[k] = u
+        elif fit.sigma_out:
+            S[k] = fit.sigma_out
+    bad = np.abs(np.stack([f.res.residuals for f in fits])) > 4 * S
+    if not bad.any():
+        return
+    for j, row in zip(AXES, bad):
+        if row.any():
             b.flag("outlier_candidate")
             b.warnings.append(f"channel {j}: residual above 4 sigma at reading(s) "
-                              + ", ".join(str(i + 1) for i in np.flatnonzero(np.abs(r) > 4 * s)))
+                              + ", ".join(str(i + 1) for i in np.flatnonzero(row)))
 
 
 REPEAT_GROUP_MAX = 100    # readings of one attitude compared pairwise up to this many
@@ -343,7 +351,7 @@ REPEAT_GROUP_MAX = 100    # readings of one attitude compared pairwise up to thi
 
 def _attitude_groups(f: np.ndarray) -> list[np.ndarray]:
     """Row indices (ascending) of each attitude read more than once (f to 1e-6 of |f|max)."""
-    g = np.max(np.linalg.norm(f, axis=1)) or 1.0
+    g = float(np.sqrt(np.max(np.add.reduce(f * f, axis=1)))) or 1.0   # max |f| (norm's sum)
     keys = np.round(f / g, 6) + 0.0          # + 0.0: -0.0 and 0.0 are one attitude
     if len(f) <= 2000:                       # few rows: a dict is quicker than the sorts
         at: dict[tuple, list[int]] = {}

@@ -42,16 +42,19 @@ def _median(fn, runs: int) -> tuple[float, object]:
     return statistics.median(times), out
 
 
-def _medians_interleaved(fns, runs: int) -> list[tuple[float, object]]:
-    """Median time of each of ``fns``, run in turn (so the machine's load hits all alike)."""
+def _medians_interleaved(fns, runs: int) -> list[tuple[float, float, object]]:
+    """Median wall and CPU time of each of ``fns``, run in turn (the machine's load hits all
+    alike; CPU time is the figure a loaded shared machine distorts least)."""
     outs = [fn() for fn in fns]
-    times: list[list[float]] = [[] for _ in fns]
+    wall: list[list[float]] = [[] for _ in fns]
+    cpu: list[list[float]] = [[] for _ in fns]
     for _ in range(runs):
         for k, fn in enumerate(fns):
-            t = time.perf_counter()
+            t, c = time.perf_counter(), time.thread_time()
             outs[k] = fn()
-            times[k].append(time.perf_counter() - t)
-    return [(statistics.median(t), o) for t, o in zip(times, outs)]
+            cpu[k].append(time.thread_time() - c)
+            wall[k].append(time.perf_counter() - t)
+    return [(statistics.median(w), statistics.median(c), o) for w, c, o in zip(wall, cpu, outs)]
 
 
 # --------------------------------------------------------------------------- Ferraris data
@@ -133,7 +136,7 @@ def ferraris(runs: int) -> bool:
     truth, regions, kin = ferraris_data()
     sr = FerrarisSignalRegions(**regions)
     cal = FerrarisCalibration(grav=G, expected_angle=-2 * np.pi)
-    (ti, ci), (tm, (ea, eg)) = _medians_interleaved(
+    (ti, pi, ci), (tm, pm, (ea, eg)) = _medians_interleaved(
         [lambda: cal.compute(sr, FS, "a.u.", "a.u."), lambda: inertest_ferraris(regions, kin)], runs)
     kn = lambda j, m: f"scale_factor_{j}" if j == m else f"cross_coupling_{j}{m}"  # noqa: E731
     err = {"imucal": {"K_a": ci.K_a @ ci.R_a, "b_a": ci.b_a, "K_g": ci.K_g @ ci.R_g,
@@ -144,10 +147,10 @@ def ferraris(runs: int) -> bool:
     tr = {"K_a": truth["Ka"], "b_a": truth["ba"], "K_g": truth["Kg"], "b_g": truth["bg"],
           "K_ga": truth["Kga"]}
     print("Ferraris calibration (6 positions + 3 turns, 100 Hz, the same raw samples)")
-    print(f"  imucal FerrarisCalibration.compute  {ti * 1e3:8.3f} ms (median of {runs}, "
-          "interleaved)")
-    print(f"  inertest imu.general_lsq x2         {tm * 1e3:8.3f} ms   ratio {tm / ti:.2f} "
-          f"(goal <= 1)")
+    print(f"  {'median of ' + str(runs) + ', interleaved':36s} {'wall ms':>8s} {'CPU ms':>8s}")
+    print(f"  {'imucal FerrarisCalibration.compute':36s} {ti * 1e3:8.3f} {pi * 1e3:8.3f}")
+    print(f"  {'inertest imu.general_lsq x2':36s} {tm * 1e3:8.3f} {pm * 1e3:8.3f}   ratio wall "
+          f"{tm / ti:.2f}, CPU {pm / pi:.2f} (goal <= 1)")
     ok = tm <= ti
     print(f"  {'max |error| vs truth':22s} {'imucal':>10s} {'inertest':>10s}")
     for k in tr:

@@ -12,7 +12,7 @@ Type B terms send it back to the generic :class:`~stdlib_procedures._result.Buil
 
 from __future__ import annotations
 
-from typing import Any, Mapping, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -128,26 +128,49 @@ class TriadBuilder(Builder):
 
     def set_triad(self, fits: Sequence[LinearFit], ys: Sequence[np.ndarray], gi: int, ei: int,
                   gravity: float, ratef: Sequence[np.ndarray],
-                  mis: Sequence[tuple[int, int, int, float]], P: np.ndarray | None = None) -> None:
-        """Declare the outputs so far to be the triad's: the coefficients of each channel (in
-        ``fits`` order), then ``mis`` = (channel, index of c_rc, index of c_rr, sign) per
-        misalignment, two per channel in channel order. ``P``: the fits' maps stacked."""
+                  mis: Sequence[tuple[int, int, int, float]], names: Sequence[str],
+                  units: Sequence[str], declare: Callable[[], None] | None = None) -> None:
+        """The triad's outputs: the coefficients of each channel (in ``fits`` order), then
+        ``mis`` = (channel, index of c_rc, index of c_rr, sign) per misalignment, two per
+        channel in channel order; ``names``, ``units`` of them all. ``declare``: declares them
+        on this builder for the generic path, called when that path is needed (None: they are
+        declared already or will be by the caller, before any other output)."""
         if len({f.P.shape for f in fits}) != 1 or (mis and [m[0] for m in mis] != [0, 0, 1, 1, 2, 2]):
+            if declare is not None:
+                declare()
             return
-        P = np.stack([f.P for f in fits]) if P is None else P
+        P = np.stack([f.P for f in fits])
         Y = np.stack(ys)
         mi = np.array([m[:3] for m in mis], int).reshape(-1, 3)
         self._triad = {"P": P, "c": (P @ Y[:, :, None])[:, :, 0], "fits": list(fits), "gi": gi,
                        "ei": ei, "g": gravity, "ratef": np.array(ratef, bool),
                        "powers": np.stack([f.powers for f in fits]),
                        "var": np.stack([f.var_y for f in fits]), "mis": mi,
-                       "sg": np.array([m[3] for m in mis], float),
-                       "n_out": len(self._outs), "n_base": self._nz}
+                       "sg": np.array([m[3] for m in mis], float), "names": list(names),
+                       "units": list(units), "n_base": self._nz}
+        self._pending = declare
+
+    _pending: Callable[[], None] | None = None
+
+    def _materialize(self) -> None:
+        if self._pending is not None:
+            declare, self._pending = self._pending, None
+            declare()
+
+    def out(self, *args: Any, **kw: Any) -> None:
+        self._materialize()        # the triad's outputs first, as when declared eagerly
+        super().out(*args, **kw)
+
+    def names(self) -> list[str]:
+        if self._pending is not None:
+            return list(self._triad["names"])
+        return super().names()
 
     def _fast(self, z: np.ndarray | None) -> bool:
         t = self._triad
-        return (t is not None and len(self._outs) == t["n_out"] and self._nz == t["n_base"]
-                and not self._rank1 and (z is None or z is self.z))
+        return (t is not None and self._nz == t["n_base"] and not self._rank1
+                and len(self._outs) == (0 if self._pending is not None else len(t["names"]))
+                and (z is None or z is self.z))
 
     def _mis(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Misalignment values and the factors of their two coefficients' gradients."""
@@ -158,17 +181,19 @@ class TriadBuilder(Builder):
 
     def values(self, z: np.ndarray | None = None) -> np.ndarray:
         if not self._fast(z):
+            self._materialize()
             return super().values(z)
         # the generic path's c = (P y) (g0/g)^p / (1+e) at the base (g = g0, e = 0)
         return np.concatenate([self._triad["c"].ravel(), self._mis()[0]])
 
     def _propagate(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         if not self._fast(z):
+            self._materialize()
             return super()._propagate(z)
         t = self._triad
         P, c, mi = t["P"], t["c"], t["mis"]
         nch, p, n = P.shape
-        n_out = t["n_out"]
+        n_out = len(t["names"])
         dg = -t["powers"] / t["g"] * c
         de = np.where(t["ratef"], -c / 1.0, 0.0)
         idx = np.arange(nch * p).reshape(nch, p)
@@ -199,7 +224,9 @@ class TriadBuilder(Builder):
     def estimate(self, per_flags: Mapping[str, Sequence[str]] | None = None,
                  dof_override: Mapping[str, float] | None = None) -> Estimate:
         if not self._fast(None):
+            self._materialize()
             return super().estimate(per_flags, dof_override)
+        t = self._triad
         z = self.z
         vals = self.values(z)
         CA, CB = self._propagate(z)
@@ -219,8 +246,9 @@ class TriadBuilder(Builder):
         small = (np.isfinite(u) & (np.abs(vals) < 2.0 * u)).tolist()
         params: dict[str, ParameterEstimate] = {}
         NS = ("not_significant",)
-        for (name, unit, _, fl), v, uk, d, sm in zip(self._outs, vals.tolist(), u.tolist(), dof,
-                                                      small):
+        outs = self._outs if self._pending is None else [
+            (nm, un, None, ()) for nm, un in zip(t["names"], t["units"])]
+        for (name, unit, _, fl), v, uk, d, sm in zip(outs, vals.tolist(), u.tolist(), dof, small):
             if fl or (per_flags and name in per_flags):       # as _result.param: no duplicates
                 flags = list(dict.fromkeys(fl + tuple(per_flags.get(name, ()) if per_flags else ())))
                 if sm and "not_significant" not in flags:

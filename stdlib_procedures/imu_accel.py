@@ -161,10 +161,13 @@ def fit_triad(rows, proc: str, *, triad: str, blocks: Sequence[str], squares: st
               weights: str = "auto", drift_term: bool = False,
               fixed: Mapping[str, tuple[float, float]] | None = None, unit: str = "V",
               rate_scale_u: float = 0.0,
-              fixed_cov: tuple[Sequence[str], np.ndarray] | None = None):
+              fixed_cov: tuple[Sequence[str], np.ndarray] | None = None,
+              lazy_outputs: bool = False):
     """Solve the three channels; returns (Builder with base and coefficient outputs, info).
     ``fixed_cov`` = (names, covariance) of fixed values from an earlier estimate: their
-    correlations are propagated (else u of ``fixed`` only)."""
+    correlations are propagated (else u of ``fixed`` only). ``lazy_outputs``: the per-output
+    functions (and ``info['coef_fn']``, ``info['coef_jac']``) are made only when the Builder's
+    generic path needs them (a caller that only calls ``estimate`` never does)."""
     blocks = tuple(blocks) + (("drift",) if drift_term and "drift" not in blocks else ())
     if squares != "none" and "squares" not in blocks:
         blocks = blocks + ("squares",)
@@ -175,7 +178,6 @@ def fit_triad(rows, proc: str, *, triad: str, blocks: Sequence[str], squares: st
     b = TriadBuilder(proc)
     info: dict[str, Any] = {"fits": {}, "names": {}, "R": R, "rows": rows}
     pre = "accel_" if triad == "accel" else "gyro_"
-    units = {0: unit, 1: f"{unit}/(m/s^2)", 2: f"{unit}/(m/s^2)^2"}
     parts = channel_designs(triad, blocks, squares, R)
     frees = [[k for k, nm in enumerate(names) if nm not in fixed] for _, names, _ in parts]
     fxs = [[k for k, nm in enumerate(names) if nm in fixed] for _, names, _ in parts]
@@ -213,75 +215,41 @@ def fit_triad(rows, proc: str, *, triad: str, blocks: Sequence[str], squares: st
                     fcov) if fnames else None
     coef_fn: dict[str, Any] = {}
     coef_jac: dict[str, Any] = {}
-    ratefs, mis_at = [], []
-    for ch, (fit, s, (A, names, pw, free, fx, rep)) in enumerate(zip(fits, sl, defs)):
-        pwf = np.array([pw[k] for k in fx], float)
-        ratef = np.array([("rate" in blocks and names[k].startswith(("scale_factor", "cross_coupling"))
-                           and triad == "gyro") for k in free])
-        ratefs.append(ratef)
-        fpos = [fi.start + fnames.index(names[k]) for k in fx] if fx else []
-        PAfx = fit.P @ A[:, fx] if fx else None
-
-        memo: dict = {}
-
-        def coefs(z, fit=fit, s=s, A=A, fx=fx, pwf=pwf, ratef=ratef, names=names, memo=memo):
-            # cached by z's bytes on small bases only: copying a long base costs more than P @ y
-            key = z.tobytes() if z.size <= 4096 else None
-            if key is not None and key in memo:
-                return memo[key]
-            memo.clear()
-            yz = z[s]
-            if fx:
-                th = np.array([z[fi][fnames.index(names[k])] for k in fx])
-                yz = yz - (A[:, fx] * (z[gi] / gravity) ** pwf) @ th
-            c = (fit.P @ yz) * (fit.g0 / z[gi]) ** fit.powers
-            out = np.where(ratef, c / (1.0 + z[ei]), c)
-            if key is not None:
-                memo[key] = out
-            return out
-
-        def jac(z, i, fit=fit, s=s, fx=fx, pwf=pwf, ratef=ratef, fpos=fpos, PAfx=PAfx,
-                coefs=coefs):
-            # coefficient i = r (g0/g)^p_i [P (y - A_fx (g/g0)^pwf theta)]_i, r = 1/(1+e) on the
-            # rate columns: linear in the readings, the fixed values and e-free; exact gradient
-            g, r = z[gi], (1.0 / (1.0 + z[ei]) if ratef[i] else 1.0)
-            gp = (gravity / g) ** fit.powers[i]
-            out_i = coefs(z)[i]
-            segs = [(s.start, fit.P[i] * (gp * r))]
-            dg = -fit.powers[i] / g * out_i
-            if fx:
-                gf = (g / gravity) ** pwf
-                th = z[fpos]
-                dg += -r * gp * float(PAfx[i] @ (pwf / g * gf * th))
-                segs += [(p, np.array([-r * gp * PAfx[i, a] * gf[a]])) for a, p in enumerate(fpos)]
-            segs.append((gi, np.array([dg])))
-            if ratef[i]:
-                segs.append((ei, np.array([-out_i / (1.0 + z[ei])])))
-            return segs
-
-        for k_free, k in enumerate(free):
-            coef_fn[names[k]] = (lambda z, f=coefs, i=k_free: f(z)[i])
-            coef_jac[names[k]] = (lambda z, f=jac, i=k_free: f(z, i))
-            unit_k = f"{unit}/(rad/s)" if (triad == "gyro" and pw[k] == 0 and names[k].startswith(
-                ("scale_factor", "cross_coupling"))) else units[pw[k]]
-            if names[k].startswith("bias_drift"):
-                unit_k = f"{unit}/s"
-            b.out(names[k], unit_k, coef_fn[names[k]], jac=coef_jac[names[k]])
+    out_names, out_units, ratefs = [], [], []
+    for ch, (A, names, pw, free, fx, rep) in enumerate(defs):
+        u_all, r_all = _out_meta(triad, blocks, tuple(names), tuple(pw), unit)
+        ratefs.append(np.array([r_all[k] for k in free], bool))
+        out_names += [names[k] for k in free]
+        out_units += [u_all[k] for k in free]
         info["names"][AXES[ch]] = [names[k] for k in free]
     lin = "linear" if triad == "accel" else "rate"
-    if lin in blocks and all(_kname(j, m) in coef_fn for j in AXES for m in AXES):
+    mis_at = []
+    if lin in blocks and all(_kname(j, m) in info["names"][j] for j in AXES for m in AXES):
         for mis, ((r, c), sg) in _MIS.items():
+            nm = info["names"][r]
+            mis_at.append((AXES.index(r), nm.index(_kname(r, c)), nm.index(_kname(r, r)), sg))
+        out_names += list(_MIS)
+        out_units += ["rad"] * len(_MIS)
+        if any(fit.coef(y)[info["names"][j].index(_kname(j, j))] < 0
+               for fit, y, j in zip(fits, ys, AXES)):
+            b.flag("polarity_reversed")
+
+    def declare() -> None:
+        """The outputs as functions of the base with exact gradients (Builder's generic path)."""
+        for ch, (fit, s, (A, names, pw, free, fx, rep)) in enumerate(zip(fits, sl, defs)):
+            _declare_channel(b, fit, s, A, names, pw, free, fx, ratefs[ch], fi, fnames, gi, ei,
+                             gravity, coef_fn, coef_jac, out_units)
+        for mis, ((r, c), sg) in (_MIS.items() if mis_at else ()):
             b.out(mis, "rad", lambda z, r=r, c=c, sg=sg: sg * coef_fn[_kname(r, c)](z)
                   / coef_fn[_kname(r, r)](z), jac=lambda z, r=r, c=c, sg=sg: _ratio_jac(
                       z, sg, coef_fn[_kname(r, c)], coef_jac[_kname(r, c)],
                       coef_fn[_kname(r, r)], coef_jac[_kname(r, r)]))
-            nm = info["names"][r]
-            mis_at.append((AXES.index(r), nm.index(_kname(r, c)), nm.index(_kname(r, r)), sg))
-        if any(fit.coef(y)[info["names"][j].index(_kname(j, j))] < 0
-               for fit, y, j in zip(fits, ys, AXES)):
-            b.flag("polarity_reversed")
+
     if fi is None:
-        b.set_triad(fits, ys, gi, ei, gravity, ratefs, mis_at)
+        b.set_triad(fits, ys, gi, ei, gravity, ratefs, mis_at, out_names, out_units,
+                    declare if lazy_outputs else None)
+    if not (lazy_outputs and fi is None):
+        declare()
     b.residuals = np.column_stack([f.res.residuals for f in fits])
     b.extra["sigma_hat"] = {j: f.sigma_out for j, f in zip(AXES, fits)}
     b.extra["birge"] = {j: f.res.birge for j, f in zip(AXES, fits)}
@@ -292,6 +260,69 @@ def fit_triad(rows, proc: str, *, triad: str, blocks: Sequence[str], squares: st
     info.update(fits_list=fits, ys=ys, sl=sl, gi=gi, defs=defs, coef_fn=coef_fn, fi=fi,
                 fnames=fnames, coef_jac=coef_jac)
     return b, info
+
+
+@lru_cache(maxsize=512)
+def _out_meta(triad: str, blocks: tuple[str, ...], names: tuple[str, ...], pw: tuple[int, ...],
+              unit: str) -> tuple[tuple[str, ...], tuple[bool, ...]]:
+    """Output unit of each coefficient and whether it is a rate column (scaled by 1/(1+e))."""
+    units = {0: unit, 1: f"{unit}/(m/s^2)", 2: f"{unit}/(m/s^2)^2"}
+    out, rate = [], []
+    for nm, p in zip(names, pw):
+        k = nm.startswith(("scale_factor", "cross_coupling"))
+        u = f"{unit}/(rad/s)" if (triad == "gyro" and p == 0 and k) else units[p]
+        out.append(f"{unit}/s" if nm.startswith("bias_drift") else u)
+        rate.append("rate" in blocks and k and triad == "gyro")
+    return tuple(out), tuple(rate)
+
+
+def _declare_channel(b, fit, s, A, names, pw, free, fx, ratef, fi, fnames, gi, ei, gravity,
+                     coef_fn, coef_jac, out_units) -> None:
+    """Declare channel ``fit``'s coefficients on ``b`` as functions of the base ``z``."""
+    pwf = np.array([pw[k] for k in fx], float)
+    fpos = [fi.start + fnames.index(names[k]) for k in fx] if fx else []
+    PAfx = fit.P @ A[:, fx] if fx else None
+    memo: dict = {}
+
+    def coefs(z):
+        # cached by z's bytes on small bases only: copying a long base costs more than P @ y
+        key = z.tobytes() if z.size <= 4096 else None
+        if key is not None and key in memo:
+            return memo[key]
+        memo.clear()
+        yz = z[s]
+        if fx:
+            th = np.array([z[fi][fnames.index(names[k])] for k in fx])
+            yz = yz - (A[:, fx] * (z[gi] / gravity) ** pwf) @ th
+        c = (fit.P @ yz) * (fit.g0 / z[gi]) ** fit.powers
+        out = np.where(ratef, c / (1.0 + z[ei]), c)
+        if key is not None:
+            memo[key] = out
+        return out
+
+    def jac(z, i):
+        # coefficient i = r (g0/g)^p_i [P (y - A_fx (g/g0)^pwf theta)]_i, r = 1/(1+e) on the
+        # rate columns: linear in the readings, the fixed values and e-free; exact gradient
+        g, r = z[gi], (1.0 / (1.0 + z[ei]) if ratef[i] else 1.0)
+        gp = (gravity / g) ** fit.powers[i]
+        out_i = coefs(z)[i]
+        segs = [(s.start, fit.P[i] * (gp * r))]
+        dg = -fit.powers[i] / g * out_i
+        if fx:
+            gf = (g / gravity) ** pwf
+            th = z[fpos]
+            dg += -r * gp * float(PAfx[i] @ (pwf / g * gf * th))
+            segs += [(p, np.array([-r * gp * PAfx[i, a] * gf[a]])) for a, p in enumerate(fpos)]
+        segs.append((gi, np.array([dg])))
+        if ratef[i]:
+            segs.append((ei, np.array([-out_i / (1.0 + z[ei])])))
+        return segs
+
+    at = len(b.names())
+    for k_free, k in enumerate(free):
+        coef_fn[names[k]] = (lambda z, i=k_free: coefs(z)[i])
+        coef_jac[names[k]] = (lambda z, i=k_free: jac(z, i))
+        b.out(names[k], out_units[at + k_free], coef_fn[names[k]], jac=coef_jac[names[k]])
 
 
 def _yfit(y, A, names, fx, fixed):
@@ -494,7 +525,7 @@ def general_lsq(rows, *, triad: str = "accel", blocks: Sequence[str] | None = No
     blocks = tuple(blocks) if blocks else (("bias", "linear") if triad == "accel" else ("bias", "rate"))
     b, _ = fit_triad(rows, "imu.general_lsq", triad=triad, blocks=blocks, squares=squares,
                      gravity=gravity, gravity_u=gravity_u, latitude=latitude, weights=weights,
-                     drift_term=drift_term, fixed=fixed, unit=unit)
+                     drift_term=drift_term, fixed=fixed, unit=unit, lazy_outputs=True)
     return b.estimate()
 
 
@@ -510,7 +541,7 @@ def accel_triad_8pos(rows, *, gravity: float = G_N, gravity_u: float = 0.0, weig
     """B_a and K by LS on [1, f] (= the corrected closed form of eq. 4.10 for the nominal plan)."""
     b, _ = fit_triad(rows, "imu.accel_triad_8pos", triad="accel", blocks=("bias", "linear"),
                      gravity=gravity, gravity_u=gravity_u, weights=weights, drift_term=drift_term,
-                     unit=unit)
+                     unit=unit, lazy_outputs=True)
     if pendulous:
         b.flag("even_terms_in_bias")
         b.warnings.append("pendulous triad: bias contains g^2 (n_j1 + n_j2 + 2 n_j3)/4")
@@ -547,7 +578,7 @@ def pendulous_triad_11pos(rows, *, gravity: float = G_N, gravity_u: float = 0.0,
                     warns.append(f"tilt angle {np.degrees(a):g} deg outside 30-60 deg")
     b, info = fit_triad(rows, proc, triad="accel", blocks=("bias", "linear", "products"),
                         squares=squares, gravity=gravity, gravity_u=gravity_u, weights=weights,
-                        drift_term=drift_term, unit=unit)
+                        drift_term=drift_term, unit=unit, lazy_outputs=True)
     b.warnings.extend(warns)
     q = info["R"]["q"]
     seen = (np.abs(q) > 1e-9 * gravity**2).sum(axis=0)

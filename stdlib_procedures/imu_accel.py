@@ -230,7 +230,7 @@ def fit_triad(rows, proc: str, *, triad: str, blocks: Sequence[str], squares: st
             mis_at.append((AXES.index(r), nm.index(_kname(r, c)), nm.index(_kname(r, r)), sg))
         out_names += list(_MIS)
         out_units += ["rad"] * len(_MIS)
-        if any(fit.coef(y)[info["names"][j].index(_kname(j, j))] < 0
+        if any((fit.P[info["names"][j].index(_kname(j, j))] @ y) < 0      # fit.coef(y) entry
                for fit, y, j in zip(fits, ys, AXES)):
             b.flag("polarity_reversed")
 

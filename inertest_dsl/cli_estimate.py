@@ -299,12 +299,12 @@ def result_document(spec: EstimatorSpec, est: Estimate, rows: list, kwargs: dict
     """The ``--json`` document: strictly valid JSON (non-finite numbers are null + flagged)."""
     params = {}
     for p in est.parameters.values():
-        flags = list(p.flags) + (["non_finite"] if p.name in bad else [])
+        flags = list(dict.fromkeys(list(p.flags) + (["non_finite"] if p.name in bad else [])))
         params[p.name] = {"value": _finite(p.value), "u": _finite(p.u),
                           "U": _finite(p.U), "unit": p.unit,
                           "dof": _finite(p.dof) if p.dof is not None else None, "flags": flags}
     doc = {"procedure": est.procedure, "parameters": params,
-           "flags": list(est.flags) + (["non_finite"] if bad else []),
+           "flags": list(dict.fromkeys(list(est.flags) + (["non_finite"] if bad else []))),
            "warnings": list(est.warnings), **{k: _finite(v) for k, v in
                                               fit_statistics(spec, est, rows, kwargs).items()},
            "residuals": _finite(np.asarray(est.residuals, float)),

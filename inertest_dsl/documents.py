@@ -196,7 +196,8 @@ def estimate_doc(target: str, index: Any, est: Estimate) -> EstimateDoc:
     params = []
     for p in est.parameters.values():
         v, u = _finite(p.value), _finite(p.u)
-        flags = list(p.flags) + (["non_finite"] if v is None or u is None else [])
+        flags = list(p.flags) + (["non_finite"] if (v is None or u is None)
+                                 and "non_finite" not in p.flags else [])
         params.append(ParameterDoc(name=p.name, value=v, unit=p.unit, u=u,
                                    U=None if u is None else 2.0 * u, dof=_finite(p.dof),
                                    flags=flags))

@@ -12,6 +12,7 @@ Type B terms send it back to the generic :class:`~stdlib_procedures._result.Buil
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
@@ -223,9 +224,19 @@ class TriadBuilder(Builder):
 
     def estimate(self, per_flags: Mapping[str, Sequence[str]] | None = None,
                  dof_override: Mapping[str, float] | None = None) -> Estimate:
-        if not self._fast(None):
-            self._materialize()
-            return super().estimate(per_flags, dof_override)
+        """The Estimate; an output whose value or u is not finite (a zero scale factor divides
+        the misalignments: a dead or constant channel) gets the flag ``non_finite`` and one
+        warning line naming it, never a silent NaN (nor numpy's RuntimeWarning)."""
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            if self._fast(None):
+                est = self._estimate_fast(per_flags, dof_override)
+            else:
+                self._materialize()
+                est = super().estimate(per_flags, dof_override)
+        return flag_non_finite(est)
+
+    def _estimate_fast(self, per_flags: Mapping[str, Sequence[str]] | None,
+                       dof_override: Mapping[str, float] | None) -> Estimate:
         t = self._triad
         z = self.z
         vals = self.values(z)
@@ -267,3 +278,18 @@ class TriadBuilder(Builder):
                         flags=tuple(self.flags), warnings=tuple(self.warnings),
                         extra=dict(self.extra))
 
+
+
+def flag_non_finite(est: Estimate) -> Estimate:
+    """``est`` with the flag ``non_finite`` on each output whose value or u is inf or NaN, the
+    same result-level flag and one warning naming them (and the zero scale factors, their
+    usual cause)."""
+    bad = [k for k, p in est.parameters.items() if not (np.isfinite(p.value) and np.isfinite(p.u))]
+    if not bad:
+        return est
+    params = {k: (replace(p, flags=p.flags + ("non_finite",)) if k in bad else p)
+              for k, p in est.parameters.items()}
+    zero = [k for k, p in est.parameters.items() if k.startswith("scale_factor_") and p.value == 0]
+    why = f" ({', '.join(zero)} = 0: the channel does not respond)" if zero else ""
+    return replace(est, parameters=params, flags=tuple(dict.fromkeys(est.flags + ("non_finite",))),
+                   warnings=est.warnings + (f"not finite: {', '.join(bad)}{why}",))

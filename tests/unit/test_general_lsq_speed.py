@@ -81,3 +81,69 @@ def test_error_messages_equal_those_frozen(name):
     with pytest.raises(ProcedureError) as e:
         estimator(est).func(rows, **kw)
     assert str(e.value) == REFS["error:" + name]
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_matrix_propagation_equals_the_generic_builder(name, monkeypatch):
+    """TriadBuilder's matrix path and Builder's per-output gradients give the same numbers."""
+    from stdlib_procedures._triad_solve import TriadBuilder
+
+    est, rows, kw = CASES[name]
+    fast = estimator(est).func(rows, **kw)
+    monkeypatch.setattr(TriadBuilder, "_fast", lambda self, z: False)
+    slow = estimator(est).func(rows, **kw)
+    assert fast.cov_names == slow.cov_names
+    for k, p in slow.parameters.items():
+        q = fast.parameters[k]
+        assert (q.value, q.unit, q.flags, q.dof is None) == (p.value, p.unit, p.flags, p.dof is None)
+        assert q.u == pytest.approx(p.u, rel=1e-13)
+    C0, C1 = np.asarray(slow.covariance), np.asarray(fast.covariance)
+    sc = np.sqrt(np.outer(np.diag(C0), np.diag(C0)))
+    assert np.all(np.abs(C1 - C0) <= 1e-13 * sc + 1e-300)
+
+
+def _dead_x(rows, ch="accel_x"):
+    for r in rows:
+        r[ch] = 0.0
+    return rows
+
+
+@pytest.mark.parametrize("name,ch", [("ferraris_accel", "accel_x"), ("ferraris_gyro_u", "gyro_y"),
+                                     ("gyro_rates", "gyro_z")])
+def test_a_dead_channel_is_flagged_not_a_silent_nan(name, ch):
+    """A channel that reads 0 throughout: its scale factor is 0, the misalignments dividing by
+    it are NaN; they carry non_finite and one warning names them; numpy says nothing."""
+    import copy
+    import warnings
+
+    est, rows, kw = CASES[name]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        e = estimator(est).func(_dead_x(copy.deepcopy(rows), ch), **kw)
+    j = ch[-1]
+    bad = sorted(k for k, p in e.parameters.items() if not (np.isfinite(p.value) and np.isfinite(p.u)))
+    assert bad and all(k.startswith(f"misalignment_{j}") for k in bad)
+    assert all(e[k].flags[-1] == "non_finite" for k in bad)
+    assert not any("non_finite" in p.flags for k, p in e.parameters.items() if k not in bad)
+    assert "non_finite" in e.flags
+    (line,) = [w for w in e.warnings if w.startswith("not finite:")]
+    assert all(k in line for k in bad) and f"scale_factor_{j} = 0" in line
+
+
+def test_dead_channel_csv_through_the_cli(tmp_path, capsys):
+    from inertest_dsl.cli import main
+
+    acc, _ = CASES["ferraris_accel"][1], None
+    keys = ["f_x", "f_y", "f_z", "accel_x", "accel_y", "accel_z"]
+    lines = [",".join(k + (" [m/s^2]" if k.startswith("f_") else " [V]") for k in keys)]
+    lines += [",".join(repr(0.0 if k == "accel_x" else float(r[k])) for k in keys) for r in acc]
+    p = tmp_path / "dead.csv"
+    p.write_text("\n".join(lines) + "\n")
+    rc = main(["estimate", "imu.general_lsq", "--data", str(p), "--json"])
+    out = capsys.readouterr()
+    assert rc == 1 and "RuntimeWarning" not in out.err
+    assert "warning: not finite: misalignment_xz, misalignment_xy (scale_factor_x = 0" in out.err
+    doc = json.loads(out.out)
+    assert doc["flags"].count("non_finite") == 1
+    assert doc["parameters"]["misalignment_xz"]["flags"] == ["non_finite"]
+    assert doc["parameters"]["misalignment_xz"]["value"] is None

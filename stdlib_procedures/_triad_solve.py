@@ -25,6 +25,8 @@ from ._linfit import LinearFit
 from ._result import Builder
 
 RANK_MARGIN = 10.0     # below RANK_MARGIN * RANK_RTOL the per-channel rank test decides
+STACK_MAX_ROWS = 20000  # above: channels solved one after the other, generic propagation
+#                        (the per-output overhead is nothing there; the stacked copies are)
 
 
 def _cond_warnings(cond: float) -> list[str]:
@@ -60,6 +62,10 @@ def stacked_fits(proc: str, designs: Sequence[np.ndarray], ys: Sequence[np.ndarr
     n, p = shape
     if n < p or p == 0 or any(a.shape != shape for a in designs):
         return None
+    if n > STACK_MAX_ROWS and len(designs) > 1:    # one channel at a time: memory as per channel
+        got = [stacked_fits(proc, [designs[k]], [ys[k]], [weights[k]], [absolute[k]],
+                            [names[k]], [powers[k]], g0) for k in range(len(designs))]
+        return None if any(g is None for g in got) else [g[0] for g in got]
     A = np.stack(designs)
     Y = np.stack(ys)
     if not (np.isfinite(A).all() and np.isfinite(Y).all()):
@@ -136,7 +142,8 @@ class TriadBuilder(Builder):
         channel in channel order; ``names``, ``units`` of them all. ``declare``: declares them
         on this builder for the generic path, called when that path is needed (None: they are
         declared already or will be by the caller, before any other output)."""
-        if len({f.P.shape for f in fits}) != 1 or (mis and [m[0] for m in mis] != [0, 0, 1, 1, 2, 2]):
+        if (len({f.P.shape for f in fits}) != 1 or fits[0].P.shape[1] > STACK_MAX_ROWS
+                or (mis and [m[0] for m in mis] != [0, 0, 1, 1, 2, 2])):
             if declare is not None:
                 declare()
             return

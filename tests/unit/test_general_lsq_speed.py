@@ -147,3 +147,19 @@ def test_dead_channel_csv_through_the_cli(tmp_path, capsys):
     assert doc["flags"].count("non_finite") == 1
     assert doc["parameters"]["misalignment_xz"]["flags"] == ["non_finite"]
     assert doc["parameters"]["misalignment_xz"]["value"] is None
+
+
+@pytest.mark.parametrize("name", ["8pos", "ferraris_gyro_u", "11pos_structural_general", "accel_outlier"])
+def test_long_records_solve_channel_by_channel_with_the_same_results(name, monkeypatch):
+    """Above STACK_MAX_ROWS readings the channels are solved one after the other and propagated
+    by the generic path (memory as per channel): the same numbers."""
+    from stdlib_procedures import _triad_solve
+
+    est, rows, kw = CASES[name]
+    stacked = estimator(est).func(rows, **kw)
+    monkeypatch.setattr(_triad_solve, "STACK_MAX_ROWS", 2)
+    one_by_one = estimator(est).func(rows, **kw)
+    for k, p in stacked.parameters.items():
+        q = one_by_one.parameters[k]
+        assert (q.value, q.flags) == (p.value, p.flags) and q.u == pytest.approx(p.u, rel=1e-13)
+    assert np.array_equal(stacked.residuals, one_by_one.residuals)

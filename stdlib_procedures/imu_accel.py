@@ -1,4 +1,4 @@
-"""IMU triads: the ``imu.general_lsq`` core and the accelerometer-triad schemes.
+"""IMU triads: ``imu.general_lsq`` and the accelerometer-triad schemes.
 
 Vector mode of ``imu.general_lsq``: each channel ``j`` of one triad is linear in its parameters,
 ``U_jp = phi_j(p)^T theta_j``, with the regressor blocks (in this order) bias ``1``, linear
@@ -6,7 +6,8 @@ Vector mode of ``imu.general_lsq``: each channel ``j`` of one triad is linear in
 ``omega_x, omega_y, omega_z`` (gyro) and drift ``t``. Readings are the columns ``accel_x`` ... /
 ``gyro_x`` ... with ``<ch>_u``; kinematics from ``f_*`` / ``omega_*`` or the tags ``mounting``
 (A/B/C) + ``angle`` (rad). Covariance with absolute weights ``(Phi^T W Phi)^-1``
-when the ``_u`` columns exist, else sigma-hat from the residuals.
+when the ``_u`` columns exist, else sigma-hat from the residuals. The three channels are solved
+together (``_triad_fit.fit_triad``; layout in ``_triad_design``, solve in ``_triad_solve``).
 """
 
 from __future__ import annotations
@@ -18,344 +19,11 @@ import numpy as np
 from inertest_dsl.errors import ProcedureError
 from inertest_dsl.estimates import Column, Estimate, Param, register_estimator
 
-from . import stats
-from ._linfit import LinearFit
-from ._result import Builder
-from ._rows import (AXES, G_N, angular_rate, check_rows, col, has, readings, specific_force,
-                    weighting)
-
-BLOCKS = ("bias", "linear", "products", "squares", "rate", "drift")
-_PROD = ("xy", "yz", "zx")
-_STRUCT_ZERO = {"x": "zz", "y": "xx", "z": "yy"}   # n13 = n21 = n32 = 0 (10-accel §1.5)
-_MIS = {  # misalignment name -> (numerator coefficient (row, col), sign, diagonal row)
-    "misalignment_xz": (("x", "y"), 1), "misalignment_xy": (("x", "z"), -1),
-    "misalignment_yz": (("y", "x"), -1), "misalignment_yx": (("y", "z"), 1),
-    "misalignment_zy": (("z", "x"), 1), "misalignment_zx": (("z", "y"), -1),
-}
-
-
-def _kname(j: str, m: str) -> str:
-    return f"scale_factor_{j}" if j == m else f"cross_coupling_{j}{m}"
-
-
-def channel_columns(j: str, triad: str, blocks: Sequence[str], squares: str, R: Mapping[str, np.ndarray]):
-    """Design columns, parameter names and g-powers of channel ``j``."""
-    cols, names, pw = [], [], []
-    for blk in BLOCKS:
-        if blk not in blocks:
-            continue
-        if blk == "bias":
-            cols.append(np.ones(len(R["f"]))), names.append(f"bias_{j}"), pw.append(0)
-        elif blk == "linear":
-            for k, m in enumerate(AXES):
-                cols.append(R["f"][:, k]), pw.append(1)
-                names.append(_kname(j, m) if triad == "accel" else f"g_sens_matrix_{j}{m}")
-        elif blk == "products":
-            for k, pr in enumerate(_PROD):
-                cols.append(R["q"][:, k]), pw.append(2)
-                names.append(f"cross_product_{j}_{pr}" if triad == "accel" else f"g2_matrix_{j}_{pr}")
-        elif blk == "squares" and squares != "none":
-            for k, m in enumerate(AXES):
-                if squares == "structural" and triad == "accel" and _STRUCT_ZERO[j] == m + m:
-                    continue
-                cols.append(R["s"][:, k]), pw.append(2)
-                names.append(f"square_{j}_{m}{m}" if triad == "accel" else f"g2sq_matrix_{j}_{m}{m}")
-        elif blk == "rate":
-            for k, m in enumerate(AXES):
-                cols.append(R["w"][:, k]), names.append(_kname(j, m)), pw.append(0)
-        elif blk == "drift":
-            cols.append(R["t"]), names.append(f"bias_drift_{j}"), pw.append(0)
-    return np.column_stack(cols), names, pw
-
-
-def regressors(rows, proc: str, blocks: Sequence[str], gravity: float, latitude: float | None):
-    if {"linear", "products", "squares"} & set(blocks):
-        f = specific_force(rows, proc, gravity)
-    elif all(r.get("axis") is not None for r in rows):
-        # rate-table series: body +m up (or down for '-m'); f is not a regressor here
-        f = np.zeros((len(rows), 3))
-        for i, r in enumerate(rows):
-            s = str(r.get("axis")).strip().lower()
-            if s.lstrip("+-") in AXES:
-                f[i, AXES.index(s.lstrip("+-"))] = -gravity if s.startswith("-") else gravity
-    elif has(rows, "f_x", "f_y", "f_z") or (has(rows, "angle")
-                                            and all(r.get("mounting") is not None for r in rows)):
-        f = specific_force(rows, proc, gravity)
-    else:  # attitude not given and not needed (rate and bias blocks only): no f regressor
-        f = np.zeros((len(rows), 3))
-    R = {"f": f, "q": np.column_stack([f[:, 0] * f[:, 1], f[:, 1] * f[:, 2], f[:, 2] * f[:, 0]]),
-         "s": f**2}
-    if "rate" in blocks:
-        R["w"] = angular_rate(rows, proc, latitude)
-    if "drift" in blocks:
-        R["t"] = col(rows, "t", proc)
-    return R
-
-
-def _check_blocks(proc: str, triad: str, blocks: Sequence[str], squares: str) -> None:
-    if triad not in ("accel", "gyro"):
-        raise ProcedureError(f"{proc}: triad must be 'accel' or 'gyro'; got {triad!r}")
-    bad = [b for b in blocks if b not in BLOCKS]
-    if bad:
-        raise ProcedureError(f"{proc}: unknown block {bad[0]!r} (blocks: {', '.join(BLOCKS)})")
-    if triad == "accel" and "rate" in blocks:
-        raise ProcedureError(f"{proc}: the rate block belongs to the gyro triad")
-    if squares not in ("none", "structural", "full"):
-        raise ProcedureError(f"{proc}: squares must be 'none', 'structural' or 'full'; got {squares!r}")
-
-
-def triad_design(rows, *, triad: str = "accel", blocks: Sequence[str] = ("bias", "linear"),
-                 squares: str = "none", gravity: float = G_N, latitude: float | None = None,
-                 drift_term: bool = False, proc: str = "imu.general_lsq", mode: str = "vector",
-                 **_: Any):
-    """Block-diagonal design of the three channels from the nominal rows, and the names
-    (``mode='scalar'``: the 9-column scalar design, one row per observation)."""
-    if mode == "scalar":
-        from .imu_scalar import scalar_design
-
-        return scalar_design(rows, triad=triad, gravity=gravity, latitude=latitude, proc=proc)
-    blocks = tuple(blocks) + (("drift",) if drift_term and "drift" not in blocks else ())
-    if squares != "none" and "squares" not in blocks:
-        blocks = blocks + ("squares",)
-    _check_blocks(proc, triad, blocks, squares)
-    rows = check_rows(rows, proc)
-    R = regressors(rows, proc, blocks, gravity, latitude)
-    parts = [channel_columns(j, triad, blocks, squares, R) for j in AXES]
-    n, m = len(rows), sum(p[0].shape[1] for p in parts)
-    A = np.zeros((3 * n, m))
-    c = 0
-    for k, (Aj, _, _) in enumerate(parts):
-        A[k * n:(k + 1) * n, c:c + Aj.shape[1]] = Aj
-        c += Aj.shape[1]
-    return A, [nm for p in parts for nm in p[1]]
-
-
-def fit_triad(rows, proc: str, *, triad: str, blocks: Sequence[str], squares: str = "none",
-              gravity: float = G_N, gravity_u: float = 0.0, latitude: float | None = None,
-              weights: str = "auto", drift_term: bool = False,
-              fixed: Mapping[str, tuple[float, float]] | None = None, unit: str = "V",
-              rate_scale_u: float = 0.0,
-              fixed_cov: tuple[Sequence[str], np.ndarray] | None = None):
-    """Solve the three channels; returns (Builder with base and coefficient outputs, info).
-    ``fixed_cov`` = (names, covariance) of fixed values from an earlier estimate: their
-    correlations are propagated (else u of ``fixed`` only)."""
-    blocks = tuple(blocks) + (("drift",) if drift_term and "drift" not in blocks else ())
-    if squares != "none" and "squares" not in blocks:
-        blocks = blocks + ("squares",)
-    _check_blocks(proc, triad, blocks, squares)
-    rows = check_rows(rows, proc)
-    R = regressors(rows, proc, blocks, gravity, latitude)
-    fixed = dict(fixed or {})
-    b = Builder(proc)
-    info: dict[str, Any] = {"fits": {}, "names": {}, "R": R, "rows": rows}
-    pre = "accel_" if triad == "accel" else "gyro_"
-    units = {0: unit, 1: f"{unit}/(m/s^2)", 2: f"{unit}/(m/s^2)^2"}
-    fits, ys, us, defs = [], [], [], []
-    for j in AXES:
-        A, names, pw = channel_columns(j, triad, blocks, squares, R)
-        free = [k for k, nm in enumerate(names) if nm not in fixed]
-        fx = [k for k, nm in enumerate(names) if nm in fixed]
-        rep = stats.observability(A[:, free], [names[k] for k in free])
-        if rep["unobservable"]:
-            raise ProcedureError(f"{proc}: the plan does not determine {', '.join(rep['unobservable'])} "
-                                 f"(rank {rep['rank']} of {len(free)}; not excited: "
-                                 f"{', '.join(rep['not_excited']) or 'none'})")
-        y, u = readings(rows, pre + j, proc)
-        w, absolute = weighting(u, len(y), len(free), proc, weights, policy="absolute")
-        yfit = y - (A[:, fx] @ np.array([fixed[names[k]][0] for k in fx]) if fx else 0.0)
-        fit = LinearFit(proc, A[:, free], yfit, [names[k] for k in free], w, absolute,
-                        powers=[pw[k] for k in free], g0=gravity)
-        fits.append(fit), ys.append(y), us.append(u), defs.append((A, names, pw, free, fx, rep))
-        info["fits"][j] = fit
-        b.warnings.extend(f"channel {j}: {m}" for m in fit.res.warnings)
-    sl = [b.add_base(y, f.var_y, dof=f.dof) for f, y in zip(fits, ys)]
-    gi = b.add_base([gravity], np.zeros((1, 1)), np.array([[gravity_u**2]])).start
-    ei = b.add_base([0.0], np.zeros((1, 1)), np.array([[rate_scale_u**2]])).start
-    fnames = sorted({nm for (_, names, _, _, fx, _) in defs for nm in (names[k] for k in fx)})
-    fcov = np.diag([fixed[nm][1] ** 2 for nm in fnames])
-    if fixed_cov is not None and fnames:
-        at = {nm: k for k, nm in enumerate(fixed_cov[0])}
-        C = np.asarray(fixed_cov[1], float)
-        for a, na in enumerate(fnames):
-            for c, nc in enumerate(fnames):
-                if na in at and nc in at:
-                    fcov[a, c] = C[at[na], at[nc]]
-    fi = b.add_base([fixed[nm][0] for nm in fnames], np.zeros((len(fnames),) * 2),
-                    fcov) if fnames else None
-    coef_fn: dict[str, Any] = {}
-    coef_jac: dict[str, Any] = {}
-    for ch, (fit, s, (A, names, pw, free, fx, rep)) in enumerate(zip(fits, sl, defs)):
-        pwf = np.array([pw[k] for k in fx], float)
-        ratef = np.array([("rate" in blocks and names[k].startswith(("scale_factor", "cross_coupling"))
-                           and triad == "gyro") for k in free])
-        fpos = [fi.start + fnames.index(names[k]) for k in fx] if fx else []
-        PAfx = fit.P @ A[:, fx] if fx else None
-
-        memo: dict = {}
-
-        def coefs(z, fit=fit, s=s, A=A, fx=fx, pwf=pwf, ratef=ratef, names=names, memo=memo):
-            # cached by z's bytes on small bases only: copying a long base costs more than P @ y
-            key = z.tobytes() if z.size <= 4096 else None
-            if key is not None and key in memo:
-                return memo[key]
-            memo.clear()
-            yz = z[s]
-            if fx:
-                th = np.array([z[fi][fnames.index(names[k])] for k in fx])
-                yz = yz - (A[:, fx] * (z[gi] / gravity) ** pwf) @ th
-            c = (fit.P @ yz) * (fit.g0 / z[gi]) ** fit.powers
-            out = np.where(ratef, c / (1.0 + z[ei]), c)
-            if key is not None:
-                memo[key] = out
-            return out
-
-        def jac(z, i, fit=fit, s=s, fx=fx, pwf=pwf, ratef=ratef, fpos=fpos, PAfx=PAfx,
-                coefs=coefs):
-            # coefficient i = r (g0/g)^p_i [P (y - A_fx (g/g0)^pwf theta)]_i, r = 1/(1+e) on the
-            # rate columns: linear in the readings, the fixed values and e-free; exact gradient
-            g, r = z[gi], (1.0 / (1.0 + z[ei]) if ratef[i] else 1.0)
-            gp = (gravity / g) ** fit.powers[i]
-            out_i = coefs(z)[i]
-            segs = [(s.start, fit.P[i] * (gp * r))]
-            dg = -fit.powers[i] / g * out_i
-            if fx:
-                gf = (g / gravity) ** pwf
-                th = z[fpos]
-                dg += -r * gp * float(PAfx[i] @ (pwf / g * gf * th))
-                segs += [(p, np.array([-r * gp * PAfx[i, a] * gf[a]])) for a, p in enumerate(fpos)]
-            segs.append((gi, np.array([dg])))
-            if ratef[i]:
-                segs.append((ei, np.array([-out_i / (1.0 + z[ei])])))
-            return segs
-
-        for k_free, k in enumerate(free):
-            coef_fn[names[k]] = (lambda z, f=coefs, i=k_free: f(z)[i])
-            coef_jac[names[k]] = (lambda z, f=jac, i=k_free: f(z, i))
-            unit_k = f"{unit}/(rad/s)" if (triad == "gyro" and pw[k] == 0 and names[k].startswith(
-                ("scale_factor", "cross_coupling"))) else units[pw[k]]
-            if names[k].startswith("bias_drift"):
-                unit_k = f"{unit}/s"
-            b.out(names[k], unit_k, coef_fn[names[k]], jac=coef_jac[names[k]])
-        info["names"][AXES[ch]] = [names[k] for k in free]
-    lin = "linear" if triad == "accel" else "rate"
-    if lin in blocks and all(_kname(j, m) in coef_fn for j in AXES for m in AXES):
-        for mis, ((r, c), sg) in _MIS.items():
-            b.out(mis, "rad", lambda z, r=r, c=c, sg=sg: sg * coef_fn[_kname(r, c)](z)
-                  / coef_fn[_kname(r, r)](z), jac=lambda z, r=r, c=c, sg=sg: _ratio_jac(
-                      z, sg, coef_fn[_kname(r, c)], coef_jac[_kname(r, c)],
-                      coef_fn[_kname(r, r)], coef_jac[_kname(r, r)]))
-        if any(fit.coef(y)[info["names"][j].index(_kname(j, j))] < 0
-               for fit, y, j in zip(fits, ys, AXES)):
-            b.flag("polarity_reversed")
-    b.residuals = np.column_stack([f.res.residuals for f in fits])
-    b.extra["sigma_hat"] = {j: f.sigma_out for j, f in zip(AXES, fits)}
-    b.extra["birge"] = {j: f.res.birge for j, f in zip(AXES, fits)}
-    b.extra["dof"] = {j: f.res.dof for j, f in zip(AXES, fits)}
-    b.extra["observability"] = {j: d[5] for j, d in zip(AXES, defs)}
-    _outliers(b, fits, us)
-    _repeats(b, rows, np.column_stack([R["f"], R["w"] * gravity]) if "w" in R else R["f"], ys, us)
-    info.update(fits_list=fits, ys=ys, sl=sl, gi=gi, defs=defs, coef_fn=coef_fn, fi=fi,
-                fnames=fnames, coef_jac=coef_jac)
-    return b, info
-
-
-def _ratio_jac(z, sg: float, fa, ja, fb, jb):
-    """Gradient segments of sg * a(z) / b(z) from those of a and b."""
-    a, bb = fa(z), fb(z)
-    return ([(st, v * (sg / bb)) for st, v in ja(z)]
-            + [(st, v * (-sg * a / bb**2)) for st, v in jb(z)])
-
-
-def _outliers(b: Builder, fits, us) -> None:
-    for j, fit, u in zip(AXES, fits, us):
-        r = fit.res.residuals
-        s = u if (u is not None and fit.res.weighting == "absolute") else (
-            np.full(len(r), fit.sigma_out) if fit.sigma_out else None)
-        if s is not None and np.any(np.abs(r) > 4 * s):
-            b.flag("outlier_candidate")
-            b.warnings.append(f"channel {j}: residual above 4 sigma at reading(s) "
-                              + ", ".join(str(i + 1) for i in np.flatnonzero(np.abs(r) > 4 * s)))
-
-
-REPEAT_GROUP_MAX = 100    # readings of one attitude compared pairwise up to this many
-
-
-def _attitude_groups(f: np.ndarray) -> list[np.ndarray]:
-    """Row indices (ascending) of each attitude read more than once (f to 1e-6 of |f|max)."""
-    g = np.max(np.linalg.norm(f, axis=1)) or 1.0
-    keys = np.round(f / g, 6) + 0.0          # + 0.0: -0.0 and 0.0 are one attitude
-    if len(f) <= 2000:                       # few rows: a dict is quicker than the sorts
-        at: dict[tuple, list[int]] = {}
-        for i, key in enumerate(map(tuple, keys.tolist())):
-            at.setdefault(key, []).append(i)
-        return [np.array(v) for v in at.values() if len(v) > 1]
-    code = np.zeros(len(f), np.int64)
-    for c in range(keys.shape[1]):           # one integer per attitude, column by column
-        u, iv = np.unique(keys[:, c], return_inverse=True)
-        if code.max(initial=0) >= (2**62) // max(u.size, 1):
-            code = np.unique(code, return_inverse=True)[1].ravel()
-        code = code * u.size + iv.ravel()
-    _, inv, cnt = np.unique(code, return_inverse=True, return_counts=True)
-    inv = inv.ravel()
-    order = np.argsort(inv, kind="stable")
-    bounds = np.cumsum(cnt)[:-1]
-    return [grp for grp in np.split(order, bounds) if grp.size > 1]
-
-
-def _repeats(b: Builder, rows, f: np.ndarray, ys, us) -> None:
-    """Same attitude read twice: same mounting = closure (drift), other mounting = repeatability.
-
-    Grouped by attitude: each pair of readings of one attitude (listed in reading order); an
-    attitude read more than ``REPEAT_GROUP_MAX`` times gets one scatter record per channel
-    instead (reduced chi-square of its readings about their mean), which is linear in n.
-    """
-    pi, pk, big = [], [], []
-    for grp in _attitude_groups(f):
-        if grp.size > REPEAT_GROUP_MAX:
-            big.append(grp)
-            continue
-        i, k = np.triu_indices(grp.size, 1)
-        pi.append(grp[i]), pk.append(grp[k])
-    out = []
-    if pi:
-        I, K = np.concatenate(pi), np.concatenate(pk)
-        o = np.lexsort((K, I))
-        I, K = I[o], K[o]
-        mount = {i: str(rows[i].get("mounting", "")) for i in np.union1d(I, K).tolist()}
-        same = np.array([mount[i] == mount[k] for i, k in zip(I.tolist(), K.tolist())])
-        D = [y[K] - y[I] for y in ys]
-        L = [2 * np.hypot(u[I], u[K]) if u is not None else None for u in us]
-        for t in range(I.size):
-            i, k = int(I[t]), int(K[t])
-            kind = "closure" if same[t] else "repeatability"
-            for c, j in enumerate(AXES):
-                d, lim = float(D[c][t]), (float(L[c][t]) if L[c] is not None else None)
-                out.append({"readings": (i + 1, k + 1), "channel": j, "kind": kind,
-                            "difference": d, "U": lim})
-                if lim is not None and abs(d) > lim:
-                    if kind == "closure":
-                        b.flag("drift")
-                    b.warnings.append(f"channel {j}: {kind} difference of readings {i + 1} and "
-                                      f"{k + 1} exceeds 2*sqrt(2)*u")
-    for grp in big:
-        for j, y, u in zip(AXES, ys, us):
-            yg = y[grp]
-            rec = {"readings": (int(grp[0]) + 1, int(grp[-1]) + 1), "count": int(grp.size),
-                   "channel": j, "kind": "scatter", "difference": float(np.ptp(yg)), "U": None}
-            if u is not None:
-                w = 1.0 / u[grp] ** 2
-                mean = float(np.sum(w * yg) / np.sum(w))
-                rec["chi2_reduced"] = chi2r = float(np.sum(w * (yg - mean) ** 2) / (grp.size - 1))
-                from scipy import stats as sps  # ~1 s to import: not when a method is checked
-
-                lim = float(sps.chi2.ppf(0.99, grp.size - 1) / (grp.size - 1))
-                rec["U"] = lim
-                if chi2r > lim:
-                    b.warnings.append(f"channel {j}: the {grp.size} readings of one attitude "
-                                      f"(first {grp[0] + 1}) scatter beyond their u (reduced "
-                                      f"chi-square {chi2r:.3g} > {lim:.3g})")
-            out.append(rec)
-    b.extra["repeats"] = out
+from ._rows import AXES, G_N, check_rows, col, has
+from ._triad_design import (  # noqa: F401 - the names other modules import from here
+    _MIS, _PROD, _STRUCT_ZERO, BLOCKS, _kname, channel_columns, channel_designs, regressors,
+    triad_design)
+from ._triad_fit import REPEAT_GROUP_MAX, fit_triad  # noqa: F401
 
 
 _ACC_OUT = {**{f"bias_{j}": "V" for j in AXES},
@@ -425,7 +93,7 @@ def general_lsq(rows, *, triad: str = "accel", blocks: Sequence[str] | None = No
     blocks = tuple(blocks) if blocks else (("bias", "linear") if triad == "accel" else ("bias", "rate"))
     b, _ = fit_triad(rows, "imu.general_lsq", triad=triad, blocks=blocks, squares=squares,
                      gravity=gravity, gravity_u=gravity_u, latitude=latitude, weights=weights,
-                     drift_term=drift_term, fixed=fixed, unit=unit)
+                     drift_term=drift_term, fixed=fixed, unit=unit, lazy_outputs=True)
     return b.estimate()
 
 
@@ -441,7 +109,7 @@ def accel_triad_8pos(rows, *, gravity: float = G_N, gravity_u: float = 0.0, weig
     """B_a and K by LS on [1, f] (= the corrected closed form of eq. 4.10 for the nominal plan)."""
     b, _ = fit_triad(rows, "imu.accel_triad_8pos", triad="accel", blocks=("bias", "linear"),
                      gravity=gravity, gravity_u=gravity_u, weights=weights, drift_term=drift_term,
-                     unit=unit)
+                     unit=unit, lazy_outputs=True)
     if pendulous:
         b.flag("even_terms_in_bias")
         b.warnings.append("pendulous triad: bias contains g^2 (n_j1 + n_j2 + 2 n_j3)/4")
@@ -478,7 +146,7 @@ def pendulous_triad_11pos(rows, *, gravity: float = G_N, gravity_u: float = 0.0,
                     warns.append(f"tilt angle {np.degrees(a):g} deg outside 30-60 deg")
     b, info = fit_triad(rows, proc, triad="accel", blocks=("bias", "linear", "products"),
                         squares=squares, gravity=gravity, gravity_u=gravity_u, weights=weights,
-                        drift_term=drift_term, unit=unit)
+                        drift_term=drift_term, unit=unit, lazy_outputs=True)
     b.warnings.extend(warns)
     q = info["R"]["q"]
     seen = (np.abs(q) > 1e-9 * gravity**2).sum(axis=0)

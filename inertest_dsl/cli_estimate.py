@@ -302,7 +302,8 @@ def result_document(spec: EstimatorSpec, est: Estimate, rows: list, kwargs: dict
         flags = list(p.flags) + (["non_finite"] if p.name in bad else [])
         params[p.name] = {"value": _finite(p.value), "u": _finite(p.u),
                           "U": _finite(p.U), "unit": p.unit,
-                          "dof": _finite(p.dof) if p.dof is not None else None, "flags": flags}
+                          "dof": _finite(p.dof) if p.dof is not None else None,
+                          "k95": _finite(p.k95), "flags": flags}
     doc = {"procedure": est.procedure, "parameters": params,
            "flags": list(est.flags) + (["non_finite"] if bad else []),
            "warnings": list(est.warnings), **{k: _finite(v) for k, v in

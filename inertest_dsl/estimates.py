@@ -18,6 +18,8 @@ Rows are plain mappings. Column conventions (shared by the executor and ``inerte
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping, Sequence
 
@@ -57,6 +59,16 @@ class ParameterEstimate:
     def U(self) -> float:  # noqa: N802 - the metrological symbol
         """Expanded uncertainty, k = 2."""
         return 2.0 * self.u
+
+    @property
+    def k95(self) -> float:
+        """Coverage factor of a 95 % interval for ``dof``: Student's t_0.975(dof), 1.96 for
+        infinite or unknown dof (the GUM interval is value +- k95 u)."""
+        if self.dof is None or not math.isfinite(self.dof) or self.dof <= 0:
+            return 1.959963984540054
+        from scipy import stats
+
+        return float(stats.t.ppf(0.975, self.dof))
 
 
 @dataclass(frozen=True)

@@ -108,6 +108,15 @@ def batch_dof(n: int) -> int | None:
     return n - 1 if n > 1 else None
 
 
+def batch_samples(n: int) -> int:
+    """Samples the batch means of :func:`batch_u` use for a record of ``n`` samples (whole
+    batches; all ``n`` for a record too short to batch): u^2 times this estimates the
+    per-sample variance of a white record."""
+    n = int(n)
+    nb = BATCHES if n >= 10 * BATCHES else 10
+    return (n // nb) * nb if n >= 2 * nb else n
+
+
 def crossing_row(ex, step: P.RecordCrossings, events: list, dev) -> dict[str, Any]:
     """The estimator row of a crossing record: its tags, the mark angles and times (lists),
     and the geometry from the *measured* angles of the other axes and the mount: C_b^l with

@@ -9,6 +9,11 @@ u = sqrt(u_up² + u_down²)/|a1| at that level; ``h_play`` = hysteresis / 2 (pla
 ``hysteresis_fs`` = hysteresis / ω_h. ``hysteresis_mean`` = |mean ΔU| / |a1| over the interior
 levels is the unbiased estimate of 2h when the play is constant (the maximum of noisy levels
 reads high).
+
+The reading u are the dwells' batch-means u pooled over all steps (one per-sample variance on
+the dof of every step, :mod:`._pooled`; each step's own u when Bartlett's test says the steps
+differ), so every output carries many dof; the line keeps a lack-of-fit test (flag
+``lack_of_fit``, u scaled by its reduced chi-square when it fails at 1 %).
 """
 
 from __future__ import annotations
@@ -22,6 +27,7 @@ from inertest_dsl.estimates import Column, Estimate, Param, register_estimator
 
 from ._gyro_rows import nominal_rates, rate_rows
 from ._linfit import LinearFit
+from ._pooled import lack_of_fit, reading_u
 from ._result import param
 from ._rows import weighting
 
@@ -59,6 +65,8 @@ def rate_hysteresis(rows: Sequence[Mapping[str, Any]], *, latitude: float | None
     bad = sorted(set(br) - {"up", "down"})
     if bad:
         raise ProcedureError(f"{PROC}: tag 'branch' must be 'up' or 'down'; got {bad[0]!r}")
+    U = reading_u(R.rows, R.u)
+    uy = U.u if U is not None else R.u
     span = float(np.max(np.abs(R.w_table)))
     levels = []  # (table rate, dU, u(dU), level mean w_in, level mean U)
     for key in sorted({round(x, 12) for x in R.w_table}):
@@ -68,8 +76,8 @@ def rate_hysteresis(rows: Sequence[Mapping[str, Any]], *, latitude: float | None
         if not i_up or not i_dn or np.isclose(abs(key), span):
             continue
         iu, idn = i_up[-1], i_dn[-1]
-        levels.append((key, float(R.y[iu] - R.y[idn]), float(np.hypot(R.u[iu], R.u[idn])),
-                       (R.w_in[iu] + R.w_in[idn]) / 2, (R.y[iu] + R.y[idn]) / 2))
+        levels.append((key, float(R.y[iu] - R.y[idn]), float(np.hypot(uy[iu], uy[idn])),
+                       (R.w_in[iu] + R.w_in[idn]) / 2, (R.y[iu] + R.y[idn]) / 2, iu, idn))
     if len(levels) < 2:
         raise ProcedureError(f"{PROC} needs at least 2 interior levels visited on both branches; "
                              f"got {len(levels)}")
@@ -78,10 +86,32 @@ def rate_hysteresis(rows: Sequence[Mapping[str, Any]], *, latitude: float | None
     ym = np.array([lv[4] for lv in levels])
     um = np.array([lv[2] / 2 for lv in levels])
     A = np.column_stack([np.ones_like(xm), xm])
-    w, absolute = weighting(um, xm.size, 2, PROC)
-    lin = LinearFit(PROC, A, ym, ["bias", "scale_factor"], w, absolute)
+    flags: list[str] = []
+    warnings: list[str] = []
+    extra: dict[str, Any] = {}
+    if U is None:
+        w, absolute = weighting(um, xm.size, 2, PROC)
+        lin = LinearFit(PROC, A, ym, ["bias", "scale_factor"], w, absolute)
+        cov, lin_dof, rd_dof = lin.P @ lin.cov_y @ lin.P.T, lin.dof, None
+    else:
+        lin = LinearFit(PROC, A, ym, ["bias", "scale_factor"], 1.0 / um**2, True)
+        cov = lin.P @ lin.cov_y @ lin.P.T
+        rd_dof = U.dof if U.pooled else _ws_levels(levels, uy, U.step_dof)
+        nu = int(lin.res.dof)
+        p_lof = lack_of_fit(float(lin.res.chi2), nu, rd_dof)
+        lof = p_lof is not None and p_lof < 0.01
+        lin_dof = float(nu) if lof else rd_dof
+        if lof:
+            cov = cov * float(lin.res.chi2) / nu
+            flags.append("lack_of_fit")
+            warnings.append(f"line over the level means: chi2 = {lin.res.chi2:.4g} on {nu} dof "
+                            f"(p = {p_lof:.2g}): u scaled by the reduced chi-square")
+        extra.update(reading_u=U.summary(), lack_of_fit={"line": {
+            "chi2": float(lin.res.chi2), "dof": nu, "p": p_lof, "lack_of_fit": lof}})
+        if not U.pooled:
+            warnings.append(f"the steps' noise differs (Bartlett p = {U.bartlett_p:.2g}): each "
+                            "step keeps its own u (Welch-Satterthwaite dof)")
     c = lin.coef(ym)
-    cov = lin.P @ lin.cov_y @ lin.P.T
     a1 = float(c[1])
     if not levels:
         raise ProcedureError(f"{PROC}: no interior level was visited on both branches")
@@ -91,23 +121,29 @@ def rate_hysteresis(rows: Sequence[Mapping[str, Any]], *, latitude: float | None
     uDs = np.array([lv[2] for lv in levels])
     Hm = abs(float(np.mean(dUs))) / abs(a1)
     uHm = float(np.sqrt(np.sum(uDs**2))) / len(levels) / abs(a1)
-    flags: list[str] = []
-    warnings: list[str] = []
     if np.all(np.abs(dUs) < 2 * uDs):
         flags.append("not_significant")
         warnings.append("hysteresis not significant: |dU| < 2 u(dU) at every level")
-    nf = ("not_significant",) if flags else ()
+    nf = ("not_significant",) if "not_significant" in flags else ()
+    dk = rd_dof if U is None or U.pooled else _ws_levels(levels[k:k + 1], uy, U.step_dof)
     params = {
-        "hysteresis": param("hysteresis", H, uH, "rad/s", flags=nf),
-        "h_play": param("h_play", H / 2, uH / 2, "rad/s", flags=nf),
-        "hysteresis_fs": param("hysteresis_fs", H / span, uH / span, "1", flags=nf),
-        "hysteresis_mean": param("hysteresis_mean", Hm, uHm, "rad/s"),
+        "hysteresis": param("hysteresis", H, uH, "rad/s", dk, flags=nf),
+        "h_play": param("h_play", H / 2, uH / 2, "rad/s", dk, flags=nf),
+        "hysteresis_fs": param("hysteresis_fs", H / span, uH / span, "1", dk, flags=nf),
+        "hysteresis_mean": param("hysteresis_mean", Hm, uHm, "rad/s", rd_dof),
         "scale_factor": param("scale_factor", a1, float(np.sqrt(cov[1, 1])), f"{unit}/(rad/s)",
-                              lin.dof),
-        "bias": param("bias", float(c[0]), float(np.sqrt(cov[0, 0])), unit, lin.dof),
+                              lin_dof),
+        "bias": param("bias", float(c[0]), float(np.sqrt(cov[0, 0])), unit, lin_dof),
     }
     return Estimate(procedure=PROC, parameters=params, flags=tuple(flags),
                     warnings=tuple(warnings),
-                    extra={"T_dut": R.T, "level_rate": [lv[0] for lv in levels],
+                    extra={**extra, "T_dut": R.T, "level_rate": [lv[0] for lv in levels],
                            "level_dU": dUs.tolist(), "level_u_dU": uDs.tolist(),
                            "max_level_rate": levels[k][0]})
+
+
+def _ws_levels(levels: list, u: np.ndarray, nu: np.ndarray) -> float:
+    """Welch-Satterthwaite dof of a sum over the levels' two readings (equal sensitivities)."""
+    i = np.array([j for lv in levels for j in lv[5:7]])
+    v = u[i] ** 2
+    return float(np.sum(v) ** 2 / np.sum(v**2 / nu[i]))

@@ -11,6 +11,11 @@ is fitted by least squares over 0 <= d <= t: a grid of half the scan step, then 
 refinement, with a0 and a1 profiled (linear) at every (d, t). ``h_play`` (the play half-width,
 from gyro.rate_hysteresis; default 0) is the lag of an outward branch. Uncertainties come from
 the curvature (Gauss-Newton) of the weighted SSE at the minimum, never below step/sqrt(12).
+Weights (``weights: 'auto'``): the dwells' batch-means u pooled over all steps (one per-sample
+variance on the dof of every step, :mod:`._pooled`), absolute, with a lack-of-fit test per
+side (flag ``lack_of_fit`` and u scaled by the reduced chi-square when it fails at 1 %); each
+step's own u (Welch-Satterthwaite dof) when the steps' noise differs; without sample counts
+``n``, sigma from the residuals (n - 4 dof per side). Every output carries its dof.
 Also reported: the rule-based quick look (3 sigma_u detection bands) and the ratio metrics
 r = (u - a0)/(a1 w) (dead band r < 0.1, threshold r >= 0.5), labelled as such.
 """
@@ -26,6 +31,7 @@ from inertest_dsl.errors import ProcedureError
 from inertest_dsl.estimates import Column, Estimate, Param, register_estimator
 
 from ._gyro_rows import RateRows, nominal_rates, rate_rows
+from ._pooled import lack_of_fit, reading_u
 from ._result import param
 from ._rows import col, has
 
@@ -103,8 +109,55 @@ class _SideFit:
         q = sol.x if self.sse(np.array([sol.x[0], sol.x.sum()])) <= best[0] else [d0, t0 - d0]
         return float(q[0]), float(q[0] + q[1])
 
-    def covariance(self, d: float, t: float, absolute: bool) -> tuple[np.ndarray, int]:
-        """Gauss-Newton covariance of (a0, a1, d, t)."""
+    def sse_many(self, d: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """Weighted SSE with a0, a1 profiled, for many (d, t) pairs at once (closed-form 2 x 2)."""
+        a = np.abs(self.x)[None, :]
+        dd, tt = d[:, None], t[:, None]
+        mid = (a > dd) & (a < tt)
+        ph = np.where(a <= dd, 0.0, self.x[None, :])
+        ramp = np.sign(self.x)[None, :] * (a - dd) * tt / np.where(tt > dd, tt - dd, 1.0)
+        ph = np.where(mid & (tt > dd), ramp, ph)
+        w, y = self.wt[None, :], self.y[None, :]
+        Sw, Sp, Spp = w.sum(1), (w * ph).sum(1), (w * ph * ph).sum(1)
+        Sy, Spy, Syy = (w * y).sum(1), (w * ph * y).sum(1), (w * y * y).sum(1)
+        det = Sw * Spp - Sp**2
+        ok = det > 1e-300 * np.maximum(Sw * Spp, 1e-300)
+        fit = np.where(ok, (Spp * Sy**2 - 2 * Sp * Sy * Spy + Sw * Spy**2) / np.where(ok, det, 1),
+                       Sy**2 / Sw)
+        return Syy - fit
+
+    def profile_u(self, which: int, d: float, t: float, u0: float, scale: float) -> float:
+        """u of d (which = 0) or t (1) from its profile (the other breakpoint and a0, a1
+        re-fitted): half the half-width of the Delta chi^2 = 4 interval, i.e. u where the
+        profile is parabolic. The SSE has kinks where a breakpoint crosses a scan step and, for
+        a short ramp, a second minimum a few steps away: there its curvature at the minimum
+        states too little u, while the k = 2 interval this gives spans both minima."""
+        top = float(np.max(np.abs(self.x)))
+        v0 = (d, t)[which]
+        # fine near the minimum, coarse over the whole scan: the SSE of a short ramp (t near
+        # d) can have a second minimum a few steps away
+        span = max(6.0 * u0, 1e-12)
+        vals = np.unique(np.concatenate([np.clip(v0 + span * np.linspace(-1.0, 1.0, 121), 0.0,
+                                                 top), np.linspace(0.0, top, 121)]))
+        k = 161
+        if which == 0:
+            other = np.linspace(0.0, 1.0, k)[None, :] * (top - vals[:, None]) + vals[:, None]
+            D, T = np.repeat(vals, k), other.ravel()
+        else:
+            other = np.linspace(0.0, 1.0, k)[None, :] * vals[:, None]
+            D, T = other.ravel(), np.repeat(vals, k)
+        prof = self.sse_many(D, T).reshape(vals.size, k).min(axis=1)
+        best = min(float(prof.min()), self.lin(d, t)[1])
+        inside = (prof - best) / scale <= 4.0
+        if not inside.any():
+            return 0.0
+        idx = np.flatnonzero(inside)
+        return float(vals[idx[-1]] - vals[idx[0]]) / 4.0
+
+    def covariance(self, d: float, t: float, absolute: bool
+                   ) -> tuple[np.ndarray, int, np.ndarray]:
+        """Gauss-Newton covariance of (a0, a1, d, t), residual dof, and the linearised map
+        G (4 x n) of the readings to the parameters (for Welch-Satterthwaite)."""
         c, sse = self.lin(d, t)
         p0 = np.array([c[0], c[1], d, t])
 
@@ -121,7 +174,8 @@ class _SideFit:
         Jw = J * self.sw[:, None]
         dof = self.x.size - 4
         s2 = 1.0 if absolute else (sse / dof if dof > 0 else np.nan)
-        return np.linalg.pinv(Jw.T @ Jw) * s2, dof
+        H = np.linalg.pinv(Jw.T @ Jw)
+        return H * s2, dof, H @ (Jw * self.sw[:, None]).T
 
 
 def _rules(w, y, a0, a1, sigma, step):
@@ -163,7 +217,9 @@ def _rules(w, y, a0, a1, sigma, step):
     design=_design,
     params={"latitude": Param("site latitude [rad] (for rows without omega_x)", "angle"),
             "h_play": Param("play half-width of the gyro [rad/s], default 0", "angular_rate"),
-            "weights": "'auto' (relative: sigma from the residuals), 'absolute' or 'relative'",
+            "weights": "'auto' (the steps' batch-means u pooled, absolute, with a lack-of-fit "
+                       "test; without sample counts n: sigma from the residuals), 'absolute' "
+                       "(each step's own u) or 'relative' (sigma from the residuals)",
             "unit": "output unit of the channel, default 'V'"})
 def rate_threshold(rows: Sequence[Mapping[str, Any]], *, latitude: float | None = None,
                    h_play: float = 0.0, weights: str = "auto", unit: str = "V") -> Estimate:
@@ -173,7 +229,11 @@ def rate_threshold(rows: Sequence[Mapping[str, Any]], *, latitude: float | None 
         raise ProcedureError(f"{PROC}: weights must be 'auto', 'absolute' or 'relative'")
     scan = _scan(R.rows, R)
     zero = scan == 0
-    u = R.u if R.u is not None else np.full(R.y.size, np.nan)
+    U = reading_u(R.rows, R.u) if weights in ("auto", "absolute") else None
+    if U is not None and weights == "absolute":
+        U.pooled, U.dof, U.u = False, None, np.asarray(R.u, float)
+    u = (U.u if U is not None else R.u) if R.u is not None else np.full(R.y.size, np.nan)
+    tests: dict[str, dict] = {}
     params: dict[str, Any] = {}
     flags: list[str] = []
     warnings: list[str] = []
@@ -186,21 +246,44 @@ def rate_threshold(rows: Sequence[Mapping[str, Any]], *, latitude: float | None 
                                  "fit needs at least 6 (3 inside the threshold, 3 beyond)")
         mags = np.sort(np.abs(R.w_table[scan == s]))
         step = float(np.median(np.diff(mags))) if mags.size > 1 else float(mags[0])
-        if R.u is None or weights == "relative" or weights == "auto":
+        if U is None:
             wt = np.ones(int(sel.sum())) if R.u is None else 1 / u[sel] ** 2
-            absolute = False
+            absolute = weights == "absolute" and R.u is not None
         else:
             wt, absolute = 1 / u[sel] ** 2, True
         f = _SideFit(R.w_in[sel], R.y[sel], wt, s, h_play)
         d, t = f.fit(step)
-        cov, dof = f.covariance(d, t, absolute)
+        cov, dof, G = f.covariance(d, t, absolute)
+        cov0 = f.covariance(d, t, True)[0]
+        out_dof: list[float | None] = [None if absolute else float(dof)] * 4
+        if U is not None:
+            sse = f.lin(d, t)[1]
+            p_lof = lack_of_fit(sse, dof, U.dof)
+            lof = p_lof is not None and p_lof < 0.01
+            tests[side] = {"chi2": sse, "dof": dof, "p": p_lof, "lack_of_fit": lof}
+            if lof:
+                cov = cov * sse / dof
+                out_dof = [float(dof)] * 4
+                if "lack_of_fit" not in flags:
+                    flags.append("lack_of_fit")
+                warnings.append(f"{side} side: chi2 = {sse:.4g} on {dof} dof (p = {p_lof:.2g}):"
+                                " the breakpoint model does not fit within the noise; u scaled "
+                                "by the reduced chi-square")
+            elif U.pooled:
+                out_dof = [U.dof] * 4
+            else:  # each step's own u: Welch-Satterthwaite over the steps
+                c = G**2 * u[sel][None, :] ** 2
+                nu = U.step_dof[sel]
+                out_dof = [float(np.sum(ck) ** 2 / np.sum(ck**2 / nu)) for ck in c]
         floor = step / np.sqrt(12)
-        ud = max(float(np.sqrt(max(cov[2, 2], 0))), floor)
-        ut = max(float(np.sqrt(max(cov[3, 3], 0))), floor)
+        ud_gn, ut_gn = (float(np.sqrt(max(cov[k, k], 0))) for k in (2, 3))
+        scale = float(cov[3, 3] / cov0[3, 3]) if cov0[3, 3] > 0 else 1.0
+        ud = max(ud_gn, f.profile_u(0, d, t, max(ud_gn, floor), scale), floor)
+        ut = max(ut_gn, f.profile_u(1, d, t, max(ut_gn, floor), scale), floor)
         c, sse = f.lin(d, t)
         sig = float(np.sqrt(sse / max(dof, 1) / np.mean(wt))) if R.u is None \
             else float(np.median(u[sel]))
-        fits[side] = (d, t, ud, ut, c, dof, cov)
+        fits[side] = (d, t, ud, ut, c, out_dof, cov)
         fl = []
         if sig > 0.3 * abs(c[1]) * max(t, 1e-300):
             fl.append("not_resolvable")
@@ -209,9 +292,8 @@ def rate_threshold(rows: Sequence[Mapping[str, Any]], *, latitude: float | None 
         if t >= np.max(np.abs(f.x)) - step:
             warnings.append(f"{side} side: the threshold lies at the scan edge; extend the scan")
             fl.append("at_scan_edge")
-        dfn = None if absolute else float(dof)
-        params[f"dead_zone_{side}"] = param(f"dead_zone_{side}", d, ud, "rad/s", dfn, fl)
-        params[f"threshold_{side}"] = param(f"threshold_{side}", t, ut, "rad/s", dfn,
+        params[f"dead_zone_{side}"] = param(f"dead_zone_{side}", d, ud, "rad/s", out_dof[2], fl)
+        params[f"threshold_{side}"] = param(f"threshold_{side}", t, ut, "rad/s", out_dof[3],
                                             fl + (["not_significant"] if d < 2 * ud else []))
         ss = scan == s
         rules = _rules(R.w_in[ss] - s * h_play, R.y[ss], c[0], c[1], sig, step)
@@ -220,16 +302,34 @@ def rate_threshold(rows: Sequence[Mapping[str, Any]], *, latitude: float | None 
             params[f"{name}_{side}"] = param(f"{name}_{side}", v, floor, "rad/s", None,
                                              ("rule_based",))
     (dp, tp, udp, utp, cp, dofp, Cp), (dm, tm, udm, utm, cm, dofm, Cm) = fits["plus"], fits["minus"]
-    dof = min(dofp, dofm)
-    params["dead_zone"] = param("dead_zone", (dp + dm) / 2, 0.5 * np.hypot(udp, udm), "rad/s", dof)
-    params["threshold"] = param("threshold", (tp + tm) / 2, 0.5 * np.hypot(utp, utm), "rad/s", dof)
+
+    def both(k: int, up: float, um: float) -> float | None:
+        """Welch-Satterthwaite dof of the mean of the two sides' k-th parameter."""
+        a, b2 = dofp[k], dofm[k]
+        if a is None or b2 is None:
+            return None if a is None and b2 is None else (a if b2 is None else b2)
+        if a == b2:
+            return a
+        return float((up**2 + um**2) ** 2 / (up**4 / a + um**4 / b2))
+
+    params["dead_zone"] = param("dead_zone", (dp + dm) / 2, 0.5 * np.hypot(udp, udm), "rad/s",
+                                both(2, udp, udm))
+    params["threshold"] = param("threshold", (tp + tm) / 2, 0.5 * np.hypot(utp, utm), "rad/s",
+                                both(3, utp, utm))
     # both sides share the zero dwells: the mean's u is taken as the larger side's (conservative)
     params["bias"] = param("bias", (cp[0] + cm[0]) / 2,
-                           float(np.sqrt(max(Cp[0, 0], Cm[0, 0]))), unit, dof)
+                           float(np.sqrt(max(Cp[0, 0], Cm[0, 0]))), unit,
+                           dofp[0] if Cp[0, 0] >= Cm[0, 0] else dofm[0])
     params["scale_factor"] = param("scale_factor", (cp[1] + cm[1]) / 2,
                                    0.5 * float(np.sqrt(Cp[1, 1] + Cm[1, 1])), f"{unit}/(rad/s)",
-                                   dof)
+                                   both(1, float(np.sqrt(Cp[1, 1])), float(np.sqrt(Cm[1, 1]))))
     if any("not_resolvable" in p.flags for p in params.values()):
         flags.append("not_resolvable")
+    extra: dict[str, Any] = {"T_dut": R.T, "h_play": h_play}
+    if U is not None:
+        extra.update(reading_u=U.summary(), lack_of_fit=tests)
+        if not U.pooled and weights == "auto":
+            warnings.append(f"the steps' noise differs (Bartlett p = {U.bartlett_p:.2g}): each "
+                            "step keeps its own u (Welch-Satterthwaite dof)")
     return Estimate(procedure=PROC, parameters=params, flags=tuple(flags),
-                    warnings=tuple(warnings), extra={"T_dut": R.T, "h_play": h_play})
+                    warnings=tuple(warnings), extra=extra)

@@ -25,6 +25,7 @@ from ._result import param
 from ._series import Channel, channels
 from .allan_fit import _nnls_weighted
 from .noise_allan import SERIES_PARAMS, fit_channel
+from .noise_sim import monte_carlo
 
 ENBW_HANN = 1.5          # equivalent noise bandwidth of the Hann window, bins
 TONE_DB = 10.0
@@ -68,13 +69,14 @@ def _log_bins(f: np.ndarray, S: np.ndarray, per_decade: int = 10):
 def tones(f: np.ndarray, S: np.ndarray, width: int = 8) -> np.ndarray:
     """Indices of spectral lines: more than 10 dB above the median of their neighbours."""
     n = S.size
-    out = []
-    for i in range(n):
-        lo, hi = max(0, i - width), min(n, i + width + 1)
-        nb = np.concatenate([S[lo:i], S[i + 1:hi]])
-        if nb.size and S[i] > 10 ** (TONE_DB / 10.0) * np.median(nb):
-            out.append(i)
-    return np.array(out, dtype=int)
+    if n < 2:
+        return np.zeros(0, dtype=int)
+    # the neighbours of every bin at once: a NaN-padded sliding window without its centre
+    pad = np.concatenate([np.full(width, np.nan), np.asarray(S, float), np.full(width, np.nan)])
+    win = np.lib.stride_tricks.sliding_window_view(pad, 2 * width + 1)
+    nb = np.delete(win, width, axis=1)
+    med = np.nanmedian(nb, axis=1)
+    return np.flatnonzero(S > 10 ** (TONE_DB / 10.0) * med).astype(int)
 
 
 def psd_fit(w: dict[str, Any], tau0: float, band: tuple[float, float] | None = None,
@@ -114,7 +116,9 @@ def psd_fit(w: dict[str, Any], tau0: float, band: tuple[float, float] | None = N
     cov = np.linalg.pinv((Aw / scale).T @ (Aw / scale)) / np.outer(scale, scale)
     conv = {"N": lambda x: math.sqrt(x), "K": lambda x: 2 * math.pi * math.sqrt(x),
             "B": lambda x: math.sqrt(2 * math.pi * x),
-            "Q": lambda x: math.sqrt(x / ((2 * math.pi) ** 2 * tau0))}
+            # the Q column tends to (2 f)^2 at low f, so c = pi^2 tau0 Q^2 (not (2 pi)^2 tau0 Q^2,
+            # which read Q at half its value)
+            "Q": lambda x: math.sqrt(x / (math.pi**2 * tau0))}
     value, u, status = {}, {}, {}
     f_low = fs / w["segment"]
     for k, t in enumerate(PSD_TERMS):
@@ -135,6 +139,29 @@ def psd_fit(w: dict[str, Any], tau0: float, band: tuple[float, float] | None = N
             "tones": [{"f_Hz": float(f[i]), "rms": float(math.sqrt(2 * S[i] * (f[1] - f[0])
                                                                      * ENBW_HANN))}
                       for i in line]}
+
+
+def psd_monte_carlo(fit: dict[str, Any], y_size: int, tau0: float, trials: int, seed: int,
+                    band: tuple[float, float] | None = None) -> dict[str, Any]:
+    """Replace the fit-only u (which takes the Welch bins as independent; neighbouring bins of
+    a Hann window with 50 % overlap are not) by the scatter of ``trials`` refits of records
+    simulated with the fitted terms; the detection limits of the terms fitted at zero widen by
+    the median ratio. Returns ``fit`` updated (``uncertainty`` says which u it holds)."""
+    coeffs = {t: fit["value"][t] for t in PSD_TERMS}
+
+    def refit(y: np.ndarray) -> dict[str, float]:
+        return psd_fit(psd_welch(y, tau0), tau0, band)["value"]
+
+    mc = monte_carlo(refit, y_size, tau0, coeffs, int(trials), seed)
+    fit["uncertainty"] = "fit-only"
+    if mc["trials"] >= 2:
+        found = [t for t in PSD_TERMS if fit["value"][t] > 0 and fit["u"][t] > 0]
+        ratio = float(np.median([mc["u"][t] / fit["u"][t] for t in found])) if found else 1.0
+        for t in PSD_TERMS:
+            fit["u"][t] = mc["u"][t] if fit["value"][t] > 0 else \
+                fit["u"][t] * math.sqrt(max(ratio, 1.0))
+        fit["uncertainty"] = f"monte_carlo ({mc['trials']} records)"
+    return fit
 
 
 def _one(series: Any, proc: str, **kw: Any) -> Channel:
@@ -176,15 +203,19 @@ def stats_psd_welch(series, *, channel: str | None = None, record: int = 0,
 
 
 def _fit_params(fit: dict[str, Any], units: dict[str, str]) -> list[ParameterEstimate]:
+    how = "fit_only" if fit.get("uncertainty", "fit-only") == "fit-only" else "monte_carlo"
     return [param(f"psd_allan_{t}", fit["value"][t], fit["u"][t], units[t],
-                  flags=[fit["status"][t], "fit_only"]) for t in PSD_TERMS]
+                  flags=[fit["status"][t], how]) for t in PSD_TERMS]
 
 
 _V_UNITS = {"N": "V*s^0.5", "B": "V", "K": "V/s^0.5", "Q": "V*s"}
 _A_UNITS = {"N": "m/s^1.5", "B": "m/s^2", "K": "m/s^2.5", "Q": "m/s"}
 FIT_PARAMS = {"f_min": Param("lowest frequency of the fit band [Hz]", "frequency"),
               "f_max": Param("highest frequency of the fit band [Hz] (default 0.4 fs)",
-                             "frequency")}
+                             "frequency"),
+              "monte_carlo": "simulated records for the uncertainty (0: fit-only u, which "
+                             "takes the Welch bins as independent)",
+              "seed": "seed of the Monte Carlo generator, default 0"}
 
 
 @register_estimator("stats.psd_fit", kind="series",
@@ -193,7 +224,8 @@ FIT_PARAMS = {"f_min": Param("lowest frequency of the fit band [Hz]", "frequency
                             "unit": "output unit of the channel, default 'V'"})
 def stats_psd_fit(series, *, channel: str | None = None, record: int = 0,
                   sample_rate: float | None = None, f_min: float | None = None,
-                  f_max: float | None = None, unit: str = "V") -> Estimate:
+                  f_max: float | None = None, monte_carlo: int = 0, seed: int = 0,
+                  unit: str = "V") -> Estimate:
     """N, B, K, Q from the two-sided Welch PSD (R is not identifiable from a PSD).
 
     Weighted NNLS on log-binned S(f); spectral lines excluded and listed in ``tones``.
@@ -203,6 +235,8 @@ def stats_psd_fit(series, *, channel: str | None = None, record: int = 0,
     band = None if f_min is None and f_max is None else \
         (f_min or 0.0, f_max or 0.4 / ch.tau0)
     fit = psd_fit(w, ch.tau0, band)
+    if monte_carlo > 0:
+        psd_monte_carlo(fit, ch.y.size, ch.tau0, monte_carlo, seed, band)
     units = {t: u.replace("V", unit) for t, u in _V_UNITS.items()}
     ps = {p.name: p for p in _fit_params(fit, units)}
     return Estimate(procedure="stats.psd_fit", parameters=ps, warnings=tuple(w["notes"]),
@@ -220,7 +254,7 @@ def stats_psd_fit(series, *, channel: str | None = None, record: int = 0,
 def noise_psd(series, *, channel: str | None = None, record: int = 0,
               sample_rate: float | None = None, f_min: float | None = None,
               f_max: float | None = None, scale_factor: float = 1.0,
-              band: list | None = None) -> Estimate:
+              band: list | None = None, monte_carlo: int = 50, seed: int = 0) -> Estimate:
     """PSD of a static accelerometer record: N, B, K, Q, white level, tones, band RMS.
 
     Two-sided Welch PSD of the record divided by the scale factor; psd_fit terms; the ratio
@@ -232,6 +266,8 @@ def noise_psd(series, *, channel: str | None = None, record: int = 0,
     w = psd_welch(ch.y, ch.tau0)
     fb = None if f_min is None and f_max is None else (f_min or 0.0, f_max or 0.4 / ch.tau0)
     fit = psd_fit(w, ch.tau0, fb)
+    if monte_carlo > 0:
+        psd_monte_carlo(fit, ch.y.size, ch.tau0, monte_carlo, seed, fb)
     ps = {p.name: p for p in _fit_params(fit, _A_UNITS)}
     c0 = fit["c"]["N"]
     ps["psd_white_level"] = param("psd_white_level", c0, 2 * fit["value"]["N"] * fit["u"]["N"],

@@ -170,6 +170,16 @@ def test_psd_and_allan_agree_on_N_and_K():
         assert abs(pp.value - tr[t]) <= 3 * pp.u + 0.03 * tr[t], t
 
 
+def test_psd_reads_quantisation_at_its_value():
+    """Regression: Q was read from the f^2 coefficient as if it were (2 pi)^2 tau0 Q^2 (the
+    low-frequency form of the PSD), while the fitted column tends to (2 f)^2: Q came out at half
+    its value, far outside its u."""
+    tr = dict(Q=1e-4, N=1e-5)
+    y = simulate(120000, 0.01, np.random.default_rng(11), **tr)
+    q = estimate("stats.psd_fit", y, sample_rate=100.0)["psd_allan_Q"]
+    assert abs(q.value - tr["Q"]) <= 3 * q.u and q.u < 0.02 * tr["Q"], q
+
+
 def test_psd_tone_excluded_and_listed():
     fs, n = 100.0, 2**17
     t = np.arange(n) / fs

@@ -163,3 +163,15 @@ def test_threshold_monte_carlo_coverage(kit, th_plan, rig):
 def test_hysteresis_monte_carlo_coverage(kit, hy_plan, rig):
     _mc(kit, "gyro.rate_hysteresis", hy_plan, rig, "hy", _hy_case,
         ["hysteresis_mean", "scale_factor"], MC_RUNS, 32, 0.03)
+
+
+def test_small_monte_carlo_threshold_and_hysteresis(kit, th_plan, hy_plan, rig):
+    """20 seeded runs each in CI: the pooled reading u give every output many dof (27 dwells
+    of 9 dof; 14 of 9 or 49) and the k = 2 coverage is near its expectation."""
+    _mc(kit, "gyro.rate_threshold", th_plan, rig, "th", _th_case, TH_NAMES[:4], 20, 7, 0.1)
+    _mc(kit, "gyro.rate_hysteresis", hy_plan, rig, "hy", _hy_case,
+        ["hysteresis_mean", "scale_factor"], 20, 8, 0.1)
+    est = kit.dry_run(th_plan, rig, {"rg1": th_truth(np.random.default_rng(1))},
+                      seed=9).estimates["th"]
+    assert est.extra["reading_u"]["pooled"]
+    assert est["threshold_plus"].dof == est["dead_zone"].dof == 27 * 9

@@ -14,6 +14,7 @@ import numpy as np
 
 from . import kinematics as K
 from . import plan as P
+from .exact_sum import exact_sum
 from .rig import SampleBlock
 
 BATCHES = 50  # batch-means rule (conventions §10: m >= 10); 50 keeps u itself precise
@@ -172,13 +173,13 @@ class StreamReducer:
             self.t0 = float(block.t[0])
         for name, x in block.channels.items():
             x = np.asarray(x, dtype=float)
-            self.sums[name] = self.sums.get(name, 0.0) + math.fsum(x)
+            self.sums[name] = self.sums.get(name, 0.0) + exact_sum(x)
             self.scale[name] = max(self.scale.get(name, 0.0), float(np.abs(x).max()))
             if self.m:
                 self._batches(name, x)
         T = block.context.get("T_dut")
         if T is not None and len(T):
-            self.T_sum += math.fsum(np.asarray(T, dtype=float))
+            self.T_sum += exact_sum(np.asarray(T, dtype=float))
             self.T_n += len(T)
         self._kinematics(block)
         self.seen += k

@@ -20,6 +20,7 @@ if TYPE_CHECKING:
     from .rig import FmuRig
 
 from .arm import arm_pose_series
+from .window_native import native_blocks
 
 BLOCK = 1.0  # s of samples between equipment steps inside a record window
 
@@ -67,6 +68,11 @@ def iter_window(rig: "FmuRig", inst: FmuInstrument, duration: float, interval: f
         i = 0
         while i < c:
             m = min(per_block, c - i)
+            k = native_blocks(rig, inst, pos, h, m, (c - i) // m, i, out, t, meas_angle,
+                              meas_rate, T_meas)
+            if k:
+                i += k * m
+                continue
             _block(rig, inst, pos, others, h, m, i, out, t, meas_angle, meas_rate, T_meas)
             i += m
         done += c

@@ -36,3 +36,100 @@ int inertest_step_block(void *comp, void *set_p, void *step_p, void *get_p,
     }
     return 0;
 }
+
+/* ------------------------------------------------------------------ several blocks per call
+ * A record window of n_blocks equipment blocks as one call: per block the caller's program of
+ * ops (the per-block Python of rigs/fmu/window.py, in its order) runs at the block's start
+ * time t (t += H after each block, as the rig's clock adds it):
+ *   SET     fmi2SetReal(vr, regs[reg[k]])           inputs from registers
+ *   GET     fmi2GetReal(vr) -> regs[reg[k]]         outputs into registers
+ *   STEP    fmi2DoStep(t, H)                        equipment: one step per block
+ *   SAMPLES m x (fmi2DoStep(t + j h, h), fmi2GetReal(vr) -> out row)   the DUT's samples
+ *   LOG     regs[reg[k]] -> log[b][col + k]         what the samples' context is built from
+ *   SAME    regs[reg[k]] == ref[k] bitwise, else stop after this block (the pose would change)
+ * log[b][0] is the block's start time. The program's registers carry values between ops and
+ * blocks (the zero-order hold); the instance time after each step goes to *time.
+ */
+#include <string.h>
+
+enum { OP_SET = 0, OP_GET = 1, OP_STEP = 2, OP_SAMPLES = 3, OP_LOG = 4, OP_SAME = 5 };
+
+typedef struct {
+    int kind;
+    void *comp;
+    void *fn;                  /* SET: fmi2SetReal, GET: fmi2GetReal, STEP/SAMPLES: fmi2DoStep */
+    void *fn2;                 /* SAMPLES: fmi2GetReal */
+    const unsigned int *vr;
+    size_t n;
+    const size_t *reg;
+    const double *ref;         /* SAME */
+    size_t col;                /* LOG */
+    double *time;              /* STEP/SAMPLES: the instance's time after its last step */
+} block_op;
+
+/* Returns 0 (all blocks, or stopped by SAME after *done blocks), or 1/2/3 when a set/doStep/
+ * get failed in block *done at op *at_op (sample *at_step of a SAMPLES op), status *status. */
+int inertest_run_blocks(const block_op *ops, size_t n_ops, double *regs, double t0, double h,
+                        size_t m, double H, size_t n_blocks, double *out, size_t n_out,
+                        double *log, size_t n_log, double *t_end, size_t *done, size_t *at_op,
+                        size_t *at_step, int *status)
+{
+    double t = t0;
+    double buf[64];
+    *done = 0;
+    for (size_t b = 0; b < n_blocks; ++b) {
+        int stop = 0;
+        double *row = log + b * n_log;
+        row[0] = t;
+        for (size_t k = 0; k < n_ops; ++k) {
+            const block_op *op = ops + k;
+            int st;
+            *at_op = k;
+            *at_step = 0;
+            switch (op->kind) {
+            case OP_SET:
+                for (size_t i = 0; i < op->n; ++i) buf[i] = regs[op->reg[i]];
+                st = ((set_real_fn)op->fn)(op->comp, op->vr, op->n, buf);
+                if (st > 1) { *status = st; *t_end = t; return 1; }
+                break;
+            case OP_GET:
+                st = ((get_real_fn)op->fn)(op->comp, op->vr, op->n, buf);
+                if (st > 1) { *status = st; *t_end = t; return 3; }
+                for (size_t i = 0; i < op->n; ++i) regs[op->reg[i]] = buf[i];
+                break;
+            case OP_STEP:
+                st = ((do_step_fn)op->fn)(op->comp, t, H, 1);
+                if (st > 1) { *status = st; *t_end = t; return 2; }
+                *op->time = t + H;
+                break;
+            case OP_SAMPLES: {
+                double *o = out + b * m * n_out;
+                for (size_t j = 0; j < m; ++j) {
+                    double tj = t + (double)j * h;
+                    *at_step = j;
+                    st = ((do_step_fn)op->fn)(op->comp, tj, h, 1);
+                    if (st > 1) { *status = st; *t_end = t; return 2; }
+                    *op->time = tj + h;
+                    st = ((get_real_fn)op->fn2)(op->comp, op->vr, n_out, o + j * n_out);
+                    if (st > 1) { *status = st; *t_end = t; return 3; }
+                }
+                break;
+            }
+            case OP_LOG:
+                for (size_t i = 0; i < op->n; ++i) row[op->col + i] = regs[op->reg[i]];
+                break;
+            case OP_SAME:
+                for (size_t i = 0; i < op->n; ++i)
+                    if (memcmp(regs + op->reg[i], op->ref + i, sizeof(double)) != 0) stop = 1;
+                break;
+            default:
+                *status = -1; *t_end = t; return 4;
+            }
+        }
+        t = t + H;
+        *done = b + 1;
+        if (stop) break;
+    }
+    *t_end = t;
+    return 0;
+}

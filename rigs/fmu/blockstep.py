@@ -5,6 +5,8 @@
 per-sample Python loop (set inputs, ``doStep(t0 + j h, h)``, get outputs), so the readings are
 bitwise those of the loop. :func:`block_stepper` returns None where it does not apply (a
 non-Real variable, no C compiler, ``INERTEST_NATIVE_BLOCK=0``): the caller keeps its loop.
+:class:`BlockProgram` goes further: a per-block program of FMI calls on several instances
+(``inertest_run_blocks``), many blocks per call (:mod:`rigs.fmu.window_native` writes it).
 """
 
 from __future__ import annotations

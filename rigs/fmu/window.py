@@ -2,7 +2,9 @@
 
 Inside a window the instrument FMU runs at its own sample period with the true kinematics of
 each sample (vectorised over the block when the positioner turns); the positioner and chamber
-FMUs are stepped once per block (zero-order hold), so a long record costs one C call per sample.
+FMUs are stepped once per block (zero-order hold). The DUT's samples of a block are one C call
+(:mod:`rigs.fmu.blockstep`); while the DUT stands still, whole runs of blocks with their
+equipment steps are one C call (:mod:`rigs.fmu.window_native`), bitwise this loop.
 The context carries the *measured* angles and rates and the DUT temperature, never the truth.
 """
 

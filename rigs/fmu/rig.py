@@ -24,6 +24,7 @@ from inertest_dsl.rigfile import Device, RigFile
 from . import vibration  # noqa: F401 - registers the shaker and acoustic exciters
 from .arm import FmuCentrifuge, centrifuge_start
 from .devices import FmuChamber, FmuInstrument, FmuPositioner, RoleChannel, VirtualClock
+from .pose import SinglePose
 from .servo import SERVO_STEP
 from .exciters import EXCITERS, FmuExciter, make_exciter
 from .slave import FmuInstance, check_names
@@ -84,6 +85,8 @@ class FmuRig:
         self._pose_val = None
         self._inputs_key: tuple | None = None
         self._arm_tilt: float | None = None
+        self._single_key: tuple | None = None
+        self._single: SinglePose | None = None
         base = Path(rig.path).parent if rig.path else Path(".")
         try:
             # equipment first: a DUT inside a chamber starts at the chamber's OUT temperature
@@ -291,9 +294,18 @@ class FmuRig:
             f = g * C[:, 2, :]
             w = np.einsum("nji,j->ni", C, K.earth_rate_level(lat))
             return f, w
-        angs = pos.state[None, :, 0] if angles_offset is None else \
-            pos.state[None, :, 0] + angles_offset
+        if angles_offset is None:       # one sample: plain 3x3 algebra (pose_batch to ~1e-15)
+            return self._single_pose(pos)(pos.state[:, 0].tolist(), pos.state[:, 1].tolist())
+        angs = pos.state[None, :, 0] + angles_offset
         return K.pose_batch(pos.axes, angs, pos.state[:, 1], self.C_b_p, g, lat, self._tilt(pos))
+
+    def _single_pose(self, pos: FmuPositioner) -> SinglePose:
+        key = (pos.id, self._mount_version)
+        if self._single_key != key:
+            self._single_key = key
+            self._single = SinglePose(pos.axes, self.C_b_p, self.rigfile.site.gravity,
+                                      self.rigfile.site.latitude or 0.0, self._tilt(pos))
+        return self._single
 
     def _arm_pose(self, arm: FmuCentrifuge):
         """f^b, ω^b, C_b^l of the DUT on the arm, from the model's true state."""

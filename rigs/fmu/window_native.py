@@ -150,10 +150,16 @@ def _context(rig: "FmuRig", w: _Window, log: np.ndarray, h: float, m: int, i: in
     j = slice(i, i + k * m)
     tt = np.arange(m) * h
     t[j] = ((log[:, :1] + tt) + h).ravel()
+    x = tt + h
     for pid, p in rig.positioners.items():
         c = w.cols[pid]
         for a in range(p.n):
-            ang, rate = log[:, c + 4 * a + 2:c + 4 * a + 3], log[:, c + 4 * a + 3:c + 4 * a + 4]
-            meas_angle[f"angle:{pid}:{a}"][j] = (ang + rate * (tt + h)).ravel()
-            meas_rate[f"rate:{pid}:{a}"][j] = np.repeat(rate[:, 0], m)
+            ang, rate = log[:, c + 4 * a + 2], log[:, c + 4 * a + 3]
+            if h > 0.0 and not rate.any() and np.isfinite(ang).all():
+                # an axis at rest: rate * x is that signed zero for every x > 0, so each
+                # block's angles are the one value ang + rate (the loop's sum, bitwise)
+                meas_angle[f"angle:{pid}:{a}"][j] = np.repeat(ang + rate, m)
+            else:
+                meas_angle[f"angle:{pid}:{a}"][j] = (ang[:, None] + rate[:, None] * x).ravel()
+            meas_rate[f"rate:{pid}:{a}"][j] = np.repeat(rate, m)
     T_meas[j] = np.repeat(log[:, w.cols["T_meas"]], m)

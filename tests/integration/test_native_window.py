@@ -5,7 +5,7 @@ many equipment blocks per C call. The same seeded rig runs the same acquisitions
 with ``INERTEST_NATIVE_BLOCK=0`` (the per-block Python loop): static records of several blocks
 and a partial one, a chamber ramping (the DUT temperature changes every block), a window
 streamed in chunks of two blocks, the accelerometer and the rate gyro with their own
-temperature sensors, a decimated record, a table that starts turning inside the window (the
+temperature sensors, another table turning beside the DUT, a decimated record, a table that starts turning inside the window (the
 native call stops after the block in which the pose changes, the loop takes the rest) and a
 rig without a chamber. Every channel, time and context array must be equal bit for bit, and
 the rig's clock, step count and equipment state after each window too.
@@ -65,6 +65,8 @@ def _session(rig) -> list:
     out += [imu.acquire(12.0), _state(rig)]
     out += [*imu.acquire_blocks(7.3, block_samples=250), _state(rig)]   # chunks of 2 blocks
     out += [rig.device("meter").acquire(3.2), _state(rig)]
+    rig.device("table2").fmu.set(cmd_mode_1=1, cmd_rate_1=math.radians(10.0))  # not the mount
+    out += [imu.acquire(4.0), _state(rig)]
     out += [rig.device("rate_gyro").acquire(2.0), _state(rig)]
     out += [imu.acquire(2.35, interval=0.05), _state(rig)]
     rig.mount("table", np.eye(3))
@@ -112,6 +114,7 @@ def test_native_windows_are_bitwise_the_loops(monkeypatch, calls):
     ramp = nat[2].context["T_dut"]
     assert len(np.unique(ramp)) >= 11      # the DUT temperature moves from block to block
     assert np.ptp(nat[-4].context["rate:rt1:0"]) > 0               # it did turn
+    assert np.ptp(nat[-10].context["angle:rt2:0"]) > 0              # natively, beside the DUT
     assert np.std(nat[0].channels["accel_x"]) > 0
 
 

@@ -2,7 +2,9 @@
 
 Inside a window the instrument FMU runs at its own sample period with the true kinematics of
 each sample (vectorised over the block when the positioner turns); the positioner and chamber
-FMUs are stepped once per block (zero-order hold), so a long record costs one C call per sample.
+FMUs are stepped once per block (zero-order hold). The DUT's samples of a block are one C call
+(:mod:`rigs.fmu.blockstep`); while the DUT stands still, whole runs of blocks with their
+equipment steps are one C call (:mod:`rigs.fmu.window_native`), bitwise this loop.
 The context carries the *measured* angles and rates and the DUT temperature, never the truth.
 """
 
@@ -20,6 +22,7 @@ if TYPE_CHECKING:
     from .rig import FmuRig
 
 from .arm import arm_pose_series
+from .window_native import native_blocks
 
 BLOCK = 1.0  # s of samples between equipment steps inside a record window
 
@@ -67,6 +70,11 @@ def iter_window(rig: "FmuRig", inst: FmuInstrument, duration: float, interval: f
         i = 0
         while i < c:
             m = min(per_block, c - i)
+            k = native_blocks(rig, inst, pos, h, m, (c - i) // m, i, out, t, meas_angle,
+                              meas_rate, T_meas)
+            if k:
+                i += k * m
+                continue
             _block(rig, inst, pos, others, h, m, i, out, t, meas_angle, meas_rate, T_meas)
             i += m
         done += c

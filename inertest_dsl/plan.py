@@ -279,6 +279,52 @@ class Plan(BaseModel):
         return next((r for r in self.roles if r.role == name), None)
 
 
+_IMMUTABLE = (type(None), bool, int, float, str)
+_BUILDERS: dict[type, Any] = {}
+_UNSET = object()
+
+
+def _builder(cls: type[BaseModel]) -> Any:
+    """A generated keyword-only function building ``cls`` exactly as ``model_construct``."""
+    fields = cls.__pydantic_fields__
+    if cls.__pydantic_post_init__ or cls.model_config.get("extra") == "allow" or any(
+            f.alias is not None or f.validation_alias is not None for f in fields.values()):
+        raise TypeError(f"trusted() does not handle {cls.__name__}'s aliases, extras or hooks")
+    ns: dict[str, Any] = {"_U": _UNSET, "_cls": cls, "_new": object.__new__,
+                          "_set": object.__setattr__}
+    body = ["    d = {}", "    fs = set()"]
+    for i, (name, f) in enumerate(fields.items()):
+        body += [f"    if {name} is not _U:", f"        d[{name!r}] = {name}",
+                 f"        fs.add({name!r})"]
+        if f.is_required():
+            continue  # model_construct leaves a missing required field out
+        if f.default_factory is not None:  # (pydantic inspects its signature at every call)
+            ns[f"_f{i}"] = f.default_factory
+            body += ["    else:",
+                     f"        d[{name!r}] = _f{i}({'d' if f.default_factory_takes_validated_data else ''})"]
+        elif type(f.default) in _IMMUTABLE:
+            ns[f"_d{i}"] = f.default
+            body += ["    else:", f"        d[{name!r}] = _d{i}"]
+        else:  # a default pydantic copies for each instance
+            ns[f"_f{i}"] = f
+            body += ["    else:",
+                     f"        d[{name!r}] = _f{i}.get_default(call_default_factory=False)"]
+    body += ["    m = _new(_cls)", "    _set(m, '__dict__', d)",
+             "    _set(m, '__pydantic_fields_set__', fs)",
+             "    _set(m, '__pydantic_extra__', None)", "    _set(m, '__pydantic_private__', None)",
+             "    return m"]
+    args = ", ".join(f"{n}=_U" for n in fields)
+    exec(f"def build(*, {args}, **_ignored):\n" + "\n".join(body), ns)
+    _BUILDERS[cls] = build = ns["build"]
+    return build
+
+
+def trusted(cls: type[BaseModel], **values: Any) -> Any:
+    """``cls.model_construct(**values)``, the same instance (fields in order, defaults, fields
+    set) without its per-field alias bookkeeping: the checker's hot path, for data it built."""
+    return (_BUILDERS.get(cls) or _builder(cls))(**values)
+
+
 def plan_schema() -> dict:
     s = Plan.model_json_schema()
     s["title"] = "inertest plan"

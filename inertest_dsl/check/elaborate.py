@@ -71,13 +71,12 @@ class Elaborator:
 
     # ------------------------------------------------------------ helpers
     def where(self, scope: Scope, span: Span) -> P.Where:
-        # trusted internal data: model_construct skips pydantic validation, and a statement in
-        # a loop shares one (frozen) Where (hot path)
+        # trusted internal data: no pydantic validation (P.trusted is model_construct), and a
+        # statement in a loop shares one (frozen) Where (hot path)
         key = (scope.source.name, span.line, span.column)
         w = self._where.get(key)
         if w is None:
-            w = self._where[key] = P.Where.model_construct(file=key[0], line=key[1],
-                                                           column=key[2])
+            w = self._where[key] = P.trusted(P.Where, file=key[0], line=key[1], column=key[2])
         return w
 
     def emit(self, scope: Scope, span: Span, step_cls, spans: dict | None = None,
@@ -90,8 +89,8 @@ class Elaborator:
                 self.too_many = True
             return None
         # the elaborator builds every field from checked values: no per-step validation
-        step = step_cls.model_construct(where=self.where(scope, span), section=scope.section,
-                                        call=scope.call, **kw)
+        step = P.trusted(step_cls, where=self.where(scope, span), section=scope.section,
+                         call=scope.call, **kw)
         rules = commands.STEP_RULES.get(step_cls, commands.NO_RULES)
         if rules.envelope is not None:
             self.envelope.check(step, rules.envelope, span, scope.sink, spans)

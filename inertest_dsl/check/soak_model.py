@@ -16,7 +16,6 @@ state carries over between steps, so records and moves between soaks let the DUT
 from __future__ import annotations
 
 import math
-from collections import deque
 from dataclasses import dataclass
 
 from ..rigfile import RigFile
@@ -141,30 +140,57 @@ class ChamberState:
         dt = max(dt_run, timeout / MAX_POLLS)
         need = 3 if dt == dt_run else min(3, 1 + int(window / dt))  # readings in the window
         tol_air = max(tolerance, 1.0)
-        hist: deque[tuple[float, float]] = deque()
+        # The window is the readings taken at or after ``elapsed - window``; instead of a
+        # trimmed deque with a count of readings outside the tolerance, every reading is kept
+        # and the window holds none outside iff the last one outside is older than its start.
+        readings: list[tuple[float, float]] = []
+        first = 0  # index of the window's oldest reading
+        last_out = -math.inf  # elapsed time of the latest reading outside the tolerance
         nodes = self.nodes
-        step, h_max = self._step, self.h_max
-        outside = 0  # readings in the window farther than the tolerance from the target
+        taus = self._taus
+        n_nodes = len(taus)
+        step, h_max, exp = self._step, self.h_max, math.exp
+        now = self.t
         elapsed = 0.0
         while True:
             T = nodes[-1]
-            hist.append((elapsed, T))
+            readings.append((elapsed, T))
             if not abs(T - target) <= tolerance:
-                outside += 1
-            while hist and hist[0][0] < elapsed - window:
-                if not abs(hist.popleft()[1] - target) <= tolerance:
-                    outside -= 1
-            if (elapsed >= window and len(hist) >= need
-                    and abs(nodes[0] - target) <= tol_air
-                    and not outside
-                    and abs(_slope(hist)) <= MAX_SLOPE):
-                return elapsed
+                last_out = elapsed
+            start = elapsed - window
+            if elapsed >= window and last_out < start and abs(nodes[0] - target) <= tol_air:
+                while readings[first][0] < start:
+                    first += 1
+                if (len(readings) - first >= need
+                        and abs(_slope(readings[first:])) <= MAX_SLOPE):
+                    self.t = now
+                    return elapsed
             if elapsed > timeout:
+                self.t = now
                 return elapsed
-            until = self.t + dt  # advance(self.t + dt), inlined
-            h = max(h_max, (until - self.t) / MAX_SUBSTEPS)
-            while self.t < until - 1e-9:
-                step(min(h, until - self.t))
+            until = now + dt  # advance(self.t + dt), with _step inlined once the ramp is done
+            h = max(h_max, (until - now) / MAX_SUBSTEPS)
+            while now < until - 1e-9:
+                hh = min(h, until - now)
+                sp = self.target
+                if self.setpoint != sp:  # ramping: the general step (it splits at the ramp end)
+                    self.t = now
+                    step(hh)
+                    now = self.t
+                    continue
+                ua = ub = sp  # _step with a constant setpoint: the same operations
+                for i in range(n_nodes):
+                    x0 = nodes[i]
+                    tau = taus[i]
+                    if tau <= 0.0:
+                        x1 = ub
+                    else:
+                        sl = (ub - ua) / hh
+                        x1 = ub - sl * tau + (x0 - ua + sl * tau) * exp(-hh / tau)
+                    nodes[i] = x1
+                    ua, ub = x0, x1
+                self.setpoint = sp
+                now += hh
             elapsed += dt
 
 

@@ -66,8 +66,19 @@ class _Tables:
         self.retype: dict[str, str] = data["retype"]
         self.ignore: frozenset[str] = data["ignore"]
         self.start, self.end = data["start"], data["end"]
-        self.actions: dict[int, dict] = data["actions"]
-        self.goto: dict[int, dict[str, int]] = data["goto"]
+        # lark names rules with Tokens; plain str names keep every lookup and comparison in
+        # the parse loop off Token.__eq__ (a Python-level method)
+        plain: dict[int, tuple] = {}
+        for row in data["actions"].values():
+            for plan, _ in row.values():
+                if plan is not None and id(plan) not in plain:
+                    plain[id(plan)] = (plan[0], str(plan[1]), str(plan[2]), *plan[3:])
+        self.actions: dict[int, dict] = {
+            state: {str(term): (None if plan is None else plain[id(plan)], shift)
+                    for term, (plan, shift) in row.items()}
+            for state, row in data["actions"].items()}
+        self.goto: dict[int, dict[str, int]] = {
+            state: {str(sym): to for sym, to in row.items()} for state, row in data["goto"].items()}
 
     @staticmethod
     def derive(lark) -> dict:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 from pathlib import Path
 
 from .. import ast as A
@@ -40,6 +41,9 @@ def check_file(method_path: str | Path, rig_path: str | Path | None = None,
 
 def check_source(src: SourceText, rig: RigFile | None) -> CheckResult:
     """Parse and check method text; a plan when every check passes."""
+    enabled = gc.isenabled()
+    if enabled:  # a check allocates a plan's worth of objects that all live on: collecting
+        gc.disable()  # them meanwhile (a tenth of a check) would find nothing to free
     try:
         return _check_source(src, rig)
     except RecursionError:  # past the per-body limits of syntax_limits.py, through calls
@@ -47,6 +51,9 @@ def check_source(src: SourceText, rig: RigFile | None) -> CheckResult:
         sink.error("E110", "the method nests too deeply for the checker (blocks inside "
                            "procedure calls inside blocks ...); flatten it", Span(1, 1, 1, 2))
         return CheckResult(sink)
+    finally:
+        if enabled:
+            gc.enable()
 
 
 def _check_source(src: SourceText, rig: RigFile | None) -> CheckResult:

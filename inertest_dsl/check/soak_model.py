@@ -134,64 +134,96 @@ class ChamberState:
 
     def soak(self, t: float, target: float, tolerance: float, window: float,
              timeout: float) -> float:
-        """Seconds until the executor's soak predicate holds (at most just past ``timeout``)."""
+        """Seconds until the executor's soak predicate holds (at most just past ``timeout``).
+
+        The executor's loop: a reading per poll, the predicate, then the chain advanced to the
+        next poll. It is written out for speed with the same float operations in the same order
+        (tests/unit/test_soak_model.py holds the plain formulation): the window is the readings
+        taken at or after ``elapsed - window`` and holds none outside the tolerance iff the
+        latest one outside is older than that; once the ramp is done, :meth:`_step` is inlined
+        for a chain of two or three nodes kept in locals, with ``exp(-h / tau)`` reused for
+        the few step lengths that recur.
+        """
         self.advance(t)
         dt_run = max(min(window / 20.0, 30.0), 1.0)  # the executor's polling interval
         dt = max(dt_run, timeout / MAX_POLLS)
         need = 3 if dt == dt_run else min(3, 1 + int(window / dt))  # readings in the window
         tol_air = max(tolerance, 1.0)
-        # The window is the readings taken at or after ``elapsed - window``; instead of a
-        # trimmed deque with a count of readings outside the tolerance, every reading is kept
-        # and the window holds none outside iff the last one outside is older than its start.
         readings: list[tuple[float, float]] = []
         first = 0  # index of the window's oldest reading
         last_out = -math.inf  # elapsed time of the latest reading outside the tolerance
         nodes = self.nodes
-        taus = self._taus
-        n_nodes = len(taus)
+        n = len(nodes)
+        inline = n in (2, 3)
+        ta, tb, tc = (*self._taus, 0.0, 0.0)[:3]
+        a, b, c = nodes[0], nodes[1 if n > 1 else 0], nodes[-1]  # air, fixture, the watched one
+        factors: dict[float, tuple[float, float, float]] = {}
         step, h_max, exp = self._step, self.h_max, math.exp
         now = self.t
+        ramping = True
         elapsed = 0.0
         while True:
-            T = nodes[-1]
+            T = c
             readings.append((elapsed, T))
             if not abs(T - target) <= tolerance:
                 last_out = elapsed
             start = elapsed - window
-            if elapsed >= window and last_out < start and abs(nodes[0] - target) <= tol_air:
+            if elapsed >= window and last_out < start and abs(a - target) <= tol_air:
                 while readings[first][0] < start:
                     first += 1
                 if (len(readings) - first >= need
                         and abs(_slope(readings[first:])) <= MAX_SLOPE):
-                    self.t = now
-                    return elapsed
+                    break
             if elapsed > timeout:
-                self.t = now
-                return elapsed
-            until = now + dt  # advance(self.t + dt), with _step inlined once the ramp is done
-            h = max(h_max, (until - now) / MAX_SUBSTEPS)
+                break
+            until = now + dt  # advance(self.t + dt)
+            h = (until - now) / MAX_SUBSTEPS
+            if not h > h_max:
+                h = h_max
             while now < until - 1e-9:
-                hh = min(h, until - now)
-                sp = self.target
-                if self.setpoint != sp:  # ramping: the general step (it splits at the ramp end)
-                    self.t = now
-                    step(hh)
-                    now = self.t
-                    continue
-                ua = ub = sp  # _step with a constant setpoint: the same operations
-                for i in range(n_nodes):
-                    x0 = nodes[i]
-                    tau = taus[i]
-                    if tau <= 0.0:
-                        x1 = ub
-                    else:
-                        sl = (ub - ua) / hh
-                        x1 = ub - sl * tau + (x0 - ua + sl * tau) * exp(-hh / tau)
-                    nodes[i] = x1
-                    ua, ub = x0, x1
-                self.setpoint = sp
+                hh = until - now
+                if not hh < h:
+                    hh = h
+                if ramping:
+                    ramping = self.setpoint != self.target or not inline
+                    if ramping:  # the general step (it splits at the end of the ramp)
+                        self.t = now
+                        step(hh)
+                        now = self.t
+                        a, b, c = nodes[0], nodes[1 if n > 1 else 0], nodes[-1]
+                        continue
+                    sp = self.setpoint = self.target
+                f = factors.get(hh)
+                if f is None:
+                    f = factors[hh] = (0.0 if ta <= 0.0 else exp(-hh / ta),
+                                       0.0 if tb <= 0.0 else exp(-hh / tb),
+                                       0.0 if tc <= 0.0 else exp(-hh / tc))
+                # _step with a constant setpoint sp: node after node, each lagging the one
+                # before over hh with an input linear from its old to its new value
+                if ta <= 0.0:
+                    a1 = sp
+                else:
+                    st = (sp - sp) / hh * ta
+                    a1 = sp - st + (a - sp + st) * f[0]
+                if tb <= 0.0:
+                    b1 = a1
+                else:
+                    st = (a1 - a) / hh * tb
+                    b1 = a1 - st + (b - a + st) * f[1]
+                if n == 2:
+                    c = b1
+                elif tc <= 0.0:
+                    c = b1
+                else:
+                    st = (b1 - b) / hh * tc
+                    c = b1 - st + (c - b + st) * f[2]
+                a, b = a1, b1
                 now += hh
             elapsed += dt
+        if inline:
+            nodes[:] = (a, b) if n == 2 else (a, b, c)
+        self.t = now
+        return elapsed
 
 
 def _slope(hist) -> float:

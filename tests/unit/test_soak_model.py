@@ -87,8 +87,9 @@ class Reference:
 def test_inlined_soak_model_is_bitwise_the_reference():
     rng = random.Random(2026)
     soaks = 0
-    for _ in range(12):
-        taus = tuple(rng.choice([0.0, 5.0, 60.0, 400.0, 1800.0]) for _ in range(rng.randint(1, 2)))
+    for k in range(16):
+        # one or two lags is what rig files declare; none or three take the general step
+        taus = tuple(rng.choice([0.0, 5.0, 60.0, 400.0, 1800.0]) for _ in range(k % 4))
         chain = ThermalChain(rng.uniform(280, 310), rng.choice([0.0, 20.0, 90.0]), taus)
         fast, ref = ChamberState(chain), Reference(chain)
         t = 0.0
@@ -105,4 +106,4 @@ def test_inlined_soak_model_is_bitwise_the_reference():
             assert fast.nodes == ref.nodes and fast.t == ref.t and fast.setpoint == ref.setpoint
             soaks += 1
             t += d_fast
-    assert soaks == 72
+    assert soaks == 96

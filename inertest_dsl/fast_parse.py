@@ -57,6 +57,12 @@ class _Value:
         self.name, self.bd, self.ed, self.spliced = name, bd, ed, spliced
 
 
+_FORMAT = 3  # of the derived tables (in their user-cache key)
+# the grammar's %ignore patterns: whitespace and comments, which no terminal starts with, so
+# skipping them before each token is what picking the first matching terminal does
+_SKIPPED = {"[ \t\r\n\f\ufeff]+", "#[^\n]*"}
+
+
 class _Tables:
     """Everything the fast path needs, derived once from the lark parser (and kept in the user
     cache, so that a warm start builds no lark parser): scanner, parse table, rule plans."""
@@ -64,21 +70,10 @@ class _Tables:
     def __init__(self, data: dict) -> None:
         self.scanner = re.compile(data["scanner"])
         self.retype: dict[str, str] = data["retype"]
-        self.ignore: frozenset[str] = data["ignore"]
         self.start, self.end = data["start"], data["end"]
-        # lark names rules with Tokens; plain str names keep every lookup and comparison in
-        # the parse loop off Token.__eq__ (a Python-level method)
-        plain: dict[int, tuple] = {}
-        for row in data["actions"].values():
-            for plan, _ in row.values():
-                if plan is not None and id(plan) not in plain:
-                    plain[id(plan)] = (plan[0], str(plan[1]), str(plan[2]), *plan[3:])
-        self.actions: dict[int, dict] = {
-            state: {str(term): (None if plan is None else plain[id(plan)], shift)
-                    for term, (plan, shift) in row.items()}
-            for state, row in data["actions"].items()}
-        self.goto: dict[int, dict[str, int]] = {
-            state: {str(sym): to for sym, to in row.items()} for state, row in data["goto"].items()}
+        self.actions: dict[int, dict] = data["actions"]
+        self.goto: dict[int, dict[str, int]] = data["goto"]
+        self.chains: dict[tuple, int] = {}  # (state below, top, lookahead) -> top after `?a: b`s
 
     @staticmethod
     def derive(lark) -> dict:
@@ -99,21 +94,29 @@ class _Tables:
                     break
         scan = [t for t in terms if t.name not in embedded]
         scan.sort(key=lambda x: (-x.priority, -x.pattern.max_width, -len(x.pattern.value), x.name))
+        ignore = set(lark.lexer_conf.ignore)
+        skip = [t.pattern.to_regexp() for t in scan if t.name in ignore]
+        if set(skip) != _SKIPPED:
+            raise RuntimeError("ignored terminals changed: review the scanner's skip prefix")
         inner = lark.parser.parser
         table = inner._parse_table
         if any(isinstance(k, str) for k in inner.parser.callbacks):
             raise RuntimeError("token callbacks: the fast path does not apply them")
         plans = {rule: _Tables._plan(rule) for rule in inner.parser.callbacks}
+        # (str: lark names rules with Tokens, whose __eq__ would run in Python at every lookup)
         # state -> terminal -> (None, next state) for a shift, (plan, None) for a reduction
-        actions = {state: {term: (None, arg) if act is _SHIFT else (plans[arg], None)
+        actions = {state: {str(term): (None, arg) if act is _SHIFT else (plans[arg], None)
                            for term, (act, arg) in row.items() if term.isupper() or
                            term.startswith("$")}
                    for state, row in table.states.items()}
-        goto = {state: {sym: arg for sym, (act, arg) in row.items()
+        goto = {state: {str(sym): arg for sym, (act, arg) in row.items()
                         if not (sym.isupper() or sym.startswith("$")) and act is _SHIFT}
                 for state, row in table.states.items()}
-        return {"scanner": "|".join(f"(?P<{t.name}>{t.pattern.to_regexp()})" for t in scan),
-                "retype": retype, "ignore": frozenset(lark.lexer_conf.ignore),
+        # the ignored text before a token, then the token: the first terminal that matches
+        skip_re = "(?:" + "|".join(skip) + ")*+"  # possessive: skipped text is never re-read
+        token_re = "|".join(f"(?P<{t.name}>{t.pattern.to_regexp()})" for t in scan
+                            if t.name not in ignore)
+        return {"scanner": f"{skip_re}(?:{token_re})?", "retype": retype,
                 "start": table.start_states["start"], "end": table.end_states["start"],
                 "actions": actions, "goto": goto}
 
@@ -140,8 +143,9 @@ class _Tables:
         inline = name.startswith("_")
         # `?a: b` with b kept as it is: the child passes through unchanged (extent included)
         passthrough = expand1 and len(expansion) == 1 and include == [(0, False, 0)] and not tail
-        return (len(expansion), rule.origin.name, name, tuple(include), tail, expand1, inline,
-                passthrough)
+        single = len(expansion) == 1 and include == [(0, False, 0)] and not tail
+        return (len(expansion), str(rule.origin.name), str(name), tuple(include), tail, expand1,
+                inline, passthrough, single)
 
 
 @functools.lru_cache(maxsize=1)
@@ -149,7 +153,7 @@ def _tables() -> _Tables:
     from . import user_cache
     from .parse import parser, parser_key
 
-    key = parser_key()
+    key = user_cache.key_of(parser_key(), _FORMAT)
     data = user_cache.load("fastparse", key)
     if not isinstance(data, dict):
         data = _Tables.derive(parser())
@@ -192,33 +196,33 @@ def parse_fast(src: SourceText) -> A.Method | None:
 def _tokens(text: str, tb: _Tables):
     """Tokens of the whole text (root choice), with lark's line and column counting."""
     scanner = tb.scanner.match
-    ignore = tb.ignore
     retype = tb.retype
     numbers = ("QUANTITY", "NUMBER")
     new = str.__new__
+    count, rindex = text.count, text.rindex
     pos, line, line_start, n = 0, 1, 0, len(text)
     checked: dict[str, bool] = {}
     out = []
     append = out.append
     while pos < n:
-        m = scanner(text, pos)
-        if m is None:
-            raise _Decline
+        m = scanner(text, pos)  # skipped text, then a token (the scanner always matches)
         kind = m.lastgroup
-        value = m.group()
-        end = m.end()
-        if kind in ignore:
-            nl = value.count("\n")
+        if kind is None:
+            if m.end() == n:  # only whitespace and comments left
+                break
+            raise _Decline
+        start, end = m.span(kind)
+        if start != pos:  # lines are counted in the skipped text (no token holds a newline)
+            nl = count("\n", pos, start)
             if nl:
                 line += nl
-                line_start = pos + value.rindex("\n") + 1
-            pos = end
-            continue
-        col = pos - line_start + 1
+                line_start = rindex("\n", pos, start) + 1
+        value = text[start:end]
+        col = start - line_start + 1
         tok = new(Token, value)  # Token(kind, value, pos, line, col, ...) without its wrappers
-        tok.type, tok.value, tok.start_pos, tok.end_pos = kind, value, pos, end
+        tok.type, tok.value, tok.start_pos, tok.end_pos = kind, value, start, end
         tok.line = tok.end_line = line
-        tok.column, tok.end_column = col, col + (end - pos)
+        tok.column, tok.end_column = col, col + (end - start)
         if kind in numbers:
             bad = checked.get(value)
             if bad is None:
@@ -245,6 +249,7 @@ def _parse(src: SourceText) -> A.Method:
         Token("$END", "", 0, 1, 1)
     toks.append((end_tok, None))
     block, if_stmt = "block", "if_stmt"
+    chains = tb.chains
     for tok, alt in toks:
         is_end = alt is None and tok.type == "$END"
         # the contextual lexer types a token in the state before the reductions it triggers
@@ -262,51 +267,75 @@ def _parse(src: SourceText) -> A.Method:
                 state_stack.append(shift_to)
                 value_stack.append(tok)
                 break
-            size, origin, name, include, tail, expand1, inline, passthrough = plan
-            if passthrough:
-                state_stack[-1] = goto[state_stack[-2]][origin]
+            if plan[7]:  # `?a: b` reductions only replace the top state: follow the whole
+                below = state_stack[-2]  # chain of them at once (the expression precedence
+                key = (below, state_stack[-1], typ)  # levels: nine for a plain operand)
+                top = chains.get(key)
+                if top is None:
+                    top = state_stack[-1]
+                    while action is not None and action[0] is not None and action[0][7]:
+                        top = goto[below][action[0][1]]
+                        action = actions[top].get(typ)
+                    chains[key] = top
+                state_stack[-1] = top
                 continue
-            if size:
-                children = value_stack[-size:]
-                del state_stack[-size:]
-                del value_stack[-size:]
-            else:
-                children = []
-            # extent: from the first to the last child that has one (a token always has)
-            first = last_child = None
-            for ch in children:
-                if ch.__class__ is Token or ch.l:
+            size, origin, name, include, tail, expand1, inline, _, single = plan
+            if single:  # one child kept as it is (most rules): its extent is the rule's
+                ch = value_stack.pop()
+                del state_stack[-1]
+                if ch.__class__ is Token:
                     first = ch
-                    break
-            if first is not None:
-                for ch in reversed(children):
-                    if ch.__class__ is Token or ch.l:
-                        last_child = ch
-                        break
-                if first.__class__ is Token:
-                    line, col = first.line, first.column
+                    line, col, end_line, end_col = ch.line, ch.column, ch.end_line, ch.end_column
+                elif ch.l:
+                    first = ch
+                    line, col, end_line, end_col = ch.l, ch.c, ch.el, ch.ec
                 else:
-                    line, col = first.l, first.c
-                if last_child.__class__ is Token:
-                    end_line, end_col = last_child.end_line, last_child.end_column
-                else:
-                    end_line, end_col = last_child.el, last_child.ec
+                    first = None
+                    line = col = end_line = end_col = 0
+                filtered = [ch]
+                bd = ed = 0
             else:
-                line = col = end_line = end_col = 0
-            filtered: list = []
-            bd = ed = 0
-            for i, expand, nones in include:
-                if nones:
-                    filtered.extend([None] * nones)
-                ch = children[i]
-                if expand:  # an inlined _rule: its children join ours
-                    filtered.extend(ch.v)
-                    if ch.bd > bd:
-                        bd = ch.bd
-                    if ch.ed > ed:
-                        ed = ch.ed
+                if size:
+                    children = value_stack[-size:]
+                    del state_stack[-size:]
+                    del value_stack[-size:]
                 else:
-                    filtered.append(ch)
+                    children = []
+                # extent: from the first to the last child that has one (a token always has)
+                first = last_child = None
+                for ch in children:
+                    if ch.__class__ is Token or ch.l:
+                        first = ch
+                        break
+                if first is not None:
+                    for ch in reversed(children):
+                        if ch.__class__ is Token or ch.l:
+                            last_child = ch
+                            break
+                    if first.__class__ is Token:
+                        line, col = first.line, first.column
+                    else:
+                        line, col = first.l, first.c
+                    if last_child.__class__ is Token:
+                        end_line, end_col = last_child.end_line, last_child.end_column
+                    else:
+                        end_line, end_col = last_child.el, last_child.ec
+                else:
+                    line = col = end_line = end_col = 0
+                filtered: list = []
+                bd = ed = 0
+                for i, expand, nones in include:
+                    if nones:
+                        filtered.extend([None] * nones)
+                    ch = children[i]
+                    if expand:  # an inlined _rule: its children join ours
+                        filtered.extend(ch.v)
+                        if ch.bd > bd:
+                            bd = ch.bd
+                        if ch.ed > ed:
+                            ed = ch.ed
+                    else:
+                        filtered.append(ch)
             if tail:
                 filtered.extend([None] * tail)
             if expand1 and len(filtered) == 1:  # ?rule with one child: the child itself

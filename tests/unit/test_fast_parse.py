@@ -62,6 +62,10 @@ EDGES = {
     "deep expression": HEAD + "sequence {\n  x = " + "(" * 70 + "1" + ")" * 70 + "\n}\n",
     "long sum": HEAD + "sequence {\n  x = " + " + ".join(["1"] * 70) + "\n}\n",
     "unexpected character": HEAD + "sequence {\n  wait 1 s $\n}\n",
+    "bad character after a comment": HEAD + "# a comment: x = 1\n$\nsequence {\n}\n",
+    "comment at the end, no newline": HEAD + "sequence {\n  wait 1 s\n} # done",
+    "comments and blank lines between tokens": HEAD + "sequence\n\n# one\n  # two\n{ # three"
+                                                  "\n\n  wait # four\n 1 s\n}\n\n# end\n\n",
 }
 
 
@@ -97,9 +101,11 @@ def test_edge_texts_cover_both_outcomes():
                 for name, t in EDGES.items()}
     for fast in ("keywords as names", "unicode units", "bom and crlf", "parentheses",
                  "deep expression", "criteria comparisons", "compare in an expression",
-                 "string escapes", "empty", "comments only", "tabs"):
+                 "string escapes", "empty", "comments only", "tabs",
+                 "comment at the end, no newline", "comments and blank lines between tokens"):
         assert outcomes[fast] == (True, True), fast
     for errors in ("deep blocks", "long sum", "number overflow", "unexpected character",
+                   "bad character after a comment",
                    "plus minus in a sum", "version in an expression",
                    "lark quirk: <= after a name"):
         assert outcomes[errors] == (False, False), errors

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 from lark import Token, v_args
 from lark.visitors import Transformer_NonRecursive
 
@@ -19,6 +21,13 @@ def _span(meta) -> Span:
 def _tspan(tok: Token) -> Span:
     return Span(tok.line, tok.column, tok.end_line or tok.line,
                 tok.end_column or tok.column + len(tok))
+
+
+@functools.lru_cache(maxsize=4096)
+def _literal(text: str) -> tuple[float, str]:
+    """A QUANTITY token's value and unit (methods repeat their literals: ``2 s``, ``10 deg/s``)."""
+    num, unit = split_literal(text)
+    return float(num), unit
 
 
 def _unquote(tok: Token) -> str:
@@ -357,8 +366,8 @@ class ToAst(Transformer_NonRecursive):
 
     # ------------------------------------------------------------ expressions
     def quantity(self, meta, c):
-        num, unit = split_literal(str(c[0]))
-        return A.Quantity(_tspan(c[0]), float(num), unit)
+        value, unit = _literal(str(c[0]))
+        return A.Quantity(_tspan(c[0]), value, unit)
 
     def number(self, meta, c):
         t = str(c[0])

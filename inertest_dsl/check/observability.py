@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .. import plan as P
@@ -122,6 +124,9 @@ def check_observability(steps: list, plan_params: dict, site: dict, elab, sink_f
     report: dict = {}
     recs = records_by_call(steps)
     rows = {cid: [r for r, _ in v] for cid, v in recs.items()}
+    # calls with the same estimator, parameters and planned records (a procedure called in a
+    # loop) have the same design: analysed once
+    analysed: dict = {}
     for s in steps:
         if not isinstance(s, P.BeginCall) or not s.estimator:
             continue
@@ -134,23 +139,31 @@ def check_observability(steps: list, plan_params: dict, site: dict, elab, sink_f
         kwargs = {k: v for k, v in {**s.params, "gravity": site.get("gravity"),
                                     "latitude": site.get("latitude")}.items()
                   if k in spec.params and v is not None}
-        try:
-            A, names = spec.design(rows[s.id], **kwargs)
-        except Exception as e:  # a design that cannot be built is a plan error, not a crash
-            sink_for(s).error("E280", f"{s.procedure}: cannot build the design matrix from the "
-                                      f"planned positions: {e}", _span(s))
-            continue
-        rank, cond, bad = analyse(A, list(names))
-        report[s.id] = {"procedure": s.procedure, "rank": rank, "columns": len(names),
-                        "condition": cond, "unobservable": bad,
-                        "predicted_u": predicted_u(A, list(names), [r for _, r in recs[s.id]],
-                                                   elab.rig, elab) if rank == len(names) else {},
+        key = _design_key(s.estimator, kwargs, recs[s.id])
+        found = analysed.get(key) if key is not None else None
+        if found is None:
+            try:
+                A, names = spec.design(rows[s.id], **kwargs)
+            except Exception as e:  # a design that cannot be built is a plan error, not a crash
+                sink_for(s).error("E280", f"{s.procedure}: cannot build the design matrix from "
+                                          f"the planned positions: {e}", _span(s))
+                continue
+            rank, cond, bad = analyse(A, list(names))
+            pu = predicted_u(A, list(names), [r for _, r in recs[s.id]], elab.rig, elab) \
+                if rank == len(names) else {}
+            rel = null_space(A, list(names)) if rank < len(names) else None
+            found = (len(names), rank, cond, bad, pu, rel)
+            if key is not None:
+                analysed[key] = found
+        n_names, rank, cond, bad, pu, rel = found
+        report[s.id] = {"procedure": s.procedure, "rank": rank, "columns": n_names,
+                        "condition": cond, "unobservable": list(bad), "predicted_u": dict(pu),
                         "units": dict(spec.outputs)}
-        if rank < len(names):
-            rel = null_space(A, list(names))
+        if rank < n_names:
+            rel = list(rel)
             report[s.id]["null_space"] = rel
             sink_for(s).error("E280", f"{s.procedure}: the planned positions do not determine "
-                                      f"every parameter: rank {rank} of {len(names)}; "
+                                      f"every parameter: rank {rank} of {n_names}; "
                                       f"unobservable: {', '.join(bad)}"
                               + (f"; null space (t times these changes no prediction): "
                                  f"{'; '.join(rel)}" if rel and len(rel) <= 6 else ""), _span(s))
@@ -158,6 +171,24 @@ def check_observability(steps: list, plan_params: dict, site: dict, elab, sink_f
             sink_for(s).warning("W281", f"{s.procedure}: design condition number {cond:.3g} "
                                         "exceeds 1e8", _span(s))
     return report
+
+
+def _design_key(estimator_id: str, kwargs: dict, recs: list) -> tuple | None:
+    """Everything a call's design, analysis and predicted u read; ``None``: not hashable."""
+    key = (estimator_id, tuple((k, _exact(v)) for k, v in kwargs.items()),
+           tuple((tuple((k, _exact(v)) for k, v in row.items()), type(r), r.role,
+                  getattr(r, "channel", None), getattr(r, "interval", None),
+                  getattr(r, "seconds", None)) for row, r in recs))
+    try:
+        hash(key)
+    except TypeError:  # a list parameter or tag
+        return None
+    return key
+
+
+def _exact(v):
+    """``v`` as a key part: -0.0 and 0.0 (equal floats) apart."""
+    return (v, math.copysign(1.0, v)) if v.__class__ is float and v == 0.0 else v
 
 
 def _span(s):

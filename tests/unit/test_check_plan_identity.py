@@ -2,7 +2,8 @@
 
 ``P.trusted`` against pydantic's ``model_construct`` (every plan model), and the whole plan of
 bench/check_speed.py's generated method against the one built with the reference pieces
-(lark-tree parse, ``model_construct``, the soak model's plain window bookkeeping), plus a
+(lark-tree parse, ``model_construct``, the soak model's plain window bookkeeping, every
+call's design analysed), plus a
 pinned digest of that plan's JSON so that any change to it is seen.
 """
 
@@ -10,6 +11,7 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import json
 import math
 import sys
 from collections import deque
@@ -20,6 +22,7 @@ import pytest
 from inertest_dsl import parse
 from inertest_dsl import plan as P
 from inertest_dsl.check import check_source
+from inertest_dsl.check import observability as O
 from inertest_dsl.check import soak_model as S
 from inertest_dsl.rigfile import load_rig
 from inertest_dsl.source import SourceText
@@ -91,11 +94,15 @@ def _reference_soak(self, t, target, tolerance, window, timeout):
         elapsed += dt
 
 
-def _plan_json(lines: int) -> str:
+def _checked(lines: int):
     rig = load_rig(ROOT / "examples" / "rigs" / "virtual.toml")
     res = check_source(SourceText("generated.itm", generate(lines)), rig)
     assert res.ok, res.sink.render()
-    return res.plan.model_dump_json()
+    return res
+
+
+def _plan_json(lines: int) -> str:
+    return _checked(lines).plan.model_dump_json()
 
 
 @functools.cache
@@ -111,13 +118,17 @@ def bench_plan_digest() -> str:
 
 
 def test_bench_plan_equals_the_reference_formulation(monkeypatch):
-    fast = _plan_json(2000)
+    res = _checked(2000)
+    fast, fast_obs = res.plan.model_dump_json(), json.dumps(res.observability, sort_keys=True)
     monkeypatch.setattr(P, "trusted", lambda cls, **kw: cls.model_construct(**kw))
     monkeypatch.setattr(S.ChamberState, "soak", _reference_soak)
     monkeypatch.setattr(parse, "parse_method", parse.parse_method_lark)
     monkeypatch.setattr("inertest_dsl.check.parse_method", parse.parse_method_lark)
-    ref = _plan_json(2000)
-    assert ref == fast
+    monkeypatch.setattr(O, "_design_key", lambda *a: None)  # every call's design analysed
+    res = _checked(2000)
+    assert res.plan.model_dump_json() == fast
+    assert json.dumps(res.observability, sort_keys=True) == fast_obs
+    assert len(res.observability) == 123
     soaks = [s for s in P.Plan.model_validate_json(fast).commands() if s.op == "soak"]
     assert soaks and all(math.isfinite(s.duration) and s.duration > s.window for s in soaks)
 

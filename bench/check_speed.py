@@ -3,7 +3,9 @@
 Prints the median wall and CPU time of ``check_source`` over >= 7 runs (after import and one
 warm-up) for each, next to comparators measured in the same run (the machine is shared: compare
 ratios): lark's bare LALR parse of the same text (a tree, no AST, no checks) and the front end's
-parse alone (``parse_method``: the fast path). Goal: < 200 ms for the 2 000 lines.
+parse alone (``parse_method``: the fast path), and the CPU time of ``python -c "import numpy"``
+in a fresh process (a reference for how fast the machine is now). Goal: < 200 ms for the 2 000
+lines.
 
     .venv/bin/python bench/check_speed.py [--runs 9] [--lines 2000] [--profile]
 """
@@ -11,7 +13,9 @@ parse alone (``parse_method``: the fast path). Goal: < 200 ms for the 2 000 line
 from __future__ import annotations
 
 import argparse
+import resource
 import statistics
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -105,6 +109,17 @@ def median_time(fn, runs: int) -> tuple[float, float]:
     return statistics.median(wall), statistics.median(cpu)
 
 
+def numpy_import_cpu(runs: int) -> float:
+    """Median CPU seconds of ``python -c "import numpy"`` (user + system of the child)."""
+    cpu = []
+    for _ in range(runs):
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        subprocess.run([sys.executable, "-c", "import numpy"], check=True)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
+    return statistics.median(cpu)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=9)
@@ -129,6 +144,7 @@ def main(argv: list[str] | None = None) -> int:
     t_parse, c_parse = median_time(lambda: parse_method(big, DiagnosticSink(big)), runs)
     t_big, c_big = median_time(lambda: check_source(big, rig), runs)
     t_all, c_all = median_time(check_all, runs)
+    c_numpy = numpy_import_cpu(runs)
     n_lines = big.text.count("\n")
     n_steps = len(list(res.plan.commands()))
     all_lines = sum(s.text.count("\n") for s in files)
@@ -144,8 +160,11 @@ def main(argv: list[str] | None = None) -> int:
           f"{c_lark * 1e3:>7.1f} ms")
     print(f"{'  parse_method (AST)':<34} {n_lines:>6} {t_parse * 1e3:>7.1f} ms "
           f"{c_parse * 1e3:>7.1f} ms   ({c_parse / c_lark:.2f}x lark's bare parse)")
-    print(f"check / lark bare parse: {c_big / c_lark:.2f}x CPU; the check alone (minus the parse):"
-          f" {(c_big - c_parse) * 1e3:.0f} ms CPU")
+    label = "  python -c 'import numpy' (process)"
+    print(f"{label:<34} {'':>6} {'':>10} {c_numpy * 1e3:>7.1f} ms")
+    print(f"check / lark bare parse: {c_big / c_lark:.2f}x CPU; check / numpy import: "
+          f"{c_big / c_numpy:.2f}x; the check alone (minus the parse): "
+          f"{(c_big - c_parse) * 1e3:.0f} ms CPU")
     if a.profile:
         import cProfile
         import pstats

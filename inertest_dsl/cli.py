@@ -7,6 +7,7 @@ Exit codes: 0 clean, 1 errors (diagnostics or a failed run), 2 usage.
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import sys
 from pathlib import Path
@@ -26,6 +27,18 @@ def _fmt_time(s: float) -> str:
 
 
 def cmd_check(args) -> int:
+    # the imports and checks of a check command allocate what lives until it returns: garbage
+    # collection meanwhile (a tenth of a cold start) would find nothing to free
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        return _check(args)
+    finally:
+        if enabled:
+            gc.enable()
+
+
+def _check(args) -> int:
     from .check import check_file
 
     worst = EXIT_OK

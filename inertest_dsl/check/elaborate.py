@@ -44,7 +44,7 @@ class Elaborator:
         self.method, self.src, self.sink, self.rig = method, src, sink, rig
         self.bindings = bindings
         self.procedures = procedures
-        self.envelope = EnvelopeChecker(rig, bindings)
+        self.envelope = EnvelopeChecker(rig, bindings, self)
         self.timing = Timing(rig, bindings)
         self.steps: dict[str, list] = {"setup": [], "sequence": [], "teardown": []}
         self.results: dict[str, ResultInfo] = {}

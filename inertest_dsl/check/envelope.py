@@ -16,7 +16,7 @@ from .. import plan as P
 from ..rigfile import RigFile
 from ..source import Span
 from ..units import display
-from . import envelope_vib
+from . import envelope_load, envelope_vib
 from .roles import Binding
 
 
@@ -38,6 +38,9 @@ class EnvelopeCheck:
     spans: dict
     params: dict | None = None  # the device's rig-file parameters (model start values)
     driver: dict | None = None  # the device's driver binding (drivers' own limits), if any
+    vibration: list | None = None  # excitations on during a record (envelope_load.Vibration)
+    poses: object = None  # () -> (f^b, C_b^l) samples of the record window, or None
+    reported: bool = False  # a record's E235 was reported
 
     def span(self, operand: str | None) -> Span:
         return self.spans.get(operand, self.whole) if operand else self.whole
@@ -66,21 +69,40 @@ class EnvelopeCheck:
 class EnvelopeChecker:
     """Compares steps with ``[devices.X.envelope]``; messages name the limit and the rig line."""
 
-    def __init__(self, rig: RigFile, bindings: dict[str, Binding]) -> None:
+    def __init__(self, rig: RigFile, bindings: dict[str, Binding], elab=None) -> None:
         self.rig = rig
         self.bindings = bindings
+        self.elab = elab  # the elaborator: the time line and the DUT's pose (loads under E235)
+        self.loads = envelope_load.LoadTracker()
 
     def check(self, step: P._Step, rule, whole: Span, sink, spans: dict | None = None) -> None:
         """Check one step with its envelope ``rule``; ``spans`` maps operands to their spans."""
         b = self.bindings.get(getattr(step, "role", None))  # type: ignore[arg-type]
         if b is None:
             return
+        t = self.elab.timing.t if self.elab is not None else 0.0
+        if isinstance(step, P.Excite) and self.elab is not None:
+            self.loads.excite(step, None if b.placeholder else b.device, t)
+            self.loads.recheck(step.role, bool(self.elab.parallel_depth))
         env = b.device.envelope
         if not env:
             return
         drv = b.device.driver.model_dump(exclude_none=True) if b.device.driver else None
-        rule(EnvelopeCheck(self.rig, sink, b.role, b.device_id, env, whole, spans or {},
-                           dict(b.device.parameters), drv), step)
+        c = EnvelopeCheck(self.rig, sink, b.role, b.device_id, env, whole, spans or {},
+                          dict(b.device.parameters), drv)
+        if isinstance(step, P.Record) and self.elab is not None and env.get("input_range"):
+            c.vibration = self.loads.during(t, t + step.seconds)
+            if not c.vibration and not self.elab.parallel_depth:
+                rule(c, step)
+                return
+            poses = envelope_load.record_poses(self.elab, step.seconds)
+            c.poses = lambda: poses
+            rule(c, step)
+            if self.elab.parallel_depth and not c.reported:
+                # a later branch of the block may excite during this record
+                self.loads.pending.append((c, t, t + step.seconds))
+            return
+        rule(c, step)
 
 
 G0 = 9.80665
@@ -217,6 +239,9 @@ def record(c: EnvelopeCheck, step: P.Record) -> None:
         if f > lim * (1 + 1e-9):
             c.limit("E235", "the DUT's specific force", f, "acceleration", "input_range",
                     None, "input range")
+            c.reported = True
+        elif c.vibration:
+            c.reported = envelope_load.check_record(c, c.vibration, c.poses())
     lim = env.get("rate_range")
     if lim and lim > 0:
         dev = c.rig.devices.get(c.device_id)

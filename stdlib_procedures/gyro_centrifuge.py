@@ -7,6 +7,14 @@ or mount works (direct least squares). With two or more nonzero levels kII and k
 ``symmetric_bearing`` (kII = -kSS) is needed. The Earth rate through the turning input axis
 averages out only over whole revolutions: its residue for an unknown arm phase is carried as a
 per-dwell Type B variance. Extra: Fourier C0..C4 per orientation and level and the closed forms.
+
+Direction reversal (``sense`` -1 dwells: the arm turning the other way): the specific force is
+the same, the arm rate leaking through an IA tilt out of the plane perpendicular to the spin
+axis changes sign, so one more parameter per orientation run both ways, ``leak_tilt_<o>``
+(sin of that tilt), separates it from the g-dependent drift; the leaked rate per level is
+omega_c * leak_tilt. A measured tilt ``ia_tilt`` enters the geometry (the arm and the vertical
+Earth rate it leaks are subtracted); the guard flags ``tilt_exceeds_budget`` when the arm rate
+it leaks exceeds 10 x ``resolution`` and the direction was not reversed.
 """
 
 from __future__ import annotations
@@ -36,7 +44,8 @@ COLUMNS = {
     "i_tm": Column("mean torquer current", "current", True),
     "n": Column("samples in the dwell (else dwell / sample)", "dimensionless"),
     "spin_rate_sq": Column("mean squared measured arm rate (else the tagged level)",
-                           "dimensionless")}
+                           "dimensionless"),
+    "sense": Column("arm rotation sense: 1, or -1 reversed (default 1)", "dimensionless")}
 PARAMS = {
     "latitude": Param("site latitude [rad]", "angle"),
     "gravity": Param("site gravity [m/s^2], default 9.80665", "acceleration"),
@@ -45,16 +54,34 @@ PARAMS = {
     "torquer_scale_u": Param("its standard uncertainty [rad/s/A], default 0", "torquer_scale"),
     "dwell": Param("record length per dwell [s] (the Earth-rate residue)", "time"),
     "sample": Param("sample interval [s], default 0.1", "time"),
-    "symmetric_bearing": "kII = -kSS (needed with a single level), default false"}
+    "symmetric_bearing": "kII = -kSS (needed with a single level), default false",
+    "ia_tilt": Param("measured tilt of the IA toward the spin axis [rad] (the mount turned "
+                     "about the stage's tangential axis), default 0", "angle"),
+    "resolution": Param("target drift resolution [rad/s]: the arm rate the measured tilt leaks "
+                        "must stay below 10 x it unless the direction is reversed", "angular_rate")}
+LEAKS = {"up": "leak_tilt_up", "down": "leak_tilt_down"}
+GUARD_FACTOR = 10.0
 
 
-def _mount(tag: str) -> np.ndarray:
+def _mount(tag: str, tilt: float = 0.0) -> np.ndarray:
+    """C_b^stage of an orientation, turned by ``tilt`` about the stage's tangential axis."""
     key = str(tag).strip()
     if key not in MOUNTS:
         raise ProcedureError(f"{PROC}: unknown orientation {tag!r} (orientations: up, down)")
     x, y = MOUNTS[key]
-    return K.triad(np.array([1.0, 0, 0]), np.array([0, 1.0, 0]),
-                   np.array(K.ARM_DIRECTIONS[x]), np.array(K.ARM_DIRECTIONS[y]))
+    C = K.triad(np.array([1.0, 0, 0]), np.array([0, 1.0, 0]),
+                np.array(K.ARM_DIRECTIONS[x]), np.array(K.ARM_DIRECTIONS[y]))
+    return K.rot((0.0, 1.0, 0.0), tilt) @ C if tilt else C
+
+
+def sense(r: Mapping[str, Any]) -> float:
+    s = r.get("sense")
+    if s is None or s == "":
+        return 1.0
+    v = float(s)
+    if v not in (1.0, -1.0):
+        raise ProcedureError(f"{PROC}: sense {s!r} (1, or -1 for the reversed direction)")
+    return v
 
 
 def achieved(r: Mapping[str, Any], radius: float | None) -> float:
@@ -65,21 +92,47 @@ def achieved(r: Mapping[str, Any], radius: float | None) -> float:
     return float(r.get("level", 0.0))
 
 
-def geometry(rows: Sequence[Mapping[str, Any]], g: float, radius: float | None):
-    """Mean f on case axes and the known arm rate about the IA per dwell, from the tagged
-    orientation, the achieved level and the stage angle (the arm kinematics of the rig: stage
-    about the spin axis, f = g up + w inward)."""
+def arm_rates(rows, radius: float | None) -> np.ndarray:
+    """Signed arm rate omega_c = sense sqrt(w / R) per dwell (0 at rest)."""
+    R = radius or 1.0
+    return np.array([sense(r) * math.sqrt(achieved(r, radius) / R)
+                     if achieved(r, radius) > 0 else 0.0 for r in rows])
+
+
+def geometry(rows: Sequence[Mapping[str, Any]], g: float, radius: float | None,
+             tilt: float = 0.0, latitude: float | None = None):
+    """Mean f on case axes and the known rate about the IA per dwell, from the tagged
+    orientation, the achieved level, the sense and the stage angle (the arm kinematics of the
+    rig: stage about the spin axis, f = g up + w inward), with the measured IA tilt: the arm
+    rate and the vertical Earth rate along the tilted IA."""
     f, w = [], []
     R = radius or 1.0
-    for r in rows:
-        lvl = achieved(r, radius)
-        rate = math.sqrt(lvl / R) if lvl > 0 else 0.0
-        C = _mount(r.get("orientation"))
+    up = F.OMEGA_E * math.sin(latitude) if latitude is not None else 0.0
+    for r, rate in zip(rows, arm_rates(rows, radius)):
+        C = _mount(r.get("orientation"), tilt)
         fb, _wb, _ = K.centrifuge_pose(rate, 0.0, R, 0.0, C, g, 0.0,
                                        stage_angle=float(r.get("angle", 0.0)))
         f.append(fb)
-        w.append(rate * float(C[2, 1]))  # the arm rate along the IA (0 when IA is radial)
+        w.append((rate + up) * float(C[2, 1]))  # spin-axis rates along the IA (0 if radial)
     return np.array(f), np.array(w)
+
+
+def reversed_orientations(rows) -> list[str]:
+    """Orientations with dwells in both senses at one nonzero level (the leak separates)."""
+    seen: dict[tuple[str, float], set[float]] = {}
+    for r in rows:
+        lvl = round(float(r.get("level", 0.0)), 9)
+        if lvl > 0:
+            seen.setdefault((str(r.get("orientation")).strip(), lvl), set()).add(sense(r))
+    return [o for o in MOUNTS if any(k[0] == o and len(v) == 2 for k, v in seen.items())]
+
+
+def leak_columns(rows, radius: float | None, orients: list[str]) -> np.ndarray:
+    """Regressors of the leak parameters: the signed arm rate in the dwells of each orientation."""
+    om = arm_rates(rows, radius)
+    tags = [str(r.get("orientation")).strip() for r in rows]
+    return np.column_stack([[om[k] if tags[k] == o else 0.0 for k in range(len(rows))]
+                            for o in orients]) if orients else np.zeros((len(rows), 0))
 
 
 def earth_residue_var(rows, latitude: float, radius: float | None, dwell: float | None,
@@ -116,12 +169,15 @@ def _params(rows, symmetric: bool) -> list[str]:
 
 
 def design(rows, gravity: float = F.G_N, radius: float | None = None,
-           symmetric_bearing: bool = False, **_: Any):
+           symmetric_bearing: bool = False, ia_tilt: float = 0.0, **_: Any):
     """Regressors of the planned dwells (for the checker's rank test)."""
     rows = list(rows)
     params = _params(rows, symmetric_bearing)
-    f, _w = geometry(rows, gravity or F.G_N, radius)
-    return F.regressors(f) @ F.basis(params, symmetric_bearing), list(params)
+    f, _w = geometry(rows, gravity or F.G_N, radius, ia_tilt or 0.0)
+    orients = reversed_orientations(rows)
+    X = np.column_stack([F.regressors(f) @ F.basis(params, symmetric_bearing),
+                         leak_columns(rows, radius, orients)])
+    return X, list(params) + [LEAKS[o] for o in orients]
 
 
 def closed_forms(rows, drift: np.ndarray, f: np.ndarray, g: float) -> dict[str, Any]:
@@ -161,24 +217,52 @@ def closed_forms(rows, drift: np.ndarray, f: np.ndarray, g: float) -> dict[str, 
     return out
 
 
-@register_estimator(PROC, outputs={n: F.UNITS[n] for n in ALL9}, columns=COLUMNS,
-                    params=PARAMS, design=design)
+def tilt_guard(b, rows, radius: float | None, tilt: float, latitude: float,
+               resolution: float | None, reversed_: list[str]) -> None:
+    """The IA-tilt guard: the arm and Earth rates the measured tilt leaks into the reading,
+    ``tilt_exceeds_budget`` and a warning when the arm rate leaked exceeds 10 x the target
+    resolution in an orientation run one way only."""
+    om = float(np.max(np.abs(arm_rates(rows, radius)), initial=0.0))
+    arm = om * abs(math.sin(tilt))
+    earth = F.OMEGA_E * abs(math.sin(latitude) * math.sin(tilt))
+    one_way = [o for o in MOUNTS if o not in reversed_
+               and any(str(r.get("orientation")).strip() == o for r in rows)]
+    b.extra["tilt_leakage"] = {"ia_tilt": float(tilt), "arm_rate": arm, "earth_rate": earth,
+                               "resolution": resolution, "reversed": list(reversed_)}
+    if resolution and arm > GUARD_FACTOR * resolution and one_way:
+        b.flag("tilt_exceeds_budget")
+        b.warnings.append(
+            f"the measured IA tilt {tilt:.3g} rad leaks {arm:.3g} rad/s of arm rate (and "
+            f"{earth:.3g} rad/s of Earth rate) into the reading, above {GUARD_FACTOR:g} x the "
+            f"resolution {resolution:.3g} rad/s, in orientation(s) {', '.join(one_way)} run one "
+            "way only: re-align the IA, reverse the direction or counter-rotate the stage")
+
+
+@register_estimator(PROC, outputs={**{n: F.UNITS[n] for n in ALL9},
+                                   **{v: "rad" for v in LEAKS.values()}},
+                    columns=COLUMNS, params=PARAMS, design=design)
 def centrifuge(rows, *, latitude: float | None = None, gravity: float = F.G_N,
                radius: float | None = None, torquer_scale: float | None = None,
                torquer_scale_u: float = 0.0, dwell: float | None = None,
-               sample: float | None = 0.1, symmetric_bearing: bool = False) -> Estimate:
+               sample: float | None = 0.1, symmetric_bearing: bool = False,
+               ia_tilt: float = 0.0, resolution: float | None = None) -> Estimate:
     """All nine drift coefficients from centrifuge dwells (weighted LS on the mean specific
-    force; kII and kSS separately with two or more levels)."""
+    force; kII and kSS separately with two or more levels; the arm-rate leak per orientation
+    when the direction was reversed)."""
     rows = list(rows)
     if latitude is None:
         raise ProcedureError(f"{PROC} needs the site latitude (rig file [site] latitude)")
     if not rows:
         raise ProcedureError(f"{PROC}: no dwells")
     g = gravity or F.G_N
+    tilt = float(ia_tilt or 0.0)
     params = _params(rows, symmetric_bearing)
-    f, known = geometry(rows, g, radius)
+    f, known = geometry(rows, g, radius, tilt, latitude)
     X9 = F.regressors(f)
-    X = X9 @ F.basis(params, symmetric_bearing)
+    orients = reversed_orientations(rows)
+    X = np.column_stack([X9 @ F.basis(params, symmetric_bearing),
+                         leak_columns(rows, radius, orients)])
+    params = list(params) + [LEAKS[o] for o in orients]
     i = np.array([float(r["i_tm"]) for r in rows])
     # the batch-means u of a dwell sees the Earth rate turning with the arm as scatter: the
     # dwell variance is estimated from the residuals instead, beside the Earth-rate residue
@@ -193,6 +277,19 @@ def centrifuge(rows, *, latitude: float | None = None, gravity: float = F.G_N,
             b.out(n, F.UNITS[n], lambda z, k=idx["g2_SS"]: -z[k])
         else:
             b.out(n, F.UNITS[n], idx[n])
+    om = arm_rates(rows, radius)
+    leak_rate = {}
+    for o in orients:
+        b.out(LEAKS[o], "rad", idx[LEAKS[o]])
+        z = b.z[idx[LEAKS[o]]]
+        for w in sorted({float(r["level"]) for r, s in zip(rows, om) if s and
+                         str(r.get("orientation")).strip() == o}):
+            rate = math.sqrt(w / (radius or 1.0))
+            leak_rate[f"{o}@{w:.6g}"] = float(rate * z)
+    b.extra["leak_rate"] = leak_rate
+    # the g-dependent drift with the leak removed: what the closed forms see
+    drift = drift - X[:, len(params) - len(orients):] @ b.z[len(params) - len(orients):]
+    tilt_guard(b, rows, radius, tilt, latitude, resolution, orients)
     b.extra.update(closed_forms(rows, drift, f, g))
     b.extra["levels"] = sorted({float(r["level"]) for r in rows})
     b.extra["earth_residue_u"] = [float(math.sqrt(v)) for v in extra]

@@ -102,7 +102,8 @@ def build_spin(elab, scope, s, role, vals, axis, spans) -> None:
             scope.sink.error("E234", f"'spin {level.show()}' needs the radius of role "
                                      f"'{role.role}' in the rig file envelope", s.span)
             return
-        rate = (level.si / radius) ** 0.5
+        # a negative level turns the arm the other way (the same specific force)
+        rate = (abs(level.si) / radius) ** 0.5 * (-1.0 if level.si < 0 else 1.0)
     else:
         scope.sink.error("E201", f"'spin' needs a rate or an acceleration, got a {level.dim}",
                          s.span)

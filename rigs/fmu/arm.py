@@ -47,10 +47,11 @@ def arm_pose_series(rig: "FmuRig", arm: "FmuCentrifuge", dt: np.ndarray):
     tilt = float(arm.fmu.get("par_tilt")[0]) if rig._arm_tilt is None else rig._arm_tilt
     rig._arm_tilt = tilt
     site = rig.rigfile.site
+    C_b = arm.mounted(rig.C_b_p)
     f = np.empty((len(dt), 3))
     w = np.empty((len(dt), 3))
     for j, d in enumerate(dt):
-        f[j], w[j], _ = K.centrifuge_pose(rate, rate_dot, radius, theta + rate * d, rig.C_b_p,
+        f[j], w[j], _ = K.centrifuge_pose(rate, rate_dot, radius, theta + rate * d, C_b,
                                           site.gravity, site.latitude or 0.0, tilt,
                                           stage_angle + stage_rate * d, stage_rate)
     return f, w
@@ -65,7 +66,14 @@ class FmuCentrifuge:
         self.rig, self.id, self.device, self.fmu = rig, dev_id, device, fmu
         self._read = fmu.getter(*_NAMES)
         self.stage_index = 0.0  # rad, the fixture stage's index (move_to)
+        eps = float(fmu.get("par_mount_tilt")[0])
+        # C6: the DUT's mount turned by eps about the stage's tangential axis
+        self.mount_error = K.rot((0.0, 1.0, 0.0), eps) if eps else None
         self.refresh()
+
+    def mounted(self, C_b_p: np.ndarray) -> np.ndarray:
+        """The DUT's true mount on the stage: the planned ``C_b_p`` with the misalignment C6."""
+        return C_b_p if self.mount_error is None else self.mount_error @ C_b_p
 
     def refresh(self) -> None:
         self.state = np.asarray(self._read(), dtype=float)

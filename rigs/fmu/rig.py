@@ -300,7 +300,7 @@ class FmuRig:
         rate, rate_dot, theta, radius, stage_rate, stage_angle = arm.true
         tilt = float(arm.fmu.get("par_tilt")[0]) if self._arm_tilt is None else self._arm_tilt
         self._arm_tilt = tilt
-        return K.centrifuge_pose(rate, rate_dot, radius, theta, self.C_b_p,
+        return K.centrifuge_pose(rate, rate_dot, radius, theta, arm.mounted(self.C_b_p),
                                  self.rigfile.site.gravity, self.rigfile.site.latitude or 0.0,
                                  tilt, stage_angle, stage_rate)
 

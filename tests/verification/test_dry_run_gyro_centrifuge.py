@@ -143,3 +143,133 @@ def test_rate_range_limits_the_input_axis_only(tmp_path):
 
     text = check_source(SourceText("ia.itm", src), rig).sink.render()
     assert "E235" in text and "rate about its input axis" in text, text
+
+
+# ---------------------------------------------------------------- direction reversal, IA tilt
+EPS = 2e-3  # rad: the IA tilted toward the spin axis (mount misalignment C6 of the centrifuge)
+QUICK = ("gyro.centrifuge(arm: arm, fgyro: gyro, radius: 1 m, dwell: 2 s, settle: 0.5 s, "
+         "angles: [0 deg, 72 deg, 144 deg, 216 deg, 288 deg]{})")
+
+
+def tilted_rig(dir_, eps: float = EPS, lat: float = 90.0, rate_noise: float = 0.0):
+    from inertest_dsl.rigfile import load_rig
+
+    base = K.write_rig(dir_, "centrifuge", lat=lat, rate_noise=rate_noise)
+    text = base.path.read_text(encoding="utf-8") if hasattr(base.path, "read_text") else \
+        open(base.path, encoding="utf-8").read()
+    text = text.replace("par_rate_noise =", f"par_mount_tilt = {eps!r}\npar_rate_noise =")
+    p = dir_ / f"tilted_{eps:g}_{lat:g}_{rate_noise:g}.toml"
+    p.write_text(text, encoding="utf-8")
+    return load_rig(p)
+
+
+@pytest.fixture(scope="module")
+def tilted(tmp_path_factory):
+    d = tmp_path_factory.mktemp("gcf_tilt")
+    return {"pole": tilted_rig(d), "mid": tilted_rig(d, lat=50.45, rate_noise=1e-5)}
+
+
+def test_reversal_measures_the_leak_and_removes_it(tilted):
+    """Self-check of the spec: an IA tilt leaks omega_c sin(eps) (~ 0.02 rad/s at 10 g, 10^5
+    times the drift); run one way the bias absorbs it, reversed the leak is measured and the
+    drift coefficients are back near truth (what is left is the tilt's O(eps) change of the
+    specific-force projections, not leakage)."""
+    rig = tilted["pole"]
+    t = K.truth(None, noise=False)
+    one_way = K.dry_run(K.plan_for(rig, "centrifuge", QUICK.format("")), rig, t)
+    assert abs(one_way.parameters["bias"].value - t["w0"]) > 1e3 * abs(t["w0"])
+    est = K.dry_run(K.plan_for(rig, "centrifuge", QUICK.format(", reverse: true")), rig, t)
+    for o in ("up", "down"):
+        assert est.parameters[f"leak_tilt_{o}"].value == pytest.approx(math.sin(EPS), rel=1e-9)
+    for key, v in est.extra["leak_rate"].items():
+        w = float(key.split("@")[1])
+        assert v == pytest.approx(math.sqrt(w) * math.sin(EPS), rel=1e-9), key
+    # the vertical Earth rate through the tilt does not reverse: it stays in the bias
+    assert est.parameters["bias"].value == pytest.approx(t["w0"] + 7.2921150e-5 * math.sin(EPS),
+                                                         rel=1e-2)
+    for n in ("g_sens_O", "g_sens_I", "g_sens_S", "g2_II", "g2_SS"):
+        assert est.parameters[n].value == pytest.approx(t[K.FLOATED[n]], rel=0.05), n
+
+
+def test_measured_tilt_gives_truth_to_1e_10(tilted):
+    """The measured tilt enters the geometry: noise-free exact one way, and reversed with a
+    leak of zero."""
+    rig = tilted["pole"]
+    t = K.truth(None, noise=False)
+    for extra in (f", ia_tilt: {EPS!r} rad", f", ia_tilt: {EPS!r} rad, reverse: true"):
+        est = K.dry_run(K.plan_for(rig, "centrifuge", QUICK.format(extra)), rig, t)
+        for n, k in K.FLOATED.items():
+            assert est.parameters[n].value == pytest.approx(t[k], rel=1e-10, abs=1e-22), (n, extra)
+        assert "tilt_exceeds_budget" not in est.flags
+    for o in ("up", "down"):
+        assert abs(est.parameters[f"leak_tilt_{o}"].value) < 1e-12
+
+
+def test_tilt_guard_flags_a_one_way_run(tilted):
+    """ia_tilt 2 mrad at up to 20 g leaks 0.028 rad/s of arm rate: beyond 10 x a 0.01 deg/h
+    resolution; flagged one way, not when reversed; the leaked rates are reported."""
+    rig = tilted["pole"]
+    t = K.truth(None, noise=False)
+    res = f", ia_tilt: {EPS!r} rad, resolution: 0.01 deg/h"
+    est = K.dry_run(K.plan_for(rig, "centrifuge", QUICK.format(res)), rig, t)
+    assert "tilt_exceeds_budget" in est.flags
+    leak = est.extra["tilt_leakage"]
+    assert leak["arm_rate"] == pytest.approx(math.sqrt(20 * K.GN) * math.sin(EPS), rel=1e-12)
+    assert leak["earth_rate"] == pytest.approx(7.2921150e-5 * math.sin(EPS), rel=1e-9)
+    assert any("leaks" in w and "reverse the direction" in w for w in est.warnings)
+    est = K.dry_run(K.plan_for(rig, "centrifuge", QUICK.format(res + ", reverse: true")), rig, t)
+    assert "tilt_exceeds_budget" not in est.flags
+    est = K.dry_run(K.plan_for(rig, "centrifuge", QUICK.format(", ia_tilt: 1e-9 rad, "
+                                                               "resolution: 0.01 deg/h")), rig, t)
+    assert "tilt_exceeds_budget" not in est.flags
+
+
+def test_reversal_turns_the_arm_both_ways(tilted):
+    """The plan spins -w for the reversed dwells (same omega^2 R); the records say so."""
+    rig = tilted["pole"]
+    plan = K.plan_for(rig, "centrifuge", QUICK.format(", reverse: true"))
+    spins = [s.rate for s in plan.commands() if type(s).__name__ == "Spin"]
+    assert sorted({round(r, 9) for r in spins}) == sorted(
+        {round(s * math.sqrt(w * K.GN), 9) for w in (10, 20) for s in (1, -1)})
+
+
+def _coverage_reversed(rig, n: int, seed0: int) -> tuple[float, list[dict]]:
+    plan = K.plan_for(rig, "centrifuge", call(", levels: [10 g, 20 g], reverse: true, "
+                                              "angles: [0 deg, 60 deg, 120 deg, 180 deg, "
+                                              "240 deg, 300 deg]"))
+    names = {**K.FLOATED}
+    zs = []
+    for k in range(n):
+        rng = np.random.default_rng(seed0 + k)
+        t = K.truth(rng)
+        est = K.dry_run(plan, rig, t, seed=seed0 + k)
+        z = K.normalised_errors(est, t, names)
+        # the leak against the true tilt, with the O(eps) projection error negligible here
+        for o in ("up", "down"):
+            p = est.parameters[f"leak_tilt_{o}"]
+            z[f"leak_{o}"] = (p.value - math.sin(EPS)) / p.u
+        zs.append(z)
+    return K.coverage(zs), zs
+
+
+def test_seeded_monte_carlo_reversed_with_tilt(tmp_path):
+    """Noise, Earth rate turning through the IA and a 2 mrad tilt measured by the reversal."""
+    rig = tilted_rig(tmp_path, lat=50.45, rate_noise=1e-5)
+    cov, zs = _coverage_reversed(rig, 6, 900)
+    assert max(abs(v) for z in zs for v in z.values()) < 4.0
+    assert cov >= 0.8
+
+
+@pytest.mark.skipif(not os.environ.get("INERTEST_GYROENV_MC"),
+                    reason="coverage run: INERTEST_GYROENV_MC=200 (make verify)")
+def test_coverage_200_reversed_with_tilt():
+    import pathlib
+    import tempfile
+
+    n = int(os.environ["INERTEST_GYROENV_MC"])
+    rig = tilted_rig(pathlib.Path(tempfile.mkdtemp()), lat=50.45, rate_noise=1e-5)
+    cov, zs = _coverage_reversed(rig, n, 30_000)
+    leak = float(np.mean([abs(z[f"leak_{o}"]) <= 2 for z in zs for o in ("up", "down")]))
+    print(f"gyro.centrifuge reversed, 2 mrad IA tilt: k=2 coverage over {n} runs x 11 outputs: "
+          f"{cov:.3f} (leak_tilt alone {leak:.3f})")
+    assert 0.92 <= cov <= 0.98

@@ -114,6 +114,10 @@
     <ScalarVariable name="sts_stopped" valueReference="23" causality="output" variability="discrete" description="at rest">
       <Boolean/>
     </ScalarVariable>
+    <!-- index 25 -->
+    <ScalarVariable name="par_mount_tilt" valueReference="24" causality="parameter" variability="fixed" initial="exact" description="C6: mount misalignment, a turn of the DUT about the stage's tangential axis (a radial axis tilts toward the spin axis; the rig applies it)">
+      <Real unit="rad" start="0.0"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>

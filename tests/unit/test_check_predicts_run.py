@@ -111,7 +111,7 @@ sequence {
 
 
 def test_E235_gravity_beyond_a_small_input_range(tmp_path):
-    rig = rig_with(tmp_path, 'input_range = "10 g"\nsample_rate = "100 Hz"',
+    rig = rig_with(tmp_path, 'input_range = "30 g"\nsample_rate = "100 Hz"',
                    'input_range = "0.5 g"\nsample_rate = "100 Hz"')
     res = check('''setup {
   mount dut on head: z along spindle, y along zero_mark
@@ -126,8 +126,8 @@ sequence {
 
 
 def test_E236_zero_sample_rate_is_a_check_error_not_a_crash(tmp_path):
-    rig = rig_with(tmp_path, 'input_range = "10 g"\nsample_rate = "100 Hz"',
-                   'input_range = "10 g"\nsample_rate = "0 Hz"')
+    rig = rig_with(tmp_path, 'input_range = "30 g"\nsample_rate = "100 Hz"',
+                   'input_range = "30 g"\nsample_rate = "0 Hz"')
     res = check('sequence {\n  record meter for 1 s as zero\n}\n', rig=rig)
     (d,) = errors(res)
     assert d.code == "E236" and d.span.line == N + 2

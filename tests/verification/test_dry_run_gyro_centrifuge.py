@@ -147,6 +147,7 @@ def test_rate_range_limits_the_input_axis_only(tmp_path):
 
 # ---------------------------------------------------------------- direction reversal, IA tilt
 EPS = 2e-3  # rad: the IA tilted toward the spin axis (mount misalignment C6 of the centrifuge)
+EPS_MEAS = 1.8e-3  # rad: that tilt as measured
 QUICK = ("gyro.centrifuge(arm: arm, fgyro: gyro, radius: 1 m, dwell: 2 s, settle: 0.5 s, "
          "angles: [0 deg, 72 deg, 144 deg, 216 deg, 288 deg]{})")
 
@@ -234,7 +235,9 @@ def test_reversal_turns_the_arm_both_ways(tilted):
 
 
 def _coverage_reversed(rig, n: int, seed0: int) -> tuple[float, list[dict]]:
-    plan = K.plan_for(rig, "centrifuge", call(", levels: [10 g, 20 g], reverse: true, "
+    # the tilt measured to 0.2 mrad: the reversal measures the rest, sin(eps) - sin(eps_meas)
+    plan = K.plan_for(rig, "centrifuge", call(f", levels: [10 g, 20 g], reverse: true, "
+                                              f"ia_tilt: {EPS_MEAS!r} rad, "
                                               "angles: [0 deg, 60 deg, 120 deg, 180 deg, "
                                               "240 deg, 300 deg]"))
     names = {**K.FLOATED}
@@ -244,16 +247,16 @@ def _coverage_reversed(rig, n: int, seed0: int) -> tuple[float, list[dict]]:
         t = K.truth(rng)
         est = K.dry_run(plan, rig, t, seed=seed0 + k)
         z = K.normalised_errors(est, t, names)
-        # the leak against the true tilt, with the O(eps) projection error negligible here
         for o in ("up", "down"):
             p = est.parameters[f"leak_tilt_{o}"]
-            z[f"leak_{o}"] = (p.value - math.sin(EPS)) / p.u
+            z[f"leak_{o}"] = (p.value - (math.sin(EPS) - math.sin(EPS_MEAS))) / p.u
         zs.append(z)
     return K.coverage(zs), zs
 
 
 def test_seeded_monte_carlo_reversed_with_tilt(tmp_path):
-    """Noise, Earth rate turning through the IA and a 2 mrad tilt measured by the reversal."""
+    """Noise, Earth rate turning through the IA and a 2 mrad tilt, measured as 1.8 mrad: the
+    reversal measures the 0.2 mrad rest (and each coefficient stays within its u)."""
     rig = tilted_rig(tmp_path, lat=50.45, rate_noise=1e-5)
     cov, zs = _coverage_reversed(rig, 6, 900)
     assert max(abs(v) for z in zs for v in z.values()) < 4.0
@@ -270,6 +273,6 @@ def test_coverage_200_reversed_with_tilt():
     rig = tilted_rig(pathlib.Path(tempfile.mkdtemp()), lat=50.45, rate_noise=1e-5)
     cov, zs = _coverage_reversed(rig, n, 30_000)
     leak = float(np.mean([abs(z[f"leak_{o}"]) <= 2 for z in zs for o in ("up", "down")]))
-    print(f"gyro.centrifuge reversed, 2 mrad IA tilt: k=2 coverage over {n} runs x 11 outputs: "
+    print(f"gyro.centrifuge reversed, 2 mrad IA tilt measured as 1.8: k=2 coverage over {n} runs x 11 outputs: "
           f"{cov:.3f} (leak_tilt alone {leak:.3f})")
     assert 0.92 <= cov <= 0.98

@@ -82,8 +82,9 @@ class EnvelopeChecker:
             return
         t = self.elab.timing.t if self.elab is not None else 0.0
         if isinstance(step, P.Excite) and self.elab is not None:
-            self.loads.excite(step, None if b.placeholder else b.device, t)
-            self.loads.recheck(step.role, bool(self.elab.parallel_depth))
+            par = bool(self.elab.parallel_depth)
+            self.loads.excite(step, None if b.placeholder else b.device, t, par)
+            self.loads.recheck(step.role, par)
         env = b.device.envelope
         if not env:
             return

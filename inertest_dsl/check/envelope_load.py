@@ -93,10 +93,14 @@ class LoadTracker:
                 keep.append((c, t0, t1))
         self.pending = keep
 
-    def excite(self, step: P.Excite, dev, t: float) -> None:
+    def excite(self, step: P.Excite, dev, t: float, in_parallel: bool = False) -> None:
         old = self.on.pop(step.role, None)
-        if old is not None and old.t1 > t:
-            # a new command replaces the old one from now on; keep it for overlapping records
+        if not in_parallel:  # the time line only moves on: what ended is past
+            for k in [k for k, v in self.on.items() if "@" in k and v.t1 <= t]:
+                del self.on[k]
+        if old is not None and old.t1 > t and in_parallel:
+            # a new command replaces the old one from now on; another branch of the block
+            # (placed from the block's start) may still record during the old one
             self.on[f"{step.role}@{old.t0!r}"] = Vibration(**{**old.__dict__, "t1": t})
         if step.kind not in VIB_KINDS or dev is None or dev.kind not in VIB_DEVICES:
             return

@@ -6,15 +6,17 @@
  *   drift_j = d_j0 + d_jx f_x + d_jy f_y + d_jz f_z + d_jxy f_x f_y + d_jyz f_y f_z
  *           + d_jzx f_z f_x + d_jxx f_x^2 + d_jyy f_y^2 + d_jzz f_z^2,   j in {X, Z}.
  * The closed loop is modelled by its dominant first-order lag tau_loop (exact discretisation
- * over each step); indicated rate = S_TM i. Noise (white, bias instability, rate random walk)
- * is added per channel on the output samples at the end of each communication step. */
+ * over each step); indicated rate = S_TM i. Noise: the five Allan terms of noise_terms.h per
+ * channel (allan_Q/N/B/K/R in rad/s units; B as the flicker bank over [allan_B_tau_min,
+ * allan_B_tau_max], or one Gauss-Markov process at allan_tau_B when allan_B_tau_max is not above
+ * 0), the exact step mean added to the output samples at the end of each communication step. */
 #include <math.h>
 #include "fmu_common.h"
-#include "noise.h"
+#include "noise_terms.h"
 
 typedef struct {
     Rng rng;
-    NoiseChan n[2];
+    NoiseTerms n[2];
     double r[2];      /* loop states: rebalanced rate, rad/s */
 } State;
 
@@ -45,8 +47,11 @@ int model_init(Instance *m) {
         return 1;
     }
     rng_seed(&s->rng, (uint64_t)(uint32_t)IV(rng_seed));
+    const int bank = RV(allan_B_tau_max) > 0.0;
     for (int j = 0; j < 2; j++)
-        noise_init(&s->n[j], &s->rng, RV(allan_N), RV(allan_B), RV(allan_tau_B), RV(allan_K), 0.0);
+        nt_init(&s->n[j], &s->rng, RV(allan_Q), RV(allan_N), RV(allan_B),
+                bank ? RV(allan_B_tau_min) : RV(allan_tau_B), bank ? RV(allan_B_tau_max) : 0.0,
+                RV(allan_K), RV(allan_R));
     demand(m, s->r);  /* the loop starts settled on the initial inputs */
     publish(m, s->r);
     return 0;
@@ -60,7 +65,7 @@ int model_step(Instance *m, double t, double h) {
     const double a = RV(tau_loop) > 0.0 ? 1.0 - exp(-h / RV(tau_loop)) : 1.0;
     for (int j = 0; j < 2; j++) {
         s->r[j] += a * (d[j] - s->r[j]);
-        out[j] = s->r[j] + noise_sample(&s->n[j], &s->rng, h, t + h);
+        out[j] = s->r[j] + nt_sample(&s->n[j], &s->rng, h, t + h);
     }
     publish(m, out);
     return 0;

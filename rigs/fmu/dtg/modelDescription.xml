@@ -8,7 +8,9 @@
   <UnitDefinitions>
     <Unit name="K"><BaseUnit K="1"/></Unit>
     <Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>
+    <Unit name="rad"><BaseUnit rad="1"/></Unit>
     <Unit name="rad/s"><BaseUnit rad="1" s="-1"/></Unit>
+    <Unit name="rad/s2"><BaseUnit rad="1" s="-2"/></Unit>
     <Unit name="s"><BaseUnit s="1"/></Unit>
   </UnitDefinitions>
   <LogCategories>
@@ -172,6 +174,22 @@
     <!-- index 39 -->
     <ScalarVariable name="i_z" valueReference="38" causality="output" variability="continuous" description="torquer current channel Z, A">
       <Real/>
+    </ScalarVariable>
+    <!-- index 40 -->
+    <ScalarVariable name="allan_Q" valueReference="39" causality="parameter" variability="fixed" initial="exact" description="angle quantisation (white errors of the integrated rate), rad">
+      <Real unit="rad" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 41 -->
+    <ScalarVariable name="allan_R" valueReference="40" causality="parameter" variability="fixed" initial="exact" description="rate ramp, rad/s2">
+      <Real unit="rad/s2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 42 -->
+    <ScalarVariable name="allan_B_tau_min" valueReference="41" causality="parameter" variability="fixed" initial="exact" description="flicker bias instability: start of the flat Allan floor (allan_B_tau_max not above 0: one Gauss-Markov process peaking at allan_tau_B)">
+      <Real unit="s" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 43 -->
+    <ScalarVariable name="allan_B_tau_max" valueReference="42" causality="parameter" variability="fixed" initial="exact" description="flicker bias instability: end of the flat Allan floor">
+      <Real unit="s" start="0.0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

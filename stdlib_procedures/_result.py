@@ -110,6 +110,15 @@ class Builder:
         self.dofA.extend([dof] * k)
         return slice(k0, k0 + k)
 
+    def set_cov(self, sl: slice, covA: np.ndarray) -> None:
+        """Replace the Type A covariance of the block ``sl`` that :meth:`add_base` returned
+        (an estimator that solves with other weights than the readings' own variances)."""
+        for n, (st, k, _, cB) in enumerate(self._blocks):
+            if st == sl.start and k == sl.stop - sl.start:
+                self._blocks[n] = (st, k, self._block(covA, k), cB)
+                return
+        raise ValueError(f"set_cov: no base block {sl}")
+
     def add_covB(self, J: np.ndarray, u2: float) -> None:
         """Add a fully correlated Type B term ``J J^T u2`` (J: sensitivity of every base value)."""
         J = np.asarray(J, dtype=float).ravel()

@@ -8,6 +8,12 @@ positions and the cross-product block M_2g. S is mandatory (an earlier estimate 
 without S only b_jm + s_jm Omega_E sin(lat)/g is estimable. Its covariance (and that of an
 earlier B_w, M_g) is propagated as a fixed block.
 
+``solution='closed_form'`` (default) is the scheme's two-step form (:mod:`._gdrift_steps`): the
+balanced positions alone give B_w and M_g, the tilted residuals M_2g, so unmodelled squares
+M_g2 alias exactly as the scheme states; ``solution='lsq'`` is one least squares over every
+reading (closure included), equal to it without squares and noise but spreading squares
+differently.
+
 The closed forms of the textbook (8 positions, spindle north) are here for the cross-checks;
 ``printed=True`` reproduces the printed misprints (the l_j3 sign, s_32 in the 45 deg l_21).
 """
@@ -22,8 +28,10 @@ from inertest_dsl.errors import ProcedureError
 from inertest_dsl.estimates import Column, Estimate, EstimateInput, Param, register_estimator
 
 from ._chain import fixed_block, g_names, s_names
+from ._gdrift_steps import (check_solution, closure_check, equal_weights, restore_u, split_rows,
+                            tilt_step)
 from ._rows import AXES, G_N, OMEGA_E, check_rows, readings
-from .imu_accel import _PROD, _kname, fit_triad, triad_design
+from .imu_accel import _PROD, _kname, fit_triad, regressors, triad_design
 
 _S_IN = EstimateInput("the gyro scale factors and cross-couplings S with their covariance "
                       "(imu.gyro_triad_rates)", tuple(s_names()),
@@ -52,15 +60,22 @@ _PARAMS = {"gravity": Param("site gravity [m/s^2], default 9.80665", "accelerati
            "weights": "'auto' (absolute when <ch>_u given), 'absolute' or 'relative'",
            "drift_term": "add the regressor t (needs the closure reading)",
            "fixed": "S (and B_w, M_g) held fixed: name=value±u;... (or --fix NAME=VALUE±U)",
-           "unit": "output unit of the channels, default 'V'"}
+           "unit": "output unit of the channels, default 'V'",
+           "solution": "'closed_form' (default: the scheme's two-step form over the balanced "
+                       "positions, closure reading as drift check) or 'lsq' (one least squares "
+                       "over every reading)"}
 
 
-def _design8(rows, gravity: float = G_N, latitude: float | None = None, **_: Any):
+def _design8(rows, gravity: float = G_N, latitude: float | None = None,
+             solution: str = "closed_form", **_: Any):
+    check_solution(solution, "imu.gyro_g_drift_8pos")
     return triad_design(rows, triad="gyro", blocks=("bias", "linear"), gravity=gravity,
                         latitude=latitude, proc="imu.gyro_g_drift_8pos")
 
 
-def _design11(rows, gravity: float = G_N, latitude: float | None = None, **_: Any):
+def _design11(rows, gravity: float = G_N, latitude: float | None = None,
+              solution: str = "closed_form", **_: Any):
+    check_solution(solution, "imu.gyro_g2_drift_11pos")
     return triad_design(rows, triad="gyro", blocks=("bias", "linear", "products"),
                         gravity=gravity, latitude=latitude, proc="imu.gyro_g2_drift_11pos")
 
@@ -107,6 +122,8 @@ def _redundancy(b, rows, info, S: np.ndarray, S_cov: np.ndarray, proc: str) -> N
 
 def _fit(rows, proc: str, blocks, rates, g_drift, fixed, *, gravity, gravity_u, latitude,
          weights, drift_term, unit):
+    """One LS of ``blocks`` over ``rows`` with S (and ``g_drift``) fixed; the redundancy check
+    and the outputs in rate units."""
     fx, fcov = fixed_block([(rates, s_names(), "input 'rates'"),
                             (g_drift, g_names(), "input 'g_drift'")], fixed, proc)
     miss = [n for n in s_names() if n not in fx]
@@ -135,14 +152,22 @@ def gyro_g_drift_8pos(rows, *, rates: Estimate | None = None, gravity: float = G
                       gravity_u: float = 0.0, latitude: float | None = None,
                       weights: str = "auto", drift_term: bool = False,
                       fixed: Mapping[str, tuple[float, float]] | None = None,
-                      report_combination: bool = False, unit: str = "V") -> Estimate:
+                      report_combination: bool = False, unit: str = "V",
+                      solution: str = "closed_form") -> Estimate:
     """g-free gyro bias B_w and g-sensitivity M_g from 8 static positions with Earth rate.
 
     LS on [1, f] with the rate term S w fixed (S from ``rates`` or ``--fix``, its covariance
     propagated); the redundancy of positions 1/5 and 3/7 checks S and the meridian alignment.
+    ``closed_form``: over the balanced positions (eq. 4.42 on the standard plan), the closure
+    reading only checks drift; ``lsq``: over every reading.
     """
     proc = "imu.gyro_g_drift_8pos"
+    check_solution(solution, proc)
     rows = check_rows(rows, proc)
+    clos: list[int] = []
+    if solution == "closed_form":
+        step1, _, clos = split_rows(rows, proc, gravity, drift_term)
+        all_rows, rows = rows, [rows[i] for i in step1]
     if rates is None and not any(n in (fixed or {}) for n in s_names()) and report_combination:
         b, _ = fit_triad(rows, proc, triad="gyro", blocks=("bias", "linear"), gravity=gravity,
                          gravity_u=gravity_u, latitude=latitude, weights=weights,
@@ -151,9 +176,16 @@ def gyro_g_drift_8pos(rows, *, rates: Estimate | None = None, gravity: float = G
         b.warnings.append("no S: g_sens_matrix_jm is b_jm + s_jm Omega_E sin(lat)/g and bias_j "
                           "contains the horizontal Earth rate terms")
         return b.estimate(per_flags={n: ("combination",) for n in b.names()})
-    b, _ = _fit(rows, proc, ("bias", "linear", "rate"), rates, None, fixed, gravity=gravity,
-                gravity_u=gravity_u, latitude=latitude, weights=weights, drift_term=drift_term,
-                unit=unit)
+    us = None
+    if solution == "closed_form":
+        rows, us = equal_weights(rows, proc)
+    b, info = _fit(rows, proc, ("bias", "linear", "rate"), rates, None, fixed, gravity=gravity,
+                   gravity_u=gravity_u, latitude=latitude, weights=weights,
+                   drift_term=drift_term, unit=unit)
+    if us is not None:
+        restore_u(b, info, us)
+        closure_check(b, all_rows, clos, proc, gravity)
+    b.extra["solution"] = solution
     return b.estimate()
 
 
@@ -166,20 +198,35 @@ def gyro_g2_drift_11pos(rows, *, rates: Estimate | None = None,
                         gravity_u: float = 0.0, latitude: float | None = None,
                         weights: str = "auto", drift_term: bool = False,
                         fixed: Mapping[str, tuple[float, float]] | None = None,
-                        mechanical: bool = False, unit: str = "V") -> Estimate:
+                        mechanical: bool = False, unit: str = "V",
+                        solution: str = "closed_form") -> Estimate:
     """Gyro cross-product drift M_2g from 8 positions plus three tilts (Earth rate, S fixed).
 
-    One LS on [1, f, f_x f_y, f_y f_z, f_z f_x] with S w fixed (= the two-step closed form with
-    the corrected eq. 4.46); with ``g_drift`` the bias and M_g are fixed too (covariance
-    propagated). Products seen at one position only get dof 0.
+    ``closed_form`` (default): the two-step form, B_w and M_g from the balanced positions, M_2g
+    from the tilted residuals (eqs. 4.42, 4.45-4.47 corrected, on the standard plan); ``lsq``:
+    one LS on [1, f, f_x f_y, f_y f_z, f_z f_x] over every reading. Both with S w fixed; with
+    ``g_drift`` the bias and M_g are fixed too (covariance propagated) and both are the same.
+    Products seen at one position only get dof 0.
     """
     proc = "imu.gyro_g2_drift_11pos"
+    check_solution(solution, proc)
     rows = check_rows(rows, proc)
-    b, info = _fit(rows, proc, ("bias", "linear", "products", "rate"), rates, g_drift, fixed,
-                   gravity=gravity, gravity_u=gravity_u, latitude=latitude, weights=weights,
-                   drift_term=drift_term, unit=unit)
+    if solution == "closed_form" and g_drift is None:
+        step1, tilted, clos = split_rows(rows, proc, gravity, drift_term)
+        sub, us = equal_weights([rows[i] for i in step1], proc)
+        b, info = _fit(sub, proc, ("bias", "linear", "rate"), rates, None,
+                       fixed, gravity=gravity, gravity_u=gravity_u, latitude=latitude,
+                       weights=weights, drift_term=drift_term, unit=unit)
+        restore_u(b, info, us)
+        closure_check(b, rows, clos, proc, gravity)
+        tilt_step(b, info, [rows[i] for i in tilted], proc, gravity, latitude, drift_term, unit)
+    else:
+        b, info = _fit(rows, proc, ("bias", "linear", "products", "rate"), rates, g_drift, fixed,
+                       gravity=gravity, gravity_u=gravity_u, latitude=latitude, weights=weights,
+                       drift_term=drift_term, unit=unit)
+    b.extra["solution"] = solution if g_drift is None else "g_drift_fixed"
     _in_rate_units(b, info, unit, G_N**2, "g2_drift_per_g2_{j}{t}", "g2_matrix_{j}")
-    q = info["R"]["q"]
+    q = regressors(rows, proc, ("bias", "linear", "products"), gravity, None)["q"]
     seen = (np.abs(q) > 1e-9 * gravity**2).sum(axis=0)
     dof0, per = {}, {}
     for k, pr in enumerate(_PROD):
@@ -193,8 +240,13 @@ def gyro_g2_drift_11pos(rows, *, rates: Estimate | None = None,
     if mechanical:
         b.flag("squares_aliased")
         b.warnings.append("mechanical gyro: the squares M_g2 alias into bias_j "
-                          "(g^2 (n_j1 + n_j2 + 2 n_j3)/4) and g2_matrix_j_* and cannot be "
-                          "separated in 1 g")
+                          "(g^2 (n_j1 + n_j2 + 2 n_j3)/4), g2_matrix_j_xy ((n_j1 + n_j2 - 2 "
+                          "n_j3)/2) and g2_matrix_j_yz, _zx ((n_j2 - n_j1)/2) and cannot be "
+                          "separated in 1 g" if b.extra["solution"] != "lsq" else
+                          "mechanical gyro: the squares M_g2 cannot be separated in 1 g; with "
+                          "solution 'lsq' they spread over bias_j, g_sens_matrix_jz and "
+                          "g2_matrix_j_* by the plan's weights (the stated aliasing is that of "
+                          "solution 'closed_form')")
     return b.estimate(per_flags=per, dof_override=dof0)
 
 

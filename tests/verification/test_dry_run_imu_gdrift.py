@@ -212,11 +212,25 @@ def test_errata_g2_closed_form(kit, setup):
 
 
 def test_monte_carlo_coverage(kit, setup):
+    """k=2 coverage of gd, g2 (solution closed_form, the default) and, on the same readings,
+    g2 with solution 'lsq'."""
     _, rig, plan = setup
     runs = int(os.environ.get("INERTEST_DTGIMU_MC", "0"))
-    for tgt, names in (("gd", N_G), ("g2", N_2)):
-        cov = kit.monte_carlo(f"imu chained {tgt}", plan, rig, lambda rng: _truth(kit, rng),
-                              target=tgt, runs=runs or 10, seed=31, names=names)
+    from stdlib_procedures.imu_gdrift import gyro_g2_drift_11pos
+    g2_id = _call(plan, "g2")
+    covs = {k: kit.Coverage(f"imu chained {k}") for k in ("gd", "g2", "g2 solution=lsq")}
+    rng = np.random.default_rng(31)
+    for i in range(runs or 10):
+        truth, exp = _truth(kit, rng)
+        r = kit.dry_run(plan, rig, truth, seed=31 * 10000 + i + 1)
+        rows = [x.row for x in r.readings if x.call == g2_id]
+        lsq = gyro_g2_drift_11pos(rows, rates=r.estimates["gyr"], gravity=kit.G_SITE,
+                                  latitude=np.radians(kit.LAT_DEG), solution="lsq")
+        for key, est, names in (("gd", r.estimates["gd"], N_G), ("g2", r.estimates["g2"], N_2),
+                                ("g2 solution=lsq", lsq, N_2)):
+            covs[key].add(kit.z_scores(est, exp, names), {n: est[n].dof for n in names})
+    for cov in covs.values():
+        print(cov.summary())
         if runs:
             cov.check()
         else:

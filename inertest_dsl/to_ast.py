@@ -298,7 +298,9 @@ class ToAst(Transformer_NonRecursive):
         return ("sweep", {"f_start": c[0], "f_stop": c[1], "amplitude": c[2], "sweep_rate": c[3]})
 
     def c_random(self, meta, c):
-        return ("random", {"profile": _unquote(c[0]), "amplitude": c[1], "duration": c[2]})
+        # a literal profile name, or a string parameter naming it
+        prof = _unquote(c[0]) if c[0].type == "STRING" else A.Var(_tspan(c[0]), str(c[0]))
+        return ("random", {"profile": prof, "amplitude": c[1], "duration": c[2]})
 
     def c_shock(self, meta, c):
         return ("shock", {"shape": str(c[0]), "peak": c[1], "duration": c[2]})

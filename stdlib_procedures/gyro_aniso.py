@@ -10,7 +10,10 @@ squares fits the test-rotation harmonics of every level at once::
 are linear in the anisoelastic coefficients, with a pattern per scheme and position (the
 period average <w_v^2> = w_m^2/2 of the quadratic drift); the coefficients are their generalised
 least squares over the positions. Every scheme's pattern is derived from the geometry, so it is
-checked against the quadratic drift itself (:func:`slope_pattern`).
+checked against the quadratic drift itself (:func:`slope_pattern`). The dwells may repeat the
+levels at several vibration frequencies (tag ``freq``): the slopes' frequency independence and,
+with a gyro.tf_polar result as input ``static``, the static intercepts are checked
+(:mod:`._aniso_checks`).
 """
 
 from __future__ import annotations
@@ -21,8 +24,9 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from inertest_dsl.errors import ProcedureError
-from inertest_dsl.estimates import Column, Estimate, Param, register_estimator
+from inertest_dsl.estimates import Column, Estimate, EstimateInput, Param, register_estimator
 
+from . import _aniso_checks as X
 from . import _floated as F
 from ._result import Builder
 
@@ -53,14 +57,19 @@ COLUMNS = {
     "angle": Column("table angle about the table axis", "angle", True),
     "level": Column("vibration peak acceleration w_m (0: static)", "acceleration", True),
     "i_tm": Column("mean torquer current over whole vibration periods", "current", True),
-    "i_tm_u": Column("its standard uncertainty", "current")}
+    "i_tm_u": Column("its standard uncertainty", "current"),
+    "freq": Column("vibration frequency of the dwell", "frequency")}
 PARAMS = {"latitude": Param("site latitude [rad]", "angle"),
           "gravity": Param("site gravity [m/s^2], default 9.80665", "acceleration"),
           "torquer_scale": Param("torquer conversion S_TM = -k_TM/H [rad/s/A]",
                                  "torquer_scale"),
           "torquer_scale_u": Param("its standard uncertainty [rad/s/A], default 0",
                                    "torquer_scale"),
-          "symmetric_bearing": "kII = -kSS (symmetric rotor bearing), default false"}
+          "symmetric_bearing": "kII = -kSS (symmetric rotor bearing), default false",
+          "alpha": "significance level of the frequency-independence and static checks, "
+                   "default 0.05"}
+STATIC = EstimateInput("the nine drift coefficients of gyro.tf_polar: the static intercepts "
+                       "must agree with them", needs=F.NAMES, required=False)
 
 
 def frames(proc: str, position: str, lat: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -176,7 +185,8 @@ def _fit_position(proc, rows, y, var, absolute):
 
 
 def estimate(proc: str, rows, *, latitude, torquer_scale, torquer_scale_u,
-             symmetric_bearing) -> Estimate:
+             symmetric_bearing, gravity: float = F.G_N, static: Estimate | None = None,
+             alpha: float = 0.05) -> Estimate:
     rows = list(rows)
     if latitude is None:
         raise ProcedureError(f"{proc} needs the site latitude (rig file [site] latitude)")
@@ -193,7 +203,7 @@ def estimate(proc: str, rows, *, latitude, torquer_scale, torquer_scale_u,
     if absolute and np.all(n > 0):
         var = float(np.mean(var * n)) / n  # one gyro, one noise: pooled over the dwells
     slopes, covs, M, extra = [], [], [], {}
-    dofs = []
+    dofs, icepts, icovs = [], [], []
     for pos in positions:
         k = [j for j, r in enumerate(rows) if str(r.get("position")).strip() == pos]
         sub = [rows[j] for j in k]
@@ -202,6 +212,8 @@ def estimate(proc: str, rows, *, latitude, torquer_scale, torquer_scale_u,
         dofs.append(dof)
         slopes.append(x[5:])
         covs.append(P[5:, 5:])
+        icepts.append(x[:5])
+        icovs.append(P[:5, :5])
         S = slope_pattern(proc, pos, latitude)  # 5 x 9
         Mk = S[:, 4:] @ _basis5(names, symmetric_bearing)  # on the estimated coefficients
         M.append(Mk)
@@ -221,8 +233,23 @@ def estimate(proc: str, rows, *, latitude, torquer_scale, torquer_scale_u,
     G = np.linalg.inv(A.T @ W @ A) @ A.T @ W
     out = Builder(proc)
     out.add_base(b, Cb, dof=None if absolute else min(dofs))
+    J = b / torquer_scale
+    if static is not None:
+        d, Cd, chi, dof, p = X.static_check(proc, frames, positions, icepts, icovs, static,
+                                            latitude, gravity)
+        sd = out.add_base(d[:5], Cd[:5, :5])
+        J = np.r_[J, d[:5] / torquer_scale]  # one torquer: tf_polar scales with it too
+        for j in range(5):
+            out.out(f"static_diff_{j}", "rad/s", sd.start + j)
+        out.extra["static_check"] = {"differences": d.tolist(),
+                                     "u": np.sqrt(np.diag(Cd)).tolist(), "chi2": chi,
+                                     "dof": dof, "p_value": p, "against": static.procedure}
+        if p < alpha:
+            out.flag("static_inconsistent")
+            out.warnings.append(f"the static intercepts differ from {static.procedure}'s "
+                                f"coefficients: chi2 = {chi:.3g} on {dof} dof, p = {p:.2g}")
     if torquer_scale_u:
-        out.add_covB(b / torquer_scale, torquer_scale_u ** 2)
+        out.add_covB(J, torquer_scale_u ** 2)
     sel = np.flatnonzero(used)
     for j, nm in enumerate(names):
         out.out(nm, UNIT2, lambda z, j=j: float(G[j] @ z[sel]))
@@ -233,6 +260,15 @@ def estimate(proc: str, rows, *, latitude, torquer_scale, torquer_scale_u,
     for j in range(5):  # the first position's slopes as outputs
         out.out(f"vib_slope_{j}", "rad/s/(m/s^2)^2", lambda z, j=j: float(z[j]))
     _flags(out, proc, positions, b, Cb, used, Mall, G)
+    ft = X.frequency_test(positions, rows, y, var, absolute)
+    if ft is not None:
+        out.extra["frequency_test"] = ft
+        if ft["p_value"] < alpha:
+            out.flag("frequency_dependent")
+            out.warnings.append(f"the slopes change with the vibration frequency ({ft['kind']} "
+                                f"= {ft['statistic']:.3g} on {ft['dof']} dof, p = "
+                                f"{ft['p_value']:.2g}): suspect a structural resonance or "
+                                "rectification in the fixture")
     out.extra["positions"] = extra
     out.extra["slope_pattern"] = {p: slope_pattern(proc, p, latitude)[:, 4:].tolist()
                                   for p in positions}
@@ -283,16 +319,19 @@ def _register(proc: str, doc: str, extra_out: Sequence[str] = ()):
     outs = {n: UNIT2 for n in ("g2_IS", "g2_II", "g2_SS", "g2_IO", "g2_OS")
             if n in ESTIMATES[proc][0] + ESTIMATES[proc][1] + tuple(extra_out)}
     outs.update({f"vib_slope_{j}": "rad/s/(m/s^2)^2" for j in range(5)})
+    outs.update({f"static_diff_{j}": "rad/s" for j in range(5)})
 
     def _est(rows, *, latitude: float | None = None, gravity: float = F.G_N,
              torquer_scale: float | None = None, torquer_scale_u: float = 0.0,
-             symmetric_bearing: bool = False) -> Estimate:
+             symmetric_bearing: bool = False, static: Estimate | None = None,
+             alpha: float = 0.05) -> Estimate:
         return estimate(proc, rows, latitude=latitude, torquer_scale=torquer_scale,
-                        torquer_scale_u=torquer_scale_u, symmetric_bearing=symmetric_bearing)
+                        torquer_scale_u=torquer_scale_u, symmetric_bearing=symmetric_bearing,
+                        gravity=gravity, static=static, alpha=alpha)
 
     _est.__doc__ = doc
     return register_estimator(proc, outputs=outs, columns=COLUMNS, params=PARAMS,
-                              design=design(proc))(_est)
+                              design=design(proc), inputs={"static": STATIC})(_est)
 
 
 horizontal_I = _register(

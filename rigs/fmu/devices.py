@@ -225,9 +225,10 @@ class FmuInstrument:
                  fmu: FmuInstance, fs: float) -> None:
         self.rig, self.id, self.device, self.model, self.fmu, self.fs = rig, dev_id, device, model, fmu, fs
         if model == "floated_gyro":
-            # the tracking-filter phasor and the dose only when the rig file lists them
+            # the tracking-filter phasor, its frequency and the dose only when the rig file
+            # lists them
             self._names = ["i_tm", "omega_ind", "u_po"] + [
-                c for c in device.channels if c in ("vib_re", "vib_im", "vib_dose")]
+                c for c in device.channels if c in ("vib_re", "vib_im", "vib_f", "vib_dose")]
             self.set_inputs = fmu.setter("f_x", "f_y", "f_z", "w_x", "w_y", "w_z")
             self.set_temp = fmu.setter("T")
         elif model == "accel_single_axis":

@@ -89,8 +89,8 @@ class FmuShaker(FmuExciter):
                  params: Mapping[str, Any]) -> None:
         t0 = self.rig.t
         self.fmu.set(cmd_mode=_MODE[kind], cmd_t0=t0, **set_)
-        self.cmd = {"vib_t0": t0, "vib_sweep_k": 0.0, "vib_psd_n": 0, "vib_pulse_T": 0.0,
-                    **dut}
+        self.cmd = {"vib_t0": t0, "vib_sweep_k": 0.0, "vib_f_end": 0.0, "vib_psd_n": 0,
+                    "vib_pulse_T": 0.0, **dut}
         self.version += 1
         self.log.append({"t": t0, "kind": kind, **{k: v for k, v in params.items()
                                                     if isinstance(v, (int, float, str))}})
@@ -107,7 +107,8 @@ class FmuShaker(FmuExciter):
             k = math.log(2.0) * float(params["sweep_rate"]) * (1.0 if f2 >= f1 else -1.0)
             self._command("sweep", {"cmd_freq": f1, "cmd_sweep_k": k, "cmd_f_end": f2,
                                     "cmd_level": _peak(params)},
-                          {"vib_kind": 1, "vib_freq": f1, "vib_sweep_k": k}, params)
+                          {"vib_kind": 1, "vib_freq": f1, "vib_sweep_k": k, "vib_f_end": f2},
+                          params)
         elif kind == "random":
             name = str(params.get("profile", ""))
             text = self.device.parameters.get(PSD_PREFIX + name)
@@ -194,8 +195,8 @@ class FmuShaker(FmuExciter):
 
     def dut_inputs(self, C_b_l: np.ndarray) -> dict[str, float]:
         v: dict[str, Any] = {k: self.cmd.get(k, 0) for k in ("vib_kind", "vib_t0", "vib_freq",
-                                                            "vib_sweep_k", "vib_psd_n",
-                                                            "vib_pulse_T")}
+                                                            "vib_sweep_k", "vib_f_end",
+                                                            "vib_psd_n", "vib_pulse_T")}
         if not v["vib_kind"]:
             return {}  # another shaker of the rig may be driving the DUT
         v.update({k: x for k, x in self.cmd.items() if k.startswith("vib_psd_")})

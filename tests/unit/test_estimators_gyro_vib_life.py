@@ -10,7 +10,8 @@ import pytest
 from inertest_dsl.errors import ProcedureError
 from inertest_dsl.estimates import Estimate, ParameterEstimate
 from stdlib_procedures.gyro_acoustic import acoustic_gyro_rate_table, pressure
-from stdlib_procedures.gyro_vib_life import _modes, random_life, resonance_sweep
+from stdlib_procedures.gyro_resonance import modal as _modes, resonance_sweep
+from stdlib_procedures.gyro_vib_life import random_life
 
 
 def _est(proc, vals, u=1e-8):

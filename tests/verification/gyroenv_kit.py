@@ -28,7 +28,7 @@ _GYRO = """
 [devices.fg1]
 kind = "floated_gyro"
 fmu = "floated_gyro"
-channels = ["i_tm", "omega_ind", "u_po", "vib_re", "vib_im"]
+channels = ["i_tm", "omega_ind", "u_po", "vib_re", "vib_im", "vib_f"]
 [devices.fg1.envelope]
 sample_rate = "100 Hz"
 {extra}
@@ -82,6 +82,7 @@ velocity = "1.5 m/s"
 moving_mass = "7.5 kg"
 [devices.shk1.parameters]
 psd_nav = "20 0.002, 80 0.01, 350 0.01, 2000 0.002"
+psd_transport = "10 0.01, 40 0.02, 500 0.002"
 """
 SLIP = """
 [devices.slip1]
@@ -128,6 +129,16 @@ level = "160 dB_SPL"
 [devices.ac1.parameters]
 par_tau = {tau!r}
 """
+SUPPLY = """
+[devices.ps1]
+kind = "power_supply"
+fmu = "power_supply"
+[devices.ps1.envelope]
+voltage = ["0 V", "30 V"]
+current = "2 A"
+[devices.ps1.parameters]
+cmd_V = 27.0
+"""
 VIB_SETUPS = {
     "horizontal": (TABLE + SLIP, 'vib = "slip1"\ntable = "tt2"\ngyro = "fg1"\n',
                    "  vib : shaker\n  table : table_2axis\n  gyro : channel\n"),
@@ -135,6 +146,10 @@ VIB_SETUPS = {
                  "  vib : shaker\n  table : table_2axis\n  gyro : channel\n"),
     "life": (TABLE + SHAKER_V + HEAD, 'vib = "shk1"\nhead = "vfx1"\ntable = "tt2"\ngyro = "fg1"\n',
              "  vib : shaker\n  head : dividing_head\n  table : table_2axis\n  gyro : channel\n"),
+    "life_off": (TABLE + SHAKER_V + HEAD + SUPPLY,
+                 'vib = "shk1"\nhead = "vfx1"\ntable = "tt2"\nsupply = "ps1"\ngyro = "fg1"\n',
+                 "  vib : shaker\n  head : dividing_head\n  table : table_2axis\n"
+                 "  supply : power_supply\n  gyro : channel\n"),
     "acoustic": (RATE_TABLE + HORN, 'rt = "rt1"\nhorn = "ac1"\ngyro = "fg1"\n',
                  "  rt : rate_table\n  horn : acoustic\n  gyro : channel\n"),
 }

@@ -3,8 +3,8 @@ driving the floated_gyro FMU's environmental inputs (shaker axis in case axes fr
 
 Anisoelastic schemes (horizontal I and II, vertical) noise-free to ~1e-9 through `during`
 vibration dwells of whole periods; the vertical scheme II refused; the random-life procedure
-with a dose-triggered passport shift detected (and none without it); the resonance sweep
-recovering an injected mode; the acoustic rate-table test recovering c0, c1 and S.
+with a dose-triggered passport shift detected (and none without it); the acoustic rate-table
+test recovering c0, c1 and S (the resonance sweep: test_dry_run_gyro_resonance.py).
 """
 
 from __future__ import annotations
@@ -72,19 +72,6 @@ def test_random_life_detects_a_dose_triggered_shift(rigs):
     assert "vib_shift" in p
 
 
-def test_resonance_sweep_finds_an_injected_mode(rigs):
-    rig = rigs["life"]
-    call = ("vib.gyro_resonance_sweep(vib: vib, head: head, fgyro: gyro, dwell: 0.5 s, "
-            "settle: 0.2 s, freqs: [20 Hz, 40 Hz, 60 Hz, 80 Hz, 100 Hz, 110 Hz, 115 Hz, 118 Hz, "
-            "120 Hz, 122 Hz, 125 Hz, 130 Hz, 140 Hz, 160 Hz, 200 Hz, 300 Hz, 400 Hz])")
-    plan = K.plan_for(rig, "life", call)
-    t = K.truth(None, noise=False, res_fn_1=120.0, res_q_1=12.0, res_gI_1=2e-7)
-    est = K.dry_run(plan, rig, t)
-    p = est.parameters
-    assert p["resonance_f_1"].value == pytest.approx(120.0, rel=1e-6)
-    assert p["resonance_q_1"].value == pytest.approx(12.0, rel=1e-6)
-
-
 def test_acoustic_rate_table_noise_free(rigs):
     rig = rigs["acoustic"]
     call = ("dyn.acoustic_gyro_rate_table(table: rt, horn: horn, fgyro: gyro, record_time: 2 s, "
@@ -98,10 +85,10 @@ def test_acoustic_rate_table_noise_free(rigs):
     assert p["acoustic_c1"].value == pytest.approx(3e-6, rel=1e-8)
 
 
-def _aniso_mc(rig, which, proc, names, n, seed0):
+def _aniso_mc(rig, which, proc, names, n, seed0, freqs=""):
     plan = K.plan_for(rig, which, f"{proc}(vib: vib, servo_table: table, fgyro: gyro, "
                                   "angles: [0 deg, 60 deg, 120 deg, 180 deg, 240 deg, 300 deg], "
-                                  f"{FAST})")
+                                  f"{freqs}{FAST})")
     zs = []
     for k in range(n):
         rng = np.random.default_rng(seed0 + k)
@@ -132,7 +119,7 @@ def _acoustic_mc(rig, n, seed0, zero=False):
 def test_seeded_monte_carlo(rigs):
     zs = []
     for proc, (which, names) in ANISO.items():
-        zs += _aniso_mc(rigs[which], which, proc, names, 3, 500)
+        zs += _aniso_mc(rigs[which], which, proc, names, 3, 500, "freqs: [50 Hz], ")
     za, _ = _acoustic_mc(rigs["acoustic"], 4, 900)
     assert max(abs(v) for z in zs + za for v in z.values()) < 4.5
     assert K.coverage(zs + za) >= 0.8

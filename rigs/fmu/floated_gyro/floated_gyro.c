@@ -20,6 +20,9 @@
  *                      the float integrates: the rig's kinematic servo shortcut reads it.
  * Environmental inputs (magnetic field, acoustic pressure, vibration with rectification and
  * structural modes, a vibration dose with passport shifts) are in gyro_env.c; all default off.
+ * power_on false (the gyro unpowered: no spin, no torquer loop): every output is 0, nothing is
+ * drawn, the float rests; only the vibration dose accrues, so passport shifts due after it apply
+ * once the gyro is powered again (its loop then starts locked, as at initialisation).
  * A doStep with h = 0 evaluates the outputs at the present inputs without advancing any state
  * or drawing noise (the slow noise states are included), which the servo shortcut uses. */
 #include <math.h>
@@ -31,6 +34,7 @@ typedef struct {
     Rng rng;
     NoiseTerms drift;
     double beta, beta_dot, i;
+    int off;              /* unpowered at the last evaluation */
     EnvState env;
 } State;
 
@@ -81,15 +85,30 @@ static void float_step(State *s, double I, double fd, double c, double M, double
     }
 }
 
+static void unpowered(Instance *m, double h, int advance) {
+    State *s = (State *)m->s;
+    if (advance) env_dose_only(m, &s->env, m->time, h);
+    s->beta = s->beta_dot = s->i = 0.0;
+    s->off = 1;
+    RV(omega_float) = RV(i_tm) = RV(omega_ind) = RV(beta) = RV(u_po) = 0.0;
+    RV(vib_re) = RV(vib_im) = RV(vib_f) = 0.0;
+    RV(vib_dose) = s->env.dose;
+}
+
 static void evaluate(Instance *m, double h, int advance) {
     State *s = (State *)m->s;
     const double H = RV(H), kTM = RV(k_TM);
+    if (!IV(power_on)) { unpowered(m, h, advance); return; }
     double n = advance ? nt_sample(&s->drift, &s->rng, h, m->time + h)
                        : nt_sample(&s->drift, &s->rng, 0.0, m->time);
     double rate = RV(w_y) + drift_model(m) + n;   /* what the float integrates */
     if (env_active(m, &s->env)) rate += env_drift(m, &s->env, &s->rng, m->time, h, advance);
-    double i_out = s->i;
     int mode = IV(mode) < 0 || IV(mode) > 2 ? 1 : IV(mode);
+    if (s->off) {  /* powered again: the loop starts locked */
+        s->off = 0;
+        if (mode == 1) s->i = -H * rate / kTM;
+    }
+    double i_out = s->i;
     if (mode == 1) {
         double i_ss = -H * rate / kTM;
         if (advance && h > 0.0) {
@@ -119,6 +138,7 @@ static void evaluate(Instance *m, double h, int advance) {
     RV(vib_re) = s->env.re;
     RV(vib_im) = s->env.im;
     RV(vib_dose) = s->env.dose;
+    RV(vib_f) = s->env.f;
 }
 
 int model_init(Instance *m) {
@@ -143,7 +163,8 @@ int model_init(Instance *m) {
             RV(drift_K), RV(drift_R));
     s->beta = s->beta_dot = 0.0;
     s->i = 0.0;
-    s->env.dose = s->env.re = s->env.im = 0.0;
+    s->env.dose = s->env.re = s->env.im = s->env.f = 0.0;
+    s->off = 0;
     if (IV(mode) == 1) {  /* start locked: the loop has settled before the run */
         double rate = RV(w_y) + drift_model(m);
         s->i = -RV(H) * rate / RV(k_TM);

@@ -1,26 +1,38 @@
 /* Environmental drift terms of the floated gyro (see gyro_env.h).
  *
  * Vibration: f(t) = f0 + a(t) d, a = A sin(phi), phi = 2 pi f_v (t - t0) (dwell) or
- * 2 pi f_v (e^{k (t - t0)} - 1) / k (log sweep). The quadratic drift averaged over a step
+ * 2 pi f_v (e^{k (t - t0)} - 1) / k (log sweep, held at vib_f_end when set). The quadratic drift averaged over a step
  * is exactly  w*(f0) + (grad w*(f0) . d) A <sin phi> + (d' Q d) A^2 <sin^2 phi>  (the rectified
  * anisoelastic drift); a random excitation (rms A) contributes its expectation (d' Q d) A^2.
  * Structural modes add a rate oscillation Im(A sum_k c_k H_k(f) e^{i phi}), c_k = g_k . d,
  * H_k = 1 / (1 - r^2 + i r / Q_k), r = f / f_k. The tracking-filter phasor (vib_re, vib_im) is
- * A (grad w* . d + sum_k c_k H_k(f)) at the step-end frequency. */
+ * A (grad w* . d + sum_k c_k H_k(f)) at the step-end frequency (vib_f), plus the filter's own
+ * output noise: white, vib_tf_sigma per component per sample at fs (drawn after every other draw
+ * of the step, so vib_tf_sigma = 0 leaves the random stream as it was). */
 #include <math.h>
 #include "gyro_env.h"
+
+/* the log sweep holds at vib_f_end (> 0) once it gets there, as the shaker's controller does */
+static double sweep_end(Instance *m, double k) {
+    double fe = RV(vib_f_end), f = RV(vib_freq);
+    if (!(fe > 0.0) || !(f > 0.0) || (k > 0.0 ? fe <= f : fe >= f)) return INFINITY;
+    return log(fe / f) / k;
+}
 
 static double phase(Instance *m, double t) {
     double tau = t - RV(vib_t0), f = RV(vib_freq), k = RV(vib_sweep_k);
     if (tau < 0.0) tau = 0.0;
     if (k == 0.0) return 2.0 * FMU_PI * f * tau;
-    return 2.0 * FMU_PI * f * expm1(k * tau) / k;
+    double te = sweep_end(m, k);
+    if (tau <= te) return 2.0 * FMU_PI * f * expm1(k * tau) / k;
+    return 2.0 * FMU_PI * (f * expm1(k * te) / k + RV(vib_f_end) * (tau - te));
 }
 
 static double freq_at(Instance *m, double t) {
     double tau = t - RV(vib_t0), k = RV(vib_sweep_k);
     if (tau < 0.0) tau = 0.0;
-    return k == 0.0 ? RV(vib_freq) : RV(vib_freq) * exp(k * tau);
+    if (k == 0.0) return RV(vib_freq);
+    return tau <= sweep_end(m, k) ? RV(vib_freq) * exp(k * tau) : RV(vib_f_end);
 }
 
 int env_active(Instance *m, const EnvState *e) {
@@ -70,7 +82,7 @@ double env_drift(Instance *m, EnvState *e, Rng *rng, double t, double h, int adv
         dk[0] = RV(dmg_kO); dk[1] = RV(dmg_kI); dk[2] = RV(dmg_kS);
         out += RV(dmg_w0) + dk[0] * fO + dk[1] * fI + dk[2] * fS;
     }
-    e->re = e->im = 0.0;
+    e->re = e->im = e->f = 0.0;
     int kind = IV(vib_kind);
     double A = RV(vib_amp);
     if ((kind == 1 || kind == 2) && A != 0.0 && t + h > RV(vib_t0)) {
@@ -102,8 +114,23 @@ double env_drift(Instance *m, EnvState *e, Rng *rng, double t, double h, int adv
             ms = 0.5 * A * A;
             e->re = A * (lin + hr);
             e->im = A * hi;
+            e->f = freq_at(m, t + h);
+            if (advance && h > 0.0 && RV(vib_tf_sigma) > 0.0) {
+                double sg = RV(vib_tf_sigma);
+                if (RV(fs) > 0.0) sg *= sqrt(1.0 / (RV(fs) * h));
+                e->re += rng_gauss(rng, sg);
+                e->im += rng_gauss(rng, sg);
+            }
         }
         if (advance && h > 0.0) e->dose += ms * h;
     }
     return out;
+}
+
+void env_dose_only(Instance *m, EnvState *e, double t, double h) {
+    int kind = IV(vib_kind);
+    double A = RV(vib_amp);
+    e->re = e->im = e->f = 0.0;
+    if ((kind == 1 || kind == 2) && A != 0.0 && h > 0.0 && t + h > RV(vib_t0))
+        e->dose += (kind == 2 ? A * A : 0.5 * A * A) * h;
 }

@@ -369,6 +369,22 @@
     <ScalarVariable name="drift_B_tau_max" valueReference="82" causality="parameter" variability="fixed" initial="exact" description="flicker bias instability: end of the flat Allan floor">
       <Real unit="s" start="0.0"/>
     </ScalarVariable>
+    <!-- index 84 -->
+    <ScalarVariable name="vib_tf_sigma" valueReference="83" causality="parameter" variability="fixed" initial="exact" description="tracking-filter output noise per phasor component per sample at fs">
+      <Real unit="rad/s" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 85 -->
+    <ScalarVariable name="vib_f" valueReference="84" causality="output" variability="continuous" description="drive frequency of the sine or sweep at the step end (the tracking filter's reference), 0 otherwise">
+      <Real unit="Hz"/>
+    </ScalarVariable>
+    <!-- index 86 -->
+    <ScalarVariable name="power_on" valueReference="85" causality="input" variability="discrete" description="false: unpowered (no spin, outputs 0); the vibration dose still accrues">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <!-- index 87 -->
+    <ScalarVariable name="vib_f_end" valueReference="86" causality="input" variability="discrete" description="end frequency of the log sweep, where it holds (0: none)">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -380,6 +396,7 @@
       <Unknown index="79"/>
       <Unknown index="80"/>
       <Unknown index="81"/>
+      <Unknown index="85"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="34"/>
@@ -390,6 +407,7 @@
       <Unknown index="79"/>
       <Unknown index="80"/>
       <Unknown index="81"/>
+      <Unknown index="85"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -262,6 +262,11 @@ def resonance_sweep(rows, *, rate: float = 0.0, sample: float = 0.0, f_stop: flo
                                               "rad/s/(m/s^2)")
     bands = [(d["f_n"] * (1 - 2 / d["Q"]), d["f_n"] * (1 + 2 / d["Q"])) for d in modes]
     warn = []
+    top = max(max(t["f"]) for t in frf.values())
+    if f_stop > 0.0 and top < f_stop * (1.0 - 1e-9):
+        warn.append(f"the windows end at {top:.4g} Hz, before the sweep reaches f_stop = "
+                    f"{f_stop:.4g} Hz: windows x window is shorter than log2(f_stop / f_start) "
+                    "/ rate; resonances above it are not searched")
     if modes:
         params["resonance_free_low"] = param("resonance_free_low", max(bands[0][0], 0.0), 0.0,
                                              "Hz", flags=("statistic",))

@@ -109,6 +109,16 @@ def test_estimator_monte_carlo_coverage_on_window_means():
     assert 0.88 <= np.mean(inside) <= 0.995, np.mean(inside)
 
 
+def test_windows_ending_before_f_stop_warn():
+    rng = np.random.default_rng(1)
+    x = [1e-8, 2e-7, 120.0, 12.0, -1.5e-7, 300.0, 20.0]
+    rows = _synthetic_rows(rng, x, 4e-8, f_end=450.0)  # the last windows held at 450 Hz
+    est = resonance_sweep(rows, rate=16 / 60, sample=0.01, f_stop=450.0)
+    assert not any("before the sweep reaches" in w for w in est.warnings)
+    est = resonance_sweep(rows, rate=16 / 60, sample=0.01, f_stop=2000.0)
+    assert any("before the sweep reaches f_stop = 2000 Hz" in w for w in est.warnings)
+
+
 def test_window_grid_is_the_log_sweep_and_holds_at_the_end():
     k, dt = 0.2, 0.01
     g = window_grid(np.array([100.0]), np.array([10]), k, dt)[0]

@@ -212,8 +212,24 @@ def distinct(found: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return [max(g, key=lambda d: d["gain"]) for g in modes]
 
 
+def response_watch(rows: Sequence[Mapping[str, Any]], *, output_limit: float = 0.0,
+                   **_: Any) -> str | None:
+    """Runtime guard (the textbook: the resonances must not destroy the gyro): the reason to stop
+    the sweep when a window's tracking-filter amplitude exceeds ``output_limit`` (0: off)."""
+    if not output_limit or not rows:
+        return None
+    r = rows[-1]
+    mag = math.hypot(float(r.get("vib_re") or 0.0), float(r.get("vib_im") or 0.0))
+    if mag <= output_limit:
+        return None
+    f = r.get("vib_f", r.get("freq"))
+    at = f" at {float(f):.4g} Hz" if f is not None else ""
+    return (f"the gyro response {mag:.3g} rad/s{at} exceeds the destruction-risk limit "
+            f"output_limit = {output_limit:.3g} rad/s")
+
+
 @register_estimator(
-    SWEEP, outputs=SWEEP_OUT,
+    SWEEP, outputs=SWEEP_OUT, watch=response_watch,
     columns={"orientation": Column("vibration axis of the case (I, O, S)", None, True),
              "level": Column("control level (peak)", "acceleration", True),
              "vib_f": Column("tracking-filter reference (drive) frequency, window mean",
@@ -230,14 +246,18 @@ def distinct(found: list[dict[str, Any]]) -> list[dict[str, Any]]:
             "f_stop": Param("end frequency of the sweep, where it holds [Hz] (0: none)",
                             "frequency"),
             "peak_ratio": "a resonance's |H| over its median, default 3",
+            "output_limit": Param("destruction-risk limit of the tracking-filter amplitude "
+                                  "[rad/s]: the sweep stops above it (0: off)", "angular_rate"),
+            "stopped": "why the watch stopped the sweep (set by the executor)",
             "service_band": "the service vibration band [Hz, Hz] (flag a resonance in it)"})
 def resonance_sweep(rows, *, rate: float = 0.0, sample: float = 0.0, f_stop: float = 0.0,
-                    peak_ratio: float = 3.0, service_band: Sequence[float] = ()) -> Estimate:
+                    peak_ratio: float = 3.0, service_band: Sequence[float] = (),
+                    output_limit: float = 0.0, stopped: str = "") -> Estimate:
     """Resonances per orientation (f_n, gain, Q from a modal fit of the window means of
     H_gyro(f) along the log sweep), one per structural mode in the numbered outputs, and the
     resonance-free band around the lowest one."""
     rows = list(rows)
-    if len(rows) < 8:
+    if len(rows) < 8 and not stopped:
         raise ProcedureError(f"{SWEEP}: needs at least 8 windows along the sweep; got "
                              f"{len(rows)}")
     if not (math.isfinite(rate) and math.isfinite(sample)) or rate < 0 or sample < 0:
@@ -245,8 +265,14 @@ def resonance_sweep(rows, *, rate: float = 0.0, sample: float = 0.0, f_stop: flo
     k = math.log(2.0) * rate
     found: list[dict[str, Any]] = []
     frf: dict[str, Any] = {}
+    warn: list[str] = []
+    windows: dict[str, int] = {}
     for o in sorted({str(r.get("orientation")) for r in rows}):
         sel = [r for r in rows if str(r.get("orientation")) == o]
+        windows[o] = len(sel)
+        if len(sel) < 8 and stopped:
+            warn.append(f"orientation {o}: {len(sel)} windows before the stop, not fitted")
+            continue
         if len(sel) < 8:
             raise ProcedureError(f"{SWEEP}: orientation {o} has {len(sel)} windows (>= 8)")
         res, frf[o] = _orientation(o, sel, k, sample, peak_ratio, f_stop)
@@ -261,9 +287,15 @@ def resonance_sweep(rows, *, rate: float = 0.0, sample: float = 0.0, f_stop: flo
         params[f"resonance_gain_{j}"] = param(f"resonance_gain_{j}", d["gain"], d["u_gain"],
                                               "rad/s/(m/s^2)")
     bands = [(d["f_n"] * (1 - 2 / d["Q"]), d["f_n"] * (1 + 2 / d["Q"])) for d in modes]
-    warn = []
-    top = max(max(t["f"]) for t in frf.values())
-    if f_stop > 0.0 and top < f_stop * (1.0 - 1e-9):
+    flags = []
+    if stopped:
+        flags.append("stopped")
+        warn.append(f"the sweep was stopped: {stopped}")
+    if output_limit and any(math.hypot(float(r["vib_re"]), float(r["vib_im"])) > output_limit
+                            for r in rows):
+        flags.append("response_limit")
+    top = max((max(t["f"]) for t in frf.values()), default=0.0)
+    if f_stop > 0.0 and top < f_stop * (1.0 - 1e-9) and not stopped:
         warn.append(f"the windows end at {top:.4g} Hz, before the sweep reaches f_stop = "
                     f"{f_stop:.4g} Hz: windows x window is shorter than log2(f_stop / f_start) "
                     "/ rate; resonances above it are not searched")
@@ -282,9 +314,9 @@ def resonance_sweep(rows, *, rate: float = 0.0, sample: float = 0.0, f_stop: flo
                 warn.append(f"resonance at {d['f_n']:.4g} Hz ({d['orientation']}) lies in the "
                             "service band: vibration isolation needed")
     return Estimate(procedure=SWEEP, parameters=params, warnings=tuple(warn),
-                    extra={"resonances": found, "modes": modes, "excluded_bands": bands,
+                    flags=tuple(flags), extra={"windows": windows, "resonances": found, "modes": modes, "excluded_bands": bands,
                            "frf": frf})
 
 
-__all__ = ["distinct", "fit_modes", "modal", "peak_runs", "resonance_sweep", "window_grid",
-           "window_model"]
+__all__ = ["distinct", "fit_modes", "modal", "peak_runs", "resonance_sweep", "response_watch",
+           "window_grid", "window_model"]

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 
 import numpy as np
 import pytest
@@ -71,6 +72,20 @@ def test_noise_free_sweep_recovers_both_modes(rig, plan):
     assert orient == {"I", "S"}  # the OA sweep sees neither mode
     # the frequencies came from the data: the sweep held at 480 Hz for the last windows
     assert max(est.extra["frf"]["I"]["f"]) == pytest.approx(480.0, rel=1e-12)
+
+
+def test_response_above_the_destruction_limit_stops_the_sweep(rig):
+    # mode 1 peaks at A c Q = 9.807 x 2e-7 x 12 = 2.4e-5 rad/s; the limit 1e-5 stops the sweep
+    plan = K.plan_for(rig, "life", CALL[:-1] + ", output_limit: 1e-5 rad/s)")
+    est = K.dry_run(plan, rig, modes_truth(None, noise=False))
+    assert "stopped" in est.flags and "response_limit" in est.flags
+    why = next(w for w in est.warnings if "destruction-risk limit" in w)
+    f = float(re.search(r"at ([0-9.]+) Hz", why).group(1))
+    assert 100.0 < f < 120.0  # stopped on the flank of the 120 Hz mode
+    assert set(est.extra["windows"]) == {"I"}  # nothing recorded after the stop
+    # no limit reached: the same plan runs to the end
+    assert "stopped" not in K.dry_run(plan, rig, modes_truth(None, noise=False) | {
+        "res_gI_1": 5e-8, "res_gS_2": -3e-8}).flags
 
 
 def test_seeded_monte_carlo_closed_loop(rig, plan):

@@ -99,7 +99,8 @@ class EnvelopeChecker:
             poses = envelope_load.record_poses(self.elab, step.seconds)
             c.poses = lambda: poses
             rule(c, step)
-            if self.elab.parallel_depth and not c.reported:
+            if self.elab.parallel_depth and not c.reported and step.nominal \
+                    and step.tags.get("over_range") != "confirmed":
                 # a later branch of the block may excite during this record
                 self.loads.pending.append((c, t, t + step.seconds))
             return

@@ -118,3 +118,14 @@ def test_random_profile_counts_three_sigma(rig, rms, flagged):
                                      "rms for 10 s\n    record meter for 5 s as r()\n  }\n"
                                      "  table.stop")
     assert [d.code for d in errors] == (["E235"] if flagged else []), res.sink.render()
+
+
+def test_a_confirmed_over_range_record_is_not_flagged(rig):
+    """An over-range record by design (tag over_range: "confirmed") stays exempt, also when a
+    later parallel branch vibrates during it."""
+    for body in ("  during vib.sine 100 Hz at 9.5 g pk {\n"
+                 "    record meter for 5 s as r(over_range: \"confirmed\")\n  }\n",
+                 "  parallel {\n    record meter for 5 s as r(over_range: \"confirmed\")\n"
+                 "    vib.sine 100 Hz at 9.5 g pk for 10 s\n  }\n"):
+        res, errors = check(rig, TABLE + body + "  table.stop")
+        assert errors == [], res.sink.render()

@@ -25,7 +25,7 @@ class Operand:
 
     name: str
     type: str  # a dimension name (``angular_rate``), or string, body_axis, amplitude (a
-    # quantity with pk/pkpk/rms), rate_or_acceleration
+    # quantity with pk/pkpk/rms), rate_or_acceleration, spectrum (a name or band levels)
     what: str
 
 
@@ -64,7 +64,9 @@ VERBS: dict[str, Verb] = {v.name: v for v in (
           ("duration", "time", "the pulse duration")),
     _verb("off"),
     _verb("field", ("field", "magnetic_field", "the field"), ("axis", "body_axis", "the axis")),
-    _verb("level", ("level", "sound_level", "the level"), ("duration", "time", "the duration")),
+    # the spectrum is a shape name or a list of band levels: its builder decides
+    _verb("level", ("level", "sound_level", "the level"),
+          ("spectrum", "spectrum", "the band spectrum"), ("duration", "time", "the duration")),
     _verb("voltage", ("voltage", "voltage", "the voltage"), ("duration", "time", "the duration")),
     _verb("temperature", ("setpoint", "temperature", "the setpoint"),
           ("ramp", "temperature_rate", "the ramp")),

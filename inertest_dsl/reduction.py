@@ -37,6 +37,11 @@ def reduce_record(plan: P.Plan, step: P.Record, block: SampleBlock, mount: Mount
     T = block.context.get("T_dut")
     if T is not None and len(T):
         row["T_dut"] = float(np.mean(T))
+    for key, x in block.context.items():  # an acoustic source's control microphone (dB SPL)
+        if key.startswith("spl:") and len(x) and "spl_meas" not in row:
+            x = np.asarray(x, dtype=float)
+            row["spl_meas"] = float(x.mean())
+            row["spl_meas_u"] = batch_u(x)
     return row
 
 

@@ -318,7 +318,7 @@ class ToAst(Transformer_NonRecursive):
         return ("field", {"field": c[0], "axis": c[1]})
 
     def c_level(self, meta, c):
-        return ("level", {"level": c[0], "duration": c[1]})
+        return ("level", {"level": c[0], "spectrum": c[1], "duration": c[2]})
 
     def c_voltage(self, meta, c):
         return ("voltage", {"voltage": c[0], "duration": c[1]})

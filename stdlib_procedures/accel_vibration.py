@@ -24,6 +24,7 @@ from ._result import Builder
 from ._rows import G_N, check_rows
 
 P_MIN = 2e-5  # Pa, threshold of hearing
+SPL_TOLERANCE = 3.0  # dB: readings with the microphone further off the target are rejected
 _MEAN = {"u_mean": Column("step mean of the channel", "channel", True),
          "u_mean_u": Column("its standard uncertainty", "channel", True),
          "state": Column("'before', 'on' or 'after' the vibration", None, True)}
@@ -350,6 +351,7 @@ def band_mu_rms(f_lo: float, f_hi: float, slope: float, f0: float, xi: float) ->
              "acoustic_equiv_accel": "m/s^2", "acoustic_ratio_x": "1"},
     columns={**_MEAN, "state": Column("'baseline', 'on' or 'recovery'", None, True),
              "spl": Column("commanded level [dB SPL]", None, True),
+             "spl_meas": Column("control microphone level [dB SPL] (the record's channel)"),
              "u_ms": Column("mean square of the acoustic part of the output", None, True)},
     params={"scale_factor": Param("k1 [V/(m/s^2)]"),
             "area": Param("exposed surface S [m^2]"), "mass": Param("instrument mass m [kg]"),
@@ -365,7 +367,9 @@ def acoustic(rows: Sequence[Mapping[str, Any]], *, scale_factor: float, area: fl
              peak_factor: bool = False, dwell: float = 0.0) -> Estimate:
     """Acoustic test at the highest level recorded: Delta mean = on - baseline, Delta rms of the
     acoustic part, the predicted equivalent acceleration n0 = S P_min 10^(L/20)/m and the
-    measured-over-predicted rms ratio (prediction k1 n0 times the band rms of mu(f/f0))."""
+    measured-over-predicted rms ratio (prediction k1 n0 times the band rms of mu(f/f0)). L is
+    the control microphone's level (``spl_meas``) where recorded, readings more than 3 dB off
+    the target rejected; else the commanded level."""
     proc = "vib.accel_acoustic"
     rows = check_rows(rows, proc, 2)
     base = [r for r in rows if r.get("state") == "baseline"]
@@ -374,6 +378,24 @@ def acoustic(rows: Sequence[Mapping[str, Any]], *, scale_factor: float, area: fl
         raise ProcedureError(f"{proc}: readings with state 'baseline' and 'on' needed")
     L = max(_f(r, "spl") for r in on)
     on = [r for r in on if _f(r, "spl") == L]
+    # the control microphone (channel spl_meas), when recorded: readings more than 3 dB off
+    # the target are rejected, the prediction uses the measured level
+    b = Builder(proc)
+    if all(r.get("spl_meas") is not None for r in on):
+        kept = [r for r in on if abs(_f(r, "spl_meas") - L) <= SPL_TOLERANCE]
+        if len(kept) < len(on):
+            b.flag("spl_out_of_tolerance")
+            b.warnings.append(f"{len(on) - len(kept)} reading(s) with the microphone more than "
+                              f"{SPL_TOLERANCE:g} dB off {L:g} dB SPL rejected")
+        if not kept:
+            raise ProcedureError(f"{proc}: every reading at {L:g} dB SPL has the microphone "
+                                 f"more than {SPL_TOLERANCE:g} dB off the target")
+        on = kept
+        L_used = float(np.mean([_f(r, "spl_meas") for r in on]))
+        b.extra["spl_used"] = "measured"
+    else:
+        L_used = L
+        b.extra["spl_used"] = "commanded"
     mb = np.mean([_f(r, "u_mean") for r in base])
     ub = math.sqrt(sum(_f(r, "u_mean_u", 0.0) ** 2 for r in base)) / len(base)
     mo = np.mean([_f(r, "u_mean") for r in on])
@@ -389,17 +411,17 @@ def acoustic(rows: Sequence[Mapping[str, Any]], *, scale_factor: float, area: fl
                        + 2 * max(_f(r, "u_ms", 0.0), 0.0) * leak for r in on)) / len(on)
     ms = float(np.mean([_f(r, "u_ms") for r in on]))
     ums = math.sqrt(sum(_f(r, "u_ms_u", 0.0) ** 2 for r in on)) / len(on)
-    n0 = equiv_accel(L, area, mass, peak_factor)
+    n0 = equiv_accel(L_used, area, mass, peak_factor)
     pred = abs(scale_factor) * n0 * band_mu_rms(f_lo, f_hi, slope, natural_freq, damping_ratio)
-    b = Builder(proc)
     sl = b.add_base([mb, mo, ms], np.diag([ub ** 2, uo ** 2, ums ** 2]))
     i = sl.start
     b.out("acoustic_mean_shift_x", "V", lambda z: z[i + 1] - z[i])
     b.out("acoustic_rms_increase_x", "V", lambda z: math.sqrt(max(z[i + 2], 0.0)))
     b.out("acoustic_equiv_accel", "m/s^2", lambda z: n0)
     b.out("acoustic_ratio_x", "1", lambda z: math.sqrt(max(z[i + 2], 0.0)) / pred)
-    b.extra["spl_log"] = [{"state": r.get("state"), "spl": r.get("spl"), "t": r.get("t")}
-                          for r in rows]
+    b.extra["spl_log"] = [{"state": r.get("state"), "spl": r.get("spl"), "t": r.get("t"),
+                           "spl_meas": r.get("spl_meas")} for r in rows]
+    b.extra["spl_level"] = L_used
     b.extra["predicted_rms"] = pred
     return b.estimate()
 

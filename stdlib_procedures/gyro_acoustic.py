@@ -8,7 +8,8 @@ and the sound level ``spl`` (dB SPL, 0: sound off). Model of the output (native 
 
     y = B + S w_in + p^2 (c0 + c1 w_in),   w_in = rate + Omega_E . e   (IA along the table axis)
 
-with p = 20 uPa 10^(L/20) the commanded rms pressure. Scale factor from the +-rate pair, the
+with p = 20 uPa 10^(L/20) the rms pressure: L is the control microphone's level (the record's
+``spl_meas``) where recorded, else the commanded ``spl``. Scale factor from the +-rate pair, the
 even and odd acoustic shifts and the relative scale-factor change, the noise increase, and the
 grid coefficients c0, c1 by weighted least squares of the shifts against the off record at the
 same rate.
@@ -35,6 +36,7 @@ OUTPUTS = {"scale_factor": "1", "acoustic_bias_shift": "rad/s", "acoustic_sf_cha
 COLUMNS = {"step": Column("S1, S2, S3, S4, S4b, S5 or S6", None, True),
            "rate": Column("table rate relative to the base", "angular_rate", True),
            "spl": Column("sound pressure level (0: off)", "sound_level", True),
+           "spl_meas": Column("control microphone level (the record's channel)", "sound_level"),
            "omega_ind": Column("mean indicated rate", "angular_rate", True),
            "omega_ind_u": Column("its standard uncertainty", "angular_rate"),
            "omega_ind_sd": Column("sample standard deviation of the record", "angular_rate"),
@@ -54,8 +56,12 @@ def _rows(rows: Sequence[Mapping[str, Any]], channel: str):
         y = r.get(channel, r.get("y"))
         if y is None:
             raise ProcedureError(f"{PROC}: record without the channel {channel!r}")
+        spl = float(r.get("spl", 0.0) or 0.0)
+        meas = r.get("spl_meas")
         out.append(dict(step=str(r.get("step", "")).strip(), rate=float(r.get("rate", 0.0)),
-                        spl=float(r.get("spl", 0.0) or 0.0), y=float(y),
+                        spl=spl, y=float(y),
+                        # the pressure of the grid: the control microphone's, when recorded
+                        p_spl=float(meas) if spl > 0 and meas is not None and meas > 0 else spl,
                         u=float(r.get(f"{channel}_u", r.get("y_u", 0.0)) or 0.0),
                         n=float(r.get("n") or 0.0),
                         sd=float(r.get(f"{channel}_sd", r.get("y_sd", 0.0)) or 0.0)))
@@ -108,7 +114,7 @@ def acoustic_gyro_rate_table(rows, *, latitude: float | None = None, axis_up: bo
                                  "at the same rate")
         L[k, j] = 1.0
         L[k, offs[-1] if r["step"] == "S5" else offs[0]] = -1.0
-        p2 = pressure(r["spl"]) ** 2
+        p2 = pressure(r["p_spl"]) ** 2
         X[k] = [p2, p2 * (r["rate"] + earth)]
     levels = {round(rs[j]["spl"], 9) for j in on}
     rates = {round(rs[j]["rate"] + earth, 12) for j in on}
@@ -140,6 +146,8 @@ def acoustic_gyro_rate_table(rows, *, latitude: float | None = None, axis_up: bo
     if len(levels) < 2:
         b.warnings.append("one sound level: the p^2 law is not separated from an offset; the "
                           "shifts hold at that level only")
+    b.extra["spl_used"] = "measured" if any(rs[j]["p_spl"] != rs[j]["spl"] for j in on) \
+        else "commanded"
     b.extra["delta_even"] = float(0.5 * (ep(y) + em(y)))
     b.extra["delta_odd"] = float(0.5 * (ep(y) - em(y)))
     est = b.estimate()

@@ -20,7 +20,7 @@ from .. import catalogue as C
 from .. import kinematics as K
 from .. import plan as P
 from ..units import dims_of_dimension, temperature_difference
-from . import acoustic_driver
+from . import acoustic_driver, acoustic_spectrum
 from . import envelope as E
 from . import servo as S
 from . import shaker_driver
@@ -143,6 +143,17 @@ def build_excite(elab, scope, s, role, vals, axis, spans) -> None:
             params[k] = [float(x) for x in vec]
         elif isinstance(v, str):
             params[k] = v
+    if s.op == "level":
+        params.pop("spectrum", None)
+        if vals.get("spectrum") is not None:
+            lv = vals.get("level")
+            sp = acoustic_spectrum.spectrum_params(elab, scope, vals["spectrum"],
+                                                   s.args.get("spectrum"),
+                                                   lv.si if isinstance(lv, Q) else None,
+                                                   role.role, s.span)
+            if sp is None:
+                return
+            params.update(sp)
     shaker_driver.check(elab, scope, s.op, role.role, params, spans, s.span)
     acoustic_driver.check(elab, scope, s.op, role.role, params, spans, s.span)
     elab.emit(scope, s.span, P.Excite, role=role.role, kind=s.op, params=params, hold=hold)
@@ -255,7 +266,7 @@ def _operands(elab, s: A.DeviceCmd, scope) -> dict | None:
             vals["qualifier"] = node.qualifier
             continue
         op = verb.operand(name)
-        if op is None or op.type == "rate_or_acceleration":  # the builder decides
+        if op is None or op.type in ("rate_or_acceleration", "spectrum"):  # the builder decides
             v = ev.eval(node, scope.env)
             vals[name] = v
             if op is None and v is None:

@@ -59,7 +59,8 @@ VERBS: dict[str, frozenset[str]] = {
         "start_random", "shock_shape", "shock_peak", "shock_duration", "start_shock", "abort",
         "level_reached", "status", "read_control", "read_frequency"}),
     "acoustic": frozenset({  # sound-level controllers (rigs/drivers/acoustic.py)
-        "identify", "clear", "set_band_low", "set_band_high", "set_spl", "start", "abort",
+        "identify", "clear", "set_band_low", "set_band_high", "set_band_count",
+        "set_band_freq", "set_band_spl", "set_shape", "set_spl", "start", "abort",
         "level_reached", "status", "read_spl"}),
 }
 

@@ -10,7 +10,10 @@ control microphone is read back then, so the trace holds the level the DUT saw).
 that aborts on a limit reports ``ALARM``: the driver switches the source off and raises
 ``DeviceFault``. The safe state is ``abort`` (source off), then the status is read to confirm.
 The band is the device's ``parameters.par_f_lo`` / ``par_f_hi`` (the same keys the FMU model
-reads), else the envelope's frequency range.
+reads), else the envelope's frequency range. A ``level ... spectrum`` statement's spectrum goes
+out before the set point: band levels (``set_band_count``, then ``set_band_freq`` and
+``set_band_spl`` per band, their centres checked against the frequency range first) or a shape
+(``set_shape``); without one, a zero band count restores the controller's default shape.
 """
 
 from __future__ import annotations
@@ -28,6 +31,9 @@ from rigs.drivers.run_controller import RunAbortController
 
 LEVEL_VERBS = ("set_spl", "start", "abort", "level_reached", "status")
 BAND_VERBS = ("set_band_low", "set_band_high")
+SPECTRUM_VERBS = ("set_band_count", "set_band_freq", "set_band_spl")  # band levels
+SHAPE_VERB = "set_shape"  # a named spectrum shape (pink, white)
+NOMINAL_SLACK = 1.02
 
 
 @dataclass(frozen=True)
@@ -58,9 +64,14 @@ class AcousticLimits:
             raise ConfigError(f"{where}.parameters: band [{band[0]:g}, {band[1]:g}] Hz is empty")
         return cls(si_quantity(env["level"], f"{where}.envelope.level"), (lo, hi), band)  # type: ignore[arg-type]
 
-    def violations(self, level: float) -> list[str]:
-        """What a demand would exceed (empty: it may be sent)."""
+    def violations(self, level: float, band_fc: list[float] | None = None) -> list[str]:
+        """What a demand would exceed (empty: it may be sent); ``band_fc``: the centres of a
+        band spectrum."""
         out = []
+        for fc in band_fc or []:  # exact base-2 centres: within 2 % of their nominal ones
+            if not self.f_range[0] / NOMINAL_SLACK <= fc <= self.f_range[1] * NOMINAL_SLACK:
+                out.append(f"band at {fc:.4g} Hz outside [{self.f_range[0]:g}, "
+                           f"{self.f_range[1]:g}] Hz")
         if level > self.spl_max + 1e-9:
             out.append(f"level {level:.4g} dB above the maximum {self.spl_max:.4g} dB")
         if not level > 0:
@@ -131,7 +142,14 @@ class ScpiAcoustic(RunAbortController):
                                   + (f" (no {', '.join(missing)})" if kind == "level" else ""),
                                   rig=self.rig, command=kind, status="capability")
         level = float(params["level"])
-        bad = self.limits.violations(level)
+        fc = list(params.get("band_fc") or [])
+        need = SPECTRUM_VERBS if fc else (SHAPE_VERB,) if params.get("spectrum") else ()
+        lacking = [v for v in need if not self.io.has(v)]
+        if lacking:  # nothing has been sent
+            raise CapabilityError(f"{self.rig}: dialect '{self.dialect.name}' cannot take the "
+                                  f"spectrum (no {', '.join(lacking)})", rig=self.rig,
+                                  command=kind, status="capability")
+        bad = self.limits.violations(level, fc)
         if bad:  # nothing has been sent
             raise CapabilityError(f"{self.rig}: level refused before sending: {'; '.join(bad)}",
                                   rig=self.rig, command=kind, status="envelope")
@@ -140,6 +158,7 @@ class ScpiAcoustic(RunAbortController):
         if all(self.io.has(v) for v in BAND_VERBS):
             self.io.send("set_band_low", self.limits.band[0])
             self.io.send("set_band_high", self.limits.band[1])
+        self._send_spectrum(params)
         self.io.send("set_spl", level)
         self.io.send("start")
         self.active = "level"
@@ -165,6 +184,20 @@ class ScpiAcoustic(RunAbortController):
         except RigError as e:
             self._abort_raise("level", str(e).split(": ", 1)[-1])
         self._abort_raise("level", "the controller aborted the source (ALARM)")
+
+    def _send_spectrum(self, params: Mapping[str, Any]) -> None:
+        """Band levels (count, then centre and level per band), or a shape, or (a dialect
+        that has it) a zero count: the controller's default shape across the band."""
+        fc, spl = list(params.get("band_fc") or []), list(params.get("band_spl") or [])
+        if fc:
+            self.io.send("set_band_count", float(len(fc)))
+            for k, (f, L) in enumerate(zip(fc, spl), start=1):
+                self.io.send("set_band_freq", float(f), n=k)
+                self.io.send("set_band_spl", float(L), n=k)
+        elif params.get("spectrum"):
+            self.io.send(SHAPE_VERB, text=str(params["spectrum"]).upper())
+        elif self.io.has("set_band_count"):
+            self.io.send("set_band_count", 0.0)
 
     # ------------------------------------------------------------------ status
     def read_spl(self) -> float:

@@ -300,6 +300,10 @@ class DriverRig:
                 for k in range(getattr(drv, "axes", 1)):
                     snap[f"pos:{dev_id}:{k}"] = (self.clock.now(), drv.angle(k),
                                                  drv.rate(k) if hasattr(drv, "rate") else 0.0)
+            elif self.kinds[dev_id] == "acoustic" and hasattr(drv, "read_spl") and \
+                    getattr(drv, "active", None) and drv.io.has("read_spl"):
+                # the control microphone around every acquisition: a channel of the record
+                snap[f"spl:{dev_id}"] = (self.clock.now(), drv.read_spl(), 0.0)
             elif self.kinds[dev_id] == "climatic_chamber":
                 T = drv.out_temperature()
                 snap[f"T:{dev_id}"] = (self.clock.now(), T if T is not None else
@@ -317,6 +321,8 @@ class DriverRig:
                 ang = np.full(len(t), 0.5 * (a0 + a1)) if static else a0 + rate * (t - t[0])
                 ctx[f"angle:{dev}:{k}"] = ang
                 ctx[f"rate:{dev}:{k}"] = np.full(len(t), rate)
+            elif key.startswith("spl:"):
+                ctx[key] = np.full(len(t), 0.5 * (a0 + a1))
             else:
                 ctx["T_dut"] = np.full(len(t), 0.5 * (a0 + a1))
         return ctx

@@ -239,7 +239,7 @@ class FmuAcoustic(FmuExciter):
     def begin(self, kind: str, params: Mapping[str, Any]) -> None:
         """Command ``level`` without waiting (what a controller's remote command does): the
         blocking statement and the virtual lab's acoustic simulator share it."""
-        self.fmu.set(cmd_spl=float(params["level"]))
+        self.fmu.set(cmd_spl=float(params["level"]), **spectrum_inputs(params))
         self.t0, self.on = self.rig.t, True
         self.version += 1
 
@@ -273,6 +273,31 @@ class FmuAcoustic(FmuExciter):
     def status(self) -> dict[str, float]:
         return {"true_p_rms": float(self.values[0]), "meas_spl": float(self.values[1])}
 
+    def microphone(self) -> float:
+        """The control microphone's overall level now (dB SPL; 0 with the source off)."""
+        return float(self.values[1]) if self.on and self.values else 0.0
+
+
+N_BANDS = 24  # the acoustic_chamber model's band inputs
+
+
+def spectrum_inputs(params: Mapping[str, Any]) -> dict[str, float]:
+    """The acoustic_chamber inputs of a ``level`` statement's spectrum (plan parameters
+    ``spectrum_slope`` of a named shape, or ``band_fc`` / ``band_spl``; none: the rig band) and
+    of a controller's band edges ``f_lo`` / ``f_hi`` (the virtual lab's simulator)."""
+    fc, spl = params.get("band_fc") or [], params.get("band_spl") or []
+    out: dict[str, float] = {"cmd_shape": 0.0, "cmd_nbands": float(len(fc)),
+                             "cmd_f_lo": float(params.get("f_lo") or 0.0),
+                             "cmd_f_hi": float(params.get("f_hi") or 0.0)}
+    if params.get("spectrum_slope") is not None and not fc:
+        out.update(cmd_shape=1.0, cmd_slope=float(params["spectrum_slope"]))
+    if fc:
+        out["cmd_band_ratio"] = fc[1] / fc[0] if len(fc) > 1 else 2.0
+        for k in range(N_BANDS):
+            out[f"cmd_band_fc_{k + 1}"] = float(fc[k]) if k < len(fc) else 0.0
+            out[f"cmd_band_spl_{k + 1}"] = float(spl[k]) if k < len(fc) else 0.0
+    return out
+
 
 def _to_duts(rig: "FmuRig", values: dict[str, Any]) -> None:
     """Switch an input of every DUT model off at once (the other exciters send nothing)."""
@@ -280,4 +305,4 @@ def _to_duts(rig: "FmuRig", values: dict[str, Any]) -> None:
         inst.set_extra(values)
 
 
-__all__ = ["FmuAcoustic", "FmuShaker", "shock_span"]
+__all__ = ["FmuAcoustic", "FmuShaker", "shock_span", "spectrum_inputs"]

@@ -52,6 +52,10 @@ def iter_window(rig: "FmuRig", inst: FmuInstrument, duration: float, interval: f
     size = n if chunk is None else max(per_block, (chunk // per_block) * per_block)
     pos = rig.positioners.get(rig.mount_role or "")
     others = [x for x in rig.instruments.values() if x is not inst]
+    # a sounding acoustic source: its control microphone, a channel of the record (zero-order
+    # hold); none while no source is on, so the rows do not depend on the devices opened
+    mics = {f"spl:{k}": e for k, e in rig.exciters.items()
+            if hasattr(e, "microphone") and getattr(e, "on", False)}
     done = 0
     while done < n:
         c = min(size, n - done)
@@ -67,6 +71,7 @@ def iter_window(rig: "FmuRig", inst: FmuInstrument, duration: float, interval: f
             meas_angle[f"angle:{cid}:0"] = np.empty(c)
             meas_rate[f"rate:{cid}:0"] = np.empty(c)
         T_meas = np.empty(c)
+        spl = {k: np.empty(c) for k in mics}
         i = 0
         while i < c:
             m = min(per_block, c - i)
@@ -76,10 +81,12 @@ def iter_window(rig: "FmuRig", inst: FmuInstrument, duration: float, interval: f
                 i += k * m
                 continue
             _block(rig, inst, pos, others, h, m, i, out, t, meas_angle, meas_rate, T_meas)
+            for k, e in mics.items():
+                spl[k][i:i + m] = e.microphone()
             i += m
         done += c
         chans = {names[j]: out[:, j] for j in idx}
-        context = {**meas_angle, **meas_rate, "T_dut": T_meas}
+        context = {**meas_angle, **meas_rate, "T_dut": T_meas, **spl}
         yield SampleBlock(t=t, channels=chans, context=context)
 
 

@@ -1,7 +1,8 @@
 """Loopback sound-level controller: the ``acoustic`` dialect in front of the acoustic FMU.
 
 :class:`AcousticDevice` keeps what an acoustic test controller keeps (the set point and band
-being composed, ``IDLE``/``RUN``/``ALARM``, the error queue) and starts the source on its
+being composed, the spectrum (band levels or a shape), ``IDLE``/``RUN``/``ALARM``, the error
+queue) and starts the source on its
 physics, an :class:`AcousticBridge` onto the FMU rig's ``acoustic_chamber`` exciter: with
 ``inertest lab serve --fmu`` the rig of the whole lab (so the DUT model behind the DMM hears the
 noise), else a rig of this one source. The level is reached when the model's control microphone
@@ -21,13 +22,17 @@ from rigs.simulators.physics import PhysicsHost
 
 EQUIPMENT_STEP = 0.05  # s: acoustic model step of a one-source rig
 SETTERS = {"set_spl": "level", "set_band_low": "f_lo", "set_band_high": "f_hi"}
+SPECTRUM_SETTERS = ("set_band_count", "set_band_freq", "set_band_spl", "set_shape")
+SHAPES = {"pink": -1.0, "white": 0.0}  # the language's named shapes (check/acoustic_spectrum.py)
+MAX_BANDS = 24
 
 
 class AcousticBridge(_Bridged):
     """Physics names onto the FMU rig's :class:`~rigs.fmu.vibration.FmuAcoustic`.
 
     Commands: ``excite`` with ``("level", {"level": dB})``, ``off``. Reads: ``spl`` (the control
-    microphone, dB), ``level_reached``, ``band_lo``/``band_hi`` (the model's band, Hz). ``own``:
+    microphone, dB), ``level_reached``, ``band_lo``/``band_hi`` (the model's band, Hz), ``slope``
+(its PSD exponent). ``own``:
     the bridge's rig is this source's alone and the lab's clock steps it.
     """
 
@@ -63,8 +68,8 @@ class AcousticBridge(_Bridged):
                 self.bridge.sync()
             exc = self._exc()
             v = exc.values
-            if name in ("band_lo", "band_hi"):
-                return float(v[2] if name == "band_lo" else v[3])
+            if name in ("band_lo", "band_hi", "slope"):
+                return float(v[{"band_lo": 2, "band_hi": 3, "slope": 4}[name]])
             if not exc.on:
                 return 0.0
             return float({"spl": v[1], "level_reached": v[5]}[name])
@@ -85,6 +90,8 @@ class AcousticDevice(LineDevice):
     def __init__(self, dialect: DialectSpec, host: PhysicsHost, faults: Faults) -> None:
         super().__init__(dialect, host, faults)
         self.demand: dict[str, float] = {}
+        self.bands: dict[int, list[float | None]] | None = None
+        self.shape: str | None = None
         self.state = "IDLE"
         faults.on_change.append(self._on_fault)
 
@@ -95,6 +102,12 @@ class AcousticDevice(LineDevice):
             self.push_error("interlock")
 
     def handle(self, verb: str, args: dict[str, str], is_query: bool) -> dict[str, Any] | None:
+        if verb in SPECTRUM_SETTERS:
+            with self.lock:
+                if (err := self.faults.take_error()) is not None:
+                    raise SimError(*err)
+                self._spectrum(verb, args)
+                return None
         key = SETTERS.get(verb)
         if key is None:
             return super().handle(verb, args, is_query)
@@ -107,6 +120,39 @@ class AcousticDevice(LineDevice):
             self.demand[key] = value
             return None
 
+    def _spectrum(self, verb: str, args: dict[str, str]) -> None:
+        """Compose the spectrum: a band count (0: the shape), each band's centre and level."""
+        if verb == "set_shape":
+            shape = args["text"].strip().lower()
+            if shape not in SHAPES:
+                raise SimError("range", f"unknown spectrum shape {shape!r}")
+            self.bands, self.shape = None, shape
+            return
+        if verb == "set_band_count":
+            n = int(round(self.si(verb, args)))
+            if not 0 <= n <= MAX_BANDS:
+                raise SimError("range", f"{n} bands (at most {MAX_BANDS})")
+            self.bands, self.shape = ({k: [None, None] for k in range(1, n + 1)} if n else None), None
+            return
+        k = int(args["n"])
+        if not self.bands or k not in self.bands:
+            raise SimError("mode", f"band {k} outside the count set (BAND:COUN first)")
+        value = self.si(verb, args)
+        if verb == "set_band_freq" and not value > 0:
+            raise SimError("range")
+        self.bands[k][0 if verb == "set_band_freq" else 1] = value
+
+    def _spectrum_params(self) -> dict[str, Any]:
+        if self.bands:
+            if any(v is None for fl in self.bands.values() for v in fl):
+                raise SimError("mode", "a band without its centre or level")
+            ks = sorted(self.bands)
+            return {"band_fc": [self.bands[k][0] for k in ks],
+                    "band_spl": [self.bands[k][1] for k in ks]}
+        if self.shape:
+            return {"spectrum": self.shape, "spectrum_slope": SHAPES[self.shape]}
+        return {}
+
     def do_start(self, a: dict) -> None:
         if self.faults.interlock_tripped:
             raise SimError("interlock")
@@ -117,7 +163,9 @@ class AcousticDevice(LineDevice):
         lo, hi = self.demand.get("f_lo"), self.demand.get("f_hi")
         if lo is not None and hi is not None and not lo < hi:
             raise SimError("range", f"band [{lo:g}, {hi:g}] Hz is empty")
-        self.host.command("excite", ("level", {"level": self.demand["level"]}))
+        band = {k: self.demand[k] for k in ("f_lo", "f_hi") if k in self.demand}
+        self.host.command("excite", ("level", {"level": self.demand["level"], **band,
+                                               **self._spectrum_params()}))
         self.state = "RUN"
 
     def do_abort(self, a: dict) -> None:

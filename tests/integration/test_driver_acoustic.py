@@ -57,11 +57,13 @@ def test_level_is_reached_and_read_back_then_off(horn) -> None:
     # the control microphone holds the level (the model's within its stable band)
     assert horn.spl == pytest.approx(140.0, abs=1.0)
     assert horn.read_spl() == pytest.approx(140.0, abs=1.0)
-    assert sent(horn)[-4:] == ["BAND:LOW 100", "BAND:HIGH 8000", "SOUR:SPL 140", "SOUR:INIT"]
+    # no spectrum: a zero band count restores the controller's default shape
+    assert sent(horn)[-5:] == ["BAND:LOW 100", "BAND:HIGH 8000", "BAND:COUN 0", "SOUR:SPL 140",
+                               "SOUR:INIT"]
     assert "MEAS:SPL?" in [e.command for e in horn.transport.trace]
     horn.excite("level", {"level": 130.0})  # a new set point: the running source off first
-    assert sent(horn)[-5:] == ["ABOR", "BAND:LOW 100", "BAND:HIGH 8000", "SOUR:SPL 130",
-                               "SOUR:INIT"]
+    assert sent(horn)[-6:] == ["ABOR", "BAND:LOW 100", "BAND:HIGH 8000", "BAND:COUN 0",
+                               "SOUR:SPL 130", "SOUR:INIT"]
     assert horn.read_spl() == pytest.approx(130.0, abs=1.0)
     horn.excite("off", {})
     assert horn.status() == "IDLE" and sent(horn)[-1] == "ABOR" and horn.read_spl() == 0.0
@@ -70,6 +72,39 @@ def test_level_is_reached_and_read_back_then_off(horn) -> None:
     for e, nxt in zip(tr, tr[1:]):
         if e.kind == "write" and e.command != "ABOR":  # abort never waits on the queue
             assert nxt.command == "SYST:ERR?", (e.command, nxt.command)
+
+
+OCT_FC = [1000.0 * 2.0 ** k for k in range(-4, 4)]
+OCT_SPL = [126.0, 129.0, 132.0, 133.0, 132.0, 130.0, 127.0, 123.0]
+
+
+def test_band_levels_go_out_and_the_model_applies_them(horn, lab) -> None:
+    """A band spectrum: count, then centre and level per band, before the set point; the
+    simulator hands them to the acoustic model, whose band is then the bands' outer edges."""
+    horn.excite("level", {"level": 138.5, "band_fc": OCT_FC, "band_spl": OCT_SPL})
+    lines = sent(horn)
+    k = lines.index("BAND:COUN 8")
+    assert lines[k + 1:k + 3] == ["BAND:FREQ 1,62.5", "BAND:SPL 1,126"]
+    assert lines[k + 15:k + 17] == ["BAND:FREQ 8,8000", "BAND:SPL 8,123"]
+    assert lines[-2:] == ["SOUR:SPL 138.5", "SOUR:INIT"]
+    host = lab.hosts["ac1"]
+    assert host.read("band_lo") == pytest.approx(62.5 / 2 ** 0.5)
+    assert host.read("band_hi") == pytest.approx(8000 * 2 ** 0.5)
+    assert horn.read_spl() == pytest.approx(138.5, abs=1.0)
+    # a shape, then nothing: the shape word, then a zero count (the rig band, pink)
+    horn.excite("level", {"level": 130.0, "spectrum": "white", "spectrum_slope": 0.0})
+    assert "BAND:SHAP WHITE" in sent(horn)[-4:] and host.read("slope") == 0.0
+    assert host.read("band_lo") == pytest.approx(100.0)
+    horn.excite("level", {"level": 130.0})
+    assert "BAND:COUN 0" in sent(horn)[-4:] and host.read("slope") == -1.0
+
+
+def test_a_band_outside_the_range_is_refused_before_sending(horn) -> None:
+    n = len(horn.transport.trace)
+    with pytest.raises(CapabilityError, match=r"band at 2e\+04 Hz outside"):
+        horn.excite("level", {"level": 130.0, "band_fc": OCT_FC[:-1] + [20000.0],
+                              "band_spl": OCT_SPL})
+    assert len(horn.transport.trace) == n
 
 
 @pytest.mark.parametrize("level, words", [(155.0, "above the maximum 150 dB"),

@@ -202,7 +202,11 @@ def test_acoustic_prediction_and_measurement(rig):
     plan = compile_plan(V.method(["head", "horn", "meter"], call), rig)
     t = V.truth(None, acoustic_area=4e-4, acoustic_mass=0.05)
     est = V.run(plan, rig, t, seed=7).estimates["cal"]
-    n0 = 4e-4 * 2e-5 * 10 ** 7 / 0.05
+    # n0 from the control microphone's level (recorded with the DUT), a little under the
+    # command while the source's level still lags it
+    L = est.extra["spl_level"]
+    assert est.extra["spl_used"] == "measured" and 139.5 < L < 140.0
+    n0 = 4e-4 * 2e-5 * 10 ** (L / 20) / 0.05
     assert est.parameters["acoustic_equiv_accel"].value == pytest.approx(n0, rel=1e-12)
     # the rms of a 64-line synthesis of the pink band through mu(f/f0): within 15 %
     assert est.parameters["acoustic_ratio_x"].value == pytest.approx(1.0, abs=0.15)

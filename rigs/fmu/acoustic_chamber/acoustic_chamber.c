@@ -3,7 +3,12 @@
  * The overall level follows its command with a first-order lag par_tau (in dB, from the
  * threshold of hearing when the source switches on); the pressure spectrum is a power law
  * f^par_slope across [par_f_lo, par_f_hi] (pink by default). P = P_min 10^(L/20) with
- * P_min = 2e-5 Pa (10-accelerometers §1.9). Errors: A1 band error (one draw per run), A2
+ * P_min = 2e-5 Pa (10-accelerometers §1.9). A commanded spectrum replaces the rig band: a named
+ * shape (cmd_shape, cmd_slope: the exponent across the rig band) or band levels (cmd_nbands
+ * octave / third-octave bands, cmd_band_fc_k, cmd_band_spl_k: their shape, the overall held at
+ * cmd_spl); the microphone's octave bands follow it. The DUT models take a power law across a
+ * band (f_lo, f_hi, slope): for band levels, the least-squares exponent of the bands' densities
+ * between the outer band edges. Errors: A1 band error (one draw per run), A2
  * microphone-to-DUT difference, A3 microphone sensitivity, A4 fluctuation per step. The DUT's
  * pressure time series is synthesised by the instrument model from true_p_rms and the band. */
 #include <math.h>
@@ -23,6 +28,39 @@ static double pint(double a, double b, double slope) {
     return (pow(b, slope + 1.0) - pow(a, slope + 1.0)) / (slope + 1.0);
 }
 
+#define NB 24
+
+/* the commanded band spectrum: band power fractions, PSD densities, edges; returns the count */
+static int bands(Instance *m, double fc[NB], double frac[NB], double dens[NB], double *r2) {
+    int n = (int)RV(cmd_nbands);
+    if (n <= 0) return 0;
+    if (n > NB) n = NB;
+    const double *F = &RV(cmd_band_fc_1), *L = &RV(cmd_band_spl_1);
+    double r = sqrt(RV(cmd_band_ratio) > 1.0 ? RV(cmd_band_ratio) : 2.0), tot = 0.0;
+    for (int k = 0; k < n; k++) {
+        fc[k] = F[k];
+        frac[k] = pow(10.0, L[k] / 10.0);
+        tot += frac[k];
+    }
+    for (int k = 0; k < n; k++) {
+        frac[k] /= tot;
+        dens[k] = frac[k] / (fc[k] * (r - 1.0 / r));
+    }
+    *r2 = r;
+    return n;
+}
+
+/* power fraction of the band spectrum inside [a, b] (piecewise-constant PSD per band) */
+static double band_share(int n, const double fc[NB], const double dens[NB], double r,
+                         double a, double b) {
+    double s = 0.0;
+    for (int k = 0; k < n; k++) {
+        double lo = fmax(a, fc[k] / r), hi = fmin(b, fc[k] * r);
+        if (hi > lo) s += dens[k] * (hi - lo);
+    }
+    return s;
+}
+
 static void evaluate(Instance *m, double h) {
     State *s = (State *)m->s;
     double cmd = RV(cmd_spl);
@@ -39,16 +77,38 @@ static void evaluate(Instance *m, double h) {
     RV(true_spl) = on ? Ld : 0.0;
     RV(true_p_rms) = on ? P_MIN * pow(10.0, Ld / 20.0) : 0.0;
     RV(meas_spl) = on ? Lm : 0.0;
-    RV(f_lo) = RV(par_f_lo);
-    RV(f_hi) = RV(par_f_hi);
-    RV(slope) = RV(par_slope);
-    const double fc[8] = {63, 125, 250, 500, 1000, 2000, 4000, 8000};
-    double tot = pint(RV(par_f_lo), RV(par_f_hi), RV(par_slope));
+    double fc[NB], frac[NB], dens[NB], r = 1.0;
+    int n = bands(m, fc, frac, dens, &r);
+    double f_lo = RV(cmd_f_lo) > 0.0 ? RV(cmd_f_lo) : RV(par_f_lo);
+    double f_hi = RV(cmd_f_hi) > 0.0 ? RV(cmd_f_hi) : RV(par_f_hi), slope = (RV(cmd_shape) != 0.0) ? RV(cmd_slope) : RV(par_slope);
+    if (n > 0) {
+        /* the DUT models take a power law across a band: the least-squares exponent of the
+         * bands' PSD densities over log f, between the outer band edges */
+        double sx = 0, sy = 0, sxx = 0, sxy = 0;
+        for (int k = 0; k < n; k++) {
+            double x = log(fc[k]), y = log(dens[k]);
+            sx += x; sy += y; sxx += x * x; sxy += x * y;
+        }
+        double den = n * sxx - sx * sx;
+        slope = n > 1 && den > 0.0 ? (n * sxy - sx * sy) / den : 0.0;
+        f_lo = fc[0] / r;
+        f_hi = fc[n - 1] * r;
+    }
+    RV(f_lo) = f_lo;
+    RV(f_hi) = f_hi;
+    RV(slope) = slope;
+    const double oc[8] = {62.5, 125, 250, 500, 1000, 2000, 4000, 8000};  /* exact base-2 centres */
+    double tot = pint(f_lo, f_hi, slope);
     double *band[8] = {&RV(band_spl_1), &RV(band_spl_2), &RV(band_spl_3), &RV(band_spl_4),
                        &RV(band_spl_5), &RV(band_spl_6), &RV(band_spl_7), &RV(band_spl_8)};
     for (int k = 0; k < 8; k++) {
-        double a = fmax(fc[k] / sqrt(2.0), RV(par_f_lo)), b = fmin(fc[k] * sqrt(2.0), RV(par_f_hi));
-        double fr = tot > 0.0 ? pint(a, b, RV(par_slope)) / tot : 0.0;
+        double a = oc[k] / sqrt(2.0), b = oc[k] * sqrt(2.0), fr;
+        if (n > 0) fr = band_share(n, fc, dens, r, a, b);
+        else {
+            a = fmax(a, f_lo);
+            b = fmin(b, f_hi);
+            fr = tot > 0.0 ? pint(a, b, slope) / tot : 0.0;
+        }
         *band[k] = (on && fr > 0.0) ? Lm + 10.0 * log10(fr) : 0.0;
     }
     IV(sts_spl_stable) = on && fabs(Lm - cmd) <= RV(par_stable_band);

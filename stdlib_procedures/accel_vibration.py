@@ -352,7 +352,8 @@ def band_mu_rms(f_lo: float, f_hi: float, slope: float, f0: float, xi: float) ->
     columns={**_MEAN, "state": Column("'baseline', 'on' or 'recovery'", None, True),
              "spl": Column("commanded level [dB SPL]", None, True),
              "spl_meas": Column("control microphone level [dB SPL] (the record's channel)"),
-             "u_ms": Column("mean square of the acoustic part of the output", None, True)},
+             "u_ms": Column("mean square of the acoustic part of the output (without it, "
+                            "no rms increase: a DMM reads the mean only)", None)},
     params={"scale_factor": Param("k1 [V/(m/s^2)]"),
             "area": Param("exposed surface S [m^2]"), "mass": Param("instrument mass m [kg]"),
             "natural_freq": Param("f0 [Hz]"), "damping_ratio": Param("xi"),
@@ -398,6 +399,7 @@ def acoustic(rows: Sequence[Mapping[str, Any]], *, scale_factor: float, area: fl
         b.extra["spl_used"] = "commanded"
     mb = np.mean([_f(r, "u_mean") for r in base])
     ub = math.sqrt(sum(_f(r, "u_mean_u", 0.0) ** 2 for r in base)) / len(base)
+    has_ms = all(r.get("u_ms") is not None for r in on)
     mo = np.mean([_f(r, "u_mean") for r in on])
     # the band (f_lo >> 1/dwell) has no power near DC: the record mean of an 'on' reading
     # scatters with the DUT's own noise only, whose level per sample the baseline gives; the
@@ -407,18 +409,25 @@ def acoustic(rows: Sequence[Mapping[str, Any]], *, scale_factor: float, area: fl
     # output (PSD f^slope times mu^2), with ms the reading's own u_ms
     s2 = float(np.mean([_f(r, "u_mean_u", 0.0) ** 2 * max(float(r.get("n", 1)), 1.0) for r in base]))
     leak = band_leak(f_lo, f_hi, slope, natural_freq, damping_ratio) / dwell ** 2 if dwell > 0 else 0.0
-    uo = math.sqrt(sum(min(_f(r, "u_mean_u", 0.0) ** 2, s2 / max(float(r.get("n", 1)), 1.0))
-                       + 2 * max(_f(r, "u_ms", 0.0), 0.0) * leak for r in on)) / len(on)
-    ms = float(np.mean([_f(r, "u_ms") for r in on]))
-    ums = math.sqrt(sum(_f(r, "u_ms_u", 0.0) ** 2 for r in on)) / len(on)
+    if has_ms:
+        uo = math.sqrt(sum(min(_f(r, "u_mean_u", 0.0) ** 2, s2 / max(float(r.get("n", 1)), 1.0))
+                           + 2 * max(_f(r, "u_ms", 0.0), 0.0) * leak for r in on)) / len(on)
+    else:  # without u_ms the residue is not bounded: the batch means of the record, as they are
+        uo = math.sqrt(sum(_f(r, "u_mean_u", 0.0) ** 2 for r in on)) / len(on)
+    ms = float(np.mean([_f(r, "u_ms") for r in on])) if has_ms else 0.0
+    ums = math.sqrt(sum(_f(r, "u_ms_u", 0.0) ** 2 for r in on)) / len(on) if has_ms else 0.0
     n0 = equiv_accel(L_used, area, mass, peak_factor)
     pred = abs(scale_factor) * n0 * band_mu_rms(f_lo, f_hi, slope, natural_freq, damping_ratio)
     sl = b.add_base([mb, mo, ms], np.diag([ub ** 2, uo ** 2, ums ** 2]))
     i = sl.start
     b.out("acoustic_mean_shift_x", "V", lambda z: z[i + 1] - z[i])
-    b.out("acoustic_rms_increase_x", "V", lambda z: math.sqrt(max(z[i + 2], 0.0)))
     b.out("acoustic_equiv_accel", "m/s^2", lambda z: n0)
-    b.out("acoustic_ratio_x", "1", lambda z: math.sqrt(max(z[i + 2], 0.0)) / pred)
+    if has_ms:
+        b.out("acoustic_rms_increase_x", "V", lambda z: math.sqrt(max(z[i + 2], 0.0)))
+        b.out("acoustic_ratio_x", "1", lambda z: math.sqrt(max(z[i + 2], 0.0)) / pred)
+    else:
+        b.flag("rms_not_recorded")
+        b.warnings.append("no u_ms in the records (a DMM reads the mean): no rms increase")
     b.extra["spl_log"] = [{"state": r.get("state"), "spl": r.get("spl"), "t": r.get("t"),
                            "spl_meas": r.get("spl_meas")} for r in rows]
     b.extra["spl_level"] = L_used

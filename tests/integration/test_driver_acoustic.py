@@ -8,6 +8,8 @@ anything is sent; an open door interlock is a ``DeviceFault`` with the source of
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from inertest_dsl.errors import CapabilityError, ConfigError, DeviceFault
@@ -201,7 +203,7 @@ teardown { horn.off }
 """
 
 
-def _lab_run(tmp_path, extra: str = ""):
+def _lab_run(tmp_path, extra: str = "", method_text: str = LAB_METHOD):
     """The FMU-backed lab in this process, a rig file bound to it, ``api.run_method`` on the
     driver path; the run's record (results and transaction trace) read back from its folder."""
     import json
@@ -214,7 +216,7 @@ def _lab_run(tmp_path, extra: str = ""):
     text = LAB_RIG.replace("{extra}", extra)
     rig = write_rig(tmp_path, text)
     method = tmp_path / "acoustic.itm"
-    method.write_text(LAB_METHOD, encoding="utf-8")
+    method.write_text(method_text, encoding="utf-8")
     bridge = FmuBridge.from_rig(rig, seed=2)
     devices = tomllib.loads(text)["devices"]
     try:
@@ -247,3 +249,22 @@ def test_acoustic_statement_runs_on_the_driver_path(tmp_path) -> None:
     assert mic and mic[0] == pytest.approx(140.0, abs=1.5)
     assert [t["command"] for t in ac if t["kind"] == "write"][-1] == "ABOR"
     assert any(t["kind"] == "safe_state" and t["reply"] == "safe" for t in ac)
+
+
+def test_a_band_spectrum_runs_on_the_driver_path(tmp_path) -> None:
+    """``level ... spectrum [octave bands]`` goes out as the band commands before the set point;
+    the records taken while the source sounds carry the microphone (``spl_meas``)."""
+    bands = ", ".join(f"{x:g} dB_SPL" for x in OCT_SPL)
+    overall = 10 * math.log10(sum(10 ** (x / 10) for x in OCT_SPL))
+    text = LAB_METHOD.replace("horn.level 140 dB for 1 s",
+                              f"horn.level {overall:.4f} dB_SPL spectrum [{bands}] for 1 s")
+    text = text.replace("as level(spl: 140)", f"as level(spl: {overall:.4f})")
+    result, trace = _lab_run(tmp_path, method_text=text)
+    assert result.status == "completed", result.fault
+    cmds = [t["command"] for t in trace if t["device"] == "ac1" and t["kind"] == "write"]
+    k = cmds.index("BAND:COUN 8")
+    assert cmds[k + 1:k + 3] == ["BAND:FREQ 1,62.5", "BAND:SPL 1,126"]
+    assert next(i for i, c in enumerate(cmds) if c.startswith("SOUR:SPL")) > k + 16
+    rows = [r.row for r in result.readings]
+    assert "spl_meas" not in rows[0]                       # before the source: none
+    assert rows[1]["spl_meas"] == pytest.approx(overall, abs=1.0)

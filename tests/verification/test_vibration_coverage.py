@@ -26,9 +26,16 @@ CTRL_NOISE = 0.02  # (m/s^2)/sqrt(Hz) on the control channel
 @pytest.fixture(scope="module")
 def rig(tmp_path_factory):
     from rigs.fmu.build import build_all
+    from inertest_dsl.rigfile import load_rig
 
     build_all()
-    return V.write_rig(tmp_path_factory.mktemp("vibcov_rig"), par_ctrl_noise=CTRL_NOISE)
+    d = tmp_path_factory.mktemp("vibcov_rig")
+    V.write_rig(d, par_ctrl_noise=CTRL_NOISE)
+    # the horn's band 45 Hz - 2 kHz: the DUT's synthesis costs 16 samples per period of its top
+    p = d / "vib_rig.toml"
+    p.write_text(p.read_text().replace("[devices.ac1.envelope]", "[devices.ac1.parameters]\n"
+                                       "par_f_hi = 2000.0\n[devices.ac1.envelope]"))
+    return load_rig(p)
 
 
 def _k1(rng) -> float:
@@ -130,7 +137,7 @@ def test_acoustic_coverage(kit, rig):
     nonlinearity) from the DUT's white noise."""
     call = (f"  cal = vib.accel_acoustic(horn: horn, head: head, meter: meter, "
             f"levels: [140 dB_SPL], reversed_level: 140 dB_SPL, scale_factor: {V.K1!r} V/(m/s^2), "
-            "natural_freq: 800 Hz, damping_ratio: 0.3, dwell: 2 s, settle: 0.3 s)")
+            "natural_freq: 800 Hz, damping_ratio: 0.3, f_hi: 2 kHz, dwell: 2 s, settle: 0.3 s)")
     plan = compile_plan(V.method(["head", "horn", "meter"], call), rig)
 
     def make(rng):

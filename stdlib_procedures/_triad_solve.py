@@ -156,6 +156,11 @@ class TriadBuilder(Builder):
                        "var": np.stack([f.var_y for f in fits]), "mis": mi,
                        "sg": np.array([m[3] for m in mis], float), "names": list(names),
                        "units": list(units), "n_base": self._nz}
+        nch, p = P.shape[:2]
+        idx = np.arange(nch * p).reshape(nch, p)
+        if mi.size:
+            idx = np.concatenate([idx, nch * p + np.arange(mi.shape[0]).reshape(nch, -1)], axis=1)
+        self._triad["idx"] = idx
         self._pending = declare
 
     _pending: Callable[[], None] | None = None
@@ -202,27 +207,26 @@ class TriadBuilder(Builder):
         P, c, mi = t["P"], t["c"], t["mis"]
         nch, p, n = P.shape
         n_out = len(t["names"])
-        dg = -t["powers"] / t["g"] * c
-        de = np.where(t["ratef"], -c / 1.0, 0.0)
-        idx = np.arange(nch * p).reshape(nch, p)
-        G = P
-        dgm = dem = np.zeros(0)
+        G, fa, fb = P, None, None
         if mi.size:
             _, fa, fb = self._mis()
             ch, ia, ib = mi.T
             rows = P[ch, ia] * fa[:, None] + P[ch, ib] * fb[:, None]
             G = np.concatenate([P, rows.reshape(nch, -1, n)], axis=1)
-            dgm = dg[ch, ia] * fa + dg[ch, ib] * fb
-            dem = de[ch, ia] * fa + de[ch, ib] * fb
-            idx = np.concatenate([idx, nch * p + np.arange(mi.shape[0]).reshape(nch, -1)], axis=1)
+        idx = t["idx"]
         CA, CB = np.zeros((n_out, n_out)), np.zeros((n_out, n_out))
         CA[idx[:, :, None], idx[:, None, :]] = (G * t["var"][:, None, :]) @ G.transpose(0, 2, 1)
-        for i, d in ((t["gi"], np.concatenate([dg.ravel(), dgm])),
-                     (t["ei"], np.concatenate([de.ravel(), dem]))):
+        for i, grad in ((t["gi"], lambda: -t["powers"] / t["g"] * c),
+                        (t["ei"], lambda: np.where(t["ratef"], -c / 1.0, 0.0))):
             cB = self._blocks[self._block_at(i)][3]
+            if cB is None or not cB.any():      # u(g) = 0 or u(e) = 0: adds exact zeros
+                continue
+            d = grad()
+            if mi.size:
+                d = np.concatenate([d.ravel(), d[ch, ia] * fa + d[ch, ib] * fb])
             nz = np.flatnonzero(d)
-            if nz.size and cB is not None:
-                Gd = d[nz][:, None]
+            if nz.size:
+                Gd = d.ravel()[nz][:, None]
                 CB[np.ix_(nz, nz)] += Gd @ cB.reshape(1, 1) @ Gd.T
         return CA, CB
 

@@ -174,6 +174,13 @@ class TriadBuilder(Builder):
         self._materialize()        # the triad's outputs first, as when declared eagerly
         super().out(*args, **kw)
 
+    def set_cov(self, sl: slice, covA: np.ndarray) -> None:
+        """Replace a base block's Type A covariance: the triad's outputs then go the generic
+        way (the matrix path uses the fits' own reading variances)."""
+        self._materialize()
+        self._triad = None
+        super().set_cov(sl, covA)
+
     def names(self) -> list[str]:
         if self._pending is not None:
             return list(self._triad["names"])

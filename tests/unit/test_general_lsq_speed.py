@@ -163,3 +163,26 @@ def test_long_records_solve_channel_by_channel_with_the_same_results(name, monke
         q = one_by_one.parameters[k]
         assert (q.value, q.flags) == (p.value, p.flags) and q.u == pytest.approx(p.u, rel=1e-13)
     assert np.array_equal(stacked.residuals, one_by_one.residuals)
+
+
+def test_a_replaced_reading_covariance_leaves_the_matrix_path(monkeypatch):
+    """Builder.set_cov on the readings' block (the g-drift closed form) is honoured: the result
+    equals the generic Builder's with the same replacement."""
+    from stdlib_procedures._triad_solve import TriadBuilder
+    from stdlib_procedures.imu_accel import fit_triad
+
+    est, rows, kw = CASES["ferraris_gyro_u"]
+
+    def run():
+        b, info = fit_triad(rows, est, triad="gyro", blocks=("bias", "linear", "rate"),
+                            gravity=kw["gravity"], lazy_outputs=True)
+        b.set_cov(info["sl"][1], np.full(len(rows), 4e-12))
+        return b.estimate()
+
+    ours = run()
+    monkeypatch.setattr(TriadBuilder, "_fast", lambda self, z: False)
+    generic = run()
+    for k, p in generic.parameters.items():
+        assert ours[k].u == pytest.approx(p.u, rel=1e-13), k
+    plain = estimator(est).func(rows, **kw)
+    assert ours["scale_factor_y"].u != pytest.approx(plain["scale_factor_y"].u, rel=1e-3)

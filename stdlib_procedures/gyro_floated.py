@@ -22,6 +22,7 @@ from inertest_dsl.errors import ProcedureError
 from inertest_dsl.estimates import Column, Estimate, Param, register_estimator
 
 from . import _floated as F
+from ._pooled import P_LACK_OF_FIT, lack_of_fit, reading_u
 from ._result import Builder, stat_param
 
 SERVO_COLUMNS = {
@@ -271,6 +272,28 @@ def _tf_design(params: Sequence[str], symmetric: bool):
     return design
 
 
+def _pooled_cov(b: Builder, P: np.ndarray, Xw: np.ndarray, sig: np.ndarray, s_pool: np.ndarray,
+                res: np.ndarray, nu: int, dof_u: float) -> tuple[np.ndarray, float]:
+    """Covariance of the dwell-weighted fit (values unchanged) from the pooled reading u.
+
+    Each dwell's batch-means u rests on 9 dof for a short dwell: a covariance from those u
+    understates it (E[1/s^2] > 1/sigma^2). All dwells of the channel see one white noise, so
+    the sandwich P Xw^T diag(s_pool^2 / sig^2) Xw P with the pooled u carries the summed dof;
+    lack of fit (p < 1 %) scales it by the reduced chi-square, on n - p dof (_pooled.py).
+    """
+    r = (s_pool / sig) ** 2
+    cov = P @ (Xw.T * r) @ Xw @ P
+    chi2 = float(np.sum((res / s_pool) ** 2))
+    p = lack_of_fit(chi2, nu, dof_u)
+    b.extra["lack_of_fit"] = {"chi2": chi2, "dof": nu, "p": p}
+    if p is not None and p < P_LACK_OF_FIT:
+        b.flag("lack_of_fit")
+        b.warnings.append(f"chi2 = {chi2:.4g} on {nu} dof (p = {p:.2g}): the model does not "
+                          "fit within the noise; u scaled by the reduced chi-square")
+        return cov * chi2 / nu, float(nu)
+    return cov, dof_u
+
+
 def _tf_fit(proc: str, rows, params: Sequence[str], *, latitude, gravity, torquer_scale,
             torquer_scale_u, symmetric: bool, known: Mapping[str, float] | None = None,
             known_u: Mapping[str, float] | None = None):
@@ -305,9 +328,14 @@ def _tf_fit(proc: str, rows, params: Sequence[str], *, latitude, gravity, torque
     dof = len(y) - len(params)
     cov = P if absolute else P * float(res @ res) / dof
     b = Builder(proc)
+    base_dof = None if absolute else dof
+    U = reading_u(rows, ui) if absolute else None
+    if U is not None and U.pooled:
+        cov, base_dof = _pooled_cov(b, P, Xw, sig, np.abs(torquer_scale) * U.u, res, dof, U.dof)
+        b.extra["reading_u"] = U.summary()
     # S_TM enters every reading: a fully correlated Type B term
     dxdS = P @ Xw.T @ (i / sig)
-    b.add_base(x, cov, dof=None if absolute else dof)
+    b.add_base(x, cov, dof=base_dof)
     if torquer_scale_u:
         b.add_covB(dxdS, torquer_scale_u ** 2)
     # known inputs (w0 of tf_oa_horizontal): Type B through their sensitivity

@@ -1,8 +1,8 @@
 """``vib.gyro_random_life``: random-vibration life with before/after passport calibrations.
 
-Random life (textbook §3.7, goals 3-4), operating (``vib.gyro_random_life``: output recorded
-during the exposure) and non-operating (``vib.gyro_random_life_nonoperating``: the gyro
-unpowered during it, transport damage). The pre- and post-calibrations are inner procedure calls
+Random life (textbook §3.7, goals 3-4), operating (``operating = true``: output recorded
+during the exposure) or not (``operating = false``: the gyro unpowered during it, transport
+damage). The pre- and post-calibrations are inner procedure calls
 (their results reach the estimator as ``inner``); each passport parameter's change
 ``post - pre`` carries u = sqrt(u_pre^2 + u_post^2) and is flagged ``changed`` when it exceeds
 U = 2u. Records of the exposure (before / during / after, per axis) give the vibration-induced
@@ -25,7 +25,6 @@ from . import _floated as F
 from ._result import param
 
 LIFE = "vib.gyro_random_life"
-LIFE_OFF = "vib.gyro_random_life_nonoperating"
 G_N = 9.80665
 
 LIFE_OUT = {**{f"delta_{n}": F.UNITS[n] for n in F.NAMES},
@@ -49,11 +48,34 @@ def _pair(inner: Sequence, proc: str):
              "n": Column("samples in the record", "dimensionless")},
     params={"torquer_scale": Param("torquer conversion S_TM = -k_TM/H [rad/s/A]",
                                    "torquer_scale"),
+            "operating": "gyro on and recorded during the exposure (default true); false: "
+                         "unpowered, no exposure records",
+            "level": Param("rms level of the exposure [m/s^2] (g_rms without records)",
+                           "acceleration"),
             "inner": "the pre- and post-calibration results (set by the executor)"})
-def random_life(rows, *, torquer_scale: float | None = None, inner: Sequence = (),
-                proc: str = LIFE) -> Estimate:
-    """Passport-parameter changes post minus pre with their significance, the vibration-induced
-    shift and noise ratio of the operating exposure, and the rms level."""
+def random_life(rows, *, torquer_scale: float | None = None, operating: bool = True,
+                level: float | None = None, inner: Sequence = ()) -> Estimate:
+    """Passport-parameter changes post minus pre with their significance; operating: the
+    vibration-induced shift and noise ratio of the exposure records; the rms level."""
+    proc = LIFE
+    rows = list(rows)
+    if not operating and rows:
+        raise ProcedureError(f"{proc}: operating = false records no output during the "
+                             f"exposure, got {len(rows)} exposure records")
+    est = _changes(inner, proc)
+    params = dict(est.parameters)
+    if rows and torquer_scale:
+        params.update(_exposure(rows, torquer_scale))
+    if "g_rms" not in params and level is not None:
+        if not (math.isfinite(level) and level > 0):
+            raise ProcedureError(f"{proc}: the exposure level must be positive, got {level}")
+        params["g_rms"] = param("g_rms", float(level), 0.0, "m/s^2", flags=("statistic",))
+    return dataclasses.replace(est, parameters=params)
+
+
+def _changes(inner: Sequence, proc: str) -> Estimate:
+    """post - pre of every common passport parameter, u = hypot(u_pre, u_post), ``changed``
+    when |post - pre| > 2u."""
     pre, post = _pair(inner, proc)
     params: dict[str, ParameterEstimate] = {}
     changed, warn = [], []
@@ -73,46 +95,32 @@ def random_life(rows, *, torquer_scale: float | None = None, inner: Sequence = (
                                                  unit=a.unit, dof=None, flags=flags)
     if not params:
         raise ProcedureError(f"{proc}: the calibrations have no passport parameter in common")
-    rows = list(rows)
-    if rows and torquer_scale:
-        y = np.array([torquer_scale * float(r["i_tm"]) for r in rows])
-        u = np.array([abs(torquer_scale) * float(r.get("i_tm_u", 0.0) or 0.0) for r in rows])
-        st = [str(r.get("state", "")).strip() for r in rows]
-        pairs = [(j, next((k for k in range(j - 1, -1, -1) if st[k] == "before"), None))
-                 for j in range(len(rows)) if st[j] == "during"]
-        pairs = [(j, k) for j, k in pairs if k is not None]
-        if pairs:
-            d = np.array([y[j] - y[k] for j, k in pairs])
-            ud = np.array([math.hypot(u[j], u[k]) for j, k in pairs])
-            w = 1 / np.where(ud > 0, ud, 1.0) ** 2
-            m = float(np.sum(w * d) / np.sum(w))
-            params["vib_shift"] = param("vib_shift", m, float(1 / math.sqrt(np.sum(w))),
-                                        "rad/s")
-            ratio = [u[j] / u[k] for j, k in pairs if u[k] > 0]
-            if ratio:
-                params["vib_noise_ratio"] = param("vib_noise_ratio", float(np.mean(ratio)), 0.0,
-                                                  "1", flags=("statistic",))
-        lv = [float(r.get("level", 0.0) or 0.0) for r in rows if st[rows.index(r)] == "during"]
-        if lv:
-            params["g_rms"] = param("g_rms", max(lv), 0.0, "m/s^2", flags=("statistic",))
     flags = ("changed",) if changed else ()
     return Estimate(procedure=proc, parameters=params, flags=flags, warnings=tuple(warn),
                     extra={"changed": changed, "pre": pre.procedure, "post": post.procedure})
 
 
-@register_estimator(
-    LIFE_OFF, outputs={**{f"delta_{n}": F.UNITS[n] for n in F.NAMES}, "g_rms": "m/s^2"},
-    columns={},
-    params={"level": Param("rms level of the exposure [m/s^2]", "acceleration"),
-            "inner": "the pre- and post-calibration results (set by the executor)"})
-def random_life_nonoperating(rows, *, level: float | None = None,
-                             inner: Sequence = ()) -> Estimate:
-    """Passport-parameter changes post minus pre with their significance after an exposure
-    with the gyro unpowered (no output during it), and the rms level."""
-    est = random_life([], inner=inner, proc=LIFE_OFF)
-    if level is not None:
-        if not (math.isfinite(level) and level > 0):
-            raise ProcedureError(f"{LIFE_OFF}: the exposure level must be positive, got {level}")
-        g = param("g_rms", float(level), 0.0, "m/s^2", flags=("statistic",))
-        est = dataclasses.replace(est, parameters={**est.parameters, "g_rms": g})
-    return est
+def _exposure(rows: list, torquer_scale: float) -> dict[str, ParameterEstimate]:
+    """The operating exposure: mean shift during minus before, noise ratio, rms level."""
+    params: dict[str, ParameterEstimate] = {}
+    y = np.array([torquer_scale * float(r["i_tm"]) for r in rows])
+    u = np.array([abs(torquer_scale) * float(r.get("i_tm_u", 0.0) or 0.0) for r in rows])
+    st = [str(r.get("state", "")).strip() for r in rows]
+    pairs = [(j, next((k for k in range(j - 1, -1, -1) if st[k] == "before"), None))
+             for j in range(len(rows)) if st[j] == "during"]
+    pairs = [(j, k) for j, k in pairs if k is not None]
+    if pairs:
+        d = np.array([y[j] - y[k] for j, k in pairs])
+        ud = np.array([math.hypot(u[j], u[k]) for j, k in pairs])
+        w = 1 / np.where(ud > 0, ud, 1.0) ** 2
+        m = float(np.sum(w * d) / np.sum(w))
+        params["vib_shift"] = param("vib_shift", m, float(1 / math.sqrt(np.sum(w))),
+                                    "rad/s")
+        ratio = [u[j] / u[k] for j, k in pairs if u[k] > 0]
+        if ratio:
+            params["vib_noise_ratio"] = param("vib_noise_ratio", float(np.mean(ratio)), 0.0,
+                                              "1", flags=("statistic",))
+    lv = [float(r.get("level", 0.0) or 0.0) for r, s in zip(rows, st) if s == "during"]
+    if lv:
+        params["g_rms"] = param("g_rms", max(lv), 0.0, "m/s^2", flags=("statistic",))
+    return params

@@ -35,6 +35,18 @@ def test_random_life_flags_only_significant_changes():
     assert any("differ" in w for w in warn.warnings)
 
 
+def test_random_life_not_operating_takes_no_records_and_reports_the_level():
+    pre = _est("gyro.tf_polar", {"bias": 1e-6})
+    post = _est("gyro.tf_polar", {"bias": 1e-6})
+    est = random_life([], operating=False, level=49.0, inner=[(0, pre), (1, post)])
+    assert est.parameters["g_rms"].value == 49.0 and "vib_shift" not in est.parameters
+    row = dict(state="during", axis="I", level=49.0, i_tm=1e-5, i_tm_u=1e-8, n=100)
+    with pytest.raises(ProcedureError, match="operating = false"):
+        random_life([row], operating=False, torquer_scale=-0.04, inner=[(0, pre), (1, post)])
+    with pytest.raises(ProcedureError, match="must be positive"):
+        random_life([], operating=False, level=0.0, inner=[(0, pre), (1, post)])
+
+
 def test_resonance_sweep_recovers_two_modes():
     f = np.geomspace(5, 2000, 120)
     true = [2e-9, 3e-8, 120.0, 15.0, -1e-8, 700.0, 25.0]

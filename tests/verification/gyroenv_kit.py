@@ -139,17 +139,17 @@ current = "2 A"
 [devices.ps1.parameters]
 cmd_V = 27.0
 """
+# vib.gyro_random_life (operating or not) takes the DUT's supply
+LIFE = (TABLE + SHAKER_V + HEAD + SUPPLY,
+        'vib = "shk1"\nhead = "vfx1"\ntable = "tt2"\nsupply = "ps1"\ngyro = "fg1"\n',
+        "  vib : shaker\n  head : dividing_head\n  table : table_2axis\n"
+        "  supply : power_supply\n  gyro : channel\n")
 VIB_SETUPS = {
     "horizontal": (TABLE + SLIP, 'vib = "slip1"\ntable = "tt2"\ngyro = "fg1"\n',
                    "  vib : shaker\n  table : table_2axis\n  gyro : channel\n"),
     "vertical": (TABLE + SHAKER_V, 'vib = "shk1"\ntable = "tt2"\ngyro = "fg1"\n',
                  "  vib : shaker\n  table : table_2axis\n  gyro : channel\n"),
-    "life": (TABLE + SHAKER_V + HEAD, 'vib = "shk1"\nhead = "vfx1"\ntable = "tt2"\ngyro = "fg1"\n',
-             "  vib : shaker\n  head : dividing_head\n  table : table_2axis\n  gyro : channel\n"),
-    "life_off": (TABLE + SHAKER_V + HEAD + SUPPLY,
-                 'vib = "shk1"\nhead = "vfx1"\ntable = "tt2"\nsupply = "ps1"\ngyro = "fg1"\n',
-                 "  vib : shaker\n  head : dividing_head\n  table : table_2axis\n"
-                 "  supply : power_supply\n  gyro : channel\n"),
+    "life": LIFE, "life_off": LIFE,
     "acoustic": (RATE_TABLE + HORN, 'rt = "rt1"\nhorn = "ac1"\ngyro = "fg1"\n',
                  "  rt : rate_table\n  horn : acoustic\n  gyro : channel\n"),
 }

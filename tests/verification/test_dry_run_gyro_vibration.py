@@ -53,7 +53,8 @@ def test_vertical_scheme_II_is_refused_at_check_time(rigs):
 
 def test_random_life_detects_a_dose_triggered_shift(rigs):
     rig = rigs["life"]
-    call = ("vib.gyro_random_life(vib: vib, head: head, servo_table: table, fgyro: gyro, "
+    call = ("vib.gyro_random_life(vib: vib, head: head, servo_table: table, supply: supply, "
+            "fgyro: gyro, "
             "exposure: 5 s, spin_up: 0.5 s, record_dwell: 2 s, cal_dwell: 5 s, cal_settle: 0.5 s)")
     plan = K.plan_for(rig, "life", call)
     shift = dict(dmg_dose=1.0, dmg_w0=5e-7, dmg_kI=3e-8)
@@ -149,8 +150,9 @@ def test_coverage_200_random_life_false_alarms(tmp_path):
     n = int(os.environ["INERTEST_GYROENV_MC"])
     rig = K.write_rig(tmp_path, "life")
     plan = K.plan_for(rig, "life", "vib.gyro_random_life(vib: vib, head: head, servo_table: "
-                                   "table, fgyro: gyro, exposure: 2 s, spin_up: 0.5 s, "
-                                   "record_dwell: 2 s, cal_dwell: 5 s, cal_settle: 0.5 s)")
+                                   "table, supply: supply, fgyro: gyro, exposure: 2 s, "
+                                   "spin_up: 0.5 s, record_dwell: 2 s, cal_dwell: 5 s, "
+                                   "cal_settle: 0.5 s)")
     flags = []
     for k in range(n):
         rng = np.random.default_rng(60_000 + k)

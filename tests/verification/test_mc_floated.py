@@ -49,6 +49,20 @@ def test_ci_tf_polar_coverage(rig):
     assert cov >= 0.85, (cov, per)  # 64 estimates: a loose bound; make verify has the real one
 
 
+def test_ci_tf_polar_short_dwells_pooled_u(rig):
+    """5 s dwells (the random-life calibrations): each dwell's batch-means u rests on 9 dof;
+    weighting by them alone left mean (err/u)^2 at 1.26 (400 trials); the pooled u gives 1."""
+    plan = FK.plan_for(rig, "gyro.tf_polar", ", dwell: 5 s, settle: 0.5 s, sample: 0.1 s")
+    z2 = []
+    for k in range(40):
+        t = FK.truth(np.random.default_rng(1000 + k), noise=True)
+        est = FK.dry_run(plan, rig, t, seed=1000 + k).estimates["r"]
+        z2 += [((p.value - FK.expected(t, n)) / p.u) ** 2 for n, p in est.parameters.items()
+               if "statistic" not in p.flags]
+        assert all(p.dof == 144 for p in est.parameters.values() if "statistic" not in p.flags)
+    assert 0.8 <= float(np.mean(z2)) <= 1.2, np.mean(z2)  # the unpooled u: 1.26 on these seeds
+
+
 @pytest.mark.skipif(TRIALS < 200, reason="make verify sets FLOATED_MC_TRIALS >= 200")
 @pytest.mark.parametrize("proc", [p for p in PROCS
                                   if p in os.environ.get("FLOATED_MC_PROCS", ",".join(PROCS))])

@@ -328,13 +328,19 @@ class Elaborator:
                                      "from a channel role", s.span)
             return
         seconds = d.si
+        interval = every.si if every is not None else None
         rev = self.revolution_period()
         if rev is not None and not s.series and rev <= MAX_REVOLUTION:
             # 30-imu §2.3: a rate-run window is a whole number of table revolutions, so the
             # horizontal Earth rate and once-per-rev table errors average out
             seconds = max(1, math.ceil(seconds / rev - 1e-9)) * rev
+            if every is not None and every.si > 0:
+                # point samples average the once-per-rev terms out only when they span the
+                # whole revolutions exactly: a whole number of samples in the window, the
+                # interval never shorter than asked
+                interval = seconds / max(1, math.floor(seconds / every.si + 1e-9))
         self.emit(scope, s.span, P.Record, role=role.role, channel=s.channel, seconds=seconds,
-                  interval=every.si if every is not None else None, series=s.series,
+                  interval=interval, series=s.series,
                   label=s.label, tags=tags, nominal=pose.nominal_kinematics(self, seconds))
 
     def revolution_period(self) -> float | None:

@@ -138,7 +138,12 @@ def leak_columns(rows, radius: float | None, orients: list[str]) -> np.ndarray:
 def earth_residue_var(rows, latitude: float, radius: float | None, dwell: float | None,
                       sample: float | None) -> np.ndarray:
     """Variance of the Earth-rate mean over a dwell for a uniform unknown arm phase: the input
-    axis is horizontal and turns at omega, so e_I . Omega_E = U cos(lat) cos(psi)."""
+    axis is horizontal and turns at omega, so e_I . Omega_E = U cos(lat) cos(psi).
+
+    The checker makes a dwell on the spinning arm a whole number of revolutions of the
+    commanded rate, sampled at ``window / n`` (a whole number of samples): the point samples
+    then sum the turning Earth rate to zero, and what is left comes from the achieved rate
+    differing from the commanded one (``spin_rate_sq``)."""
     out = np.zeros(len(rows))
     if not dwell or not radius:
         return out
@@ -147,14 +152,18 @@ def earth_residue_var(rows, latitude: float, radius: float | None, dwell: float 
         lvl = float(r.get("level", 0.0))
         if lvl <= 0:
             continue
-        om = math.sqrt(lvl / radius)
+        om_cmd = math.sqrt(lvl / radius)
+        om = math.sqrt(achieved(r, radius) / radius)
+        rev = 2 * math.pi / om_cmd
+        window = max(1, math.ceil(dwell / rev - 1e-9)) * rev
         if sample and sample > 0:
-            n = int(r.get("n") or max(int(round(dwell / sample)), 1))
-            s = math.sin(om * sample / 2)
-            out[k] = A2 * (math.sin(n * om * sample / 2) ** 2 / (2 * n * n * s * s)
+            n = int(r.get("n") or max(math.floor(window / sample + 1e-9), 1))
+            h = window / n
+            s = math.sin(om * h / 2)
+            out[k] = A2 * (math.sin(n * om * h / 2) ** 2 / (2 * n * n * s * s)
                            if abs(s) > 1e-12 else 0.5)
         else:
-            x = om * dwell
+            x = om * window
             out[k] = A2 * (1 - math.cos(x)) / (x * x)
     return out
 

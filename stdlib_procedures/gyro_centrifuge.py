@@ -5,8 +5,9 @@ mean torquer current at one (orientation, level w, stage angle); its specific fo
 axes comes from the arm kinematics (f = g up + w inward, turned by the stage), so any stage sense
 or mount works (direct least squares). With two or more nonzero levels kII and kSS separate; with one,
 ``symmetric_bearing`` (kII = -kSS) is needed. The Earth rate through the turning input axis
-averages out only over whole revolutions: its residue for an unknown arm phase is carried as a
-per-dwell Type B variance. Extra: Fourier C0..C4 per orientation and level and the closed forms.
+averages out over whole revolutions sampled evenly (the checker makes each dwell that: a whole
+number of revolutions at the commanded rate, a whole number of samples); what the achieved arm rate
+leaves of it for an unknown arm phase is carried as a per-dwell Type B variance. Extra: Fourier C0..C4 per orientation and level and the closed forms.
 
 Direction reversal (``sense`` -1 dwells: the arm turning the other way): the specific force is
 the same, the arm rate leaking through an IA tilt out of the plane perpendicular to the spin

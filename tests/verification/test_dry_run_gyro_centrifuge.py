@@ -46,6 +46,31 @@ def test_noise_free_recovers_all_nine_with_unequal_kII_kSS(rigs):
             assert cf[n] == pytest.approx(t[K.FLOATED[n]], rel=1e-8), n
 
 
+#: the rebalance loop's lag on the first sample after a settle leaves ~1e-7 of the Earth rate at
+#: the default 20 Hz: a fast loop isolates the estimator's own error
+FAST_LOOP = {"tf_bandwidth": 200.0}
+
+
+def test_noise_free_mid_latitude_with_the_monte_carlo_truth(tmp_path):
+    """The Monte-Carlo setup noise-free (mid latitude, random coefficients of seed 10 000): the
+    Earth rate turning through the IA must average out of every dwell. Regression: 51 samples of
+    0.1 s over the 8-revolution window (5.076 s) left a residue of the same phase pattern in
+    every trial (mean z of g2_OS -1.1, g2_SS -0.9 over 40 trials); the checker now samples the
+    whole-revolution window at window / n."""
+    rig = K.write_rig(tmp_path, "centrifuge", lat=50.45)
+    plan = K.plan_for(rig, "centrifuge", call(""))
+    for s in (s for s in plan.commands() if type(s).__name__ == "Record"):
+        n = round(s.seconds / s.interval)
+        assert n * s.interval == pytest.approx(s.seconds, rel=1e-12) and s.interval >= 0.1
+    for seed in (10_000, 10_001):
+        t = K.truth(np.random.default_rng(seed), noise=False, **FAST_LOOP)
+        est = K.dry_run(plan, rig, t, seed=seed)
+        for n, k in K.FLOATED.items():
+            assert est.parameters[n].value == pytest.approx(t[k], rel=1e-10), (seed, n)
+        # the Type B of the Earth-rate residue follows: nothing left at the commanded rate
+        assert max(est.extra["earth_residue_u"]) < 1e-12 * 7.3e-5
+
+
 def test_errata_spin_rate_from_w_and_textbook_signs(rigs):
     """C.9: the rate is sqrt(w/R), never a printed table; C.2: centrifuge signs agree with
     specific force (kI > 0 gives C2 > 0 in both orientations); C.1: kI multiplies f_I."""
@@ -202,6 +227,23 @@ def test_measured_tilt_gives_truth_to_1e_10(tilted):
         for n, k in K.FLOATED.items():
             assert est.parameters[n].value == pytest.approx(t[k], rel=1e-10, abs=1e-22), (n, extra)
         assert "tilt_exceeds_budget" not in est.flags
+    for o in ("up", "down"):
+        assert abs(est.parameters[f"leak_tilt_{o}"].value) < 1e-12
+
+
+def test_reversed_mid_latitude_measured_tilt_to_1e_10(tmp_path):
+    """The reversed Monte-Carlo scheme noise-free with the tilt measured exactly, at mid latitude
+    with a random truth: the turning Earth rate averages out, the vertical one through the tilt
+    is subtracted (regression of the mean z of g2_OS -1.2, g2_II +1.0)."""
+    rig = tilted_rig(tmp_path, lat=50.45)
+    plan = K.plan_for(rig, "centrifuge", call(f", levels: [10 g, 20 g], reverse: true, "
+                                              f"ia_tilt: {EPS!r} rad, "
+                                              "angles: [0 deg, 60 deg, 120 deg, 180 deg, "
+                                              "240 deg, 300 deg]"))
+    t = K.truth(np.random.default_rng(30_000), noise=False, **FAST_LOOP)
+    est = K.dry_run(plan, rig, t, seed=30_000)
+    for n, k in K.FLOATED.items():
+        assert est.parameters[n].value == pytest.approx(t[k], rel=1e-10), n
     for o in ("up", "down"):
         assert abs(est.parameters[f"leak_tilt_{o}"].value) < 1e-12
 

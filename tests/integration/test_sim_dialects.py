@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import tomllib
 from pathlib import Path
 
@@ -31,14 +33,17 @@ def test_dialect_validates_and_declares_provenance(name: str) -> None:
 @pytest.mark.parametrize("name", SHIPPED)
 def test_every_template_is_matched_by_its_simulator_regex(name: str) -> None:
     d = load_dialect(name)
-    fields = {"value": -12.5, "axis": 1, "loop": 1, "mode": next(iter(d.modes.values()), "OFF"), "n": 7}
+    fields = {"value": -12.5, "axis": 1, "loop": 1, "mode": next(iter(d.modes.values()), "OFF"), "n": 7,
+              "text": "PINK"}
     for verb, cmd in d.commands.items():
         for tpl in cmd.sends:
             line = tpl.format(**fields)
             m = template_regex(tpl).match(line)
             assert m, (verb, tpl, line)
-            if "{value" in tpl:
-                assert float(m.group("value")) == pytest.approx(-12.5)
+            spec = re.search(r"\{value(:[^}]*)?\}", tpl)
+            if spec:  # the value as the template formats it (a count is sent as an integer)
+                sent = ("{value" + (spec.group(1) or "") + "}").format(value=fields["value"])
+                assert float(m.group("value")) == pytest.approx(float(sent))
 
 
 def test_aliases_resolve() -> None:

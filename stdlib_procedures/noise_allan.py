@@ -21,7 +21,7 @@ from ._result import param
 from ._series import Channel, channels
 from .allan_fit import TERMS, AllanFit, allan_fit
 from .allan_variance import ESTIMATORS, GRIDS, AllanTable, allan_variance
-from .noise_sim import monte_carlo
+from .noise_sim import demote_undetected, monte_carlo
 
 AXES = ("_x", "_y", "_z")
 SERIES_PARAMS = {
@@ -104,6 +104,7 @@ def fit_channel(ch: Channel, *, estimator: str = "overlapping", grid: str = "log
             for t in tl:
                 fit.u[t] = mc["u"][t] if fit.value[t] > 0 else fit.u[t] * math.sqrt(max(ratio, 1.0))
             fit.uncertainty = f"monte_carlo ({mc['trials']} records)"
+            demote_undetected(fit.status, fit.value, fit.u)
     return table, fit
 
 

@@ -25,7 +25,7 @@ from ._result import param
 from ._series import Channel, channels
 from .allan_fit import _nnls_weighted
 from .noise_allan import SERIES_PARAMS, fit_channel
-from .noise_sim import monte_carlo
+from .noise_sim import demote_undetected, monte_carlo
 
 ENBW_HANN = 1.5          # equivalent noise bandwidth of the Hann window, bins
 TONE_DB = 10.0
@@ -161,6 +161,7 @@ def psd_monte_carlo(fit: dict[str, Any], y_size: int, tau0: float, trials: int, 
             fit["u"][t] = mc["u"][t] if fit["value"][t] > 0 else \
                 fit["u"][t] * math.sqrt(max(ratio, 1.0))
         fit["uncertainty"] = f"monte_carlo ({mc['trials']} records)"
+        demote_undetected(fit["status"], fit["value"], fit["u"])
     return fit
 
 

@@ -98,3 +98,16 @@ def monte_carlo(fit_record: Callable[[np.ndarray], dict[str, float]], n: int, ta
                   for t, v in vals.items()},
             "mean": {t: float(np.mean(v)) if v else float("nan") for t, v in vals.items()},
             "trials": k}
+
+
+def demote_undetected(status: dict[str, str], value: dict[str, float],
+                      u: dict[str, float]) -> None:
+    """A ``dominant`` term whose Monte Carlo u does not detect it becomes ``present``.
+
+    The fit calls a term dominant when its share of the model passes 50 % somewhere in the fit
+    range; at the longest τ (or lowest f), where few clusters scatter most, that happens by
+    chance to terms the record cannot show. Dominant also requires C > 2 u(C), which is
+    coefficient > 4 u(coefficient) (C ∝ coefficient², u(C) = 2 C u/coefficient)."""
+    for t, st in status.items():
+        if st == "dominant" and not value[t] > 4.0 * u[t]:
+            status[t] = "present"

@@ -292,27 +292,28 @@ def _builder(cls: type[BaseModel]) -> Any:
         raise TypeError(f"trusted() does not handle {cls.__name__}'s aliases, extras or hooks")
     ns: dict[str, Any] = {"_U": _UNSET, "_cls": cls, "_new": object.__new__,
                           "_set": object.__setattr__}
-    body = ["    d = {}", "    fs = set()"]
+    # locals start with "_": no field name can (pydantic keeps those private)
+    body = ["    _d = {}", "    _fs = set()"]
     for i, (name, f) in enumerate(fields.items()):
-        body += [f"    if {name} is not _U:", f"        d[{name!r}] = {name}",
-                 f"        fs.add({name!r})"]
+        body += [f"    if {name} is not _U:", f"        _d[{name!r}] = {name}",
+                 f"        _fs.add({name!r})"]
         if f.is_required():
             continue  # model_construct leaves a missing required field out
         if f.default_factory is not None:  # (pydantic inspects its signature at every call)
             ns[f"_f{i}"] = f.default_factory
-            body += ["    else:",
-                     f"        d[{name!r}] = _f{i}({'d' if f.default_factory_takes_validated_data else ''})"]
+            arg = "_d" if f.default_factory_takes_validated_data else ""
+            body += ["    else:", f"        _d[{name!r}] = _f{i}({arg})"]
         elif type(f.default) in _IMMUTABLE:
-            ns[f"_d{i}"] = f.default
-            body += ["    else:", f"        d[{name!r}] = _d{i}"]
+            ns[f"_c{i}"] = f.default
+            body += ["    else:", f"        _d[{name!r}] = _c{i}"]
         else:  # a default pydantic copies for each instance
             ns[f"_f{i}"] = f
             body += ["    else:",
-                     f"        d[{name!r}] = _f{i}.get_default(call_default_factory=False)"]
-    body += ["    m = _new(_cls)", "    _set(m, '__dict__', d)",
-             "    _set(m, '__pydantic_fields_set__', fs)",
-             "    _set(m, '__pydantic_extra__', None)", "    _set(m, '__pydantic_private__', None)",
-             "    return m"]
+                     f"        _d[{name!r}] = _f{i}.get_default(call_default_factory=False)"]
+    body += ["    _m = _new(_cls)", "    _set(_m, '__dict__', _d)",
+             "    _set(_m, '__pydantic_fields_set__', _fs)",
+             "    _set(_m, '__pydantic_extra__', None)",
+             "    _set(_m, '__pydantic_private__', None)", "    return _m"]
     args = ", ".join(f"{n}=_U" for n in fields)
     exec(f"def build(*, {args}, **_ignored):\n" + "\n".join(body), ns)
     _BUILDERS[cls] = build = ns["build"]

@@ -217,3 +217,19 @@ def test_lsq_ids_match_the_library():
     mat = estimate("stats.lsq_matrix", [{"y": b, "x_1": 1.0, "x_2": a, "x_3": a * a}
                                         for a, b in zip(x, y)])
     assert mat["a_3"].value == pytest.approx(poly["a2"].value, rel=1e-8)
+
+
+def test_a_term_the_record_cannot_show_is_never_called_dominant():
+    """30 min at 10 Hz of Q, N, B plus the K and R of a 10-h test: the longest τ points scatter
+    enough that K or R passes half the model there; with their Monte Carlo u they are not
+    detected, so they are 'present', not 'dominant' (the old rule said dominant in 8 of 12)."""
+    from stdlib_procedures.noise_sim import simulate
+
+    true = dict(Q=1e-4, N=4.9e-4, B=2e-4, K=1.6e-5, R=3e-7)
+    for seed in range(12):
+        y = simulate(18000, 0.1, np.random.default_rng(seed), **true)
+        e = estimate("stats.allan_fit", y, sample_rate=10.0, monte_carlo=20, seed=seed)
+        for t in "KR":
+            p = e[f"allan_{t}"]
+            assert p.flags[0] != "dominant", (seed, t, p)
+        assert e["allan_N"].flags[0] == "dominant"

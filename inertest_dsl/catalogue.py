@@ -168,6 +168,9 @@ _OPTICAL_FMU = FmuConvention(
 _DTG_FMU = FmuConvention(
     "dtg", commands=("f_x", "f_y", "f_z", "w_x", "w_y", "w_z", "T"),
     readings=("rate_x", "rate_z", "i_x", "i_z"))
+_GYRO_BLOCK_FMU = FmuConvention(
+    "gyro_block", commands=("f_x", "f_y", "f_z", "w_x", "w_y", "w_z", "T"),
+    readings=("gyro_x", "gyro_y", "gyro_z"))
 
 # ---------------------------------------------------------------- device kinds
 
@@ -306,6 +309,10 @@ KINDS: dict[str, DeviceKind] = {k.name: k for k in (
     # two-axis dynamically tuned gyro in torque feedback (sensitive axes x, z; spin axis y)
     _k("dtg", "channel", _CHANNEL_ROLES, role_kind=False, param_types=("channel",),
        envelope=("input_range", "rate_range", "sample_rate"), fmu=_DTG_FMU,
+       dialect_class="imu"),
+    # block (triad) of mechanical gyros, each with its own axes and drifts; channels gyro_x/y/z
+    _k("gyro_block", "channel", _CHANNEL_ROLES, role_kind=False, param_types=("channel",),
+       envelope=("input_range", "rate_range", "sample_rate"), fmu=_GYRO_BLOCK_FMU,
        dialect_class="imu"),
 )}
 

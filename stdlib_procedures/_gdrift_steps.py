@@ -163,6 +163,7 @@ def tilt_step(b: Builder, info: dict, rows_t: Sequence[Any], proc: str, gravity:
         for k, p in enumerate(_PROD):
             name = f"g2_matrix_{j}_{p}"
             made[name] = fn = (lambda z, k=k, resid=resid: float(resid(z)[0][k]))
-            b.out(name, f"{unit}/(m/s^2)^2", fn, jac=lambda z, k=k, jac=jac: jac(z, k))
+            cjac[name] = jk = (lambda z, k=k, jac=jac: jac(z, k))
+            b.out(name, f"{unit}/(m/s^2)^2", fn, jac=jk)
     coef.update(made)
     return made

@@ -170,6 +170,16 @@ class Builder:
         self._outs.append((name, unit, f, tuple(flags)))
         self._jacs.append(jac)
 
+    def replace_out(self, name: str, func: Callable[[np.ndarray], float],
+                    jac: Callable[[np.ndarray], Segments] | None = None) -> None:
+        """Give the declared output ``name`` another function of ``z`` (and gradient)."""
+        for k, (n, unit, _, fl) in enumerate(self._outs):
+            if n == name:
+                self._outs[k] = (n, unit, func, fl)
+                self._jacs[k] = jac
+                return
+        raise KeyError(name)
+
     def flag(self, *flags: str) -> None:
         for f in flags:
             if f not in self.flags:

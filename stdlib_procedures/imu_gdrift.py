@@ -81,14 +81,22 @@ def _design11(rows, gravity: float = G_N, latitude: float | None = None,
 
 
 def _in_rate_units(b, info, unit: str, scale: float, fmt: str, src: str) -> None:
-    """Outputs ``fmt`` = coefficient ``src`` x scale / s_jj (drift in rad/s per g or g^2)."""
-    fi, fnames, coef = info["fi"], info["fnames"], info["coef_fn"]
+    """Outputs ``fmt`` = coefficient ``src`` x scale / s_jj (drift in rad/s per g or g^2), with
+    their exact gradients (the coefficient's, scaled, and -value / s_jj at s_jj)."""
+    fi, fnames, coef, cjac = info["fi"], info["fnames"], info["coef_fn"], info["coef_jac"]
     for j in AXES:
         sj = fnames.index(_kname(j, j))
         for key in [k for k in coef if k.startswith(src.format(j=j))]:
             tail = key[len(src.format(j=j)):]
+
+            def jac(z, f=coef[key], jf=cjac[key], sj=sj):
+                s = z[fi][sj]
+                segs = [(st, np.atleast_1d(v) * (scale / s)) for st, v in jf(z)]
+                segs.append((fi.start + sj, np.array([-f(z) * scale / s**2])))
+                return segs
+
             b.out(fmt.format(j=j, t=tail), "rad/s",
-                  lambda z, f=coef[key], sj=sj: f(z) * scale / z[fi][sj])
+                  lambda z, f=coef[key], sj=sj: f(z) * scale / z[fi][sj], jac=jac)
 
 
 def _redundancy(b, rows, info, S: np.ndarray, S_cov: np.ndarray, proc: str) -> None:

@@ -106,7 +106,13 @@ def gyro_triad_rates(rows, *, latitude: float | None = None, weights: str = "aut
                 c = fit.coef(z)
                 return (Pm @ (z[idx] - sum(c[col[k]] * W[idx, k] for k in off)))[0]
 
-            b.out(f"bias_series_{lab}_{j}", unit, lambda z, s=s, f=series_bias: f(z[s]))
+            # linear in the readings: Pm[0] on the series minus the stacked S columns' share
+            grad = np.zeros(s.stop - s.start)
+            grad[idx] = Pm[0]
+            for k in off:
+                grad -= float(Pm[0] @ W[idx, k]) * fit.P[col[k]]
+            b.out(f"bias_series_{lab}_{j}", unit, lambda z, s=s, f=series_bias: f(z[s]),
+                  jac=lambda z, s=s, grad=grad: [(s.start, grad)])
             Bs.append(series_bias(y))
             Vs.append(np.linalg.inv((Am * wm[:, None]).T @ Am)[0, 0])
         B = fit.coef(y)[info["names"][j].index(f"bias_{j}")]
@@ -119,6 +125,7 @@ def gyro_triad_rates(rows, *, latitude: float | None = None, weights: str = "aut
     b.extra.update(chi2=chi2, chi2_dof=dof, series=order, bias_series=bias_series)
     bad = [j for j in AXES if dof > 0 and chi2[j] > sps.chi2.ppf(0.99, dof)]
     if bad:
+        _series_columns(b, info, labels, order, bad)
         b.flag("bias_depends_on_mounting")
         b.warnings.append("bias depends on mounting (chi2 test, p = 0.01) on channel(s) "
                           + ", ".join(bad) + ": no common bias reported; see bias_series_* and "
@@ -130,6 +137,49 @@ def gyro_triad_rates(rows, *, latitude: float | None = None, weights: str = "aut
     return dataclasses.replace(
         est, parameters={k: v for k, v in est.parameters.items() if k not in {f"bias_{j}" for j in bad}},
         covariance=est.covariance[np.ix_(keep, keep)], cov_names=tuple(est.cov_names[k] for k in keep))
+
+
+def _series_columns(b, info: dict, labels: list[str], order: list[str], bad: list[str]) -> None:
+    """S columns of the channels in ``bad`` from per-series fits with a bias per series: immune
+    to a constant offset within a series (a g-dependent drift, body m up throughout series m),
+    which the stacked fit's one bias would spread into S by the readings' weights."""
+    W, lab = info["R"]["w"], np.array(labels)
+    gi = info["gi"]
+    ei = gi + 1  # fit_triad's base: readings, g, then the relative rate-scale error e
+    for ch, j in enumerate(AXES):
+        if j not in bad:
+            continue
+        fit, s = info["fits_list"][ch], info["sl"][ch]
+        names = info["names"][j]
+        col = [names.index(_kname(j, AXES[k])) for k in range(3)]
+        var_y = np.asarray(fit.var_y, float)
+        for m in range(3):
+            labs = [x for x in order if AXES.index(x[0]) == m]
+            idx = np.flatnonzero(np.isin(lab, labs))
+            A = np.column_stack([(lab[idx] == x).astype(float) for x in labs] + [W[idx, m]])
+            sw = np.sqrt(1.0 / var_y[idx])
+            Pm = np.linalg.pinv(A * sw[:, None]) * sw[None, :]
+            off = [k for k in range(3) if k != m]
+            grad = np.zeros(s.stop - s.start)
+            grad[idx] = Pm[-1]
+            for k in off:
+                grad -= float(Pm[-1] @ W[idx, k]) * fit.P[col[k]]
+
+            def raw(z, s=s, idx=idx, Pm=Pm, off=off, fit=fit, col=col):
+                c = fit.coef(z[s])
+                return float(Pm[-1] @ (z[s][idx] - sum(c[col[k]] * W[idx, k] for k in off)))
+
+            def fn(z, raw=raw):
+                return raw(z) / (1.0 + z[ei])
+
+            def jac(z, raw=raw, s=s, grad=grad):
+                r = 1.0 / (1.0 + z[ei])
+                return [(s.start, grad * r), (ei, np.array([-raw(z) * r * r]))]
+
+            name = _kname(j, AXES[m])
+            b.replace_out(name, fn, jac=jac)
+            info["coef_fn"][name], info["coef_jac"][name] = fn, jac
+    b.extra["s_from_series"] = list(bad)
 
 
 def series_names(rows: Sequence[Any]) -> list[str]:  # pragma: no cover - convenience

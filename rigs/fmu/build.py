@@ -37,7 +37,7 @@ SRC_ROOT = Path(__file__).resolve().parent
 COMMON = SRC_ROOT / "common"
 MODELS = ("positioner", "climatic_chamber", "accel_single_axis", "imu_triads", "rate_gyro",
           "floated_gyro", "centrifuge", "helmholtz", "power_supply", "optical_gyro", "dtg", "shaker",
-          "acoustic_chamber")
+          "acoustic_chamber", "gyro_block")
 STEPPER_SRC = COMMON / "blockstep.c"   # the native block stepper (no FMU: a helper library)
 _GEN_VERSION = "1"  # bump when the generated header or the archive layout changes
 _CFLAGS = ["-O2", "-fPIC", "-shared", "-std=c11", "-Wall", "-Wextra", "-fno-math-errno"]

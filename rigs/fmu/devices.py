@@ -247,8 +247,9 @@ class FmuInstrument:
             self.set_inputs = fmu.setter("f_x", "f_y", "f_z", "w_x", "w_y", "w_z")
             self.set_temp = fmu.setter("T")
         else:
-            self._names = ["rate_x", "rate_z", "i_x", "i_z"] if model == "dtg" else \
-                ["accel_x", "accel_y", "accel_z", "gyro_x", "gyro_y", "gyro_z"]
+            self._names = {"dtg": ["rate_x", "rate_z", "i_x", "i_z"],
+                           "gyro_block": ["gyro_x", "gyro_y", "gyro_z"]}.get(
+                model, ["accel_x", "accel_y", "accel_z", "gyro_x", "gyro_y", "gyro_z"])
             self.set_inputs = fmu.setter("f_x", "f_y", "f_z", "w_x", "w_y", "w_z")
             self.set_temp = fmu.setter("T")
         self.read = fmu.getter(*self._names)

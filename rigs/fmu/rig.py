@@ -36,9 +36,10 @@ __all__ = ["FmuRig", "open_rig", "load_truth", "FmuPositioner", "FmuChamber", "F
 
 COARSE_STEP = 10.0  # s, equipment FMUs during waits (positioner profiles are analytic)
 POLL_STEP = 0.1  # s, while waiting for in-position / rate-stable
-DUT_MODELS = {"accel_single_axis", "imu_triads", "rate_gyro", "floated_gyro", "optical_gyro", "dtg"}
+DUT_MODELS = {"accel_single_axis", "imu_triads", "rate_gyro", "floated_gyro", "optical_gyro", "dtg",
+              "gyro_block"}
 CASE_T_INPUT = {"accel_single_axis": "T_case", "rate_gyro": "T_case", "imu_triads": "T",
-                "floated_gyro": "T", "optical_gyro": "T", "dtg": "T"}
+                "floated_gyro": "T", "optical_gyro": "T", "dtg": "T", "gyro_block": "T"}
 OPTICAL_TYPES = {"fog": 0, "rlg": 1}  # device kind -> optical_gyro gyro_type
 
 
@@ -139,6 +140,10 @@ class FmuRig:
             if truth and dev_id in truth:
                 tr.update(truth[dev_id])
             check_names(model, tr.keys(), source=str(path or "truth"))
+            if model == "gyro_block":  # each gyro's axes: unit, perpendicular, right-handed
+                from .block_truth import check_block_truth
+
+                check_block_truth(tr, str(path or "truth"))
             self.truth[dev_id] = dict(tr)
             self.injected[dev_id] = {**dev.parameters, **tr}  # rig-file parameters included
             start.update(tr)

@@ -14,6 +14,8 @@ from typing import Any, Mapping
 
 from inertest_dsl.truthfile import load_truth  # re-exported: the FMU rig and its tests use it here
 
+from .block_truth import block_expected, is_block_truth
+
 TRIAD_KEYS = ("K_11", "B_a_1", "S_11", "B_w_1", "accel_sigma")  # an imu_triads truth
 FLOATED_PROCEDURES = ("gyro.servo_", "gyro.tf_", "gyro.centrifuge", "vib.gyro_aniso_")
 #: emc.gyro_magnetic output -> floated_gyro FMU parameter
@@ -35,7 +37,9 @@ def expected_value(truth: Mapping[str, Mapping[str, Any]], procedure: str, param
     (gyros); single-axis accelerometer procedures read ``k1``, ``K0``, the temperature
     coefficients and misalignments, evaluated at ``T_dut`` K (the estimate's mean DUT
     temperature), except ``thermal.*`` results, which are at the reference temperature ``T_H``.
-    Noise procedures (``noise.*``) read the Allan terms (:func:`noise_expected`).
+    Noise procedures (``noise.*``) read the Allan terms (:func:`noise_expected`). A
+    ``gyro_block`` truth answers the ``imu.gyro_*`` outputs with its derived block matrices
+    (:mod:`rigs.fmu.block_truth`).
     """
     if procedure.startswith("noise."):
         return noise_expected(truth, procedure, parameter)
@@ -47,6 +51,10 @@ def expected_value(truth: Mapping[str, Mapping[str, Any]], procedure: str, param
         t = next((t for t in truth.values() if "kSS" in t), None)
         return None if t is None else floated_expected(t, parameter, gravity)
     for t in truth.values():
+        if is_block_truth(t):  # a gyro_block truth: the block matrices of 20-gyros A.4
+            if procedure.startswith("imu.gyro"):
+                return block_expected(t, parameter)
+            continue
         if "S0" in t:  # a rate_gyro truth
             if procedure.startswith("gyro.rate"):
                 return rate_gyro_expected(t, parameter, T_dut, procedure)

@@ -120,6 +120,18 @@ def _check_blocks(proc: str, triad: str, blocks: Sequence[str], squares: str) ->
         raise ProcedureError(f"{proc}: squares must be 'none', 'structural' or 'full'; got {squares!r}")
 
 
+def prepared(rows, proc: str, triad: str, blocks: Sequence[str], squares: str, drift_term: bool,
+             gravity: float, latitude: float | None):
+    """The blocks (with ``drift`` and ``squares`` added as asked), the checked rows and their
+    regressors: what the design and the fit both start from."""
+    blocks = tuple(blocks) + (("drift",) if drift_term and "drift" not in blocks else ())
+    if squares != "none" and "squares" not in blocks:
+        blocks = blocks + ("squares",)
+    _check_blocks(proc, triad, blocks, squares)
+    rows = check_rows(rows, proc)
+    return blocks, rows, regressors(rows, proc, blocks, gravity, latitude)
+
+
 def triad_design(rows, *, triad: str = "accel", blocks: Sequence[str] = ("bias", "linear"),
                  squares: str = "none", gravity: float = G_N, latitude: float | None = None,
                  drift_term: bool = False, proc: str = "imu.general_lsq", mode: str = "vector",
@@ -130,12 +142,7 @@ def triad_design(rows, *, triad: str = "accel", blocks: Sequence[str] = ("bias",
         from .imu_scalar import scalar_design
 
         return scalar_design(rows, triad=triad, gravity=gravity, latitude=latitude, proc=proc)
-    blocks = tuple(blocks) + (("drift",) if drift_term and "drift" not in blocks else ())
-    if squares != "none" and "squares" not in blocks:
-        blocks = blocks + ("squares",)
-    _check_blocks(proc, triad, blocks, squares)
-    rows = check_rows(rows, proc)
-    R = regressors(rows, proc, blocks, gravity, latitude)
+    blocks, rows, R = prepared(rows, proc, triad, blocks, squares, drift_term, gravity, latitude)
     parts = channel_designs(triad, blocks, squares, R)
     n, m = len(rows), sum(p[0].shape[1] for p in parts)
     A = np.zeros((3 * n, m))

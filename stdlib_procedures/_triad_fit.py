@@ -18,8 +18,8 @@ from inertest_dsl.errors import ProcedureError
 from . import stats
 from ._linfit import LinearFit
 from ._result import Builder
-from ._rows import AXES, G_N, check_rows, readings, triad_readings, weighting
-from ._triad_design import _MIS, _check_blocks, _kname, channel_designs, regressors
+from ._rows import AXES, G_N, readings, triad_readings, weighting
+from ._triad_design import _MIS, _kname, channel_designs, prepared
 from ._triad_solve import TriadBuilder, stacked_fits
 
 
@@ -35,12 +35,7 @@ def fit_triad(rows, proc: str, *, triad: str, blocks: Sequence[str], squares: st
     correlations are propagated (else u of ``fixed`` only). ``lazy_outputs``: the per-output
     functions (and ``info['coef_fn']``, ``info['coef_jac']``) are made only when the Builder's
     generic path needs them (a caller that only calls ``estimate`` never does)."""
-    blocks = tuple(blocks) + (("drift",) if drift_term and "drift" not in blocks else ())
-    if squares != "none" and "squares" not in blocks:
-        blocks = blocks + ("squares",)
-    _check_blocks(proc, triad, blocks, squares)
-    rows = check_rows(rows, proc)
-    R = regressors(rows, proc, blocks, gravity, latitude)
+    blocks, rows, R = prepared(rows, proc, triad, blocks, squares, drift_term, gravity, latitude)
     fixed = dict(fixed or {})
     b = TriadBuilder(proc)
     info: dict[str, Any] = {"fits": {}, "names": {}, "R": R, "rows": rows}

@@ -100,19 +100,8 @@ def stacked_fits(proc: str, designs: Sequence[np.ndarray], ys: Sequence[np.ndarr
     for k in range(len(designs)):
         rep = _report(s[k], n, names[k])
         warnings = list(rep["warnings"])
-        sigma_hat = float(np.sqrt(chi2[k] / dof)) if dof > 0 else None
-        birge, ck = None, cov[k]
-        if absolute[k]:
-            weighting = "absolute"
-            if dof > 0:
-                birge = sigma_hat
-                if birge > 2:
-                    warnings.append(f"Birge ratio {birge:.3g} > 2")
-        else:
-            weighting = "relative"
-            ck = ck * (sigma_hat**2 if dof > 0 else np.nan)
-            if dof == 0:
-                warnings.append("dof = 0: no residual estimate of sigma; give absolute weights")
+        sigma_hat, birge, weighting, ck = stats.weighted_scale(chi2[k], dof, cov[k], absolute[k],
+                                                              warnings)
         lsq = stats.LsqResult(a=a[k], cov=ck, residuals=res[k], sigma_hat=sigma_hat, dof=dof,
                               rank=p, condition=rep["condition"], names=list(names[k]),
                               weighting=weighting, chi2=chi2[k], birge=birge, report=rep,

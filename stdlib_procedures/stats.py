@@ -253,6 +253,25 @@ class LsqResult:
     warnings: list[str] = field(default_factory=list)
 
 
+def weighted_scale(chi2: float, dof: int, cov: np.ndarray, absolute: bool,
+                   warnings: list[str]) -> tuple[float | None, float | None, str, np.ndarray]:
+    """σ̂, the Birge ratio, the weighting word and the covariance of a weighted fit.
+
+    Absolute weights keep ``cov`` and report the Birge ratio (warning above 2); relative
+    weights scale ``cov`` by σ̂² (NaN when dof = 0, with a warning). Appends to ``warnings``."""
+    sigma_hat = float(np.sqrt(chi2 / dof)) if dof > 0 else None
+    birge = None
+    if absolute:
+        if dof > 0:
+            birge = sigma_hat
+            if birge > 2:
+                warnings.append(f"Birge ratio {birge:.3g} > 2")
+        return sigma_hat, birge, "absolute", cov
+    if dof == 0:
+        warnings.append("dof = 0: no residual estimate of sigma; give absolute weights")
+    return sigma_hat, birge, "relative", cov * (sigma_hat**2 if dof > 0 else np.nan)
+
+
 def lsq_matrix(X: Any, y: Any, *, weights: Any = None, absolute: bool = False,
                names: Sequence[str] | None = None, allow_rank_deficient: bool = False,
                rtol: float = RANK_RTOL) -> LsqResult:
@@ -292,19 +311,7 @@ def lsq_matrix(X: Any, y: Any, *, weights: Any = None, absolute: bool = False,
     chi2 = float(np.sum(w * res**2))
     dof = n - r
     warnings = list(rep["warnings"])
-    sigma_hat = float(np.sqrt(chi2 / dof)) if dof > 0 else None
-    birge = None
-    if absolute:
-        weighting = "absolute"
-        if dof > 0:
-            birge = sigma_hat
-            if birge > 2:
-                warnings.append(f"Birge ratio {birge:.3g} > 2")
-    else:
-        weighting = "relative"
-        cov = cov * (sigma_hat**2 if dof > 0 else np.nan)
-        if dof == 0:
-            warnings.append("dof = 0: no residual estimate of sigma; give absolute weights")
+    sigma_hat, birge, weighting, cov = weighted_scale(chi2, dof, cov, absolute, warnings)
     out = LsqResult(a=a, cov=cov, residuals=res, sigma_hat=sigma_hat, dof=dof, rank=r,
                     condition=rep["condition"], names=names, weighting=weighting, chi2=chi2,
                     birge=birge, report=rep, warnings=warnings)

@@ -143,12 +143,22 @@ def check_observability(steps: list, plan_params: dict, site: dict, elab, sink_f
         found = analysed.get(key) if key is not None else None
         if found is None:
             try:
-                A, names = spec.design(rows[s.id], **kwargs)
+                with np.errstate(all="ignore"):  # an overflow is reported below, as E280
+                    A, names = spec.design(rows[s.id], **kwargs)
             except Exception as e:  # a design that cannot be built is a plan error, not a crash
                 sink_for(s).error("E280", f"{s.procedure}: cannot build the design matrix from "
                                           f"the planned positions: {e}", _span(s))
                 continue
-            rank, cond, bad = analyse(A, list(names))
+            A = np.asarray(A, dtype=float)
+            try:
+                if not np.all(np.isfinite(A)):
+                    raise np.linalg.LinAlgError("not finite")
+                rank, cond, bad = analyse(A, list(names))
+            except np.linalg.LinAlgError:
+                sink_for(s).error("E280", f"{s.procedure}: the design matrix of the planned "
+                                          f"positions is not finite (a planned value is too "
+                                          f"large for the estimator's model)", _span(s))
+                continue
             pu = predicted_u(A, list(names), [r for _, r in recs[s.id]], elab.rig, elab) \
                 if rank == len(names) else {}
             rel = null_space(A, list(names)) if rank < len(names) else None

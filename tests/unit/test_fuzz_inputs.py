@@ -160,3 +160,14 @@ def test_rig_loader_raises_only_config_errors(tmp_path_factory, data):
     # a rig the loader accepts can be checked against
     for m in METHODS[-4:]:
         _assert_diagnostics(check_source(SourceText.from_path(m), rig))
+
+
+def test_a_planned_value_that_overflows_the_design_is_a_diagnostic():
+    """Found by the mutation fuzzer: ``lockin_expected = 0.1e308 deg/s`` made the observability
+    SVD fail to converge (a traceback); it is E280 at the call now."""
+    text = (ROOT / "examples" / "methods" / "rlg_lockin.itm").read_text().replace(
+        "lockin_expected : angular_rate = 0.05 deg/s",
+        "lockin_expected : angular_rate = 0.1e308 deg/s")
+    assert "0.1e308" in text
+    res = check_source(SourceText("rlg.itm", text), None)
+    assert any(d.code == "E280" and "not finite" in d.message for d in res.sink.items)

@@ -119,17 +119,6 @@ class ScpiAcoustic(RunAbortController):
         self.spl: float | None = None  # last control-microphone readback, dB re 20 uPa
 
     # ------------------------------------------------------------------ lifecycle
-    def enable(self) -> None:
-        """The dialect's startup sequence (clear, source off)."""
-        for verb in self.dialect.sequences.get("startup", []):
-            self.io.send(verb)
-
-    def __exit__(self, *exc: object) -> None:
-        try:
-            self.safe_state()
-        finally:
-            self.close()
-
     # ------------------------------------------------------------------ Exciter protocol
     def excite(self, kind: str, params: Mapping[str, Any]) -> None:
         """``level`` with ``params["level"]`` in dB re 20 uPa, or ``off``."""

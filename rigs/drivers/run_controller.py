@@ -10,7 +10,7 @@ from rigs.drivers.base import LineDriver
 class RunAbortController(LineDriver):
     """Abort, status, alarm polling and safe state of a run/abort test controller.
 
-    Subclasses set ``io``, ``rig`` and ``active`` (the running test, or None) and name, for
+    Subclasses set ``dialect``, ``io``, ``rig`` and ``active`` (the running test, or None) and name, for
     messages, what ``abort`` turns off (``OUTPUT``) and what a controller alarm means
     (``ALARM_CAUSE``).
     """
@@ -18,6 +18,17 @@ class RunAbortController(LineDriver):
     OUTPUT = "drive"
     ALARM_CAUSE = "a limit"
     active: str | None = None
+
+    def enable(self) -> None:
+        """The dialect's startup sequence (clear, output off)."""
+        for verb in self.dialect.sequences.get("startup", []):
+            self.io.send(verb)
+
+    def __exit__(self, *exc: object) -> None:
+        try:
+            self.safe_state()
+        finally:
+            self.close()
 
     def _abort_raise(self, what: str, why: str) -> None:
         try:

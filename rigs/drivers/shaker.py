@@ -217,17 +217,6 @@ class ScpiShaker(RunAbortController):
         self.control_level: float | None = None  # last control-accelerometer readback, SI
 
     # ------------------------------------------------------------------ lifecycle
-    def enable(self) -> None:
-        """The dialect's startup sequence (clear, drive off)."""
-        for verb in self.dialect.sequences.get("startup", []):
-            self.io.send(verb)
-
-    def __exit__(self, *exc: object) -> None:
-        try:
-            self.safe_state()
-        finally:
-            self.close()
-
     # ------------------------------------------------------------------ Exciter protocol
     def excite(self, kind: str, params: Mapping[str, Any]) -> None:
         """Start ``kind`` (sine, sweep, random, shock; ``off``) with SI ``params``."""

@@ -14,10 +14,9 @@ from __future__ import annotations
 from typing import Any, Mapping
 
 from rigs.dialects import DialectSpec
-from rigs.simulators.ascii_server import LineServer
 from rigs.simulators.devices import LineDevice, SimError
 from rigs.simulators.faults import Faults
-from rigs.simulators.fmu_bridge import FmuBridge, _Bridged, lone_model_bridge
+from rigs.simulators.fmu_bridge import FmuBridge, LoneModelServer, _Bridged, lone_model_bridge
 from rigs.simulators.physics import PhysicsHost
 
 EQUIPMENT_STEP = 0.05  # s: acoustic model step of a one-source rig
@@ -184,16 +183,8 @@ class AcousticDevice(LineDevice):
         return {"value": self.dev("read_spl", level)}
 
 
-class AcousticServer(LineServer):
+class AcousticServer(LoneModelServer):
     """The controller's line server; closing it also frees the one-source FMU rig."""
-
-    def close(self) -> None:
-        try:
-            super().close()
-        finally:
-            close = getattr(self.device.host.physics, "close", None)
-            if close is not None:
-                close()
 
 
 __all__ = ["AcousticBridge", "AcousticDevice", "AcousticServer", "one_acoustic_physics"]

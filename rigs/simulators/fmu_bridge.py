@@ -17,6 +17,7 @@ from inertest_dsl.rigfile import RigFile
 from rigs.fmu import build
 from rigs.fmu.rig import FmuRig
 from rigs.fmu.servo import SERVO_STEP
+from rigs.simulators.ascii_server import LineServer
 
 COARSE = 1.0  # s: equipment step while nothing samples the instrument
 HOLD = 30.0  # s of lab time: fine steps continue this long after the last sample request
@@ -282,6 +283,19 @@ def lone_model_bridge(dev_id: str, device: Mapping[str, Any], fmu: str,
                   devices={dev_id: table}, roles={})
     build.build_fmu(fmu)
     return FmuBridge(FmuRig(rig, seed=seed))
+
+
+class LoneModelServer(LineServer):
+    """A controller's line server whose device runs on a :func:`lone_model_bridge`: closing the
+    server also frees that FMU rig."""
+
+    def close(self) -> None:
+        try:
+            super().close()
+        finally:
+            close = getattr(self.device.host.physics, "close", None)
+            if close is not None:
+                close()
 
 
 def _timed(device: Mapping[str, Any]) -> bool:

@@ -15,10 +15,9 @@ from typing import Any, Mapping
 
 from rigs.dialects import DialectSpec
 from rigs.fmu.vibration import shock_span
-from rigs.simulators.ascii_server import LineServer
 from rigs.simulators.devices import LineDevice, SimError
 from rigs.simulators.faults import Faults
-from rigs.simulators.fmu_bridge import FmuBridge, _Bridged, lone_model_bridge
+from rigs.simulators.fmu_bridge import FmuBridge, LoneModelServer, _Bridged, lone_model_bridge
 from rigs.simulators.physics import PhysicsHost
 
 EQUIPMENT_STEP = 0.05  # s: shaker model step of a one-shaker rig
@@ -203,16 +202,8 @@ class ShakerDevice(LineDevice):
         return {"value": self.dev("read_frequency", self.host.read("frequency"))}
 
 
-class ShakerServer(LineServer):
+class ShakerServer(LoneModelServer):
     """The controller's line server; closing it also frees the one-shaker FMU rig."""
-
-    def close(self) -> None:
-        try:
-            super().close()
-        finally:
-            close = getattr(self.device.host.physics, "close", None)
-            if close is not None:
-                close()
 
 
 __all__ = ["ShakerBridge", "ShakerDevice", "ShakerServer", "one_shaker_physics"]

@@ -4,7 +4,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test bench verify clean venv
+.PHONY: demo test bench verify fuzz clean venv
 
 # pip's and setuptools' chatter goes to $(VENV)/setup.log (shown only when something fails)
 $(STAMP): pyproject.toml
@@ -57,6 +57,13 @@ verify: $(STAMP)
 	INERTEST_VIB_MC=200 $(BIN)/python -m pytest -q -s -p no:xdist tests/verification/test_dry_run_vibration.py -k coverage
 	INERTEST_VIB_MC=200 nice -n 19 $(BIN)/python -m pytest -q -s -p no:xdist tests/verification/test_vibration_coverage.py
 	INERTEST_GYROENV_MC=200 $(BIN)/python -m pytest -q -s -p no:xdist tests/verification/test_dry_run_gyro_centrifuge.py tests/verification/test_dry_run_gyro_magnetic.py tests/verification/test_dry_run_gyro_vibration.py tests/verification/test_dry_run_gyro_resonance.py tests/verification/test_dry_run_gyro_aniso_checks.py tests/verification/test_dry_run_gyro_random_life.py -k coverage_200
+
+# the hypothesis fuzz tests randomised (CI runs them derandomized: tests/fuzz_profiles.py);
+# failures are kept in .hypothesis/ and replayed first next time. FUZZ_EXAMPLES per test.
+FUZZ_EXAMPLES ?= 3000
+FUZZ_TESTS := tests/unit/test_mutations.py tests/unit/test_fuzz_inputs.py tests/integration/test_estimate_fuzz.py
+fuzz: $(STAMP)
+	INERTEST_FUZZ=explore INERTEST_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) nice -n 19 $(BIN)/python -m pytest -q -p no:xdist $(FUZZ_TESTS)
 
 clean:
 	rm -rf $(VENV) build *.egg-info

@@ -10,6 +10,8 @@ from pathlib import Path
 
 import pytest
 
+from tests.fuzz_profiles import load_profile
+
 ROOT = Path(__file__).resolve().parent.parent
 
 # Runs write report.html; the suite's many runs skip its figures (~0.3 s each), the report
@@ -23,6 +25,10 @@ if "INERTEST_CACHE_DIR" not in os.environ:
     _CACHE = tempfile.mkdtemp(prefix="inertest-test-cache-")
     os.environ["INERTEST_CACHE_DIR"] = _CACHE
     atexit.register(shutil.rmtree, _CACHE, ignore_errors=True)
+
+# hypothesis: derandomized in CI, random with INERTEST_FUZZ=explore (`make fuzz`); see
+# tests/fuzz_profiles.py
+load_profile()
 
 
 @pytest.fixture(scope="session")

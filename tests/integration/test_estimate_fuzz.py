@@ -17,6 +17,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from inertest_dsl.cli import main
+from tests.fuzz_profiles import examples
 
 PROCS = ["accel.tumble_2pos", "accel.cross_coupling_6pos", "accel.sequential_rotations",
          "imu.accel_triad_8pos", "imu.general_lsq", "imu.gyro_triad_rates",
@@ -117,7 +118,7 @@ def cases(draw):
     return proc, data
 
 
-@settings(max_examples=200, deadline=None, suppress_health_check=list(HealthCheck))
+@settings(max_examples=examples(200), suppress_health_check=list(HealthCheck))
 @given(case=cases(), setting=SETS, as_json=st.booleans())
 def test_hostile_csv_never_escapes(case, setting, as_json):
     proc, data = case

@@ -3,29 +3,29 @@
 Deep nesting, huge or overflowing numbers, wrong and unknown units, bad encodings and truncated
 files: the checker answers with diagnostics (one-line messages, located when the file could be
 read) and the rig loader with a ``RigFile`` or a one-line ``ConfigError``; no other exception
-escapes. Bounded by ``max_examples`` (a few seconds per test on the 2-core CI machine).
+escapes. Bounded by ``max_examples`` (a few seconds per test on the 2-core CI machine);
+derandomized in CI, ``make fuzz`` explores (tests/fuzz_profiles.py).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from inertest_dsl.check import check_file, check_source
 from inertest_dsl.errors import ConfigError
 from inertest_dsl.rigfile import load_rig
 from inertest_dsl.source import SourceText
+from tests.fuzz_profiles import examples
 
 ROOT = Path(__file__).resolve().parents[2]
 METHODS = sorted((ROOT / "grammar" / "samples" / "valid").glob("*.itm")) \
     + sorted((ROOT / "examples" / "methods").glob("*.itm"))
 RIGS = sorted((ROOT / "examples" / "rigs").glob("*.toml")) + [ROOT / "grammar" / "samples" / "lab.toml"]
 VIRTUAL = load_rig(ROOT / "examples" / "rigs" / "virtual.toml")
-FUZZ = settings(max_examples=int(__import__("os").environ.get("FUZZ_N", "120")), deadline=None, database=None,
-                suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
-                                       HealthCheck.function_scoped_fixture])
+FUZZ = settings(max_examples=examples(120))  # the rest from tests/fuzz_profiles.py
 
 NUMBERS = st.sampled_from(["1e309", "1e308", "-1e308", "18446744073709551616", "1e-400", "0",
                            "-0", "1e300", "9" * 400, "1.7976931348623157e308", "-1", "0.0"])

@@ -8,12 +8,13 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from inertest_dsl.check import CheckResult, check_file, check_source
 from inertest_dsl.rigfile import load_rig
 from inertest_dsl.source import SourceText
+from tests.fuzz_profiles import examples
 
 ROOT = Path(__file__).resolve().parents[2]
 RIG = load_rig(ROOT / "examples" / "rigs" / "virtual.toml")
@@ -64,8 +65,7 @@ def _assert_result(res: CheckResult) -> None:
             d.render()  # rendering a diagnostic never fails either
 
 
-@settings(max_examples=150, deadline=None, derandomize=True,
-          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@settings(max_examples=examples(150))
 @given(which=st.integers(0, len(TEXTS) - 1), n=st.integers(1, 3), use_rig=st.booleans(),
        data=st.data())
 def test_mutations_only_give_diagnostics(which, n, use_rig, data):

@@ -20,50 +20,22 @@ from __future__ import annotations
 import math
 import time
 import tomllib
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any, Callable, Mapping
 
 import numpy as np
 
 from inertest_dsl import catalogue
 from inertest_dsl import kinematics as K
 from inertest_dsl.errors import CapabilityError, ConfigError, InertestError, RigError
-from inertest_dsl.rig import SampleBlock
 from inertest_dsl.rigfile import POSITIONER_KINDS, RigFile
 
 from . import make_driver
 from .clock import WallClock
+from .rig_roles import ChamberRole, ChannelRole, ExciterRole, PositionerRole, TrackedRole
 
 MONITOR_PERIOD = 1.0  # device seconds between safety polls during waits
 # channel names of the method (``accel_x``) -> names of a driver's stream (``acc_x``)
 STREAM_ALIASES = {f"accel_{a}": f"acc_{a}" for a in "xyz"} | {f"gyro_{a}": f"gyr_{a}" for a in "xyz"}
-
-
-class ChannelRole:
-    """A channel role on a driver acquirer, with method-side channel names."""
-
-    def __init__(self, rig: "DriverRig", dev_id: str, driver: Any, select: str | None,
-                 aliases: Mapping[str, str]) -> None:
-        self.rig, self.id, self.driver, self.select = rig, dev_id, driver, select
-        native = list(driver.channels())
-        self.to_native = {m: n for m, n in aliases.items() if n in native}
-        self.to_native.update({n: n for n in native if n not in self.to_native.values()})
-
-    def channels(self) -> Sequence[str]:
-        names = list(self.to_native)
-        if self.select is None:
-            return names
-        return [c for c in names if c == self.select or c.startswith(self.select + "_")]
-
-    def acquire(self, duration: float, interval: float | None = None,
-                channels: Sequence[str] | None = None) -> SampleBlock:
-        chans = list(channels) if channels else list(self.channels())
-        native = [self.to_native[c] for c in chans]
-        before = self.rig.kinematic_snapshot()
-        block = self.driver.acquire(duration, interval, native)
-        after = self.rig.kinematic_snapshot()
-        data = {c: np.asarray(block.channels[n]) for c, n in zip(chans, native)}
-        return SampleBlock(t=block.t, channels=data,
-                           context=self.rig.context(block.t, before, after))
 
 
 class DriverRig:
@@ -150,14 +122,14 @@ class DriverRig:
             return ChannelRole(self, target[0], drv, target[1] if len(target) > 1 else None,
                                aliases)
         if self.kinds[target[0]] in POSITIONER_KINDS or self._arm(target[0]):
-            return _PositionerRole(self, target[0], drv)
+            return PositionerRole(self, target[0], drv)
         if hasattr(drv, "excite"):
-            return _ExciterRole(self, target[0], drv)
+            return ExciterRole(self, target[0], drv)
         if hasattr(drv, "set_temperature"):
-            return _ChamberRole(self, target[0], drv)
+            return ChamberRole(self, target[0], drv)
         if hasattr(drv, "excite"):
-            return _ExciterRole(self, target[0], drv)
-        return _Tracked(self, target[0], drv)
+            return ExciterRole(self, target[0], drv)
+        return TrackedRole(self, target[0], drv)
 
     def ambient(self) -> dict[str, float]:
         """No laboratory sensors on the driver path yet: nothing measured, nothing claimed."""
@@ -371,93 +343,6 @@ class DriverRig:
         self._events_seen = len(self.events)
         fresh.sort(key=lambda e: e["t_start"])
         self._merged += fresh
-
-
-class _Tracked:
-    """A driver behind a role: every call goes to the driver, commands after a safety poll."""
-
-    def __init__(self, rig: DriverRig, dev_id: str, drv: Any) -> None:
-        self._rig, self._id, self._drv = rig, dev_id, drv
-
-    def __getattr__(self, name: str) -> Any:
-        return getattr(self._drv, name)
-
-
-class _PositionerRole(_Tracked):
-    """RotaryAxis + RateAxis + Settling over a table driver, ``axis`` passed through."""
-
-    def move_to(self, angle: float, rate: float | None = None, axis: int = 0) -> None:
-        self._rig.monitor()
-        self._drv.move_to(angle, rate, axis=axis)
-        self._rig.follow_fields()
-
-    def set_rate(self, rate: float, axis: int = 0) -> None:
-        self._rig.monitor()
-        self._drv.set_rate(rate, axis=axis)
-
-    def stop(self, axis: int | None = None) -> None:
-        self._drv.stop(axis)
-
-    def servo_from(self, source: Any, axis: int = 0, lock_window: float = 60.0) -> None:
-        """Servo mode from the analog input the source's pickoff is wired to (the rig file's
-        ``servo.sources``: input n is the n-th entry)."""
-        decl = self._rig.rigfile.devices[self._id].servo
-        fn = getattr(self._drv, "servo_from", None)
-        if decl is None or fn is None:
-            raise CapabilityError(f"{self._id}: no servo mode on this driver", rig="driver",
-                                  command="servo", status="capability")
-        src = getattr(source, "id", None)
-        inputs = [i for i, s in enumerate(decl.sources, 1) if s.split(".", 1)[0] == src]
-        if not inputs:
-            raise CapabilityError(f"{self._id}: '{src}' is not wired to the servo amplifier "
-                                  f"(sources: {', '.join(decl.sources)})", rig="driver",
-                                  command="servo", status="wiring")
-        self._rig.monitor()
-        fn(inputs[0], axis=axis, lock_window=lock_window)
-
-    def angle(self, axis: int = 0) -> float:
-        return self._drv.angle(axis)
-
-    def rate(self, axis: int = 0) -> float:
-        return self._drv.rate(axis)
-
-    def settled(self) -> bool:
-        fn = getattr(self._drv, "settled", None) or getattr(self._drv, "in_position", None)
-        return bool(fn()) if fn else True
-
-    def in_position(self) -> bool:
-        return self.settled()
-
-    def rate_stable(self) -> bool:
-        fn = getattr(self._drv, "rate_stable", None)
-        return bool(fn()) if fn else True
-
-
-class _ExciterRole(_Tracked):
-    """Exciter over a driver (DUT supply, coil supply, vibration controller): a safety poll
-    before each command; a coil field is solved at the DUT's attitude."""
-
-    def excite(self, kind: str, params: Mapping[str, Any]) -> None:
-        from rigs.drivers.power_supply import ScpiSupplyBase
-
-        if kind != "off":
-            self._rig.monitor()
-        if isinstance(self._drv, ScpiSupplyBase):
-            self._drv.excite(kind, params, self._rig.body_attitude())
-        else:
-            self._drv.excite(kind, params)
-
-    def off(self) -> None:
-        self._drv.off()
-
-
-class _ChamberRole(_Tracked):
-    """ThermalChamber over a chamber driver; a new setpoint lifts the soak guard."""
-
-    def set_temperature(self, setpoint: float, ramp: float | None = None) -> None:
-        self._rig.guards.pop(self._id, None)
-        self._rig.monitor()
-        self._drv.set_temperature(setpoint, ramp)
 
 
 class _MonitoredClock:

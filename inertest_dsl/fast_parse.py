@@ -29,6 +29,7 @@ from lark.parsers.lalr_analysis import Shift as _SHIFT
 
 from . import ast as A
 from .source import SourceText
+from .string_escapes import escape_problems
 from .syntax_limits import EXPR_NODES, MAX_BLOCK_DEPTH, MAX_EXPR_DEPTH, _number_problem
 from .to_ast import ToAst
 
@@ -229,6 +230,8 @@ def _tokens(text: str, tb: _Tables):
                 bad = checked[value] = _number_problem(tok) is not None
             if bad:
                 raise _Decline  # E112: the lark path reports it
+        elif kind == "STRING" and "\\" in value and escape_problems(value[1:-1]):
+            raise _Decline  # E322 / E323: the lark path reports them
         append((tok, retype.get(value)))
         pos = end
     return out

@@ -1,4 +1,5 @@
-"""Limits on what a method may nest and how large its numbers may be (E110-E112).
+"""Limits on what a method may nest and how large its numbers may be (E110-E112), and the
+strings' escapes (E322, E323: string_escapes.py).
 
 Checked on the lark tree, iteratively, before the AST is built: the check passes walk the AST
 recursively, so unbounded nesting would end in a RecursionError instead of a diagnostic.
@@ -12,6 +13,7 @@ import math
 from lark import Token, Tree
 
 from .source import DiagnosticSink, SourceText, Span
+from .string_escapes import escape_problems
 
 MAX_BLOCK_DEPTH = 16  # nested { } blocks of statements, each `else if` counting one
 MAX_EXPR_DEPTH = 64  # nested operators, calls, indexing and list brackets in one expression
@@ -58,12 +60,14 @@ def _number_problem(tok: Token) -> str | None:
 
 
 def check_limits(tree: Tree, src: SourceText, sink: DiagnosticSink) -> bool:
-    """Report nesting beyond the limits (E110, E111) and numbers that overflow (E112).
+    """Report nesting beyond the limits (E110, E111), numbers that overflow (E112) and bad
+    escapes in strings (E322, E323).
 
     Returns ``True`` when the tree is within every limit.
     """
     too_deep: dict[str, list[Span]] = {"E110": [], "E111": []}
     numbers: list[tuple[Span, str]] = []
+    escapes: list[tuple[Span, str, str]] = []
     stack: list[tuple[object, str, int, int]] = [(tree, "", 0, 0)]
     while stack:
         node, parent, blocks, exprs = stack.pop()
@@ -72,6 +76,11 @@ def check_limits(tree: Tree, src: SourceText, sink: DiagnosticSink) -> bool:
                 problem = _number_problem(node)
                 if problem:
                     numbers.append((_span(node), problem))
+            elif node.type == "STRING" and "\\" in node:
+                col = (node.column or 0) + 1  # the body starts after the quote
+                escapes.extend((Span(node.line or 0, col + p.offset, node.line or 0,
+                                     col + p.offset + p.length), p.code, p.message)
+                               for p in escape_problems(str(node)[1:-1]))
             continue
         if not isinstance(node, Tree):
             continue
@@ -95,4 +104,6 @@ def check_limits(tree: Tree, src: SourceText, sink: DiagnosticSink) -> bool:
                    min(too_deep["E111"], key=where), source=src)
     for span, problem in sorted(numbers, key=lambda x: where(x[0]))[:20]:
         sink.error("E112", problem, span, source=src)
-    return not (too_deep["E110"] or too_deep["E111"] or numbers)
+    for span, code, problem in sorted(escapes, key=lambda x: where(x[0]))[:20]:
+        sink.error(code, problem, span, source=src)
+    return not (too_deep["E110"] or too_deep["E111"] or numbers or escapes)

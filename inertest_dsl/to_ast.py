@@ -9,6 +9,7 @@ from lark.visitors import Transformer_NonRecursive
 
 from . import ast as A
 from .source import SourceText, Span
+from .string_escapes import unescape
 from .syntax_limits import split_literal
 
 
@@ -31,8 +32,8 @@ def _literal(text: str) -> tuple[float, str]:
 
 
 def _unquote(tok: Token) -> str:
-    return bytes(str(tok)[1:-1], "utf-8").decode("unicode_escape").encode("latin-1").decode("utf-8") \
-        if "\\" in str(tok) else str(tok)[1:-1]
+    """A STRING token's value (its escapes were checked by the parse: E322, E323)."""
+    return unescape(str(tok)[1:-1])
 
 
 @v_args(meta=True)

@@ -25,6 +25,8 @@ INVALID = sorted((SAMPLES / "invalid").glob("*.itm"))
 LAB_RIG = SAMPLES / "lab.toml"
 VIRTUAL_RIG = ROOT / "examples" / "rigs" / "virtual.toml"
 
+# parse-phase codes outside E1xx: bad string escapes (inertest_dsl/string_escapes.py)
+PARSE_PHASE_E3 = {"E322", "E323"}
 EXPECT = re.compile(r"^#\s*expect:\s*(E\d{3})\b")
 RIG = re.compile(r"^#\s*rig:\s*(\S+)")
 
@@ -115,7 +117,7 @@ def _expectation(path: Path):
 def test_invalid_sample_reports_its_code(path, rigs):
     code, line, rig_name = _expectation(path)
     src, sink, method = _parse(path)
-    if code.startswith("E1"):
+    if code.startswith("E1") or code in PARSE_PHASE_E3:
         diags = sink.errors
         assert method is None
     else:

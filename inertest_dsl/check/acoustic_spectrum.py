@@ -37,8 +37,10 @@ SHAPE_VERBS = ("set_shape",)
 
 
 def overall_db(levels: list[float]) -> float:
-    """Energetic sum of band levels (dB)."""
-    return 10.0 * math.log10(sum(10.0 ** (x / 10.0) for x in levels))
+    """Energetic sum of band levels (dB), relative to the loudest band: a level past about
+    3080 dB (a typo the check must report as E370) overflows 10^(L/10) itself."""
+    top = max(levels)
+    return top + 10.0 * math.log10(sum(10.0 ** ((x - top) / 10.0) for x in levels))
 
 
 def bands_of(n: int) -> tuple[float, ...] | None:

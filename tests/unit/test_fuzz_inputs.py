@@ -171,3 +171,15 @@ def test_a_planned_value_that_overflows_the_design_is_a_diagnostic():
     assert "0.1e308" in text
     res = check_source(SourceText("rlg.itm", text), None)
     assert any(d.code == "E280" and "not finite" in d.message for d in res.sink.items)
+
+
+def test_a_band_level_past_the_float_range_of_its_power_is_a_diagnostic():
+    """Found by the mutation digest (bench/front_end_digest.py): a band level of 5000 dB_SPL
+    overflowed 10^(L/10) in the energetic sum (an OverflowError); it is E370 now."""
+    path = ROOT / "grammar" / "samples" / "invalid" / "e370_spectrum_overall.itm"
+    text = path.read_text("utf-8").replace("[128 dB_SPL,", "[5000 dB_SPL,", 1)
+    assert "[5000 dB_SPL," in text
+    res = check_source(SourceText(str(path), text), VIRTUAL)
+    assert not res.ok
+    assert any(d.code == "E370" and "5000.00 dB" in d.message for d in res.sink.errors), \
+        [d.render() for d in res.sink.items]

@@ -143,6 +143,27 @@ def test_safe_state_with_the_lab_stalled_past_the_timeout(tmp_path):
 
 
 
+def _kill_in_the_soak(proc, runs, stop, limit: float = 120.0) -> None:
+    """SIGKILL ``proc`` once a run's journal under ``runs`` has two sequence steps done."""
+    import json
+
+    deadline = time.monotonic() + limit
+    while not stop.wait(0.05) and time.monotonic() < deadline:
+        for journal in runs.glob("*/journal.jsonl"):
+            done = 0
+            for line in journal.read_text().splitlines():
+                try:
+                    d = json.loads(line)
+                except ValueError:  # the line being written
+                    continue
+                done += d.get("kind") == "step_done" and d.get("section") == "sequence"
+            if done >= 2:
+                os.kill(proc.pid, signal.SIGKILL)
+                return
+    if not stop.is_set():
+        os.kill(proc.pid, signal.SIGKILL)  # never reached the soak: the asserts will say so
+
+
 def test_lab_killed_mid_run_ends_in_a_record_with_the_fault(tmp_path, capsys):
     """SIGKILL of the whole lab mid-soak: one-line error, exit 1, a record naming the fault, and
     every device's safe state attempted and recorded (nothing answers, so each one failed)."""
@@ -154,14 +175,19 @@ def test_lab_killed_mid_run_ends_in_a_record_with_the_fault(tmp_path, capsys):
     proc, rig = _lab_process(tmp_path)
     method = tmp_path / "m.itm"
     method.write_text(SOAK_DRILL_METHOD, encoding="utf-8")
-    killer = threading.Timer(3.0, lambda: os.kill(proc.pid, signal.SIGKILL))
+    # the lab dies once the run is in the soak (its journal has the move and the setpoint
+    # done), not after a fixed delay: on a loaded machine, checking and connecting alone took
+    # longer than the 3 s the drill used to wait, and the kill hit the startup instead
+    stop = threading.Event()
+    killer = threading.Thread(target=_kill_in_the_soak, args=(proc, tmp_path / "runs", stop))
     killer.start()
     try:
         rc = main(["run", str(method), "--rig", rig.path, "--path", "drivers", "--time-scale",
                    str(SCALE), "--dut", "serial=K1", "--yes", "--quiet",
                    "--out", str(tmp_path / "runs")])
     finally:
-        killer.cancel()
+        stop.set()
+        killer.join()
         proc.kill()
         proc.wait(timeout=20)
     err = capsys.readouterr().err

@@ -330,11 +330,13 @@ class Elaborator:
         seconds = d.si
         interval = every.si if every is not None else None
         rev = self.revolution_period()
-        if rev is not None and not s.series and rev <= MAX_REVOLUTION:
+        # (a window of more revolutions than a float counts is left as it is: E259 reports it)
+        if rev is not None and not s.series and rev <= MAX_REVOLUTION \
+                and math.isfinite(seconds / rev):
             # 30-imu §2.3: a rate-run window is a whole number of table revolutions, so the
             # horizontal Earth rate and once-per-rev table errors average out
             seconds = max(1, math.ceil(seconds / rev - 1e-9)) * rev
-            if every is not None and every.si > 0:
+            if every is not None and every.si > 0 and math.isfinite(seconds / every.si):
                 # point samples average the once-per-rev terms out only when they span the
                 # whole revolutions exactly: a whole number of samples in the window, the
                 # interval never shorter than asked

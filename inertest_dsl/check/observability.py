@@ -60,6 +60,8 @@ def predicted_u(A: np.ndarray, names, records: list[P.Record], rig, elab) -> dic
     if n == 0 or A.shape[0] % n:
         return {}
     s = np.tile(np.asarray(sig), A.shape[0] // n)
+    if not np.all((s > 0) & np.isfinite(s)):
+        return {}  # a record too long for a float's sample count: E259 rejects it
     Aw = A / s[:, None]
     try:
         cov = np.linalg.pinv(Aw.T @ Aw)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -183,3 +184,15 @@ def test_a_band_level_past_the_float_range_of_its_power_is_a_diagnostic():
     assert not res.ok
     assert any(d.code == "E370" and "5000.00 dB" in d.message for d in res.sink.errors), \
         [d.render() for d in res.sink.items]
+
+
+@pytest.mark.filterwarnings("error")  # nor a numpy warning from the uncertainty prediction
+def test_a_record_of_more_revolutions_than_a_float_counts_is_a_diagnostic():
+    """Found by the exploring fuzzer: ``dwell: 1e308 s`` on a turning centrifuge made the
+    whole-revolution window ``ceil(1e308 s / period)`` an OverflowError; it is E259 now."""
+    text = (ROOT / "examples" / "methods" / "centrifuge_linearity.itm").read_text()
+    text = text.replace("degree: 3, settle: 5 s, dwell: 10 s", "degree: 3, settle: 5 s, dwell: 1e308 s")
+    assert "dwell: 1e308 s" in text
+    res = check_source(SourceText("centrifuge.itm", text), VIRTUAL)
+    assert not res.ok
+    assert any(d.code == "E259" for d in res.sink.errors), [d.render() for d in res.sink.items]

@@ -59,6 +59,7 @@ def test_folder_appears_with_its_first_document(tmp_path, docs):
     assert (folder / JOURNAL).is_file() and (folder / "plan.json").is_file()
     assert read_journal(folder).start.run_id == "RUN-1"
     assert not list(tmp_path.glob(".*.tmp"))
+    j.close()  # no RunStop: the test closes the journal (a ResourceWarning otherwise)
     with pytest.raises(ConfigError, match="exists already"):
         Journal.for_plan(folder, plan)(stream[0])
 
@@ -145,6 +146,7 @@ def test_context_of_devices_outside_the_method_is_not_kept(tmp_path, docs):
     block = SampleBlock(t=t, channels={"u": t}, context={"angle:odg5:0": t, "angle:rt1:0": t,
                                                          "T_dut": t})
     j(Reading(run_id="RUN-1", n=5, row={"u": 1.0}, block=block))
+    j.close()
     with h5py.File(folder / "raw" / "record_0005.h5", "r") as h5:
         assert sorted(h5["context"]) == ["T_dut", "angle.odg5.0"]
 

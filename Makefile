@@ -59,11 +59,15 @@ verify: $(STAMP)
 	INERTEST_GYROENV_MC=200 $(BIN)/python -m pytest -q -s -p no:xdist tests/verification/test_dry_run_gyro_centrifuge.py tests/verification/test_dry_run_gyro_magnetic.py tests/verification/test_dry_run_gyro_vibration.py tests/verification/test_dry_run_gyro_resonance.py tests/verification/test_dry_run_gyro_aniso_checks.py tests/verification/test_dry_run_gyro_random_life.py -k coverage_200
 
 # the hypothesis fuzz tests randomised (CI runs them derandomized: tests/fuzz_profiles.py);
-# failures are kept in .hypothesis/ and replayed first next time. FUZZ_EXAMPLES per test.
+# failures are kept in .hypothesis/ and replayed first next time. FUZZ_EXAMPLES per test;
+# address space capped (FUZZ_MEM_KB) so that an input that makes the checker allocate without
+# bound fails as a MemoryError instead of starting the machine's OOM killer
 FUZZ_EXAMPLES ?= 3000
+FUZZ_MEM_KB ?= 4000000
 FUZZ_TESTS := tests/unit/test_mutations.py tests/unit/test_fuzz_inputs.py tests/integration/test_estimate_fuzz.py
 fuzz: $(STAMP)
-	INERTEST_FUZZ=explore INERTEST_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) nice -n 19 $(BIN)/python -m pytest -q -p no:xdist $(FUZZ_TESTS)
+	ulimit -v $(FUZZ_MEM_KB) && INERTEST_FUZZ=explore INERTEST_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) \
+	  nice -n 19 $(BIN)/python -m pytest -v -p no:xdist $(FUZZ_TESTS)
 
 clean:
 	rm -rf $(VENV) build *.egg-info

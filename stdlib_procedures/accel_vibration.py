@@ -1,7 +1,7 @@
 """Vibration and acoustic estimators of a single accelerometer (IA = body x).
 
 ``vib.accel_rectification``, ``vib.accel_vibropendulous``, ``vib.accel_stability``,
-``vib.accel_strength``, ``vib.accel_acoustic``. Readings carry the step mean of the output
+``vib.accel_strength`` (``vib.accel_acoustic``: :mod:`.accel_acoustic`). Readings carry the step mean of the output
 ``u_mean`` (an integrating channel: a vibration sampled at the DUT rate would alias), the
 control accelerometer phasor ``u_ctrl_re``, ``u_ctrl_im`` (its magnitude is the measured level;
 for random vibration ``u_ctrl_re`` is the rms), the DUT phasor ``u_dre``, ``u_dim`` and, for
@@ -23,8 +23,6 @@ from inertest_dsl.estimates import Column, Estimate, Param, register_estimator
 from ._result import Builder
 from ._rows import G_N, check_rows
 
-P_MIN = 2e-5  # Pa, threshold of hearing
-SPL_TOLERANCE = 3.0  # dB: readings with the microphone further off the target are rejected
 _MEAN = {"u_mean": Column("step mean of the channel", "channel", True),
          "u_mean_u": Column("its standard uncertainty", "channel", True),
          "state": Column("'before', 'on' or 'after' the vibration", None, True)}
@@ -321,118 +319,8 @@ def strength(rows: Sequence[Mapping[str, Any]]) -> Estimate:
     return b.estimate()
 
 
-# --------------------------------------------------------------------------- acoustic
-
-def equiv_accel(level_db: float, area: float, mass: float, peak_factor: bool = False) -> float:
-    """n0 = S P_min 10^(L/20) / m (the textbook's rule; sqrt(2) as an explicit option)."""
-    return area * P_MIN * 10 ** (level_db / 20) / mass * (math.sqrt(2) if peak_factor else 1.0)
-
-
-def band_leak(f_lo: float, f_hi: float, slope: float, f0: float, xi: float) -> float:
-    """Band average of 1/(2 pi f)^2 [s^2] weighted by the output PSD f^slope mu^2."""
-    f = np.geomspace(f_lo, f_hi, 4000)
-    z = f / f0 if f0 > 0 else 0 * f
-    S = f ** slope / ((1 - z * z) ** 2 + 4 * xi * xi * z * z)
-    return float(np.trapezoid(S / (2 * np.pi * f) ** 2, f) / np.trapezoid(S, f))
-
-
-def band_mu_rms(f_lo: float, f_hi: float, slope: float, f0: float, xi: float) -> float:
-    """sqrt of the band average of mu^2 weighted by the PSD f^slope."""
-    f = np.geomspace(f_lo, f_hi, 4000)
-    S = f ** slope
-    z = f / f0 if f0 > 0 else 0 * f
-    mu2 = 1 / ((1 - z * z) ** 2 + 4 * xi * xi * z * z)
-    return float(math.sqrt(np.trapezoid(S * mu2, f) / np.trapezoid(S, f)))
-
-
-@register_estimator(
-    "vib.accel_acoustic",
-    outputs={"acoustic_mean_shift_x": "V", "acoustic_rms_increase_x": "V",
-             "acoustic_equiv_accel": "m/s^2", "acoustic_ratio_x": "1"},
-    columns={**_MEAN, "state": Column("'baseline', 'on' or 'recovery'", None, True),
-             "spl": Column("commanded level [dB SPL]", None, True),
-             "spl_meas": Column("control microphone level [dB SPL] (the record's channel)"),
-             "u_ms": Column("mean square of the acoustic part of the output (without it, "
-                            "no rms increase: a DMM reads the mean only)", None)},
-    params={"scale_factor": Param("k1 [V/(m/s^2)]"),
-            "area": Param("exposed surface S [m^2]"), "mass": Param("instrument mass m [kg]"),
-            "natural_freq": Param("f0 [Hz]"), "damping_ratio": Param("xi"),
-            "f_lo": Param("band lower edge [Hz]"), "f_hi": Param("band upper edge [Hz]"),
-            "slope": Param("PSD exponent of the band (-1: pink)"),
-            "peak_factor": "use sqrt(2) S P / m",
-            "dwell": Param("record length [s] of a reading (the band's residue in its mean)",
-                           "time")})
-def acoustic(rows: Sequence[Mapping[str, Any]], *, scale_factor: float, area: float,
-             mass: float, natural_freq: float = 0.0, damping_ratio: float = 0.7,
-             f_lo: float = 45.0, f_hi: float = 10000.0, slope: float = -1.0,
-             peak_factor: bool = False, dwell: float = 0.0) -> Estimate:
-    """Acoustic test at the highest level recorded: Delta mean = on - baseline, Delta rms of the
-    acoustic part, the predicted equivalent acceleration n0 = S P_min 10^(L/20)/m and the
-    measured-over-predicted rms ratio (prediction k1 n0 times the band rms of mu(f/f0)). L is
-    the control microphone's level (``spl_meas``) where recorded, readings more than 3 dB off
-    the target rejected; else the commanded level."""
-    proc = "vib.accel_acoustic"
-    rows = check_rows(rows, proc, 2)
-    base = [r for r in rows if r.get("state") == "baseline"]
-    on = [r for r in rows if r.get("state") == "on"]
-    if not base or not on:
-        raise ProcedureError(f"{proc}: readings with state 'baseline' and 'on' needed")
-    L = max(_f(r, "spl") for r in on)
-    on = [r for r in on if _f(r, "spl") == L]
-    # the control microphone (channel spl_meas), when recorded: readings more than 3 dB off
-    # the target are rejected, the prediction uses the measured level
-    b = Builder(proc)
-    if all(r.get("spl_meas") is not None for r in on):
-        kept = [r for r in on if abs(_f(r, "spl_meas") - L) <= SPL_TOLERANCE]
-        if len(kept) < len(on):
-            b.flag("spl_out_of_tolerance")
-            b.warnings.append(f"{len(on) - len(kept)} reading(s) with the microphone more than "
-                              f"{SPL_TOLERANCE:g} dB off {L:g} dB SPL rejected")
-        if not kept:
-            raise ProcedureError(f"{proc}: every reading at {L:g} dB SPL has the microphone "
-                                 f"more than {SPL_TOLERANCE:g} dB off the target")
-        on = kept
-        L_used = float(np.mean([_f(r, "spl_meas") for r in on]))
-        b.extra["spl_used"] = "measured"
-    else:
-        L_used = L
-        b.extra["spl_used"] = "commanded"
-    mb = np.mean([_f(r, "u_mean") for r in base])
-    ub = math.sqrt(sum(_f(r, "u_mean_u", 0.0) ** 2 for r in base)) / len(base)
-    has_ms = all(r.get("u_ms") is not None for r in on)
-    mo = np.mean([_f(r, "u_mean") for r in on])
-    # the band (f_lo >> 1/dwell) has no power near DC: the record mean of an 'on' reading
-    # scatters with the DUT's own noise only, whose level per sample the baseline gives; the
-    # batch means of the 'on' record count the acoustic signal itself as noise
-    # count the acoustic signal itself as noise; what the band leaves in a mean over the dwell
-    # T is a line's incomplete cycles: var = 2 ms <1/(2 pi f T)^2> over the band seen at the
-    # output (PSD f^slope times mu^2), with ms the reading's own u_ms
-    s2 = float(np.mean([_f(r, "u_mean_u", 0.0) ** 2 * max(float(r.get("n", 1)), 1.0) for r in base]))
-    leak = band_leak(f_lo, f_hi, slope, natural_freq, damping_ratio) / dwell ** 2 if dwell > 0 else 0.0
-    if has_ms:
-        uo = math.sqrt(sum(min(_f(r, "u_mean_u", 0.0) ** 2, s2 / max(float(r.get("n", 1)), 1.0))
-                           + 2 * max(_f(r, "u_ms", 0.0), 0.0) * leak for r in on)) / len(on)
-    else:  # without u_ms the residue is not bounded: the batch means of the record, as they are
-        uo = math.sqrt(sum(_f(r, "u_mean_u", 0.0) ** 2 for r in on)) / len(on)
-    ms = float(np.mean([_f(r, "u_ms") for r in on])) if has_ms else 0.0
-    ums = math.sqrt(sum(_f(r, "u_ms_u", 0.0) ** 2 for r in on)) / len(on) if has_ms else 0.0
-    n0 = equiv_accel(L_used, area, mass, peak_factor)
-    pred = abs(scale_factor) * n0 * band_mu_rms(f_lo, f_hi, slope, natural_freq, damping_ratio)
-    sl = b.add_base([mb, mo, ms], np.diag([ub ** 2, uo ** 2, ums ** 2]))
-    i = sl.start
-    b.out("acoustic_mean_shift_x", "V", lambda z: z[i + 1] - z[i])
-    b.out("acoustic_equiv_accel", "m/s^2", lambda z: n0)
-    if has_ms:
-        b.out("acoustic_rms_increase_x", "V", lambda z: math.sqrt(max(z[i + 2], 0.0)))
-        b.out("acoustic_ratio_x", "1", lambda z: math.sqrt(max(z[i + 2], 0.0)) / pred)
-    else:
-        b.flag("rms_not_recorded")
-        b.warnings.append("no u_ms in the records (a DMM reads the mean): no rms increase")
-    b.extra["spl_log"] = [{"state": r.get("state"), "spl": r.get("spl"), "t": r.get("t"),
-                           "spl_meas": r.get("spl_meas")} for r in rows]
-    b.extra["spl_level"] = L_used
-    b.extra["predicted_rms"] = pred
-    return b.estimate()
+# acoustic: vib.accel_acoustic lives in accel_acoustic.py (these names kept importable here)
+from .accel_acoustic import acoustic, band_leak, band_mu_rms, equiv_accel  # noqa: E402
 
 
 __all__ = ["acoustic", "band_leak", "band_mu_rms", "equiv_accel", "rectification", "shifts", "stability",

@@ -15,12 +15,15 @@ import numpy as np
 import pytest
 
 from stdlib_procedures._resonance_fit import half_power_q, peak_freq
+from tests.verification import acoustic_lines as AL
 from tests.verification import vib_kit as V
 from tests.verification.test_dry_run_vibration import compile_plan
 
 MC_RUNS = int(os.environ.get("INERTEST_VIB_MC", "20"))
 G0 = 9.80665
 CTRL_NOISE = 0.02  # (m/s^2)/sqrt(Hz) on the control channel
+AC_F_LO, AC_F_HI = 45.0, 2000.0  # the horn's band (pink)
+AC_AREA, AC_MASS = 4e-4, 0.05  # exposed surface [m^2], mass [kg] of the DUT
 
 
 @pytest.fixture(scope="module")
@@ -31,10 +34,12 @@ def rig(tmp_path_factory):
     build_all()
     d = tmp_path_factory.mktemp("vibcov_rig")
     V.write_rig(d, par_ctrl_noise=CTRL_NOISE)
-    # the horn's band 45 Hz - 2 kHz: the DUT's synthesis costs 16 samples per period of its top
+    # the horn's band 45 Hz - 2 kHz: the DUT's synthesis costs 16 samples per period of its top;
+    # no level lag, so that the pressure over a reading is the command's (the truth below)
     p = d / "vib_rig.toml"
     p.write_text(p.read_text().replace("[devices.ac1.envelope]", "[devices.ac1.parameters]\n"
-                                       "par_f_hi = 2000.0\n[devices.ac1.envelope]"))
+                                       f"par_f_hi = {AC_F_HI!r}\npar_tau = 0.0\n"
+                                       "[devices.ac1.envelope]"))
     return load_rig(p)
 
 
@@ -132,17 +137,29 @@ def test_resonance_search_coverage(kit, tmp_path):
     _finish(_collect(kit, "vib.accel_resonance_search", plan, rig, make, 24), kit)
 
 
+def acoustic_truth(rng, k1: float, seed: int, level_db: float = 140.0) -> float:
+    """The DUT's acoustic rms at the output over the realised lines of its first line set:
+    k1 (S/m) p sqrt(sum a_i^2 mu_i^2 / sum a_i^2), p = P_min 10^(L/20)."""
+    f, a, _ = AL.power_law_lines(AL.vib_rng(seed), AC_F_LO, AC_F_HI, -1.0, 1.0)
+    p = 2e-5 * 10 ** (level_db / 20)
+    return k1 * AC_AREA / AC_MASS * p * AL.line_mu_rms(f, a, 800.0, 0.3)
+
+
 def test_acoustic_coverage(kit, rig):
     """The mean shift on - baseline (truth 0: the acoustic input enters after the
-    nonlinearity) from the DUT's white noise."""
+    nonlinearity) from the DUT's white noise, and the rms increase sqrt(ms_on - ms_floor) of
+    the output's mean square over its noise floor against the DUT's realised lines."""
     call = (f"  cal = vib.accel_acoustic(horn: horn, head: head, meter: meter, "
             f"levels: [140 dB_SPL], reversed_level: 140 dB_SPL, scale_factor: {V.K1!r} V/(m/s^2), "
-            "natural_freq: 800 Hz, damping_ratio: 0.3, f_hi: 2 kHz, dwell: 2 s, settle: 0.3 s)")
+            "natural_freq: 800 Hz, damping_ratio: 0.3, f_hi: 2 kHz, dwell: 5 s, settle: 0.3 s)")
     plan = compile_plan(V.method(["head", "horn", "meter"], call), rig)
+    seeds = iter(range(7000, 7000 + MC_RUNS))
 
     def make(rng):
-        t = V.truth(None, k1=_k1(rng), K0=rng.uniform(-0.5, 0.5), K2=rng.uniform(-5e-6, 5e-6),
-                    acoustic_area=4e-4, acoustic_mass=0.05)
-        return t, {"acoustic_mean_shift_x": 0.0}
+        k1, seed = _k1(rng), next(seeds)
+        t = V.truth(None, k1=k1, K0=rng.uniform(-0.5, 0.5), K2=rng.uniform(-5e-6, 5e-6),
+                    acoustic_area=AC_AREA, acoustic_mass=AC_MASS, rng_seed=seed)
+        return t, {"acoustic_mean_shift_x": 0.0,
+                   "acoustic_rms_increase_x": acoustic_truth(rng, k1, seed)}
 
     _finish(_collect(kit, "vib.accel_acoustic", plan, rig, make, 25), kit)

@@ -171,7 +171,8 @@ static void evaluate(Instance *m, double h, double t_end) {
         rel += RV(supply_sens_sf_rel) * (Vs - RV(V_nom));
     }
     double u = u0 + k1 * rel * y;
-    vib_outputs(&s->vib, m, u0, k1 * rel, q_mean, n_before ? 0.0 : n, h, t_end, on);
+    vib_outputs(&s->vib, m, u0, k1 * rel, q_mean, n_before ? 0.0 : n, h > 0.0 ? s->n.white : 0.0,
+                h, t_end, on);
     if (RV(u_max) > RV(u_min)) {
         if (u > RV(u_max)) { u = RV(u_max); sat = 1; }
         if (u < RV(u_min)) { u = RV(u_min); sat = 1; }

@@ -171,6 +171,49 @@ static void exact_step(VibState *v, Instance *m, DFun d, const double x[4], cons
     v->q_end += v->ex.q;
 }
 
+/* ------------------------------------------------------------ acoustic frames */
+/* Acoustic band noise: the chamber's generator re-draws the phases of its lines every frame of
+ * AC_FRAME_CYCLES periods of the band's lower edge, cross-faded by cos / sin windows (constant
+ * power, the line powers unchanged): a random band noise whose mean square over a record
+ * scatters as a random field's does. With fixed phases it would be a deterministic multi-sine,
+ * whose record mean square is far steadier than the record's batch means say (an rms meter's
+ * u would then over-cover). Frame 0 keeps the phases of lines_init. */
+#define AC_FRAME_CYCLES 4.0
+
+typedef struct {
+    long k;
+    double c0[VIB_LINES], s0[VIB_LINES], c1[VIB_LINES], s1[VIB_LINES];
+} AcFrame;
+
+static double frame_phase(const VibState *v, long k, int i) {
+    if (k == 0) return v->la.ph[i];
+    uint64_t x = v->la_salt + (uint64_t)k * VIB_LINES + (uint64_t)i;
+    uint64_t z = rng_splitmix64(&x);
+    return 2.0 * FMU_PI * (((double)(z >> 11) + 0.5) * (1.0 / 9007199254740992.0));
+}
+
+static void frame_set(AcFrame *F, const VibState *v, long k) {
+    F->k = k;
+    for (int i = 0; i < v->la.n; i++) {
+        double p0 = frame_phase(v, k, i), p1 = frame_phase(v, k + 1, i);
+        F->c0[i] = cos(p0); F->s0[i] = sin(p0);
+        F->c1[i] = cos(p1); F->s1[i] = sin(p1);
+    }
+}
+
+/* sum of the lines at t (from ac_t0), their carriers sin / cos(w_i t) given */
+static double frame_sum(AcFrame *F, const VibState *v, double t, const double *sn,
+                        const double *cs) {
+    long k = t > 0.0 ? (long)floor(t / v->la_frame) : 0;
+    if (k != F->k) frame_set(F, v, k);
+    double x = t > 0.0 ? 0.5 * FMU_PI * (t / v->la_frame - (double)k) : 0.0;
+    double wa = cos(x), wb = sin(x), sum = 0.0;
+    for (int i = 0; i < v->la.n; i++)
+        sum += v->la.amp[i] * (sn[i] * (wa * F->c0[i] + wb * F->c1[i])
+                               + cs[i] * (wa * F->s0[i] + wb * F->s1[i]));
+    return sum;
+}
+
 /* ------------------------------------------------------------ sampled path */
 static int sampled_active(Instance *m) {
     int k = IV(vib_kind);
@@ -195,6 +238,8 @@ static void sampled_step(VibState *v, Instance *m, DFun d, const double x[4], do
     if (acn && (v->la_kind != 1 || v->la_t0 != RV(ac_t0))) {
         double S = RV(acoustic_mass) > 0.0 ? RV(acoustic_area) / RV(acoustic_mass) : 0.0;
         lines_init(&v->la, &v->rng, RV(ac_f_lo), RV(ac_f_hi), 0, NULL, NULL, RV(ac_slope), S);
+        v->la_salt = rng_next(&v->rng);
+        v->la_frame = AC_FRAME_CYCLES / RV(ac_f_lo);
         v->la_t0 = RV(ac_t0);
     }
     v->la_kind = IV(ac_kind);
@@ -221,9 +266,11 @@ static void sampled_step(VibState *v, Instance *m, DFun d, const double x[4], do
             c[i] = cos(th); s[i] = sin(th); cr[i] = cos(w * dt); sr[i] = sin(w * dt);
         }
     }
+    AcFrame F;
+    F.k = -1;
     if (acn && v->la.n) {
         for (int i = 0; i < v->la.n; i++) {
-            double w = 2.0 * FMU_PI * v->la.f[i], th = w * (tm0 - RV(ac_t0)) + v->la.ph[i];
+            double w = 2.0 * FMU_PI * v->la.f[i], th = w * (tm0 - RV(ac_t0));
             ca[i] = cos(th); sa[i] = sin(th); car[i] = cos(w * dt); sar[i] = sin(w * dt);
         }
     }
@@ -253,9 +300,8 @@ static void sampled_step(VibState *v, Instance *m, DFun d, const double x[4], do
                 if (pk > v->peak_ai) v->peak_ai = pk;
             }
             if (acn && v->la.n) {
-                double sum = 0.0;
+                double sum = frame_sum(&F, v, tm0 + j * dt - RV(ac_t0), sa, ca);
                 for (int i = 0; i < v->la.n; i++) {
-                    sum += v->la.amp[i] * sa[i];
                     double cn = ca[i] * car[i] - sa[i] * sar[i];
                     sa[i] = sa[i] * car[i] + ca[i] * sar[i];
                     ca[i] = cn;
@@ -281,6 +327,7 @@ static void sampled_step(VibState *v, Instance *m, DFun d, const double x[4], do
     }
     *q_int += qi;
     v->q_ms = q2 / h;
+    v->q_smean = qi / h;
     v->q_end += v->xr + v->fr.e;
 }
 
@@ -296,6 +343,7 @@ int vib_step(VibState *v, Instance *m, DFun d, const double x[4], const double y
     v->peak_ai = 0.0;
     v->peak_q = 0.0;
     v->q_ms = 0.0;
+    v->q_smean = 0.0;
     if (!(exact || samp || ring_ex || ring_s) || !(h > 0.0)) return v->used;
     v->used = 1;
     int dyn = IV(dyn_model) != 0 && RV(f0) > 0.0;
@@ -309,8 +357,16 @@ int vib_step(VibState *v, Instance *m, DFun d, const double x[4], const double y
     return 1;
 }
 
+/* u_ms: the output of a step is the model's sampled path q_s(t) plus the step's noise; the
+ * noise's white part nw (allan_N, allan_Q: zero mean, uncorrelated beyond a step) is the step
+ * mean that u and u_mean carry, held over the step, so the step's mean square is
+ *   (1/h) int (q_s + nw)^2 dt = q_ms + 2 nw q_smean + nw^2,   E[nw^2] = N^2/h (+ 2 Q^2/h^2),
+ * the noise floor a record's mean of u_ms shows with no excitation (the sample variance of u).
+ * The slow terms (allan_B, K, R) are left out: an AC-coupled rms meter removes them with the
+ * static output. With noise_placement 'before' nw is taken as it is (the static filter passes a
+ * step-held noise unchanged for f0 >> 1/h). */
 void vib_outputs(VibState *v, Instance *m, double u0, double k1rel, double q_mean_static,
-                 double n, double h, double t_end, int on) {
+                 double n, double nw, double h, double t_end, int on) {
     double shaker_sine = IV(vib_kind) == 1 && RV(vib_freq) > 0.0 && t_end > RV(vib_t0);
     cplx ph = v->phasor;
     cplx ctrl = 0.0;
@@ -335,5 +391,5 @@ void vib_outputs(VibState *v, Instance *m, double u0, double k1rel, double q_mea
     RV(u_ctrl_re) = creal(ctrl);
     RV(u_ctrl_im) = cimag(ctrl);
     RV(u_mean) = on ? u0 + k1rel * (q_mean_static + v->q_mean + n) : 0.0;
-    RV(u_ms) = on ? k1rel * k1rel * v->q_ms : 0.0;
+    RV(u_ms) = on ? k1rel * k1rel * (v->q_ms + (2.0 * v->q_smean + nw) * nw) : 0.0;
 }

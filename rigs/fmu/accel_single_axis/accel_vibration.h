@@ -17,12 +17,15 @@ typedef struct {
     double xr;
     Lines lv, la;          /* random vibration lines, acoustic lines */
     double lv_t0, la_t0;
+    uint64_t la_salt;      /* acoustic lines: seed of the phases of frames 1, 2, ... */
+    double la_frame;       /* and the frame length */
     int lv_kind, la_kind, used;
     double q_end, q_mean;  /* addition to q at the step end, and its mean over the step */
     cplx phasor;           /* tracking-filter phasor of q at the drive frequency */
     double peak_ai;        /* peak |a_i| over the step (damage) and of q (saturation) */
     double peak_q;
     double q_ms;           /* mean square of the sampled path over the step */
+    double q_smean;        /* and its mean over the step */
 } VibState;
 
 void vib_init(VibState *v, Instance *m);
@@ -32,8 +35,10 @@ int vib_step(VibState *v, Instance *m, DFun d, const double x[4], const double y
              double h, double t_end);
 /* mean of the static ZOH path over a step from (e0, ed0) to f (input x held) */
 double vib_static_mean(Dyn2 before, Dyn2 after, double x, double w, double xi, double h, int dyn);
-/* the new outputs: step mean of u, DUT and control phasors, drive frequency */
+/* the new outputs: step mean of u, DUT and control phasors, drive frequency, and the mean
+ * square u_ms of the sampled path plus the step's white noise nw (held over the step as u
+ * holds it: what an AC-coupled rms meter on the output reads) */
 void vib_outputs(VibState *v, Instance *m, double u0, double k1rel, double q_mean_static,
-                 double n, double h, double t_end, int on);
+                 double n, double nw, double h, double t_end, int on);
 
 #endif

@@ -627,7 +627,7 @@
       <Real unit="Hz"/>
     </ScalarVariable>
     <!-- index 149 -->
-    <ScalarVariable name="u_ms" valueReference="148" causality="output" variability="continuous" description="mean square over the step of the random, shock and acoustic part of u (output units squared)">
+    <ScalarVariable name="u_ms" valueReference="148" causality="output" variability="continuous" description="mean square over the step of the random, shock and acoustic part of u plus the white noise (allan_N, allan_Q) the step carries: an AC rms meter (output units squared)">
       <Real/>
     </ScalarVariable>
   </ModelVariables>

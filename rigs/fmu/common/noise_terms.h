@@ -5,6 +5,7 @@
  *   NoiseTerms nt;
  *   nt_init(&nt, &rng, Q, N, B, B_tau_min, B_tau_max, K, R);   once, in model_init
  *   double n = nt_sample(&nt, &rng, h, t_end);                  once per step [t_end - h, t_end]
+ *   nt.white                                                    its N and Q part (an AC meter's)
  *
  * nt_sample returns the noise to add to the output *rate* (rad/s for a gyro, m/s^2 for an
  * accelerometer, or any output unit: the coefficients' units follow it) as the exact mean over
@@ -57,6 +58,8 @@ typedef struct {
     double a11[NT_MAX_BANK], a21[NT_MAX_BANK], a22[NT_MAX_BANK];
     double rw;                            /* K: random-walk bias at the last step end */
     double q_err;                         /* Q: error on the integrated output at the last end */
+    double white;                         /* N and Q part of the last sample: zero mean, no
+                                           * correlation beyond one step (B, K, R: the slow rest) */
 } NoiseTerms;
 
 /* 2u - 2(1 - e^-u) - (1 - e^-u)^2 = 2u^3/3 - u^4/2 + 7u^5/30 - ..., without cancellation */
@@ -69,7 +72,7 @@ static inline double nt_int_var(double u) {
 static inline void nt_init(NoiseTerms *c, Rng *r, double Q, double N, double B,
                            double B_tau_min, double B_tau_max, double K, double R) {
     c->Q = Q; c->N = N; c->B = B; c->K = K; c->R = R;
-    c->nb = 0; c->h_coef = -1.0; c->rw = 0.0; c->q_err = 0.0;
+    c->nb = 0; c->h_coef = -1.0; c->rw = 0.0; c->q_err = 0.0; c->white = 0.0;
     if (B != 0.0 && B_tau_min > 0.0) {
         if (B_tau_max <= B_tau_min) {
             c->nb = 1;
@@ -108,12 +111,13 @@ static inline void nt_coefficients(NoiseTerms *c, double h) {
 
 static inline double nt_sample(NoiseTerms *c, Rng *r, double h, double t_end) {
     double bank = 0.0;
+    c->white = 0.0;
     if (h <= 0.0) {
         for (int j = 0; j < c->nb; j++) bank += c->x[j];
         return bank + c->rw + c->R * t_end;
     }
-    double v = 0.0;
-    if (c->N != 0.0) v += rng_gauss(r, c->N / sqrt(h));
+    double v = 0.0, w = 0.0;
+    if (c->N != 0.0) v += w = rng_gauss(r, c->N / sqrt(h));
     if (c->nb > 0) {
         if (h != c->h_coef) nt_coefficients(c, h);
         for (int j = 0; j < c->nb; j++) {
@@ -133,9 +137,12 @@ static inline double nt_sample(NoiseTerms *c, Rng *r, double h, double t_end) {
     }
     if (c->Q != 0.0) {
         double e = (rng_uniform(r) - 0.5) * sqrt(12.0) * c->Q;
-        v += (e - c->q_err) / h;
+        double dq = (e - c->q_err) / h;
+        v += dq;
+        w += dq;
         c->q_err = e;
     }
+    c->white = w;
     return v + c->R * (t_end - 0.5 * h);
 }
 

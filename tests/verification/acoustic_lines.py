@@ -70,7 +70,8 @@ def power_law_lines(r: Xoshiro, f_lo: float, f_hi: float, slope: float,
     return f, amp * (rms / math.sqrt(tot)), ph
 
 
-AC_FRAME_CYCLES = 4.0  # accel_vibration.c: phases re-drawn every 4 periods of f_lo
+AC_FRAME_CYCLES = 8.0  # accel_vibration.c: phases re-drawn every 8 periods of f_lo,
+AC_FADE = 0.5  # the frame's second half cross-fading into the next
 
 
 def _splitmix(x: int) -> int:
@@ -83,8 +84,8 @@ def _splitmix(x: int) -> int:
 def band_noise(r: Xoshiro, f: np.ndarray, amp: np.ndarray, ph: np.ndarray, f_lo: float,
                t: np.ndarray) -> np.ndarray:
     """The model's acoustic band noise per unit pressure at times ``t`` from the start (after
-    the line set, ``r`` draws the frames' salt): frames of 4 / f_lo cross-faded (cos, sin), each
-    with its own phases, frame 0 those of the line set."""
+    the line set, ``r`` draws the frames' salt): frames of 4 / f_lo, each with its own phases
+    (frame 0 those of the line set), the last quarter cross-fading into the next (cos, sin)."""
     salt = r.next()
     T = AC_FRAME_CYCLES / f_lo
 
@@ -96,13 +97,15 @@ def band_noise(r: Xoshiro, f: np.ndarray, amp: np.ndarray, ph: np.ndarray, f_lo:
 
     t = np.asarray(t, dtype=float)
     k = np.where(t > 0, np.floor(t / T), 0).astype(int)
-    x = np.where(t > 0, 0.5 * math.pi * (t / T - k), 0.0)
+    tau = np.where(t > 0, t / T - k, 0.0)
+    x = 0.5 * math.pi * np.clip(tau - (1 - AC_FADE), 0.0, None) / AC_FADE
     out = np.zeros(len(t))
     for kk in map(int, np.unique(k)):
         sel = k == kk
         th = 2 * math.pi * np.outer(t[sel], f)
-        out[sel] = (np.cos(x[sel]) * (np.sin(th + phases(kk)) @ amp)
-                    + np.sin(x[sel]) * (np.sin(th + phases(kk + 1)) @ amp))
+        fade = tau[sel] >= 1 - AC_FADE
+        nxt = np.where(fade, np.sin(x[sel]) * (np.sin(th + phases(kk + 1)) @ amp), 0.0)
+        out[sel] = np.where(fade, np.cos(x[sel]), 1.0) * (np.sin(th + phases(kk)) @ amp) + nxt
     return out
 
 

@@ -162,4 +162,6 @@ def test_acoustic_coverage(kit, rig):
         return t, {"acoustic_mean_shift_x": 0.0,
                    "acoustic_rms_increase_x": acoustic_truth(rng, k1, seed)}
 
-    _finish(_collect(kit, "vib.accel_acoustic", plan, rig, make, 25), kit)
+    cov = _collect(kit, "vib.accel_acoustic", plan, rig, make, 25)
+    print("vib.accel_acoustic k=2 coverage per output:", cov.per_parameter())
+    _finish(cov, kit)

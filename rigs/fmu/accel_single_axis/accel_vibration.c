@@ -173,17 +173,23 @@ static void exact_step(VibState *v, Instance *m, DFun d, const double x[4], cons
 
 /* ------------------------------------------------------------ acoustic frames */
 /* Acoustic band noise: the chamber's generator re-draws the phases of its lines every frame of
- * AC_FRAME_CYCLES periods of the band's lower edge, cross-faded by cos / sin windows (constant
- * power, the line powers unchanged): a random band noise whose mean square over a record
- * scatters as a random field's does. With fixed phases it would be a deterministic multi-sine,
- * whose record mean square is far steadier than the record's batch means say (an rms meter's
- * u would then over-cover). Frame 0 keeps the phases of lines_init. */
-#define AC_FRAME_CYCLES 4.0
+ * AC_FRAME_CYCLES periods of the band's lower edge, the last AC_FADE of a frame cross-fading
+ * into the next by cos / sin windows (constant power, the line powers unchanged): a random band
+ * noise whose mean square over a record scatters as a random field's does. With fixed phases
+ * it would be a deterministic multi-sine, whose record mean square is far steadier than the
+ * record's batch means say (an rms meter's u would over-cover). Frame 0 keeps the phases of
+ * lines_init; outside the fades one set of rotating phasors runs, as without frames. A fade of
+ * 4 periods of f_lo keeps the switching's spectrum off DC (a shorter one leaked into the record
+ * means beyond the band's residue that vib.accel_acoustic allows for). */
+#define AC_FRAME_CYCLES 8.0
+#define AC_FADE 0.5
 
 typedef struct {
-    long k;
-    double c0[VIB_LINES], s0[VIB_LINES], c1[VIB_LINES], s1[VIB_LINES];
-} AcFrame;
+    long k;          /* frame of the A phasors (-1: none yet) */
+    int b_on;        /* the B phasors (frame k + 1) run: inside the fade */
+    double ca[VIB_LINES], sa[VIB_LINES], cb[VIB_LINES], sb[VIB_LINES];
+    double cr[VIB_LINES], sr[VIB_LINES];
+} AcGen;
 
 static double frame_phase(const VibState *v, long k, int i) {
     if (k == 0) return v->la.ph[i];
@@ -192,25 +198,51 @@ static double frame_phase(const VibState *v, long k, int i) {
     return 2.0 * FMU_PI * (((double)(z >> 11) + 0.5) * (1.0 / 9007199254740992.0));
 }
 
-static void frame_set(AcFrame *F, const VibState *v, long k) {
-    F->k = k;
+static void ac_phasors(const VibState *v, long k, double t, double *c, double *s) {
     for (int i = 0; i < v->la.n; i++) {
-        double p0 = frame_phase(v, k, i), p1 = frame_phase(v, k + 1, i);
-        F->c0[i] = cos(p0); F->s0[i] = sin(p0);
-        F->c1[i] = cos(p1); F->s1[i] = sin(p1);
+        double th = 2.0 * FMU_PI * v->la.f[i] * t + frame_phase(v, k, i);
+        c[i] = cos(th); s[i] = sin(th);
     }
 }
 
-/* sum of the lines at t (from ac_t0), their carriers sin / cos(w_i t) given */
-static double frame_sum(AcFrame *F, const VibState *v, double t, const double *sn,
-                        const double *cs) {
+static void ac_gen_init(AcGen *G, const VibState *v, double dt) {
+    G->k = -1;
+    G->b_on = 0;
+    for (int i = 0; i < v->la.n; i++) {
+        double w = 2.0 * FMU_PI * v->la.f[i];
+        G->cr[i] = cos(w * dt); G->sr[i] = sin(w * dt);
+    }
+}
+
+static inline void ac_rotate(double *c, double *s, double cr, double sr) {
+    double cn = *c * cr - *s * sr;
+    *s = *s * cr + *c * sr;
+    *c = cn;
+}
+
+/* the lines' sum at t (from ac_t0, per unit pressure), then the phasors advanced a sub-step */
+static double ac_gen_sample(AcGen *G, const VibState *v, double t) {
     long k = t > 0.0 ? (long)floor(t / v->la_frame) : 0;
-    if (k != F->k) frame_set(F, v, k);
-    double x = t > 0.0 ? 0.5 * FMU_PI * (t / v->la_frame - (double)k) : 0.0;
-    double wa = cos(x), wb = sin(x), sum = 0.0;
-    for (int i = 0; i < v->la.n; i++)
-        sum += v->la.amp[i] * (sn[i] * (wa * F->c0[i] + wb * F->c1[i])
-                               + cs[i] * (wa * F->s0[i] + wb * F->s1[i]));
+    double tau = t > 0.0 ? t / v->la_frame - (double)k : 0.0;
+    if (k != G->k) { ac_phasors(v, k, t, G->ca, G->sa); G->k = k; G->b_on = 0; }
+    const double *amp = v->la.amp;
+    double sum = 0.0;
+    if (tau >= 1.0 - AC_FADE) {
+        if (!G->b_on) { ac_phasors(v, k + 1, t, G->cb, G->sb); G->b_on = 1; }
+        double x = 0.5 * FMU_PI * (tau - (1.0 - AC_FADE)) / AC_FADE, s0 = 0.0, s1 = 0.0;
+        for (int i = 0; i < v->la.n; i++) {
+            s0 += amp[i] * G->sa[i];
+            s1 += amp[i] * G->sb[i];
+            ac_rotate(&G->ca[i], &G->sa[i], G->cr[i], G->sr[i]);
+            ac_rotate(&G->cb[i], &G->sb[i], G->cr[i], G->sr[i]);
+        }
+        sum = cos(x) * s0 + sin(x) * s1;
+    } else {
+        for (int i = 0; i < v->la.n; i++) {
+            sum += amp[i] * G->sa[i];
+            ac_rotate(&G->ca[i], &G->sa[i], G->cr[i], G->sr[i]);
+        }
+    }
     return sum;
 }
 
@@ -257,7 +289,6 @@ static void sampled_step(VibState *v, Instance *m, DFun d, const double x[4], do
     /* line projections (fixture transmissibility per line) and rotating phasors */
     cplx P[VIB_LINES][4];
     double c[VIB_LINES], s[VIB_LINES], cr[VIB_LINES], sr[VIB_LINES];
-    double ca[VIB_LINES], sa[VIB_LINES], car[VIB_LINES], sar[VIB_LINES];
     double tm0 = t0s + 0.5 * dt;
     if (rnd && v->lv.n) {
         for (int i = 0; i < v->lv.n; i++) {
@@ -266,14 +297,8 @@ static void sampled_step(VibState *v, Instance *m, DFun d, const double x[4], do
             c[i] = cos(th); s[i] = sin(th); cr[i] = cos(w * dt); sr[i] = sin(w * dt);
         }
     }
-    AcFrame F;
-    F.k = -1;
-    if (acn && v->la.n) {
-        for (int i = 0; i < v->la.n; i++) {
-            double w = 2.0 * FMU_PI * v->la.f[i], th = w * (tm0 - RV(ac_t0));
-            ca[i] = cos(th); sa[i] = sin(th); car[i] = cos(w * dt); sar[i] = sin(w * dt);
-        }
-    }
+    AcGen G;
+    if (acn && v->la.n) ac_gen_init(&G, v, dt);
     cplx Pd[4];
     if (pulse_now) proj(m, 1.0, Pd);
     double ds = d(m, x[0], x[1], x[2], x[3]);
@@ -300,13 +325,7 @@ static void sampled_step(VibState *v, Instance *m, DFun d, const double x[4], do
                 if (pk > v->peak_ai) v->peak_ai = pk;
             }
             if (acn && v->la.n) {
-                double sum = frame_sum(&F, v, tm0 + j * dt - RV(ac_t0), sa, ca);
-                for (int i = 0; i < v->la.n; i++) {
-                    double cn = ca[i] * car[i] - sa[i] * sar[i];
-                    sa[i] = sa[i] * car[i] + ca[i] * sar[i];
-                    ca[i] = cn;
-                }
-                r += RV(ac_p) * sum;
+                r += RV(ac_p) * ac_gen_sample(&G, v, tm0 + j * dt - RV(ac_t0));
             }
         }
         if (dyn) {

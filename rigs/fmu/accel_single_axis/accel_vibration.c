@@ -189,6 +189,7 @@ typedef struct {
     int b_on;        /* the B phasors (frame k + 1) run: inside the fade */
     double ca[VIB_LINES], sa[VIB_LINES], cb[VIB_LINES], sb[VIB_LINES];
     double cr[VIB_LINES], sr[VIB_LINES];
+    double cx, sx, cdx, sdx;  /* the fade's cos / sin window and its rotation per sub-step */
 } AcGen;
 
 static double frame_phase(const VibState *v, long k, int i) {
@@ -208,6 +209,8 @@ static void ac_phasors(const VibState *v, long k, double t, double *c, double *s
 static void ac_gen_init(AcGen *G, const VibState *v, double dt) {
     G->k = -1;
     G->b_on = 0;
+    double dx = 0.5 * FMU_PI * dt / (v->la_frame * AC_FADE);
+    G->cdx = cos(dx); G->sdx = sin(dx);
     for (int i = 0; i < v->la.n; i++) {
         double w = 2.0 * FMU_PI * v->la.f[i];
         G->cr[i] = cos(w * dt); G->sr[i] = sin(w * dt);
@@ -228,15 +231,21 @@ static double ac_gen_sample(AcGen *G, const VibState *v, double t) {
     const double *amp = v->la.amp;
     double sum = 0.0;
     if (tau >= 1.0 - AC_FADE) {
-        if (!G->b_on) { ac_phasors(v, k + 1, t, G->cb, G->sb); G->b_on = 1; }
-        double x = 0.5 * FMU_PI * (tau - (1.0 - AC_FADE)) / AC_FADE, s0 = 0.0, s1 = 0.0;
+        if (!G->b_on) {
+            ac_phasors(v, k + 1, t, G->cb, G->sb);
+            double x = 0.5 * FMU_PI * (tau - (1.0 - AC_FADE)) / AC_FADE;
+            G->cx = cos(x); G->sx = sin(x);
+            G->b_on = 1;
+        }
+        double s0 = 0.0, s1 = 0.0;
         for (int i = 0; i < v->la.n; i++) {
             s0 += amp[i] * G->sa[i];
             s1 += amp[i] * G->sb[i];
             ac_rotate(&G->ca[i], &G->sa[i], G->cr[i], G->sr[i]);
             ac_rotate(&G->cb[i], &G->sb[i], G->cr[i], G->sr[i]);
         }
-        sum = cos(x) * s0 + sin(x) * s1;
+        sum = G->cx * s0 + G->sx * s1;
+        ac_rotate(&G->cx, &G->sx, G->cdx, G->sdx);
     } else {
         for (int i = 0; i < v->la.n; i++) {
             sum += amp[i] * G->sa[i];

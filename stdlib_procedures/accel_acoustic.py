@@ -57,6 +57,48 @@ def band_mu_rms(f_lo: float, f_hi: float, slope: float, f0: float, xi: float) ->
     return float(math.sqrt(np.trapezoid(S * _mu2(f, f0, xi), f) / np.trapezoid(S, f)))
 
 
+SHAPES = {"pink": -1.0, "white": 0.0}  # named spectra: their PSD exponent across the band
+
+
+def band_spectrum(levels: Sequence[float], f0: float, xi: float) -> tuple[float, float]:
+    """(band rms of mu, band leak [s^2]) of a band spectrum: the 8 octave or 24 third-octave
+    band levels [dB SPL] at the exact base-2 centres, each band [fc/sqrt(r), fc sqrt(r)] of
+    constant PSD carrying the power 10^(L/10): sqrt(sum P_b <mu^2>_b / sum P_b) and
+    sum P_b <mu^2/(2 pi f)^2>_b / sum P_b <mu^2>_b (what :func:`band_mu_rms` and
+    :func:`band_leak` give for a power law)."""
+    from inertest_dsl.check.acoustic_spectrum import bands_of
+
+    fc = bands_of(len(levels))
+    if fc is None:
+        raise ProcedureError(f"vib.accel_acoustic: band_levels must be 8 octave or 24 "
+                             f"third-octave levels, got {len(levels)}")
+    q = math.sqrt(fc[1] / fc[0])
+    top = max(levels)
+    P = np.array([10 ** ((x - top) / 10) for x in levels])
+    m2, lk = np.zeros(len(fc)), np.zeros(len(fc))
+    for b, c in enumerate(fc):
+        f = np.linspace(c / q, c * q, 400)
+        mu2 = _mu2(f, f0, xi)
+        m2[b] = np.trapezoid(mu2, f) / (f[-1] - f[0])
+        lk[b] = np.trapezoid(mu2 / (2 * np.pi * f) ** 2, f) / (f[-1] - f[0])
+    return float(math.sqrt(np.sum(P * m2) / np.sum(P))), float(np.sum(P * lk) / np.sum(P * m2))
+
+
+def _prediction(spectrum: str, band_levels: Sequence[float] | None, f_lo: float, f_hi: float,
+                slope: float, f0: float, xi: float) -> tuple[float, float]:
+    """(band rms of mu, band leak) of the method's spectrum."""
+    if spectrum == "bands":
+        if not band_levels:
+            raise ProcedureError("vib.accel_acoustic: spectrum 'bands' needs band_levels")
+        return band_spectrum([float(x) for x in band_levels], f0, xi)
+    if spectrum != "rig":
+        if spectrum not in SHAPES:
+            raise ProcedureError(f"vib.accel_acoustic: unknown spectrum '{spectrum}' (known: "
+                                 f"'rig', 'pink', 'white', 'bands')")
+        slope = SHAPES[spectrum]
+    return band_mu_rms(f_lo, f_hi, slope, f0, xi), band_leak(f_lo, f_hi, slope, f0, xi)
+
+
 def _mean_u(rows: Sequence[Mapping[str, Any]], key: str) -> tuple[float, float, float | None]:
     """Mean of ``key`` over readings, its u from their batch-means ``<key>_u`` and the
     Welch-Satterthwaite dof of that u (None when a reading has no batches)."""
@@ -104,12 +146,17 @@ def _sqrt_out(b: Builder, name: str, unit: str, i_on: int, i_off: int, u_x: floa
             "natural_freq": Param("f0 [Hz]"), "damping_ratio": Param("xi"),
             "f_lo": Param("band lower edge [Hz]"), "f_hi": Param("band upper edge [Hz]"),
             "slope": Param("PSD exponent of the band (-1: pink)"),
+            "spectrum": "the source's spectrum: 'rig' (f_lo, f_hi, slope; default), 'pink' or "
+                        "'white' (that exponent across f_lo, f_hi) or 'bands' (band_levels)",
+            "band_levels": "with the spectrum bands: the 8 octave or 24 third-octave band levels "
+                           "[dB SPL] the source played",
             "peak_factor": "use sqrt(2) S P / m",
             "dwell": Param("record length [s] of a reading (the band's residue in its mean)",
                            "time")})
 def acoustic(rows: Sequence[Mapping[str, Any]], *, scale_factor: float, area: float,
              mass: float, natural_freq: float = 0.0, damping_ratio: float = 0.7,
              f_lo: float = 45.0, f_hi: float = 10000.0, slope: float = -1.0,
+             spectrum: str = "rig", band_levels: Sequence[float] | None = None,
              peak_factor: bool = False, dwell: float = 0.0) -> Estimate:
     """Acoustic test at the highest level recorded.
 
@@ -120,8 +167,15 @@ def acoustic(rows: Sequence[Mapping[str, Any]], *, scale_factor: float, area: fl
     acceleration n0 = S P_min 10^(L/20)/m and the measured-over-predicted rms ratio (prediction
     k1 n0 times the band rms of mu(f/f0)). L is the control microphone's level (``spl_meas``)
     where recorded, readings more than 3 dB off the target rejected; else the commanded level.
+
+    The band rms of mu weights mu^2 by the source's pressure spectrum: a power law f^slope
+    across [f_lo, f_hi] (``spectrum`` 'rig', or the exponent of 'pink' / 'white'), or, with
+    ``spectrum`` 'bands', the band levels themselves (``band_levels``: constant PSD across each
+    octave / third-octave band, its power 10^(L/10)).
     """
     proc = "vib.accel_acoustic"
+    mu_rms, leak_s2 = _prediction(spectrum, band_levels, f_lo, f_hi, slope, natural_freq,
+                                  damping_ratio)
     rows = check_rows(rows, proc, 2)
     base = [r for r in rows if r.get("state") == "baseline"]
     off = [r for r in rows if r.get("state") in OFF_STATES]
@@ -169,14 +223,14 @@ def acoustic(rows: Sequence[Mapping[str, Any]], *, scale_factor: float, area: fl
     # T)^2> over the band seen at the output (PSD f^slope times mu^2), with ms the acoustic
     # part of the readings' mean square
     s2 = float(np.mean([_f(r, "u_mean_u", 0.0) ** 2 * max(float(r.get("n", 1)), 1.0) for r in base]))
-    leak = band_leak(f_lo, f_hi, slope, natural_freq, damping_ratio) / dwell ** 2 if dwell > 0 else 0.0
+    leak = leak_s2 / dwell ** 2 if dwell > 0 else 0.0
     if has_ms:
         uo = math.sqrt(sum(min(_f(r, "u_mean_u", 0.0) ** 2, s2 / max(float(r.get("n", 1)), 1.0))
                            for r in on) + len(on) * 2 * ms_ac * leak) / len(on)
     else:  # without u_ms the residue is not bounded: the batch means of the record, as they are
         uo = math.sqrt(sum(_f(r, "u_mean_u", 0.0) ** 2 for r in on)) / len(on)
     n0 = equiv_accel(L_used, area, mass, peak_factor)
-    pred = abs(scale_factor) * n0 * band_mu_rms(f_lo, f_hi, slope, natural_freq, damping_ratio)
+    pred = abs(scale_factor) * n0 * mu_rms
     sl = b.add_base([mb, mo], np.array([ub ** 2, uo ** 2]))
     i = sl.start
     b.out("acoustic_mean_shift_x", "V", lambda z: z[i + 1] - z[i])
@@ -201,7 +255,8 @@ def acoustic(rows: Sequence[Mapping[str, Any]], *, scale_factor: float, area: fl
                            "spl_meas": r.get("spl_meas")} for r in rows]
     b.extra["spl_level"] = L_used
     b.extra["predicted_rms"] = pred
+    b.extra["spectrum"] = spectrum
     return b.estimate()
 
 
-__all__ = ["acoustic", "band_leak", "band_mu_rms", "equiv_accel"]
+__all__ = ["SHAPES", "acoustic", "band_leak", "band_mu_rms", "band_spectrum", "equiv_accel"]

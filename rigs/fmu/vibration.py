@@ -234,12 +234,14 @@ class FmuAcoustic(FmuExciter):
         self.values: list[float] = []
         self.t0 = 0.0
         self.on = False
+        self.spectrum: dict[str, float] = {}
         super().__init__(rig, dev_id, device, fmu, start)
 
     def begin(self, kind: str, params: Mapping[str, Any]) -> None:
         """Command ``level`` without waiting (what a controller's remote command does): the
         blocking statement and the virtual lab's acoustic simulator share it."""
-        self.fmu.set(cmd_spl=float(params["level"]), **spectrum_inputs(params))
+        self.spectrum = spectrum_inputs(params)
+        self.fmu.set(cmd_spl=float(params["level"]), **self.spectrum)
         self.t0, self.on = self.rig.t, True
         self.version += 1
 
@@ -268,7 +270,7 @@ class FmuAcoustic(FmuExciter):
             return {}
         return {"ac_kind": 1, "ac_p": float(self.values[0]),
                 "ac_f_lo": float(self.values[2]), "ac_f_hi": float(self.values[3]),
-                "ac_slope": float(self.values[4]), "ac_t0": self.t0}
+                "ac_slope": float(self.values[4]), "ac_t0": self.t0, **band_psd(self.spectrum)}
 
     def status(self) -> dict[str, float]:
         return {"true_p_rms": float(self.values[0]), "meas_spl": float(self.values[1])}
@@ -299,10 +301,31 @@ def spectrum_inputs(params: Mapping[str, Any]) -> dict[str, float]:
     return out
 
 
+def band_psd(spectrum: Mapping[str, float]) -> dict[str, float]:
+    """The DUT models' band-spectrum inputs from the acoustic_chamber's commanded bands
+    (:func:`spectrum_inputs`): the band count, centre ratio, centres and relative pressure PSDs
+    [1/Hz: a band's share of p^2 per hertz], constant across each band (edges at fc /
+    sqrt(ratio), fc sqrt(ratio)), shared as the band levels share the power; the overall is
+    the model's ``ac_p``. No bands: ``ac_nbands`` 0, the power law."""
+    n = int(spectrum.get("cmd_nbands", 0.0) or 0)
+    if n <= 0:
+        return {"ac_nbands": 0.0}
+    r = float(spectrum.get("cmd_band_ratio", 2.0))
+    fc = [float(spectrum[f"cmd_band_fc_{k + 1}"]) for k in range(n)]
+    L = [float(spectrum[f"cmd_band_spl_{k + 1}"]) for k in range(n)]
+    w = [10.0 ** ((x - max(L)) / 10.0) for x in L]  # relative to the loudest: no overflow
+    bw = math.sqrt(r) - 1.0 / math.sqrt(r)
+    out = {"ac_nbands": float(n), "ac_band_ratio": r}
+    for k in range(n):
+        out[f"ac_band_fc_{k + 1}"] = fc[k]
+        out[f"ac_band_S_{k + 1}"] = w[k] / sum(w) / (fc[k] * bw)
+    return out
+
+
 def _to_duts(rig: "FmuRig", values: dict[str, Any]) -> None:
     """Switch an input of every DUT model off at once (the other exciters send nothing)."""
     for inst in rig.instruments.values():
         inst.set_extra(values)
 
 
-__all__ = ["FmuAcoustic", "FmuShaker", "shock_span", "spectrum_inputs"]
+__all__ = ["FmuAcoustic", "FmuShaker", "band_psd", "shock_span", "spectrum_inputs"]

@@ -127,3 +127,41 @@ def test_the_rms_increase_is_over_the_noise_floor() -> None:
         assert "rms_increase_not_significant" in est.flags and "not_significant" in p.flags
         assert p.value == pytest.approx(math.sqrt(max(on - 1e-6, 0.0)), abs=1e-15)
         assert p.u == pytest.approx(math.sqrt(2 * u_x), rel=1e-9)
+
+
+def test_a_band_spectrum_reaches_the_lines_band_by_band() -> None:
+    """ac_nbands > 0: the lines of each third-octave band carry exactly its share of the power
+    (the replay meets the model's step means and mean squares to 1e-12), and none lies outside
+    its band; a notch band holds its -25 dB."""
+    from inertest_dsl.check.acoustic_spectrum import THIRD_OCTAVE
+    from rigs.fmu.vibration import band_psd
+
+    seed, p, h, k1 = 99, 2.0, 0.01, 1.3
+    levels = [130.0 - (25.0 if 600 < c < 1300 else 0.0) for c in THIRD_OCTAVE]
+    spec = {"cmd_nbands": 24.0, "cmd_band_ratio": THIRD_OCTAVE[1] / THIRD_OCTAVE[0],
+            **{f"cmd_band_fc_{k + 1}": c for k, c in enumerate(THIRD_OCTAVE)},
+            **{f"cmd_band_spl_{k + 1}": x for k, x in enumerate(levels)}}
+    inp = band_psd(spec)
+    fc = np.array(THIRD_OCTAVE)
+    S = np.array([inp[f"ac_band_S_{k + 1}"] for k in range(24)])
+    q = math.sqrt(inp["ac_band_ratio"])
+    assert np.sum(S * fc * (q - 1 / q)) == pytest.approx(1.0, rel=1e-12)
+    m = dut(seed)
+    m.set(ac_kind=1, ac_p=p, ac_f_lo=fc[0] / q, ac_f_hi=fc[-1] * q, ac_slope=-1.0, ac_t0=0.0,
+          **inp)
+    g = m.getter("u_mean", "u_ms")
+    got = np.array([(m.step(h), g())[1] for _ in range(25)], dtype=float)
+    r = AL.vib_rng(seed)
+    f, a, ph = AL.band_lines(r, fc, S, inp["ac_band_ratio"], AREA / MASS)
+    n = math.ceil(h * f.max() * 16)
+    t = (np.arange(25 * n) + 0.5) * (h / n)
+    x = p * AL.band_noise(r, f, a, ph, fc[0] / q, t).reshape(25, n)
+    scale = k1 * p * AREA / MASS
+    assert np.max(np.abs(got[:, 0] - k1 * x.mean(axis=1))) < 1e-12 * scale
+    assert np.max(np.abs(got[:, 1] - k1 * k1 * (x * x).mean(axis=1))) < 1e-12 * scale ** 2
+    band = np.repeat(np.arange(24), 2)
+    assert len(f) == 48 and np.all((f > fc[band] / q) & (f < fc[band] * q))
+    share = np.bincount(band, a * a / 2) / np.sum(a * a / 2)
+    want = 10 ** (np.array(levels) / 10)
+    assert share == pytest.approx(want / want.sum(), rel=1e-12)
+    m.terminate()

@@ -70,6 +70,25 @@ def power_law_lines(r: Xoshiro, f_lo: float, f_hi: float, slope: float,
     return f, amp * (rms / math.sqrt(tot)), ph
 
 
+def band_lines(r: Xoshiro, fc: np.ndarray, S: np.ndarray, ratio: float,
+               rms: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``lines_init_bands`` (vib.h): VIB_LINES // n lines per band, linearly stratified across
+    [fc/sqrt(ratio), fc sqrt(ratio)], each an equal share of the band's power S (hi - lo)."""
+    n, q = len(fc), math.sqrt(ratio)
+    m = VIB_LINES // n
+    f, amp, ph = np.zeros(n * m), np.zeros(n * m), np.zeros(n * m)
+    for b in range(n):
+        lo, hi = fc[b] / q, fc[b] * q
+        P = S[b] * (hi - lo)
+        for j in range(m):
+            i = b * m + j
+            f[i] = lo + (j + r.uniform()) / m * (hi - lo)
+            amp[i] = math.sqrt(2.0 * P / m)
+            ph[i] = 2.0 * math.pi * r.uniform()
+    tot = float(np.sum(0.5 * amp * amp))
+    return f, amp * (rms / math.sqrt(tot)), ph
+
+
 AC_FRAME_CYCLES = 8.0  # accel_vibration.c: phases re-drawn every 8 periods of f_lo,
 AC_FADE = 0.5  # the frame's second half cross-fading into the next
 
@@ -88,12 +107,13 @@ def band_noise(r: Xoshiro, f: np.ndarray, amp: np.ndarray, ph: np.ndarray, f_lo:
     (frame 0 those of the line set), the last quarter cross-fading into the next (cos, sin)."""
     salt = r.next()
     T = AC_FRAME_CYCLES / f_lo
+    nl = len(f)
 
     def phases(k: int) -> np.ndarray:
         if k == 0:
             return ph
         return np.array([2 * math.pi * (((_splitmix((salt + k * VIB_LINES + i) & M64) >> 11)
-                                          + 0.5) / 9007199254740992.0) for i in range(VIB_LINES)])
+                                          + 0.5) / 9007199254740992.0) for i in range(nl)])
 
     t = np.asarray(t, dtype=float)
     k = np.where(t > 0, np.floor(t / T), 0).astype(int)
@@ -116,4 +136,4 @@ def line_mu_rms(f: np.ndarray, amp: np.ndarray, f0: float, xi: float) -> float:
     return float(math.sqrt(np.sum(amp * amp * mu2) / np.sum(amp * amp)))
 
 
-__all__ = ["Xoshiro", "band_noise", "line_mu_rms", "power_law_lines", "vib_rng"]
+__all__ = ["Xoshiro", "band_lines", "band_noise", "line_mu_rms", "power_law_lines", "vib_rng"]

@@ -11,7 +11,9 @@
  *
  * Acoustics (ac_kind 1 band noise, 2 decaying tone): n_a = S p / m along the IA (§1.9), added
  * to d after the nonlinearity; the textbook's level-to-amplitude rule n0 = S P / m, with the
- * sqrt(2) peak factor as the option acoustic_peak_factor. */
+ * sqrt(2) peak factor as the option acoustic_peak_factor. The band noise's spectrum is a power
+ * law f^ac_slope across [ac_f_lo, ac_f_hi], or with ac_nbands > 0 the band spectrum itself
+ * (octave / third-octave bands ac_band_fc_k of constant PSD ac_band_S_k; lines_init_bands). */
 #include <math.h>
 #include "accel_vibration.h"
 
@@ -182,6 +184,7 @@ static void exact_step(VibState *v, Instance *m, DFun d, const double x[4], cons
  * 4 periods of f_lo keeps the switching's spectrum off DC (a shorter one leaked into the record
  * means beyond the band's residue that vib.accel_acoustic allows for). */
 #define AC_FRAME_CYCLES 8.0
+#define AC_BANDS 24  /* band inputs ac_band_fc_k, ac_band_S_k (relative PSDs: the shape) */
 #define AC_FADE 0.5
 
 typedef struct {
@@ -278,9 +281,18 @@ static void sampled_step(VibState *v, Instance *m, DFun d, const double x[4], do
     v->lv_kind = kind;
     if (acn && (v->la_kind != 1 || v->la_t0 != RV(ac_t0))) {
         double S = RV(acoustic_mass) > 0.0 ? RV(acoustic_area) / RV(acoustic_mass) : 0.0;
-        lines_init(&v->la, &v->rng, RV(ac_f_lo), RV(ac_f_hi), 0, NULL, NULL, RV(ac_slope), S);
+        int nb = (int)RV(ac_nbands);
+        double f_lo = RV(ac_f_lo);
+        if (nb > 0) {  /* a band spectrum: its bands, not a power law */
+            if (nb > AC_BANDS) nb = AC_BANDS;
+            lines_init_bands(&v->la, &v->rng, nb, &RV(ac_band_fc_1), &RV(ac_band_S_1),
+                             RV(ac_band_ratio), S);
+            f_lo = RV(ac_band_fc_1) / sqrt(RV(ac_band_ratio));
+        } else {
+            lines_init(&v->la, &v->rng, RV(ac_f_lo), RV(ac_f_hi), 0, NULL, NULL, RV(ac_slope), S);
+        }
         v->la_salt = rng_next(&v->rng);
-        v->la_frame = AC_FRAME_CYCLES / RV(ac_f_lo);
+        v->la_frame = AC_FRAME_CYCLES / f_lo;
         v->la_t0 = RV(ac_t0);
     }
     v->la_kind = IV(ac_kind);

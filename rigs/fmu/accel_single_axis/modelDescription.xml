@@ -630,6 +630,206 @@
     <ScalarVariable name="u_ms" valueReference="148" causality="output" variability="continuous" description="mean square over the step of the random, shock and acoustic part of u plus the white noise (allan_N, allan_Q) the step carries: an AC rms meter (output units squared)">
       <Real/>
     </ScalarVariable>
+    <!-- index 150 -->
+    <ScalarVariable name="ac_nbands" valueReference="149" causality="input" variability="continuous" description="acoustic band spectrum: number of bands (0: the power law ac_f_lo, ac_f_hi, ac_slope)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 151 -->
+    <ScalarVariable name="ac_band_ratio" valueReference="150" causality="input" variability="continuous" description="ratio of adjacent band centres (2 octave, 2^(1/3) third-octave); band edges at the centre over and times its square root">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 152 -->
+    <ScalarVariable name="ac_band_fc_1" valueReference="151" causality="input" variability="continuous" description="centre frequency of acoustic band 1">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 153 -->
+    <ScalarVariable name="ac_band_fc_2" valueReference="152" causality="input" variability="continuous" description="centre frequency of acoustic band 2">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 154 -->
+    <ScalarVariable name="ac_band_fc_3" valueReference="153" causality="input" variability="continuous" description="centre frequency of acoustic band 3">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 155 -->
+    <ScalarVariable name="ac_band_fc_4" valueReference="154" causality="input" variability="continuous" description="centre frequency of acoustic band 4">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 156 -->
+    <ScalarVariable name="ac_band_fc_5" valueReference="155" causality="input" variability="continuous" description="centre frequency of acoustic band 5">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 157 -->
+    <ScalarVariable name="ac_band_fc_6" valueReference="156" causality="input" variability="continuous" description="centre frequency of acoustic band 6">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 158 -->
+    <ScalarVariable name="ac_band_fc_7" valueReference="157" causality="input" variability="continuous" description="centre frequency of acoustic band 7">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 159 -->
+    <ScalarVariable name="ac_band_fc_8" valueReference="158" causality="input" variability="continuous" description="centre frequency of acoustic band 8">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 160 -->
+    <ScalarVariable name="ac_band_fc_9" valueReference="159" causality="input" variability="continuous" description="centre frequency of acoustic band 9">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 161 -->
+    <ScalarVariable name="ac_band_fc_10" valueReference="160" causality="input" variability="continuous" description="centre frequency of acoustic band 10">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 162 -->
+    <ScalarVariable name="ac_band_fc_11" valueReference="161" causality="input" variability="continuous" description="centre frequency of acoustic band 11">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 163 -->
+    <ScalarVariable name="ac_band_fc_12" valueReference="162" causality="input" variability="continuous" description="centre frequency of acoustic band 12">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 164 -->
+    <ScalarVariable name="ac_band_fc_13" valueReference="163" causality="input" variability="continuous" description="centre frequency of acoustic band 13">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 165 -->
+    <ScalarVariable name="ac_band_fc_14" valueReference="164" causality="input" variability="continuous" description="centre frequency of acoustic band 14">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 166 -->
+    <ScalarVariable name="ac_band_fc_15" valueReference="165" causality="input" variability="continuous" description="centre frequency of acoustic band 15">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 167 -->
+    <ScalarVariable name="ac_band_fc_16" valueReference="166" causality="input" variability="continuous" description="centre frequency of acoustic band 16">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 168 -->
+    <ScalarVariable name="ac_band_fc_17" valueReference="167" causality="input" variability="continuous" description="centre frequency of acoustic band 17">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 169 -->
+    <ScalarVariable name="ac_band_fc_18" valueReference="168" causality="input" variability="continuous" description="centre frequency of acoustic band 18">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 170 -->
+    <ScalarVariable name="ac_band_fc_19" valueReference="169" causality="input" variability="continuous" description="centre frequency of acoustic band 19">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 171 -->
+    <ScalarVariable name="ac_band_fc_20" valueReference="170" causality="input" variability="continuous" description="centre frequency of acoustic band 20">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 172 -->
+    <ScalarVariable name="ac_band_fc_21" valueReference="171" causality="input" variability="continuous" description="centre frequency of acoustic band 21">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 173 -->
+    <ScalarVariable name="ac_band_fc_22" valueReference="172" causality="input" variability="continuous" description="centre frequency of acoustic band 22">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 174 -->
+    <ScalarVariable name="ac_band_fc_23" valueReference="173" causality="input" variability="continuous" description="centre frequency of acoustic band 23">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 175 -->
+    <ScalarVariable name="ac_band_fc_24" valueReference="174" causality="input" variability="continuous" description="centre frequency of acoustic band 24">
+      <Real unit="Hz" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 176 -->
+    <ScalarVariable name="ac_band_S_1" valueReference="175" causality="input" variability="continuous" description="pressure PSD of acoustic band 1, relative, constant across the band (1/Hz: its share of the overall ac_p^2 per hertz; only the shape is used)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 177 -->
+    <ScalarVariable name="ac_band_S_2" valueReference="176" causality="input" variability="continuous" description="pressure PSD of acoustic band 2, relative, constant across the band (1/Hz: its share of the overall ac_p^2 per hertz; only the shape is used)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 178 -->
+    <ScalarVariable name="ac_band_S_3" valueReference="177" causality="input" variability="continuous" description="pressure PSD of acoustic band 3, relative, constant across the band (1/Hz: its share of the overall ac_p^2 per hertz; only the shape is used)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 179 -->
+    <ScalarVariable name="ac_band_S_4" valueReference="178" causality="input" variability="continuous" description="pressure PSD of acoustic band 4, relative, constant across the band (1/Hz: its share of the overall ac_p^2 per hertz; only the shape is used)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 180 -->
+    <ScalarVariable name="ac_band_S_5" valueReference="179" causality="input" variability="continuous" description="pressure PSD of acoustic band 5, relative, constant across the band (1/Hz: its share of the overall ac_p^2 per hertz; only the shape is used)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 181 -->
+    <ScalarVariable name="ac_band_S_6" valueReference="180" causality="input" variability="continuous" description="pressure PSD of acoustic band 6, relative, constant across the band (1/Hz: its share of the overall ac_p^2 per hertz; only the shape is used)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 182 -->
+    <ScalarVariable name="ac_band_S_7" valueReference="181" causality="input" variability="continuous" description="pressure PSD of acoustic band 7, relative, constant across the band (1/Hz: its share of the overall ac_p^2 per hertz; only the shape is used)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 183 -->
+    <ScalarVariable name="ac_band_S_8" valueReference="182" causality="input" variability="continuous" description="pressure PSD of acoustic band 8, relative, constant across the band (1/Hz: its share of the overall ac_p^2 per hertz; only the shape is used)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 184 -->
+    <ScalarVariable name="ac_band_S_9" valueReference="183" causality="input" variability="continuous" description="pressure PSD of acoustic band 9, relative, constant across the band (1/Hz: its share of the overall ac_p^2 per hertz; only the shape is used)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 185 -->
+    <ScalarVariable name="ac_band_S_10" valueReference="184" causality="input" variability="continuous" description="pressure PSD of acoustic band 10, relative, constant across the band (1/Hz: its share of the overall ac_p^2 per hertz; only the shape is used)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 186 -->
+    <ScalarVariable name="ac_band_S_11" valueReference="185" causality="input" variability="continuous" description="pressure PSD of acoustic band 11, relative, constant across the band (1/Hz: its share of the overall ac_p^2 per hertz; only the shape is used)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 187 -->
+    <ScalarVariable name="ac_band_S_12" valueReference="186" causality="input" variability="continuous" description="pressure PSD of acoustic band 12, relative, constant across the band (1/Hz: its share of the overall ac_p^2 per hertz; only the shape is used)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 188 -->
+    <ScalarVariable name="ac_band_S_13" valueReference="187" causality="input" variability="continuous" description="pressure PSD of acoustic band 13, relative, constant across the band (1/Hz: its share of the overall ac_p^2 per hertz; only the shape is used)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 189 -->
+    <ScalarVariable name="ac_band_S_14" valueReference="188" causality="input" variability="continuous" description="pressure PSD of acoustic band 14, relative, constant across the band (1/Hz: its share of the overall ac_p^2 per hertz; only the shape is used)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 190 -->
+    <ScalarVariable name="ac_band_S_15" valueReference="189" causality="input" variability="continuous" description="pressure PSD of acoustic band 15, relative, constant across the band (1/Hz: its share of the overall ac_p^2 per hertz; only the shape is used)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 191 -->
+    <ScalarVariable name="ac_band_S_16" valueReference="190" causality="input" variability="continuous" description="pressure PSD of acoustic band 16, relative, constant across the band (1/Hz: its share of the overall ac_p^2 per hertz; only the shape is used)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 192 -->
+    <ScalarVariable name="ac_band_S_17" valueReference="191" causality="input" variability="continuous" description="pressure PSD of acoustic band 17, relative, constant across the band (1/Hz: its share of the overall ac_p^2 per hertz; only the shape is used)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 193 -->
+    <ScalarVariable name="ac_band_S_18" valueReference="192" causality="input" variability="continuous" description="pressure PSD of acoustic band 18, relative, constant across the band (1/Hz: its share of the overall ac_p^2 per hertz; only the shape is used)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 194 -->
+    <ScalarVariable name="ac_band_S_19" valueReference="193" causality="input" variability="continuous" description="pressure PSD of acoustic band 19, relative, constant across the band (1/Hz: its share of the overall ac_p^2 per hertz; only the shape is used)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 195 -->
+    <ScalarVariable name="ac_band_S_20" valueReference="194" causality="input" variability="continuous" description="pressure PSD of acoustic band 20, relative, constant across the band (1/Hz: its share of the overall ac_p^2 per hertz; only the shape is used)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 196 -->
+    <ScalarVariable name="ac_band_S_21" valueReference="195" causality="input" variability="continuous" description="pressure PSD of acoustic band 21, relative, constant across the band (1/Hz: its share of the overall ac_p^2 per hertz; only the shape is used)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 197 -->
+    <ScalarVariable name="ac_band_S_22" valueReference="196" causality="input" variability="continuous" description="pressure PSD of acoustic band 22, relative, constant across the band (1/Hz: its share of the overall ac_p^2 per hertz; only the shape is used)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 198 -->
+    <ScalarVariable name="ac_band_S_23" valueReference="197" causality="input" variability="continuous" description="pressure PSD of acoustic band 23, relative, constant across the band (1/Hz: its share of the overall ac_p^2 per hertz; only the shape is used)">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 199 -->
+    <ScalarVariable name="ac_band_S_24" valueReference="198" causality="input" variability="continuous" description="pressure PSD of acoustic band 24, relative, constant across the band (1/Hz: its share of the overall ac_p^2 per hertz; only the shape is used)">
+      <Real start="0.0"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>

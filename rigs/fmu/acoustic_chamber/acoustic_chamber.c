@@ -6,9 +6,10 @@
  * P_min = 2e-5 Pa (10-accelerometers §1.9). A commanded spectrum replaces the rig band: a named
  * shape (cmd_shape, cmd_slope: the exponent across the rig band) or band levels (cmd_nbands
  * octave / third-octave bands, cmd_band_fc_k, cmd_band_spl_k: their shape, the overall held at
- * cmd_spl); the microphone's octave bands follow it. The DUT models take a power law across a
- * band (f_lo, f_hi, slope): for band levels, the least-squares exponent of the bands' densities
- * between the outer band edges. Errors: A1 band error (one draw per run), A2
+ * cmd_spl); the microphone's octave bands follow it. The outputs f_lo, f_hi, slope are the
+ * band as a power law: for band levels, the least-squares exponent of the bands' densities
+ * between the outer band edges; the rig hands a DUT model the band levels themselves
+ * (rigs/fmu/vibration.py band_psd), the power law only for a shape or no spectrum. Errors: A1 band error (one draw per run), A2
  * microphone-to-DUT difference, A3 microphone sensitivity, A4 fluctuation per step. The DUT's
  * pressure time series is synthesised by the instrument model from true_p_rms and the band. */
 #include <math.h>

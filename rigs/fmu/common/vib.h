@@ -155,4 +155,34 @@ static inline void lines_init(Lines *L, Rng *r, double f_lo, double f_hi, int n,
     L->n = VIB_LINES;
 }
 
+/* lines of a band spectrum: n bands centred at fc[b] with edges fc/sqrt(ratio), fc*sqrt(ratio)
+ * (octave / third-octave) and a PSD S[b] constant across each band. Every band gets
+ * VIB_LINES / n lines, linearly stratified across it (a constant density), each carrying an
+ * equal share of the band's power S (hi - lo): the lines hold every band's power exactly.
+ * Rescaled to `rms` when rms > 0. */
+static inline void lines_init_bands(Lines *L, Rng *r, int n, const double *fc, const double *S,
+                                    double ratio, double rms) {
+    L->n = 0;
+    if (n <= 0 || !(ratio > 1.0)) return;
+    int m = VIB_LINES / n;
+    if (m < 1) return;
+    double q = sqrt(ratio), tot = 0.0;
+    for (int b = 0; b < n; b++) {
+        double lo = fc[b] / q, hi = fc[b] * q;
+        double P = S[b] > 0.0 && fc[b] > 0.0 ? S[b] * (hi - lo) : 0.0;
+        for (int j = 0; j < m; j++) {
+            int i = b * m + j;
+            L->f[i] = lo + (j + rng_uniform(r)) / m * (hi - lo);
+            L->amp[i] = sqrt(2.0 * P / m);
+            L->ph[i] = 2.0 * FMU_PI * rng_uniform(r);
+            tot += P / m;
+        }
+    }
+    if (rms > 0.0 && tot > 0.0) {
+        double g = rms / sqrt(tot);
+        for (int i = 0; i < n * m; i++) L->amp[i] *= g;
+    }
+    L->n = n * m;
+}
+
 #endif

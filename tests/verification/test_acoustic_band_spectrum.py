@@ -1,0 +1,102 @@
+"""A band spectrum reaches the accelerometer model itself, not its best power law (issue 11).
+
+Closed loop: ``vib.accel_acoustic`` with ``spectrum: "bands"`` and 24 third-octave levels
+notched 25 dB around the DUT's resonance (f0 = 800 Hz, xi = 0.3) -> acoustic_chamber and
+accel_single_axis FMUs -> run -> estimator. The DUT's rms increase meets the truth of its
+realised band lines within its u, the band prediction within u (ratio 1), and the prediction of
+the chamber's least-squares power law for those bands misses it by far more than u, as the DUT
+would have followed that power law before (the model took the power law only).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from inertest_dsl.check.acoustic_spectrum import THIRD_OCTAVE, overall_db
+from tests.verification import acoustic_lines as AL
+from tests.verification import vib_kit as V
+from tests.verification.test_dry_run_vibration import compile_plan
+
+AREA, MASS, F0, XI = 4e-4, 0.05, 800.0, 0.3
+NOTCH = [130.0 - (25.0 if 600 < c < 1300 else 0.0) for c in THIRD_OCTAVE]
+SEED = 4242
+
+
+@pytest.fixture(scope="module")
+def run():
+    import tempfile
+    from pathlib import Path
+
+    from inertest_dsl.rigfile import load_rig
+    from rigs.fmu.build import build_all
+
+    build_all()
+    d = Path(tempfile.mkdtemp(prefix="acband_"))
+    V.write_rig(d)
+    p = d / "vib_rig.toml"
+    p.write_text(p.read_text().replace("[devices.ac1.envelope]", "[devices.ac1.parameters]\n"
+                                       "par_tau = 0.0\n[devices.ac1.envelope]"))
+    rig = load_rig(p)
+    L = round(overall_db(NOTCH), 3)
+    bands = ", ".join(f"{x:g} dB_SPL" for x in NOTCH)
+    call = (f"  cal = vib.accel_acoustic(horn: horn, head: head, meter: meter, "
+            f"levels: [{L} dB_SPL], reversed_level: {L} dB_SPL, scale_factor: {V.K1!r} V/(m/s^2), "
+            f"natural_freq: {F0} Hz, damping_ratio: {XI}, spectrum: \"bands\", "
+            f"band_levels: [{bands}], dwell: 5 s, settle: 0.3 s)")
+    plan = compile_plan(V.method(["head", "horn", "meter"], call), rig)
+    t = V.truth(None, acoustic_area=AREA, acoustic_mass=MASS, rng_seed=SEED, f0=F0, xi=XI)
+    return V.run(plan, rig, t, seed=5), L
+
+
+def _truth(L: float) -> float:
+    """k1 (S/m) p sqrt(sum a_i^2 mu_i^2 / sum a_i^2) over the DUT's realised band lines."""
+    fc = np.array(THIRD_OCTAVE)
+    w = 10 ** (np.array(NOTCH) / 10)
+    r = 2 ** (1 / 3)
+    S = w / w.sum() / (fc * (math.sqrt(r) - 1 / math.sqrt(r)))
+    f, a, _ = AL.band_lines(AL.vib_rng(SEED), fc, S, r, 1.0)
+    return V.K1 * AREA / MASS * 2e-5 * 10 ** (L / 20) * AL.line_mu_rms(f, a, F0, XI)
+
+
+def test_the_dut_follows_the_bands_not_their_power_law(run) -> None:
+    from stdlib_procedures.accel_acoustic import acoustic, band_mu_rms, band_spectrum
+
+    r, L = run
+    est = r.estimates["cal"]
+    rms = est.parameters["acoustic_rms_increase_x"]
+    ratio = est.parameters["acoustic_ratio_x"]
+    assert est.extra["spectrum"] == "bands"
+    assert abs(rms.value - _truth(L)) < 3 * rms.u, (rms.value, _truth(L), rms.u)
+    assert abs(ratio.value - 1.0) < 3 * ratio.u + 0.003, (ratio.value, ratio.u)
+    # the chamber's best power law of these bands (the DUT's input before): its prediction
+    rows = [x.row for x in r.readings]
+    fc = np.array(THIRD_OCTAVE)
+    q = 2 ** (1 / 6)
+    y = np.log(10 ** (np.array(NOTCH) / 10) / (fc * (q - 1 / q)))
+    slope = float(np.polyfit(np.log(fc), y, 1)[0])
+    law = acoustic(rows, scale_factor=V.K1, area=AREA, mass=MASS, natural_freq=F0,
+                   damping_ratio=XI, f_lo=fc[0] / q, f_hi=fc[-1] * q, slope=slope, dwell=5.0)
+    off = abs(law.parameters["acoustic_ratio_x"].value - 1.0)
+    assert off > 10 * ratio.u and off > 0.1, (off, ratio.u)
+    # the band prediction itself: 14 % under the power law's for this notch
+    b = band_spectrum(NOTCH, F0, XI)[0]
+    assert b / band_mu_rms(fc[0] / q, fc[-1] * q, slope, F0, XI) == pytest.approx(0.861, abs=0.01)
+
+
+def test_a_bad_spectrum_argument_is_refused_before_the_run(tmp_path) -> None:
+    """'bands' with 7 levels or an unknown shape: a located diagnostic at the level statement
+    of the plan (the spectrum check, E368), no run."""
+    from inertest_dsl.check import check_source
+    from inertest_dsl.source import SourceText
+
+    rig = V.write_rig(tmp_path)
+    for arg in ('spectrum: "bands", band_levels: [130 dB_SPL, 130 dB_SPL, 130 dB_SPL, '
+                '130 dB_SPL, 130 dB_SPL, 130 dB_SPL, 130 dB_SPL]', 'spectrum: "brown"'):
+        call = (f"  cal = vib.accel_acoustic(horn: horn, head: head, meter: meter, "
+                f"levels: [140 dB_SPL], reversed_level: 140 dB_SPL, {arg}, dwell: 1 s)")
+        res = check_source(SourceText("m.itm", V.method(["head", "horn", "meter"], call)), rig)
+        codes = [d.code for d in res.sink.items if d.severity == "error"]
+        assert "E368" in codes and res.plan is None, res.sink.render()

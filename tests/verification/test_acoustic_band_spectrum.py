@@ -11,6 +11,7 @@ would have followed that power law before (the model took the power law only).
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -23,10 +24,11 @@ from tests.verification.test_dry_run_vibration import compile_plan
 AREA, MASS, F0, XI = 4e-4, 0.05, 800.0, 0.3
 NOTCH = [130.0 - (25.0 if 600 < c < 1300 else 0.0) for c in THIRD_OCTAVE]
 SEED = 4242
+MC_RUNS = int(os.environ.get("INERTEST_VIB_MC", "20"))  # 200 in make verify
 
 
 @pytest.fixture(scope="module")
-def run():
+def setup():
     import tempfile
     from pathlib import Path
 
@@ -46,19 +48,24 @@ def run():
             f"levels: [{L} dB_SPL], reversed_level: {L} dB_SPL, scale_factor: {V.K1!r} V/(m/s^2), "
             f"natural_freq: {F0} Hz, damping_ratio: {XI}, spectrum: \"bands\", "
             f"band_levels: [{bands}], dwell: 5 s, settle: 0.3 s)")
-    plan = compile_plan(V.method(["head", "horn", "meter"], call), rig)
+    return compile_plan(V.method(["head", "horn", "meter"], call), rig), rig, L
+
+
+@pytest.fixture(scope="module")
+def run(setup):
+    plan, rig, L = setup
     t = V.truth(None, acoustic_area=AREA, acoustic_mass=MASS, rng_seed=SEED, f0=F0, xi=XI)
     return V.run(plan, rig, t, seed=5), L
 
 
-def _truth(L: float) -> float:
+def _truth(L: float, seed: int = SEED, k1: float = V.K1, f0: float = F0) -> float:
     """k1 (S/m) p sqrt(sum a_i^2 mu_i^2 / sum a_i^2) over the DUT's realised band lines."""
     fc = np.array(THIRD_OCTAVE)
     w = 10 ** (np.array(NOTCH) / 10)
     r = 2 ** (1 / 3)
     S = w / w.sum() / (fc * (math.sqrt(r) - 1 / math.sqrt(r)))
-    f, a, _ = AL.band_lines(AL.vib_rng(SEED), fc, S, r, 1.0)
-    return V.K1 * AREA / MASS * 2e-5 * 10 ** (L / 20) * AL.line_mu_rms(f, a, F0, XI)
+    f, a, _ = AL.band_lines(AL.vib_rng(seed), fc, S, r, 1.0)
+    return k1 * AREA / MASS * 2e-5 * 10 ** (L / 20) * AL.line_mu_rms(f, a, f0, XI)
 
 
 def test_the_dut_follows_the_bands_not_their_power_law(run) -> None:
@@ -100,3 +107,27 @@ def test_a_bad_spectrum_argument_is_refused_before_the_run(tmp_path) -> None:
         res = check_source(SourceText("m.itm", V.method(["head", "horn", "meter"], call)), rig)
         codes = [d.code for d in res.sink.items if d.severity == "error"]
         assert "E368" in codes and res.plan is None, res.sink.render()
+
+
+def test_band_spectrum_coverage(kit, setup):
+    """k = 2 coverage of the rms increase (truth: the realised band lines) and the mean shift
+    (truth 0) under the notched bands, DUT f0 700-900 Hz: 20 runs in the suite (no gross
+    under-coverage), 200 in make verify (Coverage.check: 95 +- 3 %)."""
+    plan, rig, L = setup
+    cov = kit.Coverage("vib.accel_acoustic (bands)")
+    rng = np.random.default_rng(31)
+    for i in range(MC_RUNS):
+        k1, f0, seed = V.K1 * (1 + rng.uniform(-0.02, 0.02)), rng.uniform(700, 900), 9000 + i
+        t = V.truth(None, k1=k1, K0=rng.uniform(-0.5, 0.5), acoustic_area=AREA,
+                    acoustic_mass=MASS, rng_seed=seed, f0=f0, xi=XI)
+        est = V.run(plan, rig, t, seed=31000 + i).estimates["cal"]
+        z = V.z(est, {"acoustic_rms_increase_x": _truth(L, seed, k1, f0),
+                      "acoustic_mean_shift_x": 0.0})
+        cov.add(z, {n: est.parameters[n].dof for n in z})
+        assert max(z.values()) < 6, (i, z)
+    print("per output:", cov.per_parameter())
+    if MC_RUNS >= 200:
+        cov.check()
+    else:
+        print(cov.summary())
+        assert cov.coverage >= 0.75, cov.summary()

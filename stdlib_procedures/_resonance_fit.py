@@ -3,17 +3,26 @@
 The peak finder places a resonance from the dB curve; its f_r and Q then come from a weighted
 least-squares fit of the complex windows around it, so that their uncertainty is the data's:
 
-    H(f) = (c0 + c1 x + c2 x^2) / (1 - z^2 + 2 j xi z),   z = f / f0,  x = (f - f_p) / f_p
+    H(f) = B(x) / (1 - z^2 + 2 j xi z),   z = f / f0,  x = (f - f_p) / f_p,
+    B(x) = c0 + c1 x + ... + c_d x^d
 
-with complex c0, c1, c2 (the gain, the delay's phase and a neighbouring fixture resonance,
-locally quadratic: a linear background left Q 1-3 % low next to a fixture at twice f_r) and the weights sigma of each window's H (``accel_dynamic.transfer``). The resonance is
-the amplitude peak f_r = f0 sqrt(1 - 2 xi^2); Q = f_r / (f2 - f1) from the half-power points of
-the fitted model (the peak finder's definition, exact for the model).
+with complex c_k: the gain, the delay's phase and the tail of a neighbouring (fixture)
+resonance. The background is cubic by default: a quadratic one left f_r biased by -1e-4
+relative (half its u) next to a fixture at twice f_r, growing as the fitted span (~xi) cubed.
+The resonance is the amplitude peak f_r = f0 sqrt(1 - 2 xi^2); Q = f_r / (f2 - f1) from the
+half-power points of the fitted model (the peak finder's definition, exact for the model).
 
-A tracking-filter window on a log sweep averages H over the frequencies the sweep passes in it
-(a log span kappa = ln(f_end / f_start)): near a sharp peak that average broadens it (Q low by
-about 2 % at Q = 10, 2 oct/min, 0.5 s windows). The model is averaged the same way over the
-window, from its mean frequency and kappa (the log step between back-to-back windows).
+Two sweep effects are modelled, so that one sweep direction alone is unbiased:
+
+- a tracking-filter window on a log sweep averages H over the frequencies the sweep passes in
+  it (log span kappa = ln(f_end / f_start)); near a sharp peak that average broadens it (Q low
+  by about 2 % at Q = 10, 2 oct/min, 0.5 s windows). The model is averaged the same way over
+  the window, from its mean frequency and kappa;
+- the response to a chirp lags the stationary one: for a drive phase phi(t) with rate
+  omega_dot, the demodulated response is H(omega) - (j/2) omega_dot H''(omega) to first order
+  in omega_dot (Taylor expansion of phi(t - tau) in the convolution). On a log sweep
+  omega_dot = k omega with k = d ln f / dt; the term shifts the peak by about
+  +-k / (2 pi xi f0) f0 up and down (1e-4 relative at 2 oct/min, Q = 10).
 """
 
 from __future__ import annotations
@@ -25,6 +34,8 @@ import numpy as np
 from scipy.optimize import least_squares
 
 MIN_POINTS = 10
+DEGREE = 3  # the background polynomial (cubic)
+SPAN = 1.5  # half-power bandwidths fitted on each side of the peak
 
 
 @dataclass(frozen=True)
@@ -63,37 +74,56 @@ def window_freqs(f_mean: np.ndarray, kappa: float) -> np.ndarray:
     return fa[:, None] * np.exp(kappa * _GL_X)[None, :]
 
 
-def _model(p: np.ndarray, fw: np.ndarray, fp: float) -> np.ndarray:
-    f0, xi, c0r, c0i, c1r, c1i, c2r, c2i = p
+def _model(p: np.ndarray, fw: np.ndarray, fp: float, krate: float) -> np.ndarray:
+    f0, xi = p[0], p[1]
+    c = p[2::2] + 1j * p[3::2]
     z, x = fw / f0, (fw - fp) / fp
-    h = (complex(c0r, c0i) + complex(c1r, c1i) * x + complex(c2r, c2i) * x * x) \
-        / (1 - z * z + 2j * xi * z)
-    return h @ _GL_W
+    B = np.polynomial.polynomial.polyval(x, c)
+    D = 1 - z * z + 2j * xi * z
+    H = B / D
+    if krate:
+        # H'' in omega of B/D: dz/dw = 1/w0, dx/dw = 1/(2 pi fp)
+        w0, a = 2 * math.pi * f0, 1 / (2 * math.pi * fp)
+        dc = np.polynomial.polynomial.polyder(c)
+        B1 = np.polynomial.polynomial.polyval(x, dc) * a
+        B2 = np.polynomial.polynomial.polyval(x, np.polynomial.polynomial.polyder(dc)) * a * a \
+            if len(c) > 2 else 0.0
+        D1 = (-2 * z + 2j * xi) / w0
+        G1 = -D1 / (D * D)
+        G2 = 2 * D1 * D1 / D ** 3 + 2 / (w0 * w0 * D * D)
+        H2 = B2 / D + 2 * B1 * G1 + B * G2
+        H = H - 0.5j * (krate * 2 * math.pi * fw) * H2
+    return H @ _GL_W
 
 
-def _res(p, f, H, s, fp):
-    r = (H - _model(p, f, fp)) / s
+def _res(p, f, H, s, fp, krate):
+    r = (H - _model(p, f, fp, krate)) / s
     return np.concatenate([r.real, r.imag])
 
 
 def fit_peak(f: np.ndarray, H: np.ndarray, s: np.ndarray, fp: float, q: float,
-             kappa: float = 0.0) -> PeakFit | None:
-    """Fit the windows within +-1 half-power bandwidth (at least MIN_POINTS nearest) of the peak
-    at ``fp`` with the peak finder's ``q``; ``kappa``: the log span of a window (0: a dwell).
-    None when the fit does not converge to a peak."""
+             kappa: float = 0.0, krate: float = 0.0, degree: int = DEGREE,
+             span: float = SPAN) -> PeakFit | None:
+    """Fit the windows within +-``span`` half-power bandwidths (at least MIN_POINTS nearest)
+    of the peak at ``fp`` with the peak finder's ``q``; ``kappa``: the log span of a window
+    (0: a dwell); ``krate``: the sweep's d ln f / dt [1/s] (0: a dwell); ``degree``: of the
+    background polynomial. None when the fit does not converge to a peak."""
     bw = fp / q if q > 0 and math.isfinite(q) else 0.1 * fp
-    sel = np.abs(f - fp) <= bw
-    if sel.sum() < MIN_POINTS:
+    sel = np.abs(f - fp) <= span * bw
+    npar = 4 + 2 * degree
+    need = max(MIN_POINTS, npar // 2 + 2)
+    if sel.sum() < need:
         sel = np.zeros(len(f), bool)
-        sel[np.argsort(np.abs(f - fp))[:MIN_POINTS]] = True
+        sel[np.argsort(np.abs(f - fp))[:need]] = True
     f, H, s = f[sel], H[sel], s[sel]
     xi0 = min(0.5 / q if q > 0 and math.isfinite(q) else 0.1, 0.6)
     f00 = fp / math.sqrt(max(1 - 2 * xi0 * xi0, 0.1))
     z = f / f00
     c0 = np.median(H * (1 - z * z + 2j * xi0 * z))
-    p0 = np.array([f00, xi0, c0.real, c0.imag, 0.0, 0.0, 0.0, 0.0])
-    scale = np.array([f00, xi0] + [abs(c0)] * 6)
-    sol = least_squares(_res, p0, args=(window_freqs(f, kappa), H, s, fp), x_scale=scale, method="lm",
+    p0 = np.array([f00, xi0, c0.real, c0.imag] + [0.0] * (2 * degree))
+    scale = np.array([f00, xi0] + [abs(c0)] * (2 + 2 * degree))
+    sol = least_squares(_res, p0, args=(window_freqs(f, kappa), H, s, fp, krate), x_scale=scale,
+                        method="lm",
                         xtol=1e-14, ftol=1e-14, gtol=1e-14, max_nfev=4000)
     f0, xi = float(sol.x[0]), float(sol.x[1])
     if not sol.success or not (f0 > 0 and 0 < xi < 1 / math.sqrt(2)):

@@ -66,10 +66,17 @@ class Builder:
     rank-one Type B terms of :meth:`add_covB`: never one dense (len z)^2 matrix. An output declared
     with ``jac`` (its exact gradient as segments ``(start, values)`` of ``z``) is propagated
     exactly; the others by central differences of that output alone.
+
+    The dof of an output is by default Welch-Satterthwaite with the smallest Type A dof of the
+    base (one least-squares fit per estimator). With ``block_dof`` each :meth:`add_base` block
+    keeps its own dof (independent fits: a sweep up and a sweep down, two resonances), and an
+    output's dof is u_c^4 / sum_b (u_b^4 / nu_b) over the blocks it depends on.
     """
 
-    def __init__(self, procedure: str) -> None:
+    def __init__(self, procedure: str, block_dof: bool = False) -> None:
         self.procedure = procedure
+        self.block_dof = block_dof
+        self._ws_den: np.ndarray | None = None
         self._zparts: list[np.ndarray] = []
         self._nz = 0
         self._zcat: np.ndarray | None = None
@@ -237,6 +244,7 @@ class Builder:
                     bi += 1
         CA, CB = np.zeros((m, m)), np.zeros((m, m))
         T = np.zeros((len(self._rank1), m))
+        den = np.zeros(m) if self.block_dof else None
         for bi, (b0, bk, cA, cB) in enumerate(self._blocks):
             if not per[bi]:
                 continue
@@ -245,9 +253,14 @@ class Builder:
             ix = np.ix_(ks, ks)
             for C, c in ((CA, cA), (CB, cB)):
                 if c is not None:
-                    C[ix] += (G * c) @ G.T if c.ndim == 1 else G @ c @ G.T
+                    part = (G * c) @ G.T if c.ndim == 1 else G @ c @ G.T
+                    C[ix] += part
+                    nu = self.dofA[b0]
+                    if den is not None and C is CA and nu is not None and nu > 0:
+                        den[ks] += np.diag(part) ** 2 / nu
             for r, (J, _) in enumerate(self._rank1):
                 T[r, ks] += G @ J[b0:b0 + bk]
+        self._ws_den = den
         for r, (_, u2) in enumerate(self._rank1):
             CB += np.outer(T[r], T[r]) * u2
         return CA, CB
@@ -262,9 +275,13 @@ class Builder:
         dofs = [d for d in self.dofA if d is not None]
         dofA = min(dofs) if dofs else None
         params: dict[str, ParameterEstimate] = {}
+        den = self._ws_den if self.block_dof else None
         for k, (name, unit, _, fl) in enumerate(self._outs):
             extra = tuple(per_flags.get(name, ())) if per_flags else ()
-            dof = ws_dof(CA[k, k], dofA, C[k, k])
+            if den is not None:
+                dof = float(C[k, k] ** 2 / den[k]) if den[k] > 0 else None
+            else:
+                dof = ws_dof(CA[k, k], dofA, C[k, k])
             if dof_override and name in dof_override:
                 dof = dof_override[name]
             params[name] = param(name, vals[k], float(np.sqrt(max(C[k, k], 0.0))), unit, dof,

@@ -19,7 +19,7 @@ from inertest_dsl.errors import ProcedureError
 from inertest_dsl.estimates import Column, Estimate, Param, register_estimator
 
 from ._result import Builder
-from ._resonance_fit import fit_peak, half_power_q, peak_freq
+from ._resonance_fit import DEGREE, SPAN, fit_peak, half_power_q, peak_freq
 from ._rows import check_rows
 
 _PHASOR_COLS = {
@@ -54,6 +54,20 @@ def transfer(rows: Sequence[Mapping[str, Any]], proc: str):
         H.append(h)
         s.append(max(sig, 1e-15 * abs(h)))
     return np.array(f), np.array(H), np.array(s)
+
+
+def noise_floor_sigma(rows: Sequence[Mapping[str, Any]], H: np.ndarray) -> np.ndarray:
+    """sigma of each window's H from the sweep's noise floor: the median over its windows of
+    the DUT's and the control channel's batch-means u (a window's own u on a sweep also holds
+    the response's change across it, largest at a peak)."""
+    def med(a: str, b: str) -> float:
+        return float(np.median([(float(r.get(a, 0.0)) ** 2 + float(r.get(b, 0.0)) ** 2) / 2
+                                for r in rows]))
+
+    uY2, uC2 = med("u_dre_u", "u_dim_u"), med("u_ctrl_re_u", "u_ctrl_im_u")
+    Yc = np.abs([complex(float(r["u_ctrl_re"]), float(r["u_ctrl_im"])) for r in rows])
+    sig = np.sqrt(uY2 + np.abs(H) ** 2 * uC2) / Yc
+    return np.maximum(sig, 1e-15 * np.abs(H))
 
 
 def model(p: np.ndarray, f: np.ndarray) -> np.ndarray:
@@ -235,32 +249,54 @@ def _cross(lf, db, i, level, step) -> float | None:
     "vib.accel_resonance_search",
     outputs={"resonance_freq_1": "Hz", "resonance_q_1": "1", "resonance_gain_db_1": "1",
              "resonance_freq_2": "Hz", "resonance_q_2": "1", "resonance_gain_db_2": "1"},
-    columns={**_PHASOR_COLS, "direction": Column("'up' or 'down' sweep")},
+    columns={**_PHASOR_COLS, "direction": Column("'up' or 'down' sweep"),
+             "t": Column("window time (orders the windows of a sweep)", "time")},
     params={"prominence": Param("peak prominence [dB], default 3"),
             "mismatch": Param("relative up/down difference of f_r that flags up_down_mismatch, "
-                              "default 0.01")})
+                              "default 0.01"),
+            "background_degree": Param("degree of the local fit's background polynomial, "
+                                       "default 3"),
+            "span": Param("half-power bandwidths fitted on each side of a peak, default 1.5"),
+            "weights": Param("'noise': each window weighted by the sweep's noise floor (the "
+                             "median window u, default); 'window': by its own batch-means u")})
 def resonance_search(rows: Sequence[Mapping[str, Any]], *, prominence: float = 3.0,
-                     mismatch: float = 0.01) -> Estimate:
+                     mismatch: float = 0.01, background_degree: int = DEGREE,
+                     span: float = SPAN, weights: str = "noise") -> Estimate:
     """Transmissibility T(f) = |Y/Y_ctrl| from tracking-filter windows of a log sweep (up and
     down); peaks with >= ``prominence`` dB placed on the dB curve, then f_r and the half-power
-    Q from a local second-order fit of each sweep's complex windows (``_resonance_fit``; the
-    mean of up and down, u from the fits' residuals). The gain is the peak finder's (u: half
-    the up/down difference). The two most prominent peaks are reported by frequency; an
-    up/down f_r difference above ``mismatch`` flags ``up_down_mismatch``, more than one peak
-    ``fixture_resonance_in_band``, a local fit that does not converge ``peak_fit_failed``
-    (the peak finder's values then)."""
+    Q from a local second-order fit of each sweep's complex windows (``_resonance_fit``: a
+    polynomial background, the window's averaging and the sweep's lag modelled; the mean of up
+    and down, u from the fits' residuals, dof Welch-Satterthwaite over the two fits). The gain
+    is the peak finder's, in dB over the transmissibility at the lowest frequency every sweep
+    covers (u: half the up/down difference, 1 dof). The two most prominent peaks
+    are reported by frequency; an up/down f_r difference above ``mismatch`` flags
+    ``up_down_mismatch``, more than one peak ``fixture_resonance_in_band``, a local fit that
+    does not converge ``peak_fit_failed`` (the peak finder's values then)."""
     proc = "vib.accel_resonance_search"
     rows = check_rows(rows, proc, 8)
+    if weights not in ("noise", "window"):
+        raise ProcedureError(f"{proc}: weights must be 'noise' or 'window', not {weights!r}")
+    if int(background_degree) != background_degree or not 0 <= background_degree <= 5:
+        raise ProcedureError(f"{proc}: background_degree must be an integer 0-5, not "
+                             f"{background_degree!r}")
+    if not span > 0:
+        raise ProcedureError(f"{proc}: span must be > 0, not {span!r}")
     dirs = sorted({str(r.get("direction", "up")) for r in rows})
     found: dict[str, list[dict[str, float]]] = {}
     tables, data = {}, {}
     for d in dirs:
         sel = [r for r in rows if str(r.get("direction", "up")) == d]
         f, H, sig = transfer(sel, proc)
-        # the log span of one window: the log step between back-to-back windows (time order)
+        if weights == "noise":
+            sig = noise_floor_sigma(sel, H)
+        # the log span of one window (the log step between back-to-back windows) and the
+        # sweep's log rate d ln f / dt, in time order
         tt = np.array([float(r.get("t", 0.0)) for r in sel])
-        steps = np.diff(np.log(f[np.argsort(tt)]))
-        kappa = float(np.median(steps)) if len(steps) else 0.0
+        o = np.argsort(tt, kind="stable")
+        dl, dt = np.diff(np.log(f[o])), np.diff(tt[o])
+        kappa = float(np.median(dl)) if len(dl) else 0.0
+        ok = dt > 0
+        krate = float(np.median(dl[ok] / dt[ok])) if ok.any() else 0.0
         o = np.argsort(f)
         f, H, sig = f[o], H[o], sig[o]
         T = np.abs(H)
@@ -268,12 +304,20 @@ def resonance_search(rows: Sequence[Mapping[str, Any]], *, prominence: float = 3
         pk = sorted(find_peaks_db(f, db, prominence), key=lambda x: -x["gain_db"])[:2]
         found[d] = sorted(pk, key=lambda x: x["f_r"])
         tables[d] = [{"f": float(a), "T": float(t)} for a, t in zip(f, T)]
-        data[d] = (f, H, sig, kappa)
+        data[d] = (f, H, sig, kappa, krate)
+    # gains against one reference frequency: the lowest that every sweep covers (a sweep's
+    # first window lies a window's travel above its start, the other's end holds at it)
+    f_ref = max(float(data[d][0][0]) for d in dirs)
+    for d in dirs:
+        f, H = data[d][0], data[d][1]
+        shift = 20 * math.log10(abs(H[0]) / float(np.interp(np.log(f_ref), np.log(f), np.abs(H))))
+        for p in found[d]:
+            p["gain_db"] += shift
     ref = found.get("up", found[dirs[0]])
     if not ref:
         raise ProcedureError(f"{proc}: no resonance with {prominence:g} dB prominence in the "
                              f"band")
-    b = Builder(proc)
+    b = Builder(proc, block_dof=True)
     other = found.get("down") if "up" in found and "down" in found else None
     ref_dir = "up" if "up" in found else dirs[0]
     fits = []
@@ -290,14 +334,15 @@ def resonance_search(rows: Sequence[Mapping[str, Any]], *, prominence: float = 3
         # f_r and Q from local fits of each sweep (their mean: the sweep lag is odd in the
         # direction); the peak finder's values where a fit fails
         per = [(ref_dir, pk)] + ([("down", o)] if o is not None else [])
-        pf = [fit_peak(*data[d][:3], p["f_r"], p["Q"], data[d][3]) for d, p in per]
+        pf = [fit_peak(*data[d][:3], p["f_r"], p["Q"], data[d][3], data[d][4],
+                       int(background_degree), float(span)) for d, p in per]
         gain = [p["gain_db"] for _, p in per]
         ug = abs(gain[0] - gain[1]) / 2 if len(gain) > 1 else 0.0
         if all(x is not None for x in pf):
             s0 = b.add_base([pf[0].f0, pf[0].xi], pf[0].cov, dof=pf[0].dof).start
             for x in pf[1:]:
                 b.add_base([x.f0, x.xi], x.cov, dof=x.dof)
-            b.add_base([float(np.mean(gain))], [ug ** 2])
+            b.add_base([float(np.mean(gain))], [ug ** 2], dof=1 if len(gain) > 1 else None)
             n = len(pf)
             b.out(f"resonance_freq_{i + 1}", "Hz", lambda z, n=n, s0=s0: float(np.mean(
                 [peak_freq(z[s0 + 2 * k], z[s0 + 2 * k + 1]) for k in range(n)])))
@@ -316,6 +361,7 @@ def resonance_search(rows: Sequence[Mapping[str, Any]], *, prominence: float = 3
     if len(ref) > 1:
         b.flag("fixture_resonance_in_band")
     b.extra["resonances"] = found
+    b.extra["gain_reference_hz"] = f_ref
     b.extra["transmissibility"] = tables
     return b.estimate()
 

@@ -105,13 +105,15 @@ def test_vibropendulous_term_needs_in_phase_ia_and_pa_motion() -> None:
 
 
 def test_log_sweep_frequency_and_phase_law() -> None:
-    """f = f_s e^{k t}; the reported tracking frequency follows the law."""
+    """f = f_s e^{k t}; the reported tracking frequency is its mean over the step (the phasor's
+    averaging interval), not its value at the step end."""
     m = dut(f0=3000.0)
     k = math.log(2) / 60.0
     m.set(vib_kind=1, vib_freq=25.0, vib_sweep_k=k, vib_amp=1.0, vib_dir_b_x=1.0)
     f = steps(m, 600, 0.1, "u_freq")[:, 0]
     t = 0.1 * np.arange(1, 601)
-    assert np.allclose(f, 25.0 * np.exp(k * t), rtol=1e-12)
+    assert np.allclose(f, 25.0 * (np.exp(k * t) - np.exp(k * (t - 0.1))) / (k * 0.1), rtol=1e-12)
+    assert not np.allclose(f, 25.0 * np.exp(k * t), rtol=1e-5)
 
 
 def test_sweep_matches_dwell_far_from_resonance() -> None:

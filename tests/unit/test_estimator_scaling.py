@@ -170,3 +170,24 @@ def test_column_fast_path_keeps_the_per_value_answers():
     for k, msg in (("b", "reading 1 has None"), ("c", "reading 1 has nan"), ("g", "reading 1 has None")):
         with pytest.raises(ProcedureError, match=msg):
             _rows.col(rows, k, "p")
+
+
+def test_block_dof_is_welch_satterthwaite_over_independent_fits():
+    """Two independent fits (dof 10 and 40) averaged: with block_dof the output's dof is
+    u^4 / sum(u_i^4 / nu_i); by default the smallest dof of the base bounds every output."""
+    def build(block_dof: bool):
+        b = Builder("t", block_dof=block_dof)
+        a = b.add_base([1.0, 2.0], np.diag([4e-4, 1e-4]), dof=10).start
+        c = b.add_base([1.1, 2.1], np.diag([1e-4, 9e-4]), dof=40).start
+        b.add_base([5.0], [1e-6])  # Type A without dof (absolute weights): infinite
+        b.out("mean0", "1", lambda z: (z[a] + z[c]) / 2)
+        b.out("only_c", "1", c + 1)
+        return b.estimate()
+
+    e, d = build(True), build(False)
+    u0 = (4e-4 / 4) ** 2 / 10 + (1e-4 / 4) ** 2 / 40
+    assert e.parameters["mean0"].dof == pytest.approx(((4e-4 + 1e-4) / 4) ** 2 / u0, rel=1e-6)
+    assert e.parameters["only_c"].dof == pytest.approx(40.0, rel=1e-9)
+    assert d.parameters["only_c"].dof == pytest.approx(10.0, rel=1e-9)
+    assert e.parameters["mean0"].value == d.parameters["mean0"].value
+    assert e.parameters["mean0"].u == d.parameters["mean0"].u

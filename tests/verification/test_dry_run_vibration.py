@@ -18,6 +18,7 @@ import pytest
 from inertest_dsl.check import check_source
 from inertest_dsl.source import SourceText
 
+from stdlib_procedures._resonance_fit import half_power_q, peak_freq
 from tests.verification import vib_kit as V
 
 MC_RUNS = int(os.environ.get("INERTEST_VIB_MC", "12"))
@@ -217,18 +218,31 @@ def test_acoustic_prediction_and_measurement(rig):
 # --------------------------------------------------------------------------- resonance search
 
 def test_resonance_search_finds_dut_and_fixture(tmp_path):
-    """DUT f0 = 800 Hz, xi = 0.05 (Q = 10) on a fixture at 1500 Hz, Q = 20: both within 1 %, the
-    DUT's Q within 10 %, up and down sweeps agree."""
+    """DUT f0 = 800 Hz, xi = 0.05 (Q = 10) on a fixture at 1500 Hz, Q = 20, noise-free: both
+    found (the spec's recipe: 1 % and 10 %); the DUT's f_r and Q from the local fits to the
+    sweep model's accuracy, and each sweep direction alone unbiased (the window averaging and
+    the chirp lag modelled: the lag alone was +-3e-4 relative, up and down)."""
     rig = V.write_rig(tmp_path, par_fix_fn=1500.0, par_fix_q=20.0)
     call = ("  cal = vib.accel_resonance_search(vib: vib, head: head, meter: meter, "
             "f_start: 500 Hz, f_stop: 2000 Hz, rate: 2 oct/min, window: 0.5 s, windows: 130)")
     plan = compile_plan(V.method(["head", "vib", "meter"], call), rig)
     est = V.run(plan, rig, V.truth(None, noise=False, xi=0.05)).estimates["cal"]
     f1, f2 = est.parameters["resonance_freq_1"].value, est.parameters["resonance_freq_2"].value
-    assert f1 == pytest.approx(800 * math.sqrt(1 - 2 * 0.05 ** 2), rel=0.01)
     assert f2 == pytest.approx(1500.0, rel=0.01)
-    assert est.parameters["resonance_q_1"].value == pytest.approx(10.0, rel=0.10)
     assert "fixture_resonance_in_band" in est.flags
+    assert f1 == pytest.approx(peak_freq(800.0, 0.05), rel=1e-5)
+    assert est.parameters["resonance_q_1"].value == pytest.approx(half_power_q(800.0, 0.05),
+                                                                  rel=5e-4)
+    up, down = est.extra["peak_fits"][0]
+    for fit in (up, down):
+        assert fit["f0"] == pytest.approx(800.0, rel=1e-5)
+        assert fit["xi"] == pytest.approx(0.05, rel=5e-4)
+    assert "up_down_mismatch" not in est.flags
+    # both sweeps hold at their end frequency (the shaker's controller does): the down sweep's
+    # lowest window is at f_start, not below it
+    t = est.extra["transmissibility"]
+    assert min(r["f"] for r in t["down"]) == pytest.approx(500.0, rel=1e-9)
+    assert max(r["f"] for r in t["up"]) == pytest.approx(2000.0, rel=1e-9)
 
 
 # --------------------------------------------------------------------------- errata (Part 4)

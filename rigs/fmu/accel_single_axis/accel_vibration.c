@@ -50,15 +50,25 @@ static cplx fixture_T(Instance *m, double f) {
     return (1.0 + I * z2) / (1.0 - r * r + I * z2);
 }
 
+/* the log sweep holds at vib_f_end (> 0) once it gets there, as the shaker's controller does */
+static double sweep_end(Instance *m, double k) {
+    double fe = RV(vib_f_end), f = RV(vib_freq);
+    if (!(fe > 0.0) || !(f > 0.0) || (k > 0.0 ? fe <= f : fe >= f)) return INFINITY;
+    return log(fe / f) / k;
+}
+
 static double drive_freq(Instance *m, double tau) {
     double k = RV(vib_sweep_k);
-    return k != 0.0 ? RV(vib_freq) * exp(k * tau) : RV(vib_freq);
+    if (k == 0.0) return RV(vib_freq);
+    return tau <= sweep_end(m, k) ? RV(vib_freq) * exp(k * tau) : RV(vib_f_end);
 }
 
 static double drive_phase(Instance *m, double tau) {
     double k = RV(vib_sweep_k), f0 = RV(vib_freq);
     if (k == 0.0) return 2.0 * FMU_PI * f0 * tau;
-    return 2.0 * FMU_PI * f0 * expm1(k * tau) / k;
+    double te = sweep_end(m, k);
+    if (tau <= te) return 2.0 * FMU_PI * f0 * expm1(k * tau) / k;
+    return 2.0 * FMU_PI * (f0 * expm1(k * te) / k + RV(vib_f_end) * (tau - te));
 }
 
 static double pulse(int kind, double T, double tau) {
@@ -418,7 +428,12 @@ void vib_outputs(VibState *v, Instance *m, double u0, double k1rel, double q_mea
         if (RV(vib_ctrl_noise) > 0.0)
             ctrl += rng_gauss(&v->rng, RV(vib_ctrl_noise) * sN)
                   + I * rng_gauss(&v->rng, RV(vib_ctrl_noise) * sN);
-        RV(u_freq) = drive_freq(m, t_end - RV(vib_t0));
+        /* the mean drive frequency over the step: the phasor is the step's mean too, so a
+         * sweep's (f, H) pairs carry no half-step lag (k h / 2 relative) */
+        double t1 = t_end - RV(vib_t0), t0 = fmax(t1 - h, 0.0);
+        RV(u_freq) = (RV(vib_sweep_k) != 0.0 && t1 > t0)
+            ? (drive_phase(m, t1) - drive_phase(m, t0)) / (2.0 * FMU_PI * (t1 - t0))
+            : drive_freq(m, t1);
     } else if (IV(vib_kind) == 2 && t_end > RV(vib_t0)) {
         ctrl = RV(vib_ctrl_gain) * RV(vib_amp);  /* control rms */
         RV(u_freq) = 0.0;

@@ -623,7 +623,7 @@
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 148 -->
-    <ScalarVariable name="u_freq" valueReference="147" causality="output" variability="continuous" description="drive frequency of the tracking filter">
+    <ScalarVariable name="u_freq" valueReference="147" causality="output" variability="continuous" description="drive frequency of the tracking filter (mean over the step)">
       <Real unit="Hz"/>
     </ScalarVariable>
     <!-- index 149 -->
@@ -829,6 +829,10 @@
     <!-- index 199 -->
     <ScalarVariable name="ac_band_S_24" valueReference="198" causality="input" variability="continuous" description="pressure PSD of acoustic band 24, relative, constant across the band (1/Hz: its share of the overall ac_p^2 per hertz; only the shape is used)">
       <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 200 -->
+    <ScalarVariable name="vib_f_end" valueReference="199" causality="input" variability="discrete" description="end frequency of the log sweep, where it holds (0: none)">
+      <Real start="0.0" unit="Hz"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

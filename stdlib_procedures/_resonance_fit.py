@@ -31,7 +31,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import least_squares
+from scipy.optimize import least_squares, minimize_scalar
 
 MIN_POINTS = 10
 DEGREE = 3  # the background polynomial (cubic)
@@ -40,13 +40,17 @@ SPAN = 1.5  # half-power bandwidths fitted on each side of the peak
 
 @dataclass(frozen=True)
 class PeakFit:
-    """(f0, xi) of one sweep's local fit, their covariance and the fit's chi-square."""
+    """(f0, xi) of one sweep's local fit, their covariance and the fit's chi-square; the
+    stationary model's peak |H| in dB (``gain_db``, of H's own units) and its u."""
 
     f0: float
     xi: float
     cov: np.ndarray
     chi2: float
     dof: int
+    gain_db: float = float("nan")
+    u_gain_db: float = 0.0
+    cov_gain: tuple[float, float] = (0.0, 0.0)  # covariance of gain_db with (f0, xi)
 
 
 def peak_freq(f0: float, xi: float) -> float:
@@ -130,16 +134,44 @@ def fit_peak(f: np.ndarray, H: np.ndarray, s: np.ndarray, fp: float, q: float,
         return None
     J = sol.jac
     try:
-        cov = np.linalg.inv(J.T @ J)[:2, :2]
+        cov_all = np.linalg.inv(J.T @ J)
     except np.linalg.LinAlgError:
         return None
     chi2, dof = float(np.sum(sol.fun ** 2)), 2 * len(f) - len(p0)
-    # the windows' sigma are shapes, not levels: a window's batch-means u on a sweep holds the
-    # response's own change across the window (near the peak far above the noise), so the
-    # scale comes from the residuals (Birge ratio, dof of the fit)
+    # the scale comes from the residuals (Birge ratio, dof of the fit): the windows' sigma
+    # are the sweep's noise floor or a window's own batch means, shapes rather than levels
     if dof >= 3 and chi2 > 0:
-        cov = cov * chi2 / dof
-    return PeakFit(f0, xi, cov, chi2, dof)
+        cov_all = cov_all * chi2 / dof
+    g, grad = _peak_gain(sol.x, fp)
+    ug = float(math.sqrt(max(grad @ cov_all @ grad, 0.0))) if math.isfinite(g) else 0.0
+    cg = cov_all[:2] @ grad if math.isfinite(g) else np.zeros(2)
+    return PeakFit(f0, xi, cov_all[:2, :2], chi2, dof, g, ug, (float(cg[0]), float(cg[1])))
+
+
+def _stationary_db(p: np.ndarray, f: float, fp: float) -> float:
+    return float(20 * math.log10(abs(_model(p, np.full((1, len(_GL_W)), f), fp, 0.0)[0])))
+
+
+def _peak_gain(p: np.ndarray, fp: float) -> tuple[float, np.ndarray]:
+    """Peak of the fitted stationary |H| in dB (the background tilts it off f_r slightly) and
+    its gradient in the fit parameters: at the maximum the derivative in the frequency
+    vanishes, so the sensitivity is the partial one at the peak frequency (envelope theorem)."""
+    fr = peak_freq(p[0], p[1])
+    if not fr > 0:
+        return float("nan"), np.zeros(len(p))
+    bw = fr / max(half_power_q(p[0], p[1]), 1.0)
+    opt = minimize_scalar(lambda x: -_stationary_db(p, x, fp), bounds=(fr - bw, fr + bw),
+                          method="bounded", options={"xatol": 1e-9 * fr})
+    fpk = float(opt.x)
+    g = _stationary_db(p, fpk, fp)
+    grad = np.empty(len(p))
+    for i in range(len(p)):
+        h = 1e-6 * max(abs(p[i]), 1e-6 * abs(p[2]) if i >= 2 else 1e-9)
+        q1, q2 = p.copy(), p.copy()
+        q1[i] += h
+        q2[i] -= h
+        grad[i] = (_stationary_db(q1, fpk, fp) - _stationary_db(q2, fpk, fp)) / (2 * h)
+    return g, grad
 
 
 __all__ = ["PeakFit", "fit_peak", "half_power_q", "peak_freq", "window_freqs"]

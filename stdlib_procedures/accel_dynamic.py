@@ -201,6 +201,26 @@ def frequency_response(rows: Sequence[Mapping[str, Any]], *, fit_delay: bool = T
 
 # --------------------------------------------------------------------------- resonance search
 
+def reference_level(f: np.ndarray, H: np.ndarray, sig: np.ndarray, f_ref: float,
+                    kappa: float, krate: float) -> tuple[float, float, float]:
+    """20 log10 |H| at ``f_ref`` [dB], interpolated in ln f between the windows around it; the
+    relative sigma of |H| there (to be scaled like the fit's residuals); and a Type B bound of
+    the sweep's distortion of a window there, relative: the window's average over its log
+    span kappa (H''/24 in ln f) and the chirp lag (k H'' / (2 w kappa^2), H'' in omega), both
+    from the second difference of the windows nearest f_ref."""
+    lf = np.log(f)
+    T = float(np.interp(math.log(f_ref), lf, np.abs(H)))
+    rel = float(np.interp(math.log(f_ref), lf, sig)) / T
+    ulf, first = np.unique(lf, return_index=True)
+    Hu = H[first]
+    bound = 0.0
+    if len(ulf) >= 3 and abs(kappa) > 0:
+        i = int(np.clip(np.searchsorted(ulf, math.log(f_ref)), 1, len(ulf) - 2))
+        dd = abs(Hu[i - 1] - 2 * Hu[i] + Hu[i + 1]) / abs(Hu[i])
+        bound = dd * (1 / 24 + abs(krate) / (2 * 2 * math.pi * f_ref * kappa * kappa))
+    return 20 * math.log10(T), rel, bound
+
+
 def find_peaks_db(f: np.ndarray, db: np.ndarray, prominence: float) -> list[dict[str, float]]:
     """Local maxima of a dB curve over log f with the given prominence; parabolic vertex,
     gain and Q = f_r / (f2 - f1) from the interpolated -3 dB points."""
@@ -267,8 +287,9 @@ def resonance_search(rows: Sequence[Mapping[str, Any]], *, prominence: float = 3
     Q from a local second-order fit of each sweep's complex windows (``_resonance_fit``: a
     polynomial background, the window's averaging and the sweep's lag modelled; the mean of up
     and down, u from the fits' residuals, dof Welch-Satterthwaite over the two fits). The gain
-    is the peak finder's, in dB over the transmissibility at the lowest frequency every sweep
-    covers (u: half the up/down difference, 1 dof). The two most prominent peaks
+    is the peak of the fitted stationary model in dB over the transmissibility at the lowest
+    frequency every sweep covers (the peak finder's parabolic gain, in ``resonances``, reads a
+    Q = 10 peak 0.04 dB low). The two most prominent peaks
     are reported by frequency; an up/down f_r difference above ``mismatch`` flags
     ``up_down_mismatch``, more than one peak ``fixture_resonance_in_band``, a local fit that
     does not converge ``peak_fit_failed`` (the peak finder's values then)."""
@@ -308,9 +329,10 @@ def resonance_search(rows: Sequence[Mapping[str, Any]], *, prominence: float = 3
     # gains against one reference frequency: the lowest that every sweep covers (a sweep's
     # first window lies a window's travel above its start, the other's end holds at it)
     f_ref = max(float(data[d][0][0]) for d in dirs)
+    ref_db = {d: reference_level(*data[d][:3], f_ref, *data[d][3:5]) for d in dirs}
     for d in dirs:
-        f, H = data[d][0], data[d][1]
-        shift = 20 * math.log10(abs(H[0]) / float(np.interp(np.log(f_ref), np.log(f), np.abs(H))))
+        f, H = data[d][:2]
+        shift = 20 * math.log10(abs(H[0])) - ref_db[d][0]
         for p in found[d]:
             p["gain_db"] += shift
     ref = found.get("up", found[dirs[0]])
@@ -336,20 +358,30 @@ def resonance_search(rows: Sequence[Mapping[str, Any]], *, prominence: float = 3
         per = [(ref_dir, pk)] + ([("down", o)] if o is not None else [])
         pf = [fit_peak(*data[d][:3], p["f_r"], p["Q"], data[d][3], data[d][4],
                        int(background_degree), float(span)) for d, p in per]
-        gain = [p["gain_db"] for _, p in per]
-        ug = abs(gain[0] - gain[1]) / 2 if len(gain) > 1 else 0.0
-        if all(x is not None for x in pf):
-            s0 = b.add_base([pf[0].f0, pf[0].xi], pf[0].cov, dof=pf[0].dof).start
-            for x in pf[1:]:
-                b.add_base([x.f0, x.xi], x.cov, dof=x.dof)
-            b.add_base([float(np.mean(gain))], [ug ** 2], dof=1 if len(gain) > 1 else None)
+        if all(x is not None and math.isfinite(x.gain_db) for x in pf):
+            # per sweep (f0, xi, gain over the level at f_ref), the gain's covariance from the fit
+            s0 = -1
+            for (d, _), x in zip(per, pf):
+                r, rs, rb = ref_db[d]
+                ur = 20 / math.log(10) * rs * math.sqrt(x.chi2 / x.dof if x.dof > 0 else 1.0)
+                ub = 20 / math.log(10) * rb / math.sqrt(3)  # rectangular, Type B
+                C = np.zeros((3, 3))
+                C[:2, :2] = x.cov
+                C[:2, 2] = C[2, :2] = x.cov_gain
+                C[2, 2] = x.u_gain_db ** 2 + ur ** 2
+                CB = np.zeros((3, 3))
+                CB[2, 2] = ub ** 2
+                st = b.add_base([x.f0, x.xi, x.gain_db - r], C, CB, dof=x.dof).start
+                s0 = st if s0 < 0 else s0
             n = len(pf)
             b.out(f"resonance_freq_{i + 1}", "Hz", lambda z, n=n, s0=s0: float(np.mean(
-                [peak_freq(z[s0 + 2 * k], z[s0 + 2 * k + 1]) for k in range(n)])))
+                [peak_freq(z[s0 + 3 * k], z[s0 + 3 * k + 1]) for k in range(n)])))
             b.out(f"resonance_q_{i + 1}", "1", lambda z, n=n, s0=s0: float(np.mean(
-                [half_power_q(z[s0 + 2 * k], z[s0 + 2 * k + 1]) for k in range(n)])))
-            b.out(f"resonance_gain_db_{i + 1}", "1", s0 + 2 * n)
-            fits.append([{"f0": x.f0, "xi": x.xi, "chi2": x.chi2, "dof": x.dof} for x in pf])
+                [half_power_q(z[s0 + 3 * k], z[s0 + 3 * k + 1]) for k in range(n)])))
+            b.out(f"resonance_gain_db_{i + 1}", "1", lambda z, n=n, s0=s0: float(np.mean(
+                [z[s0 + 3 * k + 2] for k in range(n)])))
+            fits.append([{"f0": x.f0, "xi": x.xi, "gain_db": x.gain_db, "chi2": x.chi2,
+                          "dof": x.dof} for x in pf])
         else:
             b.flag("peak_fit_failed")
             vals = [pk["f_r"], pk["Q"], pk["gain_db"]]

@@ -238,6 +238,16 @@ def test_resonance_search_finds_dut_and_fixture(tmp_path):
         assert fit["f0"] == pytest.approx(800.0, rel=1e-5)
         assert fit["xi"] == pytest.approx(0.05, rel=5e-4)
     assert "up_down_mismatch" not in est.flags
+    # the gains: the fitted stationary peak over |H| at the reference frequency, against the
+    # model's DUT x fixture transmissibility (the peak finder's parabola read 0.04 dB low)
+    def T(f):
+        z, r = f / 800.0, f / 1500.0
+        return abs(1 / (1 - z * z + 0.1j * z) * (1 + 1j * r / 20) / (1 - r * r + 1j * r / 20))
+
+    f_ref = est.extra["gain_reference_hz"]
+    for k, lo, hi in ((1, 700.0, 900.0), (2, 1300.0, 1700.0)):
+        g = 20 * math.log10(T(np.linspace(lo, hi, 200001)).max() / T(f_ref))
+        assert est.parameters[f"resonance_gain_db_{k}"].value == pytest.approx(g, abs=2e-3)
     # both sweeps hold at their end frequency (the shaker's controller does): the down sweep's
     # lowest window is at f_start, not below it
     t = est.extra["transmissibility"]

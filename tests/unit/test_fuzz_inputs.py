@@ -22,7 +22,10 @@ from inertest_dsl.source import SourceText
 from tests.fuzz_profiles import examples
 
 ROOT = Path(__file__).resolve().parents[2]
+# the invalid samples too: each is one construct away from valid (spectra, servo, centrifuge
+# payloads ...), so their mutants reach checks the examples do not; the examples stay last
 METHODS = sorted((ROOT / "grammar" / "samples" / "valid").glob("*.itm")) \
+    + sorted((ROOT / "grammar" / "samples" / "invalid").glob("*.itm")) \
     + sorted((ROOT / "examples" / "methods").glob("*.itm"))
 RIGS = sorted((ROOT / "examples" / "rigs").glob("*.toml")) + [ROOT / "grammar" / "samples" / "lab.toml"]
 VIRTUAL = load_rig(ROOT / "examples" / "rigs" / "virtual.toml")

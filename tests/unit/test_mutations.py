@@ -19,7 +19,8 @@ from tests.fuzz_profiles import examples
 ROOT = Path(__file__).resolve().parents[2]
 RIG = load_rig(ROOT / "examples" / "rigs" / "virtual.toml")
 FILES = sorted((ROOT / "examples" / "methods").glob("*.itm")) + \
-    sorted((ROOT / "stdlib_procedures" / "plans").glob("*.itm"))
+    sorted((ROOT / "stdlib_procedures" / "plans").glob("*.itm")) + \
+    sorted((ROOT / "grammar" / "samples").rglob("*.itm"))  # every construct, each diagnostic
 TEXTS = [(str(p), p.read_text("utf-8")) for p in FILES]
 TOKEN = re.compile(r"\s+|[A-Za-z_][A-Za-z_0-9]*|\d+(?:\.\d*)?|\"[^\"\n]*\"|#[^\n]*|.", re.S)
 ALPHABET = st.sampled_from(list('{}()[]:,.="#±%/*^-+<>√µ°\\\n\t 0123456789abcdegksxyzKV')) | \

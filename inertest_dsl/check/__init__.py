@@ -99,7 +99,9 @@ def _check_source(src: SourceText, rig: RigFile | None) -> CheckResult:
     result = CheckResult(sink, method, None, obs)
     if not sink.ok():
         return result
-    result.plan = build_plan(method, src, rig, bindings, env, elab, criteria)
+    plan = build_plan(method, src, rig, bindings, env, elab, criteria)
+    # the plan evaluates the conditions (E200 ... there too): a plan only without errors
+    result.plan = plan if sink.ok() else None
     return result
 
 

@@ -86,3 +86,15 @@ def test_undecodable_and_empty_files(tmp_path):
     empty.write_text("", encoding="utf-8")
     _assert_result(check_file(empty, rig=RIG))
     assert not check_file(empty, rig=RIG).ok
+
+
+def test_an_error_in_the_conditions_leaves_no_plan():
+    """Found by the exploring fuzzer: ``temperature25 degC ± 10 K`` (a blank deleted) is E200
+    for 'degC', reported while the plan is built; the result kept that plan beside the error."""
+    path = ROOT / "grammar" / "samples" / "valid" / "04_conditions_explicit.itm"
+    text = path.read_text("utf-8").replace("temperature 25 degC", "temperature25 degC")
+    assert "temperature25" in text
+    for rig in (RIG, None):
+        res = check_source(SourceText(str(path), text), rig)
+        assert [d.code for d in res.sink.errors] == ["E200"]
+        _assert_result(res)

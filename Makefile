@@ -58,6 +58,7 @@ verify: $(STAMP)
 	INERTEST_VIB_MC=200 nice -n 19 $(BIN)/python -m pytest -q -s -p no:xdist tests/verification/test_vibration_coverage.py
 	INERTEST_VIB_MC=200 nice -n 19 $(BIN)/python -m pytest -q -s -p no:xdist tests/verification/test_acoustic_band_spectrum.py -k coverage
 	INERTEST_GYROENV_MC=200 $(BIN)/python -m pytest -q -s -p no:xdist tests/verification/test_dry_run_gyro_centrifuge.py tests/verification/test_dry_run_gyro_magnetic.py tests/verification/test_dry_run_gyro_vibration.py tests/verification/test_dry_run_gyro_resonance.py tests/verification/test_dry_run_gyro_aniso_checks.py tests/verification/test_dry_run_gyro_random_life.py -k coverage_200
+	$(MAKE) --no-print-directory fuzz FUZZ_EXAMPLES=2000
 
 # the hypothesis fuzz tests randomised (CI runs them derandomized: tests/fuzz_profiles.py);
 # failures are kept in .hypothesis/ and replayed first next time. FUZZ_EXAMPLES per test;

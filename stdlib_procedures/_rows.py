@@ -146,7 +146,11 @@ def weighting(u: np.ndarray | None, n: int, p: int, proc: str, mode: str = "auto
             raise ProcedureError(f"{proc} needs the reading uncertainty columns '<ch>_u' when there "
                                  f"are no residual degrees of freedom ({n} readings, {p} parameters)")
         return None, False
-    w = 1.0 / u**2
+    with np.errstate(over="ignore", divide="ignore"):
+        w = 1.0 / u**2
+    if not np.all(np.isfinite(w)):  # u**2 underflows: 1e-170 V is no uncertainty a meter gives
+        raise ProcedureError(f"{proc}: a reading uncertainty of {np.min(u):g} is too small to "
+                             f"weight the fit (its inverse square overflows)")
     if mode == "absolute":
         return w, True
     if mode == "relative":

@@ -13,6 +13,7 @@ import math
 import tempfile
 from pathlib import Path
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -144,3 +145,17 @@ def test_hostile_csv_never_escapes(case, setting, as_json):
         for prm in doc["parameters"].values():
             assert isinstance(prm["value"], float) and math.isfinite(prm["value"])
             assert isinstance(prm["u"], float) and math.isfinite(prm["u"])
+
+
+@pytest.mark.filterwarnings("error")
+def test_an_uncertainty_whose_square_underflows_is_refused(tmp_path, capsys):
+    """Found by the exploring fuzzer: u_u = 1e-320 V is positive, but 1/u^2 overflowed (a numpy
+    warning, then an infinite weight in the fit); it is a one-line refusal now."""
+    header, rows = VALID["accel"]
+    rows = [list(r) for r in rows]
+    rows[1][2] = "1e-320"
+    p = tmp_path / "x.csv"
+    p.write_text(_text(header, rows), encoding="utf-8")
+    assert main(["estimate", "accel.tumble_2pos", "--data", str(p)]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: ") and "too small" in err[0], err

@@ -70,10 +70,31 @@ def predicted_u(A: np.ndarray, names, records: list[P.Record], rig, elab) -> dic
     return {name: float(np.sqrt(max(cov[j, j], 0.0))) for j, name in enumerate(names)}
 
 
+def _column_norms(A: np.ndarray) -> np.ndarray:
+    """Euclidean norms of the columns; past 1e154 an entry's square overflows, so such columns
+    are scaled by their largest entry first.
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        When a norm exceeds the float range even so (the caller reports E280).
+    """
+    with np.errstate(over="ignore"):
+        norms = np.linalg.norm(A, axis=0)
+    big = ~np.isfinite(norms)
+    if np.any(big):
+        scale = np.max(np.abs(A[:, big]), axis=0)
+        with np.errstate(over="ignore"):
+            norms[big] = scale * np.linalg.norm(A[:, big] / scale, axis=0)
+        if not np.all(np.isfinite(norms)):
+            raise np.linalg.LinAlgError("a column norm is not finite")
+    return norms
+
+
 def analyse(A: np.ndarray, names) -> tuple[int, float, list[str]]:
     """Rank, condition number of the column-normalised matrix and unobservable names."""
     A = np.asarray(A, dtype=float)
-    norms = np.linalg.norm(A, axis=0)
+    norms = _column_norms(A)
     zero = norms == 0
     An = A / np.where(zero, 1.0, norms)
     _, s, vt = np.linalg.svd(An, full_matrices=True)
@@ -89,14 +110,15 @@ def null_space(A: np.ndarray, names) -> list[str]:
     """The unobservable directions as relations "t*(1 a - 0.5 b)" in reduced row-echelon form
     (pivots in catalogue order), parameter space: adding any multiple changes no prediction."""
     A = np.asarray(A, dtype=float)
-    norms = np.linalg.norm(A, axis=0)
+    norms = _column_norms(A)
     d = np.where(norms == 0, 1.0, norms)
     _, s, vt = np.linalg.svd(A / d, full_matrices=True)
     tol = max(A.shape) * np.finfo(float).eps * (s[0] if s.size else 0.0) * 1e3
     N = vt[int(np.sum(s > tol)):] / d  # rows: null vectors in parameter space
     if not N.size:
         return []
-    N = N / np.max(np.abs(N), axis=1, keepdims=True)
+    top = np.max(np.abs(N), axis=1, keepdims=True)
+    N = N / np.where(top > 0, top, 1.0)  # a null vector that underflowed stays zero
     R, row = N.copy(), 0
     for c in range(R.shape[1]):
         if row >= R.shape[0]:

@@ -199,3 +199,17 @@ def test_a_record_of_more_revolutions_than_a_float_counts_is_a_diagnostic():
     res = check_source(SourceText("centrifuge.itm", text), VIRTUAL)
     assert not res.ok
     assert any(d.code == "E259" for d in res.sink.errors), [d.render() for d in res.sink.items]
+
+
+@pytest.mark.filterwarnings("error")
+def test_a_design_whose_column_norms_overflow_is_analysed_without_warnings():
+    """Found by the exploring fuzzer: with ``lockin_expected = 1e150 deg/s`` the design is
+    finite but its column norms squared entries past 1e308 (numpy overflow warnings, and an
+    E280 rank report from the infinite norms); the norms are scaled first now."""
+    text = (ROOT / "examples" / "methods" / "rlg_lockin.itm").read_text().replace(
+        "lockin_expected : angular_rate = 0.05 deg/s",
+        "lockin_expected : angular_rate = 1e150 deg/s")
+    assert "1e150" in text
+    res = check_source(SourceText("rlg.itm", text), VIRTUAL)
+    assert not res.ok  # the rate is far past the table's envelope (E204)
+    assert "E204" in res.sink.codes() and "E280" not in res.sink.codes()

@@ -20,6 +20,9 @@ from hypothesis import strategies as st
 from inertest_dsl.cli import main
 from tests.fuzz_profiles import examples
 
+# a numpy warning printed on the user's terminal is a finding too (overflow, 0/0)
+pytestmark = pytest.mark.filterwarnings("error::RuntimeWarning")
+
 PROCS = ["accel.tumble_2pos", "accel.cross_coupling_6pos", "accel.sequential_rotations",
          "imu.accel_triad_8pos", "imu.general_lsq", "imu.gyro_triad_rates",
          "thermal.accel_linear", "thermal.accel_cubic"]

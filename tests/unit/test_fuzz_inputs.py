@@ -21,6 +21,9 @@ from inertest_dsl.rigfile import load_rig
 from inertest_dsl.source import SourceText
 from tests.fuzz_profiles import examples
 
+# a numpy warning printed on the user's terminal is a finding too (overflow, 0/0)
+pytestmark = pytest.mark.filterwarnings("error::RuntimeWarning")
+
 ROOT = Path(__file__).resolve().parents[2]
 # the invalid samples too: each is one construct away from valid (spectra, servo, centrifuge
 # payloads ...), so their mutants reach checks the examples do not; the examples stay last

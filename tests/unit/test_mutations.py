@@ -8,6 +8,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -15,6 +16,9 @@ from inertest_dsl.check import CheckResult, check_file, check_source
 from inertest_dsl.rigfile import load_rig
 from inertest_dsl.source import SourceText
 from tests.fuzz_profiles import examples
+
+# a numpy warning printed on the user's terminal is a finding too (overflow, 0/0)
+pytestmark = pytest.mark.filterwarnings("error::RuntimeWarning")
 
 ROOT = Path(__file__).resolve().parents[2]
 RIG = load_rig(ROOT / "examples" / "rigs" / "virtual.toml")

@@ -131,3 +131,26 @@ def test_band_spectrum_coverage(kit, setup):
     else:
         print(cov.summary())
         assert cov.coverage >= 0.75, cov.summary()
+
+
+def test_a_named_shape_is_predicted_with_its_exponent(setup) -> None:
+    """spectrum: "white": the source plays slope 0 across its band and the prediction takes
+    that exponent (the measured-over-predicted ratio 1 within u), where the rig's pink slope
+    would predict it 30 % off."""
+    from stdlib_procedures.accel_acoustic import acoustic
+
+    _, rig, _ = setup
+    call = (f"  cal = vib.accel_acoustic(horn: horn, head: head, meter: meter, "
+            f"levels: [140 dB_SPL], reversed_level: 140 dB_SPL, scale_factor: {V.K1!r} V/(m/s^2), "
+            f"natural_freq: 2000 Hz, damping_ratio: {XI}, spectrum: \"white\", dwell: 2 s, "
+            "settle: 0.3 s)")
+    plan = compile_plan(V.method(["head", "horn", "meter"], call), rig)
+    t = V.truth(None, acoustic_area=AREA, acoustic_mass=MASS, rng_seed=77, f0=2000.0, xi=XI)
+    r = V.run(plan, rig, t, seed=6)
+    est = r.estimates["cal"]
+    ratio = est.parameters["acoustic_ratio_x"]
+    assert est.extra["spectrum"] == "white"
+    assert abs(ratio.value - 1.0) < 3 * ratio.u + 0.01, (ratio.value, ratio.u)
+    pink = acoustic([x.row for x in r.readings], scale_factor=V.K1, area=AREA, mass=MASS,
+                    natural_freq=2000.0, damping_ratio=XI, dwell=2.0)
+    assert abs(pink.parameters["acoustic_ratio_x"].value - 1.0) > 0.2

@@ -19,6 +19,7 @@ typedef struct {
     double lv_t0, la_t0;
     uint64_t la_salt;      /* acoustic lines: seed of the phases of frames 1, 2, ... */
     double la_frame;       /* and the frame length */
+    double la_sig[3];      /* the band they were drawn for (ac_signature) */
     int lv_kind, la_kind, used;
     double q_end, q_mean;  /* addition to q at the step end, and its mean over the step */
     cplx phasor;           /* tracking-filter phasor of q at the drive frequency */

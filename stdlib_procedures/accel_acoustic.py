@@ -1,4 +1,4 @@
-"""``vib.accel_acoustic``: a single accelerometer under an acoustic load (10-accelerometers 3E).
+"""``vib.accel_acoustic``: a single accelerometer under an acoustic load.
 
 Readings carry the step mean of the output ``u_mean`` and, from an AC rms meter on the output,
 its mean square ``u_ms`` (the acoustic part plus the DUT's own white noise); tags say the state

@@ -203,6 +203,11 @@ teardown { horn.off }
 """
 
 
+# the acoustic band costs the lab's DUT model many samples per second: 10x real time leaves
+# headroom on a loaded machine (20x timed out queries at load 7)
+LAB_SCALE = 10.0
+
+
 def _lab_run(tmp_path, extra: str = "", method_text: str = LAB_METHOD):
     """The FMU-backed lab in this process, a rig file bound to it, ``api.run_method`` on the
     driver path; the run's record (results and transaction trace) read back from its folder."""
@@ -220,13 +225,13 @@ def _lab_run(tmp_path, extra: str = "", method_text: str = LAB_METHOD):
     bridge = FmuBridge.from_rig(rig, seed=2)
     devices = tomllib.loads(text)["devices"]
     try:
-        with Lab.from_config(devices, time_scale=20.0, physics=bridge.physics_for(devices)) as lab:
+        with Lab.from_config(devices, time_scale=LAB_SCALE, physics=bridge.physics_for(devices)) as lab:
             bridge.attach(lab.clock)
             bound = tmp_path / "bound.toml"
             bound.write_text(text + "\n[resources]\n" + "".join(
                 f'{k} = "{v}"\n' for k, v in lab.resources.items()), encoding="utf-8")
             result = api.run_method(method, bound, dut={"serial": "S1"}, path="drivers",
-                                    yes=True, time_scale=20.0, out=tmp_path / "runs",
+                                    yes=True, time_scale=LAB_SCALE, out=tmp_path / "runs",
                                     handle_signals=False)
         assert servers_closed(lab)
     finally:

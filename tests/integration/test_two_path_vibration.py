@@ -104,7 +104,7 @@ ACOUSTIC = HEAD.format(what="acoustic", role="horn : acoustic", off="horn.off", 
     f"mass: {MASS!r} kg, natural_freq: 2000 Hz, damping_ratio: 0.6, dwell: 2 s, settle: 0.5 s)"))
 
 
-def two_paths(tmp_path, method: str):
+def two_paths(tmp_path, method: str, time_scale: float = 20.0):
     rig = write_rig(tmp_path, RIG)
     plan = plan_for(method, rig)
     fmu = FmuRig(rig, seed=1)
@@ -112,7 +112,7 @@ def two_paths(tmp_path, method: str):
         r_fmu = Executor(plan, fmu).run()
     finally:
         fmu.close()
-    with virtual_lab(rig, 20.0) as (lab, drv, bridge):
+    with virtual_lab(rig, time_scale) as (lab, drv, bridge):
         r_drv = Executor(plan, drv, Operator()).run()
         trace = drv.transactions()
     assert r_fmu.status == "completed", r_fmu.fault
@@ -143,7 +143,9 @@ def test_shaker_rectification_two_paths_agree(tmp_path) -> None:
 
 
 def test_acoustic_two_paths_agree(tmp_path) -> None:
-    r_fmu, r_drv, trace = two_paths(tmp_path, ACOUSTIC)
+    # the acoustic band costs the lab's DUT model 16 samples per period of 2 kHz: 10x real
+    # time leaves headroom on a loaded machine (20x timed out queries at load 7)
+    r_fmu, r_drv, trace = two_paths(tmp_path, ACOUSTIC, time_scale=10.0)
     a, b = r_fmu.estimates["cal"], r_drv.estimates["cal"]
     agree(a, b)
     # both predict from their microphone: the driver path's read back around each record

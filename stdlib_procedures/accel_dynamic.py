@@ -201,24 +201,25 @@ def frequency_response(rows: Sequence[Mapping[str, Any]], *, fit_delay: bool = T
 
 # --------------------------------------------------------------------------- resonance search
 
-def reference_level(f: np.ndarray, H: np.ndarray, sig: np.ndarray, f_ref: float,
-                    kappa: float, krate: float) -> tuple[float, float, float]:
-    """20 log10 |H| at ``f_ref`` [dB], interpolated in ln f between the windows around it; the
-    relative sigma of |H| there (to be scaled like the fit's residuals); and a Type B bound of
-    the sweep's distortion of a window there, relative: the window's average over its log
-    span kappa (H''/24 in ln f) and the chirp lag (k H'' / (2 w kappa^2), H'' in omega), both
-    from the second difference of the windows nearest f_ref."""
-    lf = np.log(f)
-    T = float(np.interp(math.log(f_ref), lf, np.abs(H)))
-    rel = float(np.interp(math.log(f_ref), lf, sig)) / T
-    ulf, first = np.unique(lf, return_index=True)
-    Hu = H[first]
-    bound = 0.0
-    if len(ulf) >= 3 and abs(kappa) > 0:
-        i = int(np.clip(np.searchsorted(ulf, math.log(f_ref)), 1, len(ulf) - 2))
-        dd = abs(Hu[i - 1] - 2 * Hu[i] + Hu[i + 1]) / abs(Hu[i])
-        bound = dd * (1 / 24 + abs(krate) / (2 * 2 * math.pi * f_ref * kappa * kappa))
-    return 20 * math.log10(T), rel, bound
+REF_WINDOWS = 8
+
+
+def reference_level(f: np.ndarray, H: np.ndarray, f_ref: float) -> tuple[float, float, int]:
+    """20 log10 |H| at ``f_ref`` [dB] from a quadratic in ln f through the REF_WINDOWS distinct
+    windows nearest it; its u from the quadratic's residuals and their dof (a window's own u on
+    a sweep also holds the response's change across it; one window alone carries its noise)."""
+    lf, first = np.unique(np.log(f), return_index=True)
+    db = 20 * np.log10(np.abs(H[first]))
+    x0 = math.log(f_ref)
+    if len(lf) < REF_WINDOWS:
+        return float(np.interp(x0, lf, db)), 0.0, 0
+    near = np.sort(np.argsort(np.abs(lf - x0))[:REF_WINDOWS])
+    A = np.vander(lf[near] - x0, 3)
+    coef, *_ = np.linalg.lstsq(A, db[near], rcond=None)
+    r = db[near] - A @ coef
+    dof = REF_WINDOWS - 3
+    u2 = float(r @ r) / dof * float(np.linalg.inv(A.T @ A)[2, 2])
+    return float(coef[2]), math.sqrt(max(u2, 0.0)), dof
 
 
 def find_peaks_db(f: np.ndarray, db: np.ndarray, prominence: float) -> list[dict[str, float]]:
@@ -329,7 +330,7 @@ def resonance_search(rows: Sequence[Mapping[str, Any]], *, prominence: float = 3
     # gains against one reference frequency: the lowest that every sweep covers (a sweep's
     # first window lies a window's travel above its start, the other's end holds at it)
     f_ref = max(float(data[d][0][0]) for d in dirs)
-    ref_db = {d: reference_level(*data[d][:3], f_ref, *data[d][3:5]) for d in dirs}
+    ref_db = {d: reference_level(data[d][0], data[d][1], f_ref) for d in dirs}
     for d in dirs:
         f, H = data[d][:2]
         shift = 20 * math.log10(abs(H[0])) - ref_db[d][0]
@@ -359,27 +360,24 @@ def resonance_search(rows: Sequence[Mapping[str, Any]], *, prominence: float = 3
         pf = [fit_peak(*data[d][:3], p["f_r"], p["Q"], data[d][3], data[d][4],
                        int(background_degree), float(span)) for d, p in per]
         if all(x is not None and math.isfinite(x.gain_db) for x in pf):
-            # per sweep (f0, xi, gain over the level at f_ref), the gain's covariance from the fit
-            s0 = -1
+            # per sweep (f0, xi, gain over the level at f_ref), the gain's covariance from the
+            # fit; the level at f_ref its own base (another fit, other windows)
+            sts, refs = [], []
             for (d, _), x in zip(per, pf):
-                r, rs, rb = ref_db[d]
-                ur = 20 / math.log(10) * rs * math.sqrt(x.chi2 / x.dof if x.dof > 0 else 1.0)
-                ub = 20 / math.log(10) * rb / math.sqrt(3)  # rectangular, Type B
                 C = np.zeros((3, 3))
                 C[:2, :2] = x.cov
                 C[:2, 2] = C[2, :2] = x.cov_gain
-                C[2, 2] = x.u_gain_db ** 2 + ur ** 2
-                CB = np.zeros((3, 3))
-                CB[2, 2] = ub ** 2
-                st = b.add_base([x.f0, x.xi, x.gain_db - r], C, CB, dof=x.dof).start
-                s0 = st if s0 < 0 else s0
-            n = len(pf)
-            b.out(f"resonance_freq_{i + 1}", "Hz", lambda z, n=n, s0=s0: float(np.mean(
-                [peak_freq(z[s0 + 3 * k], z[s0 + 3 * k + 1]) for k in range(n)])))
-            b.out(f"resonance_q_{i + 1}", "1", lambda z, n=n, s0=s0: float(np.mean(
-                [half_power_q(z[s0 + 3 * k], z[s0 + 3 * k + 1]) for k in range(n)])))
-            b.out(f"resonance_gain_db_{i + 1}", "1", lambda z, n=n, s0=s0: float(np.mean(
-                [z[s0 + 3 * k + 2] for k in range(n)])))
+                C[2, 2] = x.u_gain_db ** 2
+                sts.append(b.add_base([x.f0, x.xi, x.gain_db], C, dof=x.dof).start)
+                r, ur, nur = ref_db[d]
+                refs.append(b.add_base([r], [ur ** 2], dof=nur or None).start)
+            sts_, refs_ = tuple(sts), tuple(refs)
+            b.out(f"resonance_freq_{i + 1}", "Hz", lambda z, ss=sts_: float(np.mean(
+                [peak_freq(z[k], z[k + 1]) for k in ss])))
+            b.out(f"resonance_q_{i + 1}", "1", lambda z, ss=sts_: float(np.mean(
+                [half_power_q(z[k], z[k + 1]) for k in ss])))
+            b.out(f"resonance_gain_db_{i + 1}", "1", lambda z, ss=sts_, rr=refs_: float(np.mean(
+                [z[k + 2] - z[r] for k, r in zip(ss, rr)])))
             fits.append([{"f0": x.f0, "xi": x.xi, "gain_db": x.gain_db, "chi2": x.chi2,
                           "dof": x.dof} for x in pf])
         else:

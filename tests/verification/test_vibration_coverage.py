@@ -62,6 +62,8 @@ def _collect(kit, pid, plan, rig, make, seed):
     for i in range(MC_RUNS):
         truth, expected = make(rng)
         est = V.run(plan, rig, truth, seed=seed * 1000 + i).estimates["cal"]
+        if callable(expected):  # a truth that depends on what the run chose (a reference)
+            expected = expected(est)
         z = V.z(est, expected)
         cov.add(z, {n: est.parameters[n].dof for n in expected})
         assert max(z.values()) < 6, (i, z)
@@ -122,8 +124,9 @@ def test_vibropendulous_coverage(kit, rig):
 
 
 def test_resonance_search_coverage(kit, tmp_path):
-    """DUT f0 700-900 Hz, xi 0.03-0.08 on a fixture at 1500 Hz, Q 20: f_r and the half-power Q
-    of the DUT from the local fits of the up and down sweeps."""
+    """DUT f0 700-900 Hz, xi 0.03-0.08 on a fixture at 1500 Hz, Q 20: f_r, the half-power Q
+    and the gain (dB over the reference frequency) of the DUT from the local fits of the up and
+    down sweeps."""
     rig = V.write_rig(tmp_path, par_fix_fn=1500.0, par_fix_q=20.0, par_ctrl_noise=CTRL_NOISE)
     call = ("  cal = vib.accel_resonance_search(vib: vib, head: head, meter: meter, "
             "f_start: 500 Hz, f_stop: 2000 Hz, rate: 2 oct/min, window: 0.5 s, windows: 130)")
@@ -132,17 +135,18 @@ def test_resonance_search_coverage(kit, tmp_path):
     def make(rng):
         f0, xi = rng.uniform(700, 900), rng.uniform(0.03, 0.08)
         t = V.truth(None, f0=f0, xi=xi, delay=rng.uniform(0, 5e-5), k1=_k1(rng))
-        return t, {"resonance_freq_1": peak_freq(f0, xi), "resonance_q_1": half_power_q(f0, xi)}
+
+        def T(f):  # |H| of the model's DUT on its fixture (the delay and k1 drop out)
+            z, r = f / f0, f / 1500.0
+            return np.abs(1 / (1 - z * z + 2j * xi * z) * (1 + 1j * r / 20) / (1 - r * r + 1j * r / 20))
+
+        fr = peak_freq(f0, xi)
+        peak = T(np.linspace(0.97 * fr, 1.03 * fr, 60001)).max()
+        return t, lambda est: {
+            "resonance_freq_1": fr, "resonance_q_1": half_power_q(f0, xi),
+            "resonance_gain_db_1": 20 * math.log10(peak / T(est.extra["gain_reference_hz"]))}
 
     _finish(_collect(kit, "vib.accel_resonance_search", plan, rig, make, 24), kit)
-
-
-def acoustic_truth(rng, k1: float, seed: int, level_db: float = 140.0) -> float:
-    """The DUT's acoustic rms at the output over the realised lines of its first line set:
-    k1 (S/m) p sqrt(sum a_i^2 mu_i^2 / sum a_i^2), p = P_min 10^(L/20)."""
-    f, a, _ = AL.power_law_lines(AL.vib_rng(seed), AC_F_LO, AC_F_HI, -1.0, 1.0)
-    p = 2e-5 * 10 ** (level_db / 20)
-    return k1 * AC_AREA / AC_MASS * p * AL.line_mu_rms(f, a, 800.0, 0.3)
 
 
 def test_acoustic_coverage(kit, rig):

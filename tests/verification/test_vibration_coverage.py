@@ -149,6 +149,14 @@ def test_resonance_search_coverage(kit, tmp_path):
     _finish(_collect(kit, "vib.accel_resonance_search", plan, rig, make, 24), kit)
 
 
+def acoustic_truth(rng, k1: float, seed: int, level_db: float = 140.0) -> float:
+    """The DUT's acoustic rms at the output over the realised lines of its first line set:
+    k1 (S/m) p sqrt(sum a_i^2 mu_i^2 / sum a_i^2), p = P_min 10^(L/20)."""
+    f, a, _ = AL.power_law_lines(AL.vib_rng(seed), AC_F_LO, AC_F_HI, -1.0, 1.0)
+    p = 2e-5 * 10 ** (level_db / 20)
+    return k1 * AC_AREA / AC_MASS * p * AL.line_mu_rms(f, a, 800.0, 0.3)
+
+
 def test_acoustic_coverage(kit, rig):
     """The mean shift on - baseline (truth 0: the acoustic input enters after the
     nonlinearity) from the DUT's white noise, and the rms increase sqrt(ms_on - ms_floor) of

@@ -203,6 +203,10 @@ class EstimatorSpec:
     kind : str
         ``readings`` (rows of readings), ``derived`` (earlier estimates) or ``series`` (the raw
         samples of the call's ``record ... as series`` steps, a list of :class:`Series`).
+    advise : callable or None
+        ``advise(call_params, rows) -> list[str]``, called by ``inertest check`` with the call's
+        plan parameters (SI) and its nominal rows: each string is a warning (W282) at the call,
+        for plan choices the estimator can use but not well (a sweep too fast for a sharp peak).
     watch : callable or None
         ``watch(rows, **params) -> str | None``, called after every reading of a running call:
         a reason stops the call's excitation (its remaining ``spin``, ``record``, ``wait`` ...
@@ -225,6 +229,7 @@ class EstimatorSpec:
     doc: str = ""
     module: str = ""
     watch: Callable[..., str | None] | None = None
+    advise: Callable[..., list[str]] | None = None
 
     @property
     def summary(self) -> str:
@@ -276,6 +281,7 @@ def register_estimator(id: str, *, outputs: Mapping[str, str],
                        kind: str = "readings",
                        watch: Callable[..., str | None] | None = None,
                        inputs: Mapping[str, EstimateInput] | None = None,
+                       advise: Callable[..., list[str]] | None = None,
                        ) -> Callable[[Callable[..., Estimate]], Callable[..., Estimate]]:
     """Decorator: register ``func`` as the estimator ``id``.
 
@@ -297,7 +303,7 @@ def register_estimator(id: str, *, outputs: Mapping[str, str],
                                       params={k: _param(v) for k, v in (params or {}).items()},
                                       design=design, kind=kind, inputs=dict(inputs or {}),
                                       doc=(func.__doc__ or "").strip(), module=module,
-                                      watch=watch)
+                                      watch=watch, advise=advise)
         return func
 
     return deco

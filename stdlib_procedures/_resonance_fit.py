@@ -36,6 +36,7 @@ from scipy.optimize import least_squares, minimize_scalar
 MIN_POINTS = 10
 DEGREE = 3  # the background polynomial (cubic)
 SPAN = 1.5  # half-power bandwidths fitted on each side of the peak
+MAX_REL_SPAN = 0.5  # ... but never beyond +-50 % of its frequency (a peak of Q < 3)
 
 
 @dataclass(frozen=True)
@@ -108,12 +109,14 @@ def _res(p, f, H, s, fp, krate):
 def fit_peak(f: np.ndarray, H: np.ndarray, s: np.ndarray, fp: float, q: float,
              kappa: float = 0.0, krate: float = 0.0, degree: int = DEGREE,
              span: float = SPAN) -> PeakFit | None:
-    """Fit the windows within +-``span`` half-power bandwidths (at least MIN_POINTS nearest)
-    of the peak at ``fp`` with the peak finder's ``q``; ``kappa``: the log span of a window
+    """Fit the windows within +-``span`` half-power bandwidths, at most +-MAX_REL_SPAN ``fp``
+    (at least MIN_POINTS nearest), of the peak at ``fp`` with the peak finder's ``q``; ``kappa``: the log span of a window
     (0: a dwell); ``krate``: the sweep's d ln f / dt [1/s] (0: a dwell); ``degree``: of the
     background polynomial. None when the fit does not converge to a peak."""
     bw = fp / q if q > 0 and math.isfinite(q) else 0.1 * fp
-    sel = np.abs(f - fp) <= span * bw
+    # across a broad peak the background polynomial and the resonance trade off (Q = 1.3:
+    # f_r 4 u low, Q 3 u high over +-1.5 bandwidths, i.e. the whole band): the span is capped
+    sel = np.abs(f - fp) <= min(span * bw, MAX_REL_SPAN * fp)
     npar = 4 + 2 * degree
     need = max(MIN_POINTS, npar // 2 + 2)
     if sel.sum() < need:

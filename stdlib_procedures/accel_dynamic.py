@@ -19,7 +19,7 @@ from inertest_dsl.errors import ProcedureError
 from inertest_dsl.estimates import Column, Estimate, Param, register_estimator
 
 from ._result import Builder
-from ._resonance_fit import DEGREE, SPAN, fit_peak, half_power_q, peak_freq
+from ._resonance_fit import DEGREE, MIN_POINTS, SPAN, fit_peak, half_power_q, peak_freq
 from ._rows import check_rows
 
 _PHASOR_COLS = {
@@ -266,6 +266,63 @@ def _cross(lf, db, i, level, step) -> float | None:
     return float(np.exp(lf[j] + t * (lf[k] - lf[j])))
 
 
+def _mismatch(pk: Mapping[str, float], o: Mapping[str, float], pf, mismatch: float) -> bool:
+    """Up and down f_r differ by more than ``mismatch`` relative and, when both sweeps were
+    fitted, by more than 3 u of the difference (a broad peak's f_r scatters by percents)."""
+    if pf is None:
+        return abs(o["f_r"] / pk["f_r"] - 1) > mismatch
+    fr, u2 = [], 0.0
+    for x in pf:
+        e = 1e-7
+        g = np.array([(peak_freq(x.f0 * (1 + e), x.xi) - peak_freq(x.f0 * (1 - e), x.xi))
+                      / (2 * e * x.f0),
+                      (peak_freq(x.f0, x.xi * (1 + e)) - peak_freq(x.f0, x.xi * (1 - e)))
+                      / (2 * e * x.xi)])
+        fr.append(peak_freq(x.f0, x.xi))
+        u2 += float(g @ x.cov @ g)
+    d = abs(fr[0] - fr[1])
+    return d > mismatch * fr[0] and d > 3 * math.sqrt(u2)
+
+
+SWEEP_CYCLES = 20  # cycles within the half-power bandwidth of the sharpest expected peak
+WINDOW_CYCLES = 10  # cycles of the lowest frequency in one tracking-filter window
+
+
+def advise_sweep(params: Mapping[str, Any], rows: Sequence[Mapping[str, Any]]) -> list[str]:
+    """Check-time advice on a resonance search's sweep (call parameters in SI: f_start, f_stop
+    [Hz], rate [oct/s], window [s], windows, expected_q): the sweep rate against the sharpest
+    expected peak (>= SWEEP_CYCLES cycles in its half-power bandwidth; MIN_POINTS windows across
+    the local fit), the window against the lowest frequency, the windows against the sweep."""
+    try:
+        f1, f2 = float(params["f_start"]), float(params["f_stop"])
+        rate, window = float(params["rate"]), float(params["window"])
+        windows, q = float(params.get("windows", 0)), float(params.get("expected_q", 0))
+    except (KeyError, TypeError, ValueError):
+        return []
+    if not (f1 > 0 and f2 > 0 and rate > 0 and window > 0):
+        return []
+    lo, k, out = min(f1, f2), math.log(2) * rate, []
+    if q > 0:
+        cycles = lo / (q * k)
+        if cycles < SWEEP_CYCLES:
+            out.append(f"at {rate * 60:.3g} oct/min a peak of Q {q:g} at {lo:.4g} Hz passes its "
+                       f"half-power bandwidth in {cycles:.3g} cycles ({SWEEP_CYCLES} needed): "
+                       f"sweep slower, or give the expected_q you expect")
+        per = 2 * SPAN / (q * k * window)
+        if per < MIN_POINTS:
+            out.append(f"a peak of Q {q:g} spans {per:.3g} windows of {window:g} s over the "
+                       f"local fit's +-{SPAN:g} half-power bandwidths ({MIN_POINTS} needed): "
+                       f"shorter windows or a slower sweep")
+    if window * lo < WINDOW_CYCLES:
+        out.append(f"a {window:g} s window holds {window * lo:.3g} cycles at {lo:.4g} Hz "
+                   f"({WINDOW_CYCLES} needed for a tracking-filter phasor)")
+    sweep = abs(math.log2(f2 / f1)) / rate
+    if windows > 0 and windows * window < sweep * (1 - 1e-9):
+        out.append(f"{windows:g} windows of {window:g} s record {windows * window:.4g} s of the "
+                   f"{sweep:.4g} s sweep: its last part is not recorded")
+    return out
+
+
 @register_estimator(
     "vib.accel_resonance_search",
     outputs={"resonance_freq_1": "Hz", "resonance_q_1": "1", "resonance_gain_db_1": "1",
@@ -279,7 +336,8 @@ def _cross(lf, db, i, level, step) -> float | None:
                                        "default 3"),
             "span": Param("half-power bandwidths fitted on each side of a peak, default 1.5"),
             "weights": Param("'noise': each window weighted by the sweep's noise floor (the "
-                             "median window u, default); 'window': by its own batch-means u")})
+                             "median window u, default); 'window': by its own batch-means u")},
+    advise=advise_sweep)
 def resonance_search(rows: Sequence[Mapping[str, Any]], *, prominence: float = 3.0,
                      mismatch: float = 0.01, background_degree: int = DEGREE,
                      span: float = SPAN, weights: str = "noise") -> Estimate:
@@ -291,8 +349,8 @@ def resonance_search(rows: Sequence[Mapping[str, Any]], *, prominence: float = 3
     is the peak of the fitted stationary model in dB over the transmissibility at the lowest
     frequency every sweep covers (the peak finder's parabolic gain, in ``resonances``, reads a
     Q = 10 peak 0.04 dB low). The two most prominent peaks
-    are reported by frequency; an up/down f_r difference above ``mismatch`` flags
-    ``up_down_mismatch``, more than one peak ``fixture_resonance_in_band``, a local fit that
+    are reported by frequency; an up/down f_r difference above ``mismatch`` (and 3 u of it)
+    flags ``up_down_mismatch``, more than one peak ``fixture_resonance_in_band``, a local fit that
     does not converge ``peak_fit_failed`` (the peak finder's values then)."""
     proc = "vib.accel_resonance_search"
     rows = check_rows(rows, proc, 8)
@@ -352,14 +410,15 @@ def resonance_search(rows: Sequence[Mapping[str, Any]], *, prominence: float = 3
             continue
         pk = ref[i]
         o = min(other, key=lambda x: abs(x["f_r"] - pk["f_r"]), default=None) if other else None
-        if o is not None and abs(o["f_r"] / pk["f_r"] - 1) > mismatch:
-            b.flag("up_down_mismatch")
         # f_r and Q from local fits of each sweep (their mean: the sweep lag is odd in the
         # direction); the peak finder's values where a fit fails
         per = [(ref_dir, pk)] + ([("down", o)] if o is not None else [])
         pf = [fit_peak(*data[d][:3], p["f_r"], p["Q"], data[d][3], data[d][4],
                        int(background_degree), float(span)) for d, p in per]
-        if all(x is not None and math.isfinite(x.gain_db) for x in pf):
+        fitted = all(x is not None and math.isfinite(x.gain_db) for x in pf)
+        if o is not None and _mismatch(pk, o, pf if fitted else None, mismatch):
+            b.flag("up_down_mismatch")
+        if fitted:
             # per sweep (f0, xi, gain over the level at f_ref), the gain's covariance from the
             # fit; the level at f_ref its own base (another fit, other windows)
             sts, refs = [], []
@@ -396,5 +455,5 @@ def resonance_search(rows: Sequence[Mapping[str, Any]], *, prominence: float = 3
     return b.estimate()
 
 
-__all__ = ["find_peaks_db", "frequency_response", "levy", "model", "resonance_search",
+__all__ = ["advise_sweep", "find_peaks_db", "frequency_response", "levy", "model", "resonance_search",
            "transfer"]

@@ -158,6 +158,8 @@ def check_observability(steps: list, plan_params: dict, site: dict, elab, sink_f
             spec = estimator(s.estimator)
         except KeyError:  # E217 at the call
             continue
+        if spec.advise is not None:
+            _advise(spec, s, rows.get(s.id, []), sink_for)
         if spec.design is None or not rows.get(s.id):
             continue
         kwargs = {k: v for k, v in {**s.params, "gravity": site.get("gravity"),
@@ -205,6 +207,16 @@ def check_observability(steps: list, plan_params: dict, site: dict, elab, sink_f
             sink_for(s).warning("W281", f"{s.procedure}: design condition number {cond:.3g} "
                                         "exceeds 1e8", _span(s))
     return report
+
+
+def _advise(spec, s, rows: list[dict], sink_for) -> None:
+    """The estimator's advice on the call's plan choices, as warnings at the call."""
+    try:
+        notes = list(spec.advise(dict(s.params), rows))
+    except Exception as e:  # a plugin's advice that fails is said, never a crash of check
+        notes = [f"the estimator's plan advice failed: {type(e).__name__}: {e}"]
+    for n in notes:
+        sink_for(s).warning("W282", f"{s.procedure}: {n}", _span(s))
 
 
 def _design_key(estimator_id: str, kwargs: dict, recs: list) -> tuple | None:

@@ -273,3 +273,46 @@ def test_errata_overdamped_roots_in_the_fit(rig, frf_plan):
     est = V.run(frf_plan, rig, t).estimates["cal"]
     assert est.parameters["damping_ratio_x"].value == pytest.approx(1.5, rel=1e-9)
     assert est.parameters["peak_gain_db_x"].value == 0.0  # no peak above xi = 1/sqrt(2)
+
+
+def test_resonance_search_broad_peak_and_mismatch(tmp_path):
+    """The AV-20's own peak (xi = 0.3, Q = 1.33) under a fixture at 2.5 kHz: the local fit's
+    span is capped at +-50 % of f_r (over +-1.5 bandwidths, i.e. the whole band, f_r read 22 u
+    low); a down sweep read 2 % off flags up_down_mismatch, the sweeps as run do not."""
+    from stdlib_procedures.accel_dynamic import resonance_search
+
+    rig = V.write_rig(tmp_path, par_fix_fn=2500.0, par_fix_q=20.0)
+    call = ("  cal = vib.accel_resonance_search(vib: vib, head: head, meter: meter, "
+            "f_start: 25 Hz, f_stop: 2000 Hz, rate: 2 oct/min, window: 0.5 s, windows: 380, "
+            "expected_q: 20)")
+    plan = compile_plan(V.method(["head", "vib", "meter"], call), rig)
+    r = V.run(plan, rig, V.truth(None, noise=False, xi=0.3))
+    est = r.estimates["cal"]
+    assert est.parameters["resonance_freq_1"].value == pytest.approx(peak_freq(800.0, 0.3),
+                                                                     rel=2e-4)
+    assert est.parameters["resonance_q_1"].value == pytest.approx(half_power_q(800.0, 0.3),
+                                                                  rel=3e-3)
+    assert "up_down_mismatch" not in est.flags
+    rows = [dict(x.row) for x in r.readings if "u_dre" in x.row]
+    for row in rows:
+        if row["direction"] == "down":
+            row["u_freq"] *= 1.02
+    assert "up_down_mismatch" in resonance_search(rows).flags
+
+
+def test_resonance_search_sweep_advice(tmp_path):
+    """inertest check warns (W282, at the call) when the sweep is too fast for a peak of the
+    expected Q, the windows too short for the lowest frequency or too few for the sweep; the
+    procedure's defaults draw none."""
+    rig = V.write_rig(tmp_path)
+    base = "  cal = vib.accel_resonance_search(vib: vib, head: head, meter: meter{})"
+    quiet = check_source(SourceText("vib.itm", V.method(["head", "vib", "meter"],
+                                                        base.format(""))), rig)
+    assert not [d for d in quiet.sink.items if d.code == "W282"], quiet.sink.render()
+    fast = check_source(SourceText("vib.itm", V.method(["head", "vib", "meter"], base.format(
+        ", f_start: 20 Hz, rate: 8 oct/min, window: 0.4 s, windows: 100, expected_q: 80"))), rig)
+    w = [d for d in fast.sink.items if d.code == "W282"]
+    text = " ".join(d.message for d in w)
+    assert len(w) == 4 and fast.plan is not None, fast.sink.render()
+    assert "2.71 cycles" in text and "8 cycles at 20 Hz" in text and "not recorded" in text
+    assert {(d.span.line, d.span.column) for d in w} == {(17, 9)}

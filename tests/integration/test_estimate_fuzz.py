@@ -125,15 +125,21 @@ def cases(draw):
 @settings(max_examples=examples(200), suppress_health_check=list(HealthCheck))
 @given(case=cases(), setting=SETS, as_json=st.booleans())
 def test_hostile_csv_never_escapes(case, setting, as_json):
-    proc, data = case
+    _estimate_refuses_or_answers(*case, setting, as_json)
+
+
+def _estimate_refuses_or_answers(proc: str, data: bytes, setting: str | None,
+                                 as_json: bool) -> None:
+    """``inertest estimate`` returns 0, 1 or 2: a refusal is one ``error:`` line, an answer
+    under --json is valid JSON with finite values."""
+    import contextlib
+    import io
+
     with tempfile.TemporaryDirectory() as d:
         p = Path(d) / "x.csv"
         p.write_bytes(data)
         args = ["estimate", proc, "--data", str(p)] + (["--json"] if as_json else []) + \
             (["--set", setting] if setting else [])
-        import contextlib
-        import io
-
         out, err = io.StringIO(), io.StringIO()
         with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
             rc = main(args)
@@ -162,3 +168,35 @@ def test_an_uncertainty_whose_square_underflows_is_refused(tmp_path, capsys):
     assert main(["estimate", "accel.tumble_2pos", "--data", str(p)]) == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("error: ") and "too small" in err[0], err
+
+
+# every registered estimator on tables of its own declared columns (required ones always, the
+# others by chance), in the columns' display units: breadth over all procedures' CSV paths,
+# where the tables above go deep into eight
+_UNIT_OF = {"angle": "deg", "acceleration": "g", "angular_rate": "deg/s", "temperature": "degC",
+            "time": "s", "frequency": "Hz", "voltage": "V", "channel": "V", "current": "A",
+            "magnetic_field": "T", "sound_level": "dB_SPL"}
+_TEXT = st.sampled_from(["A", "B", "C", "x", "y", "z", "-x", "+y", "S_z", "S_y", "up", "down",
+                         "N", "S", "E", "W", "1", ""])
+_NUMBER = st.one_of(st.integers(-400, 400).map(str),
+                    st.floats(-1e3, 1e3, allow_nan=False).map(repr),
+                    st.floats(1e-7, 1e-3).map(repr),
+                    st.sampled_from(["0", "-0", "1e-300", "1e300", "1e-320", "90", "180", "270"]))
+
+
+@st.composite
+def declared_tables(draw):
+    from inertest_dsl.estimates import estimator, estimator_ids
+
+    proc = draw(st.sampled_from(estimator_ids()))
+    cols = [(n, c) for n, c in estimator(proc).columns.items() if c.required or draw(st.booleans())]
+    header = [f"{n} [{_UNIT_OF[c.dimension]}]" if c.dimension in _UNIT_OF else n for n, c in cols]
+    rows = draw(st.lists(st.tuples(*[_NUMBER if c.dimension else _TEXT for _, c in cols]),
+                         min_size=1, max_size=30))
+    return proc, _text(header, [list(r) for r in rows]).encode("utf-8")
+
+
+@settings(max_examples=examples(150), suppress_health_check=list(HealthCheck))
+@given(case=declared_tables(), as_json=st.booleans())
+def test_every_estimator_refuses_or_answers_its_own_columns(case, as_json):
+    _estimate_refuses_or_answers(*case, None, as_json)

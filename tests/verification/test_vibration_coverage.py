@@ -56,10 +56,10 @@ def _finish(cov, kit) -> None:
         assert cov.coverage >= 0.75, cov.summary()
 
 
-def _collect(kit, pid, plan, rig, make, seed):
+def _collect(kit, pid, plan, rig, make, seed, runs: int | None = None):
     cov = kit.Coverage(pid)
     rng = np.random.default_rng(seed)
-    for i in range(MC_RUNS):
+    for i in range(MC_RUNS if runs is None else runs):
         truth, expected = make(rng)
         est = V.run(plan, rig, truth, seed=seed * 1000 + i).estimates["cal"]
         if callable(expected):  # a truth that depends on what the run chose (a reference)
@@ -147,6 +147,25 @@ def test_resonance_search_coverage(kit, tmp_path):
             "resonance_gain_db_1": 20 * math.log10(peak / T(est.extra["gain_reference_hz"]))}
 
     _finish(_collect(kit, "vib.accel_resonance_search", plan, rig, make, 24), kit)
+
+
+def test_resonance_search_broad_peak_coverage(kit, tmp_path):
+    """The AV-20's own broad peak, xi 0.1-0.35 (Q 1.2-5), under a fixture at 2.5 kHz above the
+    band, on the shaker example's sweep (25 Hz - 2 kHz at 2 oct/min): f_r and Q (the span
+    capped at +-50 % of f_r). 5 runs in the suite (each sweeps 6.3 octaves twice), 200 in verify."""
+    rig = V.write_rig(tmp_path, par_fix_fn=2500.0, par_fix_q=20.0, par_ctrl_noise=CTRL_NOISE)
+    call = ("  cal = vib.accel_resonance_search(vib: vib, head: head, meter: meter, "
+            "f_start: 25 Hz, f_stop: 2000 Hz, rate: 2 oct/min, window: 0.5 s, windows: 380, "
+            "expected_q: 20)")
+    plan = compile_plan(V.method(["head", "vib", "meter"], call), rig)
+
+    def make(rng):
+        f0, xi = rng.uniform(700, 900), rng.uniform(0.1, 0.35)
+        t = V.truth(None, f0=f0, xi=xi, delay=rng.uniform(0, 5e-5), k1=_k1(rng))
+        return t, {"resonance_freq_1": peak_freq(f0, xi), "resonance_q_1": half_power_q(f0, xi)}
+
+    _finish(_collect(kit, "vib.accel_resonance_search", plan, rig, make, 26,
+                     runs=MC_RUNS if MC_RUNS >= 200 else 5), kit)
 
 
 def acoustic_truth(rng, k1: float, seed: int, level_db: float = 140.0) -> float:

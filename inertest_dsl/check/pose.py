@@ -180,9 +180,12 @@ def _mean_kinematics(axes: list[np.ndarray], angles: list[float], rates: list[fl
                      lat: float) -> dict[str, float]:
     """Mean f^b and ω^b over the window (64 samples when an axis turns)."""
     n = 1 if not any(rates) else 64
-    t = seconds * (np.arange(n) + 0.5) / n if n > 1 else np.zeros(1)
-    A = np.asarray(angles, dtype=float)[None, :] + np.outer(t, rates)
-    f, w = K.mean_kinematics(axes, A, np.asarray(rates, dtype=float), C_b_p, gravity, lat)
+    # a window or a rate past the float range gives non-finite means, no numpy warnings: the
+    # step limits (E259) and the envelope (E204) report the value, observability E280
+    with np.errstate(over="ignore", invalid="ignore"):
+        t = seconds * (np.arange(n) + 0.5) / n if n > 1 else np.zeros(1)
+        A = np.asarray(angles, dtype=float)[None, :] + np.outer(t, rates)
+        f, w = K.mean_kinematics(axes, A, np.asarray(rates, dtype=float), C_b_p, gravity, lat)
     return {"f_x": float(f[0]), "f_y": float(f[1]), "f_z": float(f[2]),
             "omega_x": float(w[0]), "omega_y": float(w[1]), "omega_z": float(w[2])}
 

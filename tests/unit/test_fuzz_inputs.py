@@ -216,3 +216,16 @@ def test_a_design_whose_column_norms_overflow_is_analysed_without_warnings():
     res = check_source(SourceText("rlg.itm", text), VIRTUAL)
     assert not res.ok  # the rate is far past the table's envelope (E204)
     assert "E204" in res.sink.codes() and "E280" not in res.sink.codes()
+
+
+@pytest.mark.parametrize("written, huge", [
+    ("rates: [12 deg/s,", "rates: [1.7976931348623157e308 deg/s,"),
+    ("average: 30 s,\n", "average: 1e308 s,\n")])
+def test_a_window_or_rate_past_the_float_range_is_rejected_without_warnings(written, huge):
+    """Found by the exploring fuzzer: the DUT's mean kinematics over a turning table's window
+    overflowed (numpy warnings) for a rate of 1.8e308 deg/s or a 1e308 s average."""
+    text = (ROOT / "examples" / "methods" / "gyro_block_gdrift.itm").read_text()
+    assert written in text
+    for rig in (None, VIRTUAL):
+        res = check_source(SourceText("gdrift.itm", text.replace(written, huge, 1)), rig)
+        assert not res.ok and res.plan is None and "E259" in res.sink.codes()

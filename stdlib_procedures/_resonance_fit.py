@@ -110,9 +110,11 @@ def fit_peak(f: np.ndarray, H: np.ndarray, s: np.ndarray, fp: float, q: float,
              kappa: float = 0.0, krate: float = 0.0, degree: int = DEGREE,
              span: float = SPAN) -> PeakFit | None:
     """Fit the windows within +-``span`` half-power bandwidths, at most +-MAX_REL_SPAN ``fp``
-    (at least MIN_POINTS nearest), of the peak at ``fp`` with the peak finder's ``q``; ``kappa``: the log span of a window
-    (0: a dwell); ``krate``: the sweep's d ln f / dt [1/s] (0: a dwell); ``degree``: of the
-    background polynomial. None when the fit does not converge to a peak."""
+    (at least MIN_POINTS nearest), of the peak at ``fp`` with the peak finder's ``q``.
+
+    ``kappa``: the log span of a window (0: a dwell); ``krate``: the sweep's d ln f / dt [1/s]
+    (0: a dwell); ``degree``: of the background polynomial. None when the fit does not
+    converge to a peak."""
     bw = fp / q if q > 0 and math.isfinite(q) else 0.1 * fp
     # across a broad peak the background polynomial and the resonance trade off (Q = 1.3:
     # f_r 4 u low, Q 3 u high over +-1.5 bandwidths, i.e. the whole band): the span is capped

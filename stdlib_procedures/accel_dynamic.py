@@ -455,5 +455,5 @@ def resonance_search(rows: Sequence[Mapping[str, Any]], *, prominence: float = 3
     return b.estimate()
 
 
-__all__ = ["advise_sweep", "find_peaks_db", "frequency_response", "levy", "model", "resonance_search",
-           "transfer"]
+__all__ = ["advise_sweep", "find_peaks_db", "frequency_response", "levy", "model",
+           "noise_floor_sigma", "reference_level", "resonance_search", "transfer"]

@@ -138,7 +138,8 @@ def test_resonance_search_coverage(kit, tmp_path):
 
         def T(f):  # |H| of the model's DUT on its fixture (the delay and k1 drop out)
             z, r = f / f0, f / 1500.0
-            return np.abs(1 / (1 - z * z + 2j * xi * z) * (1 + 1j * r / 20) / (1 - r * r + 1j * r / 20))
+            return np.abs(1 / (1 - z * z + 2j * xi * z)
+                          * (1 + 1j * r / 20) / (1 - r * r + 1j * r / 20))
 
         fr = peak_freq(f0, xi)
         peak = T(np.linspace(0.97 * fr, 1.03 * fr, 60001)).max()

@@ -183,6 +183,10 @@ class Executor:
         elif self._emitting:
             self._pending = reason
         else:
+            # kept pending as well: a handler that lands where Python only reports exceptions
+            # ("Exception ignored in ...": a finaliser, an isinstance hook) loses the raise, and
+            # the step's StepDone raises it then
+            self._pending = reason
             raise RunInterrupted(reason)
 
     def note_fault(self, text: str) -> None:
@@ -400,6 +404,8 @@ class Executor:
             fn(step)
         except BaseException as e:
             status, error = "failed", _err(e)
+            if isinstance(e, RunInterrupted):
+                self._pending = None  # it is being obeyed
             raise
         finally:
             self.emit(D.StepDone(run_id=self.run_id, n=n, op=op, section=step.section,

@@ -253,6 +253,31 @@ def test_a_signal_during_a_document_waits_until_every_subscriber_has_it(plan):
     assert rig.safe_state_calls == 1
 
 
+class Swallow(P._Step):
+    """A step during which a signal's raise is lost (as in a finaliser or an isinstance hook,
+    where Python only prints "Exception ignored in ...")."""
+
+    op: Literal["swallow"] = "swallow"
+
+
+def test_a_signal_whose_raise_is_lost_still_stops_the_run(plan):
+    @register_handler(Swallow)
+    def _swallow(ex, step):
+        try:
+            ex.interrupt("SIGINT received")
+        except KeyboardInterrupt:
+            pass
+        ex.rig.clock.wait(0.5)
+
+    where = plan.sequence[0].where
+    p2 = plan.model_copy(update={"sequence": [Swallow(where=where), *plan.sequence]})
+    r, docs, rig = _run(p2)
+    assert r.status == "aborted" and r.fault.startswith("RunInterrupted: SIGINT received")
+    done = [d.op for d in docs if d.kind == "step_done" and d.section == "sequence"]
+    assert done == ["swallow"]  # the sequence's own steps never ran
+    assert rig.safe_state_calls == 1
+
+
 def test_a_signal_during_teardown_is_noted_not_obeyed(plan):
     rig = FakeRig.from_plan(plan, seed=1)
     holder = {}

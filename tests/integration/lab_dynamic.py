@@ -63,19 +63,22 @@ _AK10 = {"k1": 0.102, "K0": 0.2, "delta_o": 2e-4, "delta_p": -1.5e-4, "allan_N":
          "mag_sens_bias_quad": 2e3}
 _PARAMS = "\n".join(f"{k} = {v!r}" for k, v in _AK10.items())
 
-EMC_RIG = f"""
-name = "driver-path supplies"
-{_SITE}
-[devices.odg5]
+# a dividing head behind an Acutrol-style controller, fast enough for short dwells
+HEAD = """[devices.odg5]
 kind = "dividing_head"
 spindle = "horizontal"
 fmu = "positioner"
-driver = {{ transport = "scpi", dialect = "acutrol", resource = "TCPIP::127.0.0.1::1::SOCKET" }}
+driver = { transport = "scpi", dialect = "acutrol", resource = "TCPIP::127.0.0.1::1::SOCKET" }
 [devices.odg5.envelope]
 angle = ["-720 deg", "720 deg"]
 rate = "360 deg/s"
 accel = "720 deg/s^2"
+"""
+SITE_AND_HEAD = _SITE + "\n" + HEAD
 
+EMC_RIG = f"""
+name = "driver-path supplies"
+{SITE_AND_HEAD}
 [devices.hc1]
 kind = "helmholtz"
 fmu = "helmholtz"

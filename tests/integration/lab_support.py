@@ -8,9 +8,11 @@ import tomllib
 from pathlib import Path
 
 from inertest_dsl.check import check_source
+from inertest_dsl.executor import Executor, Operator
 from inertest_dsl.rigfile import load_rig
 from inertest_dsl.source import SourceText
 from rigs.drivers.rig import DriverRig
+from rigs.fmu.rig import FmuRig
 from rigs.simulators.fmu_bridge import FmuBridge
 from rigs.simulators.lab import Lab
 
@@ -139,6 +141,24 @@ def virtual_lab(rig, time_scale: float, seed: int = 2, timeout: float = 5.0):
         assert servers_closed(lab), "a simulator socket is still open"
     finally:
         bridge.close()
+
+
+def both_paths(tmp_path: Path, rig_text: str, method: str, time_scale: float):
+    """The same plan on the FMU rig (seed 1) and through the drivers on the virtual lab; both
+    runs completed. Returns (FMU result, driver result, the driver path's transactions)."""
+    rig = write_rig(tmp_path, rig_text)
+    plan = plan_for(method, rig)
+    fmu = FmuRig(rig, seed=1)
+    try:
+        r_fmu = Executor(plan, fmu).run()
+    finally:
+        fmu.close()
+    with virtual_lab(rig, time_scale) as (lab, drv, bridge):
+        r_drv = Executor(plan, drv, Operator()).run()
+        trace = drv.transactions()
+    assert r_fmu.status == "completed", r_fmu.fault
+    assert r_drv.status == "completed", r_drv.fault
+    return r_fmu, r_drv, trace
 
 
 def servers_closed(lab) -> bool:

@@ -6,30 +6,11 @@ import math
 
 import pytest
 
-from inertest_dsl.executor import Executor, Operator
-from rigs.fmu.rig import FmuRig
-
-from tests.integration.lab_support import (IMU_METHOD, IMU_RIG, THERMAL_METHOD, THERMAL_RIG, plan_for,
-                           virtual_lab, write_rig)
+from tests.integration.lab_support import (IMU_METHOD, IMU_RIG, THERMAL_METHOD, THERMAL_RIG,
+                                           both_paths)
 
 # wall-clock timing against time-scaled simulators: run in make test's serial phase
 pytestmark = pytest.mark.wallclock
-
-
-def _both(tmp_path, rig_text, method, time_scale):
-    rig = write_rig(tmp_path, rig_text)
-    plan = plan_for(method, rig)
-    fmu = FmuRig(rig, seed=1)
-    try:
-        r_fmu = Executor(plan, fmu).run()
-    finally:
-        fmu.close()
-    with virtual_lab(rig, time_scale) as (lab, drv, bridge):
-        r_drv = Executor(plan, drv, Operator()).run()
-        trace = drv.transactions()
-    assert r_fmu.status == "completed", r_fmu.fault
-    assert r_drv.status == "completed", r_drv.fault
-    return r_fmu, r_drv, trace
 
 
 def _agree(e1, e2, k: float = 4.0) -> list[tuple[str, float]]:
@@ -44,7 +25,7 @@ def _agree(e1, e2, k: float = 4.0) -> list[tuple[str, float]]:
 
 
 def test_triad_8pos_two_paths_agree(tmp_path):
-    r_fmu, r_drv, trace = _both(tmp_path, IMU_RIG, IMU_METHOD, time_scale=20)
+    r_fmu, r_drv, trace = both_paths(tmp_path, IMU_RIG, IMU_METHOD, time_scale=20)
     ratios = _agree(r_fmu.estimates["acc"], r_drv.estimates["acc"])
     # the pooled chi-square of 12 independent-ish differences stays far from a systematic error
     assert sum(r * r for _, r in ratios[:12]) / 12 < 4.0
@@ -56,7 +37,7 @@ def test_triad_8pos_two_paths_agree(tmp_path):
 
 @pytest.mark.slow
 def test_thermal_two_paths_agree(tmp_path):
-    r_fmu, r_drv, _ = _both(tmp_path, THERMAL_RIG, THERMAL_METHOD, time_scale=100)
+    r_fmu, r_drv, _ = both_paths(tmp_path, THERMAL_RIG, THERMAL_METHOD, time_scale=100)
     _agree(r_fmu.estimates["tc"], r_drv.estimates["tc"])
     t1 = r_fmu.estimates["tc"]["bias_tempco_x"]
     assert abs(t1.value - 5.0e-5) < 4 * t1.u

@@ -15,9 +15,8 @@ import math
 
 import pytest
 
-from inertest_dsl.executor import Executor, Operator
-from rigs.fmu.rig import FmuRig
-from tests.integration.lab_support import plan_for, virtual_lab, write_rig
+from tests.integration.lab_dynamic import SITE_AND_HEAD
+from tests.integration.lab_support import both_paths
 
 pytestmark = pytest.mark.wallclock
 
@@ -26,20 +25,7 @@ AREA, MASS = 4e-4, 0.05
 
 RIG = f"""
 name = "two-path shaker and horn"
-[site]
-latitude = "50.45 deg"
-gravity = "9.8107 m/s^2"
-
-[devices.odg5]
-kind = "dividing_head"
-spindle = "horizontal"
-fmu = "positioner"
-driver = {{ transport = "scpi", dialect = "acutrol", resource = "TCPIP::127.0.0.1::1::SOCKET" }}
-[devices.odg5.envelope]
-angle = ["-720 deg", "720 deg"]
-rate = "360 deg/s"
-accel = "720 deg/s^2"
-
+{SITE_AND_HEAD}
 [devices.shk1]
 kind = "shaker"
 fmu = "shaker"
@@ -105,18 +91,7 @@ ACOUSTIC = HEAD.format(what="acoustic", role="horn : acoustic", off="horn.off", 
 
 
 def two_paths(tmp_path, method: str, time_scale: float = 20.0):
-    rig = write_rig(tmp_path, RIG)
-    plan = plan_for(method, rig)
-    fmu = FmuRig(rig, seed=1)
-    try:
-        r_fmu = Executor(plan, fmu).run()
-    finally:
-        fmu.close()
-    with virtual_lab(rig, time_scale) as (lab, drv, bridge):
-        r_drv = Executor(plan, drv, Operator()).run()
-        trace = drv.transactions()
-    assert r_fmu.status == "completed", r_fmu.fault
-    assert r_drv.status == "completed", r_drv.fault
+    r_fmu, r_drv, trace = both_paths(tmp_path, RIG, method, time_scale)
     for r in (r_fmu, r_drv):
         assert not r.estimate_errors, r.estimate_errors
     return r_fmu, r_drv, trace

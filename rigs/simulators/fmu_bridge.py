@@ -63,10 +63,15 @@ class FmuBridge:
             # fine steps only while someone samples: a soak between records is stepped
             # coarsely, so that a x100 lab does not need 10^4 model steps per wall second
             # through hours of soak (it fell behind under load and the queries timed out)
+            # a fine step is always whole (1/fs, on the instrument's sample grid) and may end
+            # past t: a sample is the step mean over its full aperture, as the model defines
+            # it. Cut short at some server's "now", a step's mean of a 1 kHz vibration was
+            # nearly the instantaneous value (one such DMM reading moved a 6-s record's
+            # rectified mean by 17 %).
             coarse = self._coarse()
             while rig.t < t - 1e-9:
                 fine = self.sampling and rig.t < self.sample_until
-                h = min((1.0 / self.fs) if fine else coarse, t - rig.t)
+                h = (1.0 / self.fs) if fine else min(coarse, t - rig.t)
                 rig.advance(h, h)
                 if self.inst is not None and fine:
                     self.times.append(rig.t)

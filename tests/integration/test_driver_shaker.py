@@ -193,7 +193,7 @@ rig { vib : shaker  meter : voltmeter }
 sequence {
   record meter for 2 s as level(a: 0 g)
   vib.sine 1 kHz at 2 g pk
-  record meter for 6 s as level(a: 2 g)
+  record meter for 2 s as level(a: 2 g)
   vib.sweep 20 Hz to 200 Hz at 1 g pk rate 30 oct/min
   wait 1 s
   vib.random profile "nav" at 1 g rms for 1 s
@@ -203,9 +203,8 @@ sequence {
 teardown { vib.off }
 """
 
-# The FMU-backed lab's clock runs LAB_SCALE times the wall clock: a process starved for 20 ms
-# skips LAB_SCALE x 20 ms of model time. At x20 that was enough, on a loaded machine, to cut the 2-s vibration record
-# short of its level (the rectified mean came out 21 % low once in a suite); x5 keeps it whole.
+# The FMU-backed lab's clock runs LAB_SCALE times the wall clock. A rectified mean 21 % low at
+# x20 in a loaded suite was blamed on the speed; it was the cut steps (test_fmu_bridge_grid).
 LAB_SCALE = 5.0
 
 
@@ -244,15 +243,14 @@ def _lab_run(tmp_path, extra: str = ""):
 
 def test_shaker_statements_run_on_the_driver_path(tmp_path) -> None:
     """Every shaker statement goes out as the controller's commands, and the shaker model
-    behind the simulator reaches the DUT: the DMM sees the rectified mean k1 K2 a^2 / 2. The
-    lab's steps follow the wall clock: over a 2-s record the mean scattered from 0.76 to 1.46
-    of it (1 run in 5 outside 5 %, at any load), over the 6-s record 12 runs were within 1 %;
-    a peak-for-rms error or a missing factor 2 is still far outside 10 %."""
+    behind the simulator reaches the DUT: the DMM sees the rectified mean k1 K2 a^2 / 2. Each
+    DMM sample is a whole step of the DUT model (test_fmu_bridge_grid); when a server's "now"
+    cut steps short, the mean scattered by up to 24 % under load."""
     result, trace = _lab_run(tmp_path)
     assert result.status == "completed", result.fault
     levels = {r.row["a"]: r.row["u_mean"] for r in result.readings}
     shift = levels[2 * G] - levels[0.0]
-    assert shift == pytest.approx(0.1 * 2e-3 * (2 * G) ** 2 / 2, rel=0.1)
+    assert shift == pytest.approx(0.1 * 2e-3 * (2 * G) ** 2 / 2, rel=0.01)
     shk = [t["command"] for t in trace if t["device"] == "shk1"]
     for cmd in ("SINE:INIT", "SWE:INIT", "RAND:PROF 3", "RAND:INIT", "SHOC:INIT", "MEAS:LEV?",
                 "STAT:LEV?"):

@@ -204,9 +204,11 @@ class EstimatorSpec:
         ``readings`` (rows of readings), ``derived`` (earlier estimates) or ``series`` (the raw
         samples of the call's ``record ... as series`` steps, a list of :class:`Series`).
     advise : callable or None
-        ``advise(call_params, rows) -> list[str]``, called by ``inertest check`` with the call's
+        ``advise(call_params, rows) -> list``, called by ``inertest check`` with the call's
         plan parameters (SI) and its nominal rows: each string is a warning (W282) at the call,
-        for plan choices the estimator can use but not well (a sweep too fast for a sharp peak).
+        for plan choices the estimator can use but not well (a sweep too fast for a sharp peak);
+        a ``(code, message, argument)`` tuple is that diagnostic at the argument (an ``E`` code:
+        an error, for arguments the plan cannot run as given).
     watch : callable or None
         ``watch(rows, **params) -> str | None``, called after every reading of a running call:
         a reason stops the call's excitation (its remaining ``spin``, ``record``, ``wait`` ...
@@ -229,7 +231,7 @@ class EstimatorSpec:
     doc: str = ""
     module: str = ""
     watch: Callable[..., str | None] | None = None
-    advise: Callable[..., list[str]] | None = None
+    advise: Callable[..., list] | None = None
 
     @property
     def summary(self) -> str:
@@ -281,7 +283,7 @@ def register_estimator(id: str, *, outputs: Mapping[str, str],
                        kind: str = "readings",
                        watch: Callable[..., str | None] | None = None,
                        inputs: Mapping[str, EstimateInput] | None = None,
-                       advise: Callable[..., list[str]] | None = None,
+                       advise: Callable[..., list] | None = None,
                        ) -> Callable[[Callable[..., Estimate]], Callable[..., Estimate]]:
     """Decorator: register ``func`` as the estimator ``id``.
 

@@ -2,8 +2,8 @@
 
 The statement and criteria sections are written out here once; the type list comes from the
 checker's type table, the units from the unit registry's display units, the diagnostic-code
-table from every ``error("E...")`` / ``warning("W...")`` call in the package (found by parsing
-the source), and each code's example from the invalid sample that demonstrates it
+table from every ``error("E...")`` / ``warning("W...")`` call and ``("E...", message)`` tuple
+in the package and the standard procedures (found by parsing the source), and each code's example from the invalid sample that demonstrates it
 (``grammar/samples/invalid``), checked and rendered as the checker prints it. A test keeps the
 file in sync; regenerate it with ``python -m inertest_dsl.langref > docs/reference.md``.
 """
@@ -123,10 +123,16 @@ def _template(node: ast.expr) -> str:
     return "<" + ast.unparse(node)[:30] + ">"
 
 
-def code_uses(root: Path = REPO / "inertest_dsl") -> dict[str, list[CodeUse]]:
-    """Every diagnostic code the package emits: code -> its uses (first message first)."""
+# the standard procedures' check-time findings (their estimators' advise hooks) are the
+# language's diagnostics too: their sources are read, never imported
+ROOTS = (REPO / "inertest_dsl", REPO / "stdlib_procedures")
+
+
+def code_uses(roots: tuple[Path, ...] = ROOTS) -> dict[str, list[CodeUse]]:
+    """Every diagnostic code the package and the standard procedures emit: code -> its uses
+    (first message first)."""
     out: dict[str, list[CodeUse]] = {}
-    for path in sorted(root.rglob("*.py")):
+    for path in sorted(p for root in roots for p in root.rglob("*.py")):
         tree = ast.parse(path.read_text(encoding="utf-8"))
         for node in ast.walk(tree):
             if isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) \

@@ -9,6 +9,7 @@ source off (``baseline`` and ``recovery``): the DUT's noise, which a meter reads
 
 from __future__ import annotations
 
+import difflib
 import math
 from typing import Any, Mapping, Sequence
 
@@ -84,9 +85,43 @@ def band_spectrum(levels: Sequence[float], f0: float, xi: float) -> tuple[float,
     return float(math.sqrt(np.sum(P * m2) / np.sum(P))), float(np.sum(P * lk) / np.sum(P * m2))
 
 
+SPECTRA = ("rig", "pink", "white", "bands")  # the words of the parameter spectrum
+_PLAYS = {"rig": "its own band", "pink": "a pink spectrum across its band",
+          "white": "a white spectrum across its band"}
+
+
+def advise_spectrum(call: Mapping[str, Any], rows: Sequence[Mapping[str, Any]]) -> list:
+    """Check-time refusals of the call's spectrum arguments (``advise`` hook: errors at the
+    argument): a word that is no spectrum (E374), band levels with another spectrum, which the
+    plan would not play (E372), and "bands" without band levels (E373)."""
+    spectrum = call.get("spectrum", "rig")
+    levels = list(call.get("band_levels") or [])
+    if not isinstance(spectrum, str) or spectrum not in SPECTRA:
+        close = difflib.get_close_matches(str(spectrum), SPECTRA, n=1, cutoff=0.5)
+        hint = f"; did you mean '{close[0]}'?" if close else ""
+        return [("E374", f"spectrum {str(spectrum)!r} is not one of 'rig' (the source's own "
+                         f"band), 'pink', 'white' or 'bands' (the levels of band_levels){hint}",
+                 "spectrum")]
+    if levels and spectrum != "bands":
+        return [("E372", f"band_levels gives {len(levels)} band level(s), but spectrum is "
+                         f"{spectrum!r}: the source would play {_PLAYS[spectrum]} and the "
+                         f"band levels would be ignored; write spectrum: \"bands\" to play "
+                         f"them, or leave band_levels out", "band_levels")]
+    if spectrum == "bands" and not levels:
+        return [("E373", "spectrum \"bands\" needs band_levels: the 8 octave-band levels "
+                         "63 Hz - 8 kHz or the 24 third-octave levels 50 Hz - 10 kHz in dB_SPL, "
+                         "lowest band first (their energetic sum is the level: levels and "
+                         "reversed_level must be that sum)", "spectrum")]
+    return []
+
+
 def _prediction(spectrum: str, band_levels: Sequence[float] | None, f_lo: float, f_hi: float,
                 slope: float, f0: float, xi: float) -> tuple[float, float]:
     """(band rms of mu, band leak) of the method's spectrum."""
+    if band_levels and spectrum != "bands":
+        raise ProcedureError(f"vib.accel_acoustic: band_levels are given, but spectrum is "
+                             f"'{spectrum}' (the levels would be ignored): set spectrum to "
+                             f"'bands' or leave band_levels out")
     if spectrum == "bands":
         if not band_levels:
             raise ProcedureError("vib.accel_acoustic: spectrum 'bands' needs band_levels")
@@ -152,7 +187,8 @@ def _sqrt_out(b: Builder, name: str, unit: str, i_on: int, i_off: int, u_x: floa
                            "[dB SPL] the source played",
             "peak_factor": "use sqrt(2) S P / m",
             "dwell": Param("record length [s] of a reading (the band's residue in its mean)",
-                           "time")})
+                           "time")},
+    advise=advise_spectrum)
 def acoustic(rows: Sequence[Mapping[str, Any]], *, scale_factor: float, area: float,
              mass: float, natural_freq: float = 0.0, damping_ratio: float = 0.7,
              f_lo: float = 45.0, f_hi: float = 10000.0, slope: float = -1.0,
@@ -259,4 +295,5 @@ def acoustic(rows: Sequence[Mapping[str, Any]], *, scale_factor: float, area: fl
     return b.estimate()
 
 
-__all__ = ["SHAPES", "acoustic", "band_leak", "band_mu_rms", "band_spectrum", "equiv_accel"]
+__all__ = ["SHAPES", "SPECTRA", "acoustic", "advise_spectrum", "band_leak", "band_mu_rms",
+           "band_spectrum", "equiv_accel"]

@@ -48,6 +48,7 @@ def call(elab, c: A.Call, scope: Scope, target: str | None,
         return None
     elab.n_calls += 1
     cid = elab.n_calls
+    elab.call_args[cid] = arg_spans(c, proc)
     params = {k: (v.si if isinstance(v, Q) else [x.si for x in v] if isinstance(v, list)
                   and all(isinstance(x, Q) for x in v) else v)
               for k, v in bound.items()
@@ -63,6 +64,17 @@ def call(elab, c: A.Call, scope: Scope, target: str | None,
     elab.block(proc.body, inner)
     elab.emit(scope, c.span, P.EndCall, id=cid)
     return (proc.id, outputs)
+
+
+def arg_spans(c: A.Call, proc: A.Procedure) -> dict[str, Span]:
+    """{parameter: the span of its argument's value} of the arguments the call writes."""
+    names = [p.name for p in proc.params]
+    out: dict[str, Span] = {}
+    for i, a in enumerate(c.args):
+        name = a.name if a.name is not None else (names[i] if i < len(names) else None)
+        if name is not None:
+            out.setdefault(name, a.value.span)
+    return out
 
 
 def _nearest(name: str, elab) -> str:

@@ -51,6 +51,9 @@ class Elaborator:
         self.method_results: set[str] = set()  # names the method's own sections assign
         self.inner_results: dict[tuple, ResultInfo] = {}  # (call, name) the method also uses
         self.n_calls = 0
+        # call id -> {parameter: span of its argument}: an estimator's advice on an argument
+        # is located there (observability.py)
+        self.call_args: dict[int, dict[str, Span]] = {}
         self.n_parallel = 0  # parallel blocks with concurrent branches so far (their ids)
         self.parallel_depth = 0  # > 0 while a branch of a parallel block is elaborated
         self.mounts: dict[str, tuple[str, np.ndarray]] = {}  # dut -> (role, C_b_p)

@@ -159,7 +159,8 @@ def check_observability(steps: list, plan_params: dict, site: dict, elab, sink_f
         except KeyError:  # E217 at the call
             continue
         if spec.advise is not None:
-            _advise(spec, s, rows.get(s.id, []), sink_for)
+            _advise(spec, s, rows.get(s.id, []), sink_for,
+                    getattr(elab, "call_args", {}).get(s.id, {}))
         if spec.design is None or not rows.get(s.id):
             continue
         kwargs = {k: v for k, v in {**s.params, "gravity": site.get("gravity"),
@@ -209,14 +210,29 @@ def check_observability(steps: list, plan_params: dict, site: dict, elab, sink_f
     return report
 
 
-def _advise(spec, s, rows: list[dict], sink_for) -> None:
-    """The estimator's advice on the call's plan choices, as warnings at the call."""
+def _advise(spec, s, rows: list[dict], sink_for, arg_spans: dict) -> None:
+    """The estimator's advice on the call's plan choices: a string is a warning W282 at the
+    call; a ``(code, message[, argument])`` tuple is that diagnostic (an ``E`` code an error:
+    the check fails), at the argument's value when the call writes it."""
     try:
         notes = list(spec.advise(dict(s.params), rows))
     except Exception as e:  # a plugin's advice that fails is said, never a crash of check
         notes = [f"the estimator's plan advice failed: {type(e).__name__}: {e}"]
     for n in notes:
-        sink_for(s).warning("W282", f"{s.procedure}: {n}", _span(s))
+        if isinstance(n, str):
+            sink_for(s).warning("W282", f"{s.procedure}: {n}", _span(s))
+            continue
+        try:
+            code, text, *arg = n
+        except (TypeError, ValueError):
+            code, text, arg = "W282", f"the estimator's plan advice is not a string or a " \
+                                      f"(code, message) pair: {n!r}", []
+        if not (isinstance(code, str) and len(code) == 4 and code[0] in "EW"
+                and code[1:].isdigit()):
+            code, text = "W282", f"{text} (the advice's code {code!r} is not E/W and 3 digits)"
+        span = arg_spans.get(arg[0]) if arg else None
+        emit = sink_for(s).error if str(code).startswith("E") else sink_for(s).warning
+        emit(str(code), f"{s.procedure}: {text}", span or _span(s))
 
 
 def _design_key(estimator_id: str, kwargs: dict, recs: list) -> tuple | None:

@@ -94,19 +94,21 @@ def test_the_dut_follows_the_bands_not_their_power_law(run) -> None:
 
 
 def test_a_bad_spectrum_argument_is_refused_before_the_run(tmp_path) -> None:
-    """'bands' with 7 levels or an unknown shape: a located diagnostic at the level statement
-    of the plan (the spectrum check, E368), no run."""
+    """'bands' with 7 levels: a located diagnostic at the level statement of the plan (the
+    spectrum check, E368); an unknown shape: at the argument (the estimator's check, E374,
+    tests/unit/test_acoustic_spectrum_args.py); no run."""
     from inertest_dsl.check import check_source
     from inertest_dsl.source import SourceText
 
     rig = V.write_rig(tmp_path)
-    for arg in ('spectrum: "bands", band_levels: [130 dB_SPL, 130 dB_SPL, 130 dB_SPL, '
-                '130 dB_SPL, 130 dB_SPL, 130 dB_SPL, 130 dB_SPL]', 'spectrum: "brown"'):
+    for arg, code in (('spectrum: "bands", band_levels: [130 dB_SPL, 130 dB_SPL, 130 dB_SPL, '
+                       '130 dB_SPL, 130 dB_SPL, 130 dB_SPL, 130 dB_SPL]', "E368"),
+                      ('spectrum: "brown"', "E374")):
         call = (f"  cal = vib.accel_acoustic(horn: horn, head: head, meter: meter, "
                 f"levels: [140 dB_SPL], reversed_level: 140 dB_SPL, {arg}, dwell: 1 s)")
         res = check_source(SourceText("m.itm", V.method(["head", "horn", "meter"], call)), rig)
         codes = [d.code for d in res.sink.items if d.severity == "error"]
-        assert "E368" in codes and res.plan is None, res.sink.render()
+        assert code in codes and res.plan is None, res.sink.render()
 
 
 def test_band_spectrum_coverage(kit, setup):

@@ -21,7 +21,8 @@ from inertest_dsl.source import SourceText
 
 REPO = Path(__file__).resolve().parents[2]
 LAB = REPO / "grammar" / "samples" / "lab.toml"
-BANDS = "[128 dB_SPL, 131 dB_SPL, 134 dB_SPL, 135 dB_SPL, 134 dB_SPL, 131 dB_SPL, 128 dB_SPL, 124 dB_SPL]"
+BANDS = ("[128 dB_SPL, 131 dB_SPL, 134 dB_SPL, 135 dB_SPL, 134 dB_SPL, 131 dB_SPL, 128 dB_SPL, "
+         "124 dB_SPL]")
 L = "140.87 dB_SPL"  # their energetic sum
 
 
@@ -98,7 +99,8 @@ def test_an_unknown_spectrum_word_is_one_error_at_spectrum(lab, word, hint) -> N
     assert e.message.endswith(f"'white' or 'bands' (the levels of band_levels){hint}")
 
 
-@pytest.mark.parametrize("args", ["", 'spectrum: "pink"', f'spectrum: "bands", band_levels: {BANDS}',
+@pytest.mark.parametrize("args", ["", 'spectrum: "pink"',
+                                  f'spectrum: "bands", band_levels: {BANDS}',
                                   'spectrum: "rig", band_levels: []'])
 def test_consistent_spectrum_arguments_check_clean(lab, args) -> None:
     res, errs = errors(method(args), lab)

@@ -5,7 +5,8 @@ checker's type table, the units from the unit registry's display units, the diag
 table from every ``error("E...")`` / ``warning("W...")`` call and ``("E...", message)`` tuple
 in the package and the standard procedures (found by parsing the source), and each code's
 example from the invalid sample that demonstrates it (``grammar/samples/invalid``), checked
-and rendered as the checker prints it. A test keeps the file in sync; regenerate it with ``python -m inertest_dsl.langref > docs/reference.md``.
+and rendered as the checker prints it. A test keeps the file in sync; regenerate it with
+``python -m inertest_dsl.langref > docs/reference.md``.
 """
 
 from __future__ import annotations

@@ -209,6 +209,17 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == ["check"] and gc.isenabled():  # from the imports on: see cmd_check
+        gc.disable()
+        try:
+            return _main(argv)
+        finally:
+            gc.enable()
+    return _main(argv)
+
+
+def _main(argv: list[str]) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)

@@ -28,6 +28,7 @@ from lark import Token
 from lark.parsers.lalr_analysis import Shift as _SHIFT
 
 from . import ast as A
+from .regex_code import CODE_KEY, from_code, regex_code
 from .source import SourceText
 from .string_escapes import escape_problems
 from .syntax_limits import EXPR_NODES, MAX_BLOCK_DEPTH, MAX_EXPR_DEPTH, _number_problem
@@ -58,7 +59,7 @@ class _Value:
         self.name, self.bd, self.ed, self.spliced = name, bd, ed, spliced
 
 
-_FORMAT = 3  # of the derived tables (in their user-cache key)
+_FORMAT = 4  # of the derived tables (in their user-cache key)
 # the grammar's %ignore patterns: whitespace and comments, which no terminal starts with, so
 # skipping them before each token is what picking the first matching terminal does
 _SKIPPED = {"[ \t\r\n\f\ufeff]+", "#[^\n]*"}
@@ -69,7 +70,7 @@ class _Tables:
     cache, so that a warm start builds no lark parser): scanner, parse table, rule plans."""
 
     def __init__(self, data: dict) -> None:
-        self.scanner = re.compile(data["scanner"])
+        self.scanner = from_code(data["scanner"], data.get("scanner_code"))
         self.retype: dict[str, str] = data["retype"]
         self.start, self.end = data["start"], data["end"]
         self.actions: dict[int, dict] = data["actions"]
@@ -117,7 +118,8 @@ class _Tables:
         skip_re = "(?:" + "|".join(skip) + ")*+"  # possessive: skipped text is never re-read
         token_re = "|".join(f"(?P<{t.name}>{t.pattern.to_regexp()})" for t in scan
                             if t.name not in ignore)
-        return {"scanner": f"{skip_re}(?:{token_re})?", "retype": retype,
+        scanner = f"{skip_re}(?:{token_re})?"
+        return {"scanner": scanner, "scanner_code": regex_code(scanner), "retype": retype,
                 "start": table.start_states["start"], "end": table.end_states["start"],
                 "actions": actions, "goto": goto}
 
@@ -154,7 +156,7 @@ def _tables() -> _Tables:
     from . import user_cache
     from .parse import parser, parser_key
 
-    key = user_cache.key_of(parser_key(), _FORMAT)
+    key = user_cache.key_of(parser_key(), _FORMAT, CODE_KEY)
     data = user_cache.load("fastparse", key)
     if not isinstance(data, dict):
         data = _Tables.derive(parser())

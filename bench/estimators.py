@@ -102,8 +102,9 @@ def ferraris_data(seed: int = 0, static_s: float = 5.0, turn_s: float = 4.0):
     return {"Ka": Ka, "ba": ba, "Kg": Kg, "bg": bg, "Kga": Kga}, regions, kin
 
 
-def inertest_ferraris(regions, kin):
-    """Region means -> rows -> imu.general_lsq (accel, then gyro)."""
+def ferraris_rows(regions, kin):
+    """Region means -> the rows of the accel triad (6 positions) and of the gyro triad (those
+    6 at rest, then the 3 turns)."""
     acc, gyr = [], []
     for k, ax in enumerate("xyz"):
         for sg, tag in ((1, "p"), (-1, "a")):
@@ -120,10 +121,22 @@ def inertest_ferraris(regions, kin):
         g = regions[f"gyr_{ax}_rot"].mean(axis=0)
         gyr.append({"f_x": f[0], "f_y": f[1], "f_z": f[2], "omega_x": w[0], "omega_y": w[1],
                     "omega_z": w[2], "gyro_x": g[0], "gyro_y": g[1], "gyro_z": g[2]})
-    lsq = estimator("imu.general_lsq").func
-    ea = lsq(acc, gravity=G)
-    eg = lsq(gyr, triad="gyro", blocks=("bias", "linear", "rate"), gravity=G)
-    return ea, eg
+    return acc, gyr
+
+
+def _lsq_accel(acc):
+    return estimator("imu.general_lsq").func(acc, gravity=G)
+
+
+def _lsq_gyro(gyr):
+    return estimator("imu.general_lsq").func(gyr, triad="gyro", blocks=("bias", "linear", "rate"),
+                                             gravity=G)
+
+
+def inertest_ferraris(regions, kin):
+    """Region means -> rows -> imu.general_lsq (accel, then gyro)."""
+    acc, gyr = ferraris_rows(regions, kin)
+    return _lsq_accel(acc), _lsq_gyro(gyr)
 
 
 def _mat(e, fmt):
@@ -151,6 +164,13 @@ def ferraris(runs: int) -> bool:
     print(f"  {'imucal FerrarisCalibration.compute':36s} {ti * 1e3:8.3f} {pi * 1e3:8.3f}")
     print(f"  {'inertest imu.general_lsq x2':36s} {tm * 1e3:8.3f} {pm * 1e3:8.3f}   ratio wall "
           f"{tm / ti:.2f}, CPU {pm / pi:.2f} (goal <= 1)")
+    acc, gyr = ferraris_rows(regions, kin)
+    (tr_, pr_, _), (ta_, pa_, _), (tg_, pg_, _) = _medians_interleaved(
+        [lambda: ferraris_rows(regions, kin), lambda: _lsq_accel(acc), lambda: _lsq_gyro(gyr)],
+        runs)
+    for what, w, c in (("of which region means -> rows", tr_, pr_),
+                       ("         accel triad lsq", ta_, pa_), ("         gyro triad lsq", tg_, pg_)):
+        print(f"  {what:36s} {w * 1e3:8.3f} {c * 1e3:8.3f}   ({c / pi:.2f}x imucal's CPU)")
     ok = tm <= ti
     print(f"  {'max |error| vs truth':22s} {'imucal':>10s} {'inertest':>10s}")
     for k in tr:

@@ -13,6 +13,7 @@ Type B terms send it back to the generic :class:`~stdlib_procedures._result.Buil
 from __future__ import annotations
 
 from dataclasses import replace
+from math import isfinite
 from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
@@ -291,7 +292,7 @@ def flag_non_finite(est: Estimate) -> Estimate:
     """``est`` with the flag ``non_finite`` on each output whose value or u is inf or NaN, the
     same result-level flag and one warning naming them (and the zero scale factors, their
     usual cause)."""
-    bad = [k for k, p in est.parameters.items() if not (np.isfinite(p.value) and np.isfinite(p.u))]
+    bad = [k for k, p in est.parameters.items() if not (isfinite(p.value) and isfinite(p.u))]
     if not bad:
         return est
     params = {k: (replace(p, flags=p.flags + ("non_finite",)) if k in bad else p)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import gc
+from collections import ChainMap
 from pathlib import Path
 
 from .. import ast as A
@@ -64,7 +65,9 @@ def _check_source(src: SourceText, rig: RigFile | None) -> CheckResult:
     std, problems = stdlib()
     for d in problems:
         sink.items.append(d)
-    procedures: dict[str, ProcedureDef] = dict(std)
+    # the library stays underneath (a ChainMap, same keys and order as a merged dict): only the
+    # procedures the method calls are unpickled
+    procedures: ChainMap[str, ProcedureDef] = ChainMap({}, std)
     procedures.update(load_uses(method, src, sink))
     for p in method.procedures:
         procedures[p.id] = ProcedureDef(p, src)

@@ -4,6 +4,8 @@ and ``use`` files."""
 from __future__ import annotations
 
 import functools
+import pickle
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -15,6 +17,9 @@ from .. import plugins as _plugins
 from ..plugins import ProcedurePlugin
 from ..source import DiagnosticSink, SourceText
 from ..units import UnitError, unit_info
+
+
+_FORMAT = 2  # of the stored library (in its cache key): one pickle per procedure
 
 
 @dataclass(frozen=True)
@@ -86,8 +91,33 @@ def cross_check(proc: A.Procedure, src: SourceText, plugin: ProcedurePlugin) -> 
                               f"({spec.module}) gives it in '{spec.outputs[out.name]}'")
 
 
+class StoredLibrary(Mapping):
+    """Procedure id -> :class:`ProcedureDef`, each unpickled from the user cache when first
+    looked up: a check calls a few of the library's procedures, and unpickling all of them was
+    a twentieth of a warm ``inertest check``."""
+
+    def __init__(self, blobs: dict[str, bytes]) -> None:
+        self._blobs = blobs
+        self._defs: dict[str, ProcedureDef] = {}
+
+    def __getitem__(self, pid: str) -> ProcedureDef:
+        got = self._defs.get(pid)
+        if got is None:
+            got = self._defs[pid] = pickle.loads(self._blobs[pid])
+        return got
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._blobs)
+
+    def __len__(self) -> int:
+        return len(self._blobs)
+
+    def __contains__(self, pid: object) -> bool:
+        return pid in self._blobs
+
+
 @functools.lru_cache(maxsize=1)
-def stdlib() -> tuple[dict[str, ProcedureDef], tuple]:
+def stdlib() -> tuple[Mapping[str, ProcedureDef], tuple]:
     """Parsed procedures of every installed procedure plugin (the stdlib is one) by id, and any
     diagnostics of the plan files themselves.
 
@@ -103,8 +133,8 @@ def stdlib() -> tuple[dict[str, ProcedureDef], tuple]:
         from .. import user_cache
 
         found = user_cache.load("library", key)
-        if isinstance(found, tuple) and len(found) == 2:
-            return found
+        if isinstance(found, tuple) and len(found) == 2 and isinstance(found[0], dict):
+            return StoredLibrary(found[0]), found[1]
     procs: dict[str, ProcedureDef] = {}
     owner: dict[str, str] = {}
     problems = []
@@ -125,7 +155,8 @@ def stdlib() -> tuple[dict[str, ProcedureDef], tuple]:
     if key is not None:
         from .. import user_cache
 
-        user_cache.store("library", key, (procs, tuple(problems)))
+        blobs = {pid: pickle.dumps(d, protocol=pickle.HIGHEST_PROTOCOL) for pid, d in procs.items()}
+        user_cache.store("library", key, (blobs, tuple(problems)))
     return procs, tuple(problems)
 
 
@@ -145,7 +176,7 @@ def _library_key(plugins: tuple[ProcedurePlugin, ...]) -> str | None:
         lark_files = user_cache.files_fingerprint([spec.origin]) if spec and spec.origin else []
     except (ImportError, ValueError):
         lark_files = []
-    return user_cache.key_of("library", key, grammar_text(), lark_files)
+    return user_cache.key_of("library", _FORMAT, key, grammar_text(), lark_files)
 
 
 def load_uses(method: A.Method, src: SourceText, sink: DiagnosticSink) -> dict[str, ProcedureDef]:

@@ -384,6 +384,36 @@ class Coverage:
         assert abs(self.coverage - self.expected_k2) <= tol, f"{report}; per parameter {self.per_parameter()}"
         assert abs(self.coverage_t - 0.95) <= tol, f"{report}; per parameter {self.per_parameter()}"
 
+    def chi2_per_run(self) -> np.ndarray:
+        """Per run, the mean of q = x**2 over its parameters, x the normal quantile of the same
+        two-sided tail as |err|/u (Student's t for a finite dof): E[q] = 1 when u is right."""
+        out = []
+        for r, dd in zip(self.runs, self.dofs):
+            z = np.array(list(r.values()), dtype=float)
+            d = np.array([dd.get(n) or np.inf for n in r], dtype=float)
+            tail = np.where(np.isfinite(d), sps.t.sf(z, np.where(np.isfinite(d), d, 1.0)), sps.norm.sf(z))
+            out.append(float(np.mean(sps.norm.isf(np.maximum(tail, 1e-300)) ** 2)))
+        return np.array(out)
+
+    def check_small(self, k: float = 4.0) -> None:
+        """The check of a small seeded CI set (20-40 runs; ``check`` needs ~200 for its +-3 %).
+
+        The pooled mean q of the normal-equivalent z**2 must be 1: |ln q| within k relative
+        standard errors, taken from the spread of the runs' own means (runs are independent, the
+        parameters of one run need not be: misalignments follow the cross couplings). A u stated
+        a factor f off gives q = 1/f**2 (sqrt(2) too large: 0.5; too small: 2), a 1u bias in
+        every parameter q = 2. The 4u allowance of ``check`` holds as well.
+        """
+        bad = sum(max(r.values()) >= 4 for r in self.runs)
+        allowed = int(sps.poisson.ppf(0.999, sum(self.p4)))
+        q = self.chi2_per_run()
+        se = float(np.std(q, ddof=1) / q.mean() / math.sqrt(q.size))
+        report = f"{self.summary()}, mean q {q.mean():.3f} (relative se {se:.3f})"
+        print(report)
+        assert bad <= allowed, f"{report}: {bad} runs with |err| >= 4u (allowed {allowed})"
+        assert self.withheld <= 0.05 * len(self.runs) * 3, report
+        assert abs(math.log(q.mean())) <= k * se, f"{report}; per parameter {self.per_parameter()}"
+
 
 def monte_carlo(pid: str, plan: P.Plan, rig: RigFile, make: Callable[[np.random.Generator], tuple],
                 target: str = "cal", runs: int = 200, seed: int = 0,

@@ -1,14 +1,21 @@
 """Closed-loop dry runs of the single-accelerometer static procedures (10-accelerometers 3A).
 
 method text -> check_source -> Executor on FmuRig (accel_single_axis FMU with an injected truth)
--> estimates vs. the truth: random truths within 4u, >= 200 seeded runs with pooled k = 2
-coverage 95 +- 3 %, noise-free runs to 1e-9 relative.
+-> estimates vs. the truth: random truths within 4u, a small seeded coverage set in CI (200 runs
+with pooled k = 2 coverage 95 +- 3 % under INERTEST_DRYRUN_MC=200), noise-free runs to 1e-9
+relative.
 """
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
+
+# coverage Monte Carlo: a small seeded set in CI (Coverage.check_small); INERTEST_DRYRUN_MC=200
+# (make verify) runs the +-3 % coverage check
+MC_RUNS = int(os.environ.get("INERTEST_DRYRUN_MC", "0") or 0)
 
 ROLES = ["head", "meter"]
 FAST = "dwell: 5 s, settle: 0.1 s, rate: 360 deg/s"
@@ -63,12 +70,21 @@ def test_random_truths_within_4u(kit, plans, pid):
         assert max(z.values()) < 4, (pid, i, z)
 
 
+# runs of the CI set: enough that a u off by sqrt(2) either way, or a 1u bias, fails check_small
+CI_RUNS = {"accel.tumble_2pos": 80, "accel.cross_coupling_6pos": 40,
+           "accel.sequential_rotations": 30}
+
+
 @pytest.mark.parametrize("pid", sorted(CALLS))
 def test_monte_carlo_coverage(kit, plans, pid):
     rig, p = plans
-    cov = kit.monte_carlo(pid, p[pid], rig, lambda rng: _truth(kit, pid, rng), runs=200,
-                          seed=sorted(CALLS).index(pid) + 1, names=NAMES[pid])
-    cov.check()
+    cov = kit.monte_carlo(pid, p[pid], rig, lambda rng: _truth(kit, pid, rng),
+                          runs=MC_RUNS or CI_RUNS[pid], seed=sorted(CALLS).index(pid) + 1,
+                          names=NAMES[pid])
+    if MC_RUNS:
+        cov.check()
+    else:
+        cov.check_small()
 
 
 @pytest.mark.parametrize("pid", sorted(CALLS))

@@ -6,8 +6,14 @@ the rate table, and imu.general_lsq through a method-local procedure on the 8-po
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
+
+# coverage Monte Carlo: a small seeded set in CI (Coverage.check_small); INERTEST_DRYRUN_MC=200
+# (make verify) runs the +-3 % coverage check
+MC_RUNS = int(os.environ.get("INERTEST_DRYRUN_MC", "0") or 0)
 
 AXES = "xyz"
 _K = [f"bias_{j}" for j in AXES] + [f"scale_factor_{j}" if j == m else f"cross_coupling_{j}{m}"
@@ -99,12 +105,20 @@ def test_random_truths_within_4u(kit, plans, pid):
         assert max(z.values()) < 4, (pid, i, z)
 
 
+# runs of the CI set: enough that a u off by sqrt(2) either way, or a 1u bias, fails check_small
+CI_RUNS = {pid: 20 for pid in CASES}
+
+
 @pytest.mark.parametrize("pid", sorted(CASES))
 def test_monte_carlo_coverage(kit, plans, pid):
     rig, plan = plans[pid]
-    cov = kit.monte_carlo(pid, plan, rig, lambda rng: _truth(kit, pid, rng), runs=200,
-                          seed=sorted(CASES).index(pid) + 11, names=NAMES[pid])
-    cov.check()
+    cov = kit.monte_carlo(pid, plan, rig, lambda rng: _truth(kit, pid, rng),
+                          runs=MC_RUNS or CI_RUNS[pid], seed=sorted(CASES).index(pid) + 11,
+                          names=NAMES[pid])
+    if MC_RUNS:
+        cov.check()
+    else:
+        cov.check_small()
 
 
 @pytest.mark.parametrize("pid", sorted(CASES))

@@ -16,8 +16,14 @@ Two kinds of plans:
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
+
+# coverage Monte Carlo: a small seeded set in CI (Coverage.check_small); INERTEST_DRYRUN_MC=200
+# (make verify) runs the +-3 % coverage check
+MC_RUNS = int(os.environ.get("INERTEST_DRYRUN_MC", "0") or 0)
 
 ROLES = ["chamber", "head", "meter"]
 SOAK = "ramp: 600 K/min, tolerance: 0.01 K, window: 10 s, timeout: 2 h, dwell: 5 s, settle: 0.1 s"
@@ -128,6 +134,11 @@ def test_stdlib_random_truths_within_4u(kit, rig, pid):
                 assert abs(e.extra["T_dut"] - idx) < 0.011
 
 
+# runs of the CI set: enough that a u off by sqrt(2) either way, or a 1u bias, fails check_small
+CI_RUNS = {"thermal.accel_linear": 60, "thermal.accel_piecewise": 60,
+           "thermal.accel_cubic": 55}
+
+
 @pytest.mark.parametrize("pid", sorted(NAMES))
 def test_monte_carlo_coverage(kit, rig, pid):
     name, proc = LOCAL[pid]
@@ -135,9 +146,13 @@ def test_monte_carlo_coverage(kit, rig, pid):
                                             dut="accelerometer", procedures=proc), rig)
     begin = next(s for s in plan.commands() if s.op == "begin_call")
     assert begin.estimator == pid and begin.params["T_u"] == pytest.approx(1e-3)
-    cov = kit.monte_carlo(pid, plan, rig, lambda rng: _truth(kit, pid, rng), runs=200,
-                          seed=sorted(NAMES).index(pid) + 31, target="tc", names=NAMES[pid])
-    cov.check()
+    cov = kit.monte_carlo(pid, plan, rig, lambda rng: _truth(kit, pid, rng),
+                          runs=MC_RUNS or CI_RUNS[pid], seed=sorted(NAMES).index(pid) + 31,
+                          target="tc", names=NAMES[pid])
+    if MC_RUNS:
+        cov.check()
+    else:
+        cov.check_small()
 
 
 @pytest.mark.parametrize("pid", sorted(NAMES))

@@ -1,7 +1,9 @@
 """Fault-injection hooks shared by every simulator server.
 
 ``server.faults`` is a :class:`Faults`. One-shot faults take a ``count`` (``None`` = until
-``clear()``); state faults (interlock, drift) stay until reset:
+``clear()``) and an optional ``after``: the fault lets that many chances pass first (requests
+for a line server, frames for a stream), so a test can place it in a stream without a timer;
+state faults (interlock, drift) stay until reset:
 
 - ``drop(count)``: close the connection instead of answering a request;
 - ``delay(seconds, count)``: answer late (beyond the client timeout → it times out);
@@ -22,6 +24,7 @@ class Faults:
     def __init__(self) -> None:
         self._lock = threading.Lock()
         self._counts: dict[str, int | None] = {}
+        self._after: dict[str, int] = {}       # kind -> chances still to let pass
         self.delay_s = 0.0
         self.garbage_bytes = b"\x15?#GARBAGE#\x00\xff"
         self.pending_error: tuple[str, str | None] | None = None
@@ -30,22 +33,26 @@ class Faults:
         self.on_change: list[Any] = []         # callbacks(faults) when a state fault changes
 
     # -------------------------------------------------------------- arming
-    def _arm(self, kind: str, count: int | None) -> "Faults":
+    def _arm(self, kind: str, count: int | None, after: int = 0) -> "Faults":
+        if after < 0:
+            raise ValueError(f"after must be >= 0, got {after}")
         with self._lock:
             self._counts[kind] = count
+            self._after[kind] = int(after)
         return self
 
-    def drop(self, count: int | None = 1) -> "Faults":
-        return self._arm("drop", count)
+    def drop(self, count: int | None = 1, *, after: int = 0) -> "Faults":
+        return self._arm("drop", count, after)
 
-    def delay(self, seconds: float, count: int | None = None) -> "Faults":
+    def delay(self, seconds: float, count: int | None = None, *, after: int = 0) -> "Faults":
         self.delay_s = float(seconds)
-        return self._arm("delay", count)
+        return self._arm("delay", count, after)
 
-    def garbage(self, count: int | None = 1, payload: bytes | None = None) -> "Faults":
+    def garbage(self, count: int | None = 1, payload: bytes | None = None, *,
+                after: int = 0) -> "Faults":
         if payload is not None:
             self.garbage_bytes = payload
-        return self._arm("garbage", count)
+        return self._arm("garbage", count, after)
 
     def device_error(self, kind: str = "fault", text: str | None = None) -> "Faults":
         with self._lock:
@@ -70,6 +77,7 @@ class Faults:
     def clear(self) -> "Faults":
         with self._lock:
             self._counts.clear()
+            self._after.clear()
             self.pending_error = None
             self.delay_s = 0.0
         self.interlock_tripped = False
@@ -83,6 +91,9 @@ class Faults:
         """Consume one shot of ``kind``; ``True`` if the fault fires now."""
         with self._lock:
             if kind not in self._counts:
+                return False
+            if self._after.get(kind, 0) > 0:
+                self._after[kind] -= 1
                 return False
             n = self._counts[kind]
             if n is None:

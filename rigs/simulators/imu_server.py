@@ -5,7 +5,9 @@ then streams one frame per sample to every subscriber at the dialect's sample ra
 simulated clock (frames that fall due between two loop turns are sent back to back, stamped
 with their nominal sample times). ``UNSUBSCRIBE`` stops it. Fault hooks: ``drop(n)`` skips
 n frames (a sequence gap), ``garbage(n)`` corrupts n checksums, ``delay(s, n)`` pauses the
-stream, ``device_error()`` sets the status-word fault bit on the next frames.
+stream, ``device_error()`` sets the status-word fault bit on the next frames. With ``after=k``
+a drop passes over k due frames first, a garbage over k sent frames (dropped ones are not
+sent): faults placed in the stream by frame count, not by a timer.
 """
 
 from __future__ import annotations

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import threading
-
 import pytest
 
 from inertest_dsl.errors import CommunicationError, DeviceFault
@@ -52,12 +50,30 @@ def test_stream_decodes_to_channels(imu) -> None:
 
 
 def test_drops_are_counted_and_bad_frames_skipped(lab: Lab, imu) -> None:
-    imu.acquire(0.3)
-    arm = threading.Timer(0.03, lambda: (lab.faults("imu").drop(5), lab.faults("imu").garbage(3)))
-    arm.start()
-    imu.acquire(1.0)                       # 0.1 s wall; the faults arrive mid-capture
-    arm.join()
+    """Frames 20-24 of the stream dropped, the next 3 corrupted: placed by frame count, not by a
+    timer (a 0.03-s timer inside a 0.1-s capture fired late under load, or early before the
+    capture's first frame, which the gap count needs)."""
+    server = lab.servers["imu"]
+    server.max_lag = float("inf")      # a starved server sends late, never skips (a gap too)
+    # the first subscription: the server's first frame is the capture's first
+    lab.faults("imu").drop(5, after=20).garbage(3, after=20)   # garbage counts sent frames
+    block = imu.acquire(3.0)           # 0.3 s wall; the faults come at 0.2-0.28 s of it
+    assert server.skipped == 0
     assert imu.bad_frames == 3 and imu.dropped == 5 + 3     # a corrupt frame is a lost sample
+    assert block.t.size >= 100         # the faulted frames lie well inside the capture
+
+
+def test_a_fault_after_n_chances_fires_on_the_next_one() -> None:
+    from rigs.simulators.faults import Faults
+
+    f = Faults().drop(2, after=3)
+    assert [f.take("drop") for _ in range(7)] == [False] * 3 + [True] * 2 + [False] * 2
+    f.garbage(None, after=1)
+    assert [f.take("garbage") for _ in range(3)] == [False, True, True]
+    f.clear().delay(0.1, 1, after=2)
+    assert [f.take("delay") for _ in range(4)] == [False, False, True, False]
+    with pytest.raises(ValueError):
+        f.drop(1, after=-1)
 
 
 def test_all_garbage_is_communication_error(lab: Lab, imu) -> None:

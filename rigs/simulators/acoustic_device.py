@@ -42,6 +42,10 @@ class AcousticBridge(_Bridged):
     def _exc(self):
         return self.bridge.rig.exciters[self.id]
 
+    @property
+    def syncs_on_access(self) -> bool:  # type: ignore[override]
+        return not self.own     # an own rig is stepped by the host's advance
+
     def advance(self, dt: float) -> None:
         if not self.own:
             self.bridge.sync()

@@ -156,6 +156,12 @@ class FmuBridge:
 
 
 class _Bridged:
+    """A device's physics names onto the bridge; every read and command syncs the bridge to the
+    lab clock itself, so its :class:`PhysicsHost` does not advance it first (one catch-up per
+    access)."""
+
+    syncs_on_access = True
+
     def __init__(self, bridge: FmuBridge, dev_id: str) -> None:
         self.bridge, self.id = bridge, dev_id
 

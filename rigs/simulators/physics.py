@@ -69,9 +69,19 @@ class PhysicsHost:
             self._last = now
             return now
 
+    def _touch(self) -> float:
+        """Bring the physics to "now" for one access. A physics that syncs itself on every read
+        and command (``syncs_on_access``: an FMU bridge onto the lab clock) is not advanced
+        first as well: that second catch-up covered the time the first one took, so a lab
+        behind the clock by a ratio r answered in (r + r^2) of it and fell behind without
+        bound from r = 0.62 instead of r = 1 (acoustic driver tests timed out under load)."""
+        if getattr(self.physics, "syncs_on_access", False):
+            return self.clock.now()
+        return self.sync()
+
     def read(self, name: str) -> float:
         with self._lock:
-            now = self.sync()
+            now = self._touch()
             value = float(self.physics.read(name))
             if name in self._drift:
                 rate, t0 = self._drift[name]
@@ -80,7 +90,7 @@ class PhysicsHost:
 
     def command(self, name: str, value: Any) -> None:
         with self._lock:
-            self.sync()
+            self._touch()
             self.physics.command(name, value)
 
     def drift(self, name: str, rate: float) -> None:

@@ -43,6 +43,10 @@ class ShakerBridge(_Bridged):
     def _exc(self):
         return self.bridge.rig.exciters[self.id]
 
+    @property
+    def syncs_on_access(self) -> bool:  # type: ignore[override]
+        return not self.own     # an own rig is stepped by the host's advance
+
     def advance(self, dt: float) -> None:
         if not self.own:
             self.bridge.sync()

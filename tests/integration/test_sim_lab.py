@@ -74,3 +74,78 @@ def test_serve_prints_resources_and_lab_dies_with_its_owner() -> None:
             break
         threading.Event().wait(0.05)
     assert lab.closed and port_is_closed(lab.resources["t"])
+
+
+class _Clock:
+    """A lab clock the test moves by hand."""
+
+    time_scale = 1.0
+
+    def __init__(self) -> None:
+        self.t = 0.0
+
+    def now(self) -> float:
+        return self.t
+
+
+def test_a_physics_that_syncs_itself_is_not_advanced_first_as_well() -> None:
+    from rigs.simulators.physics import PhysicsHost
+
+    class Spy:
+        def __init__(self, syncs: bool) -> None:
+            self.syncs_on_access, self.advanced = syncs, 0
+
+        def advance(self, dt: float) -> None:
+            self.advanced += 1
+
+        def command(self, name: str, value: object) -> None:
+            pass
+
+        def read(self, name: str) -> float:
+            return 1.0
+
+    clock = _Clock()
+    own, plain = Spy(True), Spy(False)
+    for spy in (own, plain):
+        host = PhysicsHost(spy, clock)
+        clock.t += 1.0
+        host.read("x")
+        clock.t += 1.0
+        host.command("y", 1)
+    assert own.advanced == 0 and plain.advanced == 2
+    host = PhysicsHost(own, clock)
+    clock.t += 1.0
+    host.sync()                        # an explicit sync still advances it
+    assert own.advanced == 1
+
+
+def test_a_bridged_device_catches_the_lab_up_once_per_access(tmp_path) -> None:
+    """One bridge catch-up per read or command: the host's advance and the bridged read each
+    synced to their own "now", the second covering the time the first took (a lab behind by a
+    ratio r answered in (r + r^2) of it: unbounded lag from r = 0.62 under load)."""
+    import tomllib
+
+    from rigs.simulators.fmu_bridge import FmuBridge
+    from rigs.simulators.physics import PhysicsHost
+    from tests.integration.lab_support import write_rig
+    from tests.integration.test_fmu_bridge_grid import RIG
+
+    bridge = FmuBridge.from_rig(write_rig(tmp_path, RIG), seed=1)
+    clock = _Clock()
+    bridge.attach(clock)
+    calls: list[float | None] = []
+    sync = bridge.sync
+    bridge.sync = lambda t=None: (calls.append(t), sync(t))[1]  # type: ignore[method-assign]
+    try:
+        phys = bridge.physics_for(tomllib.loads(RIG)["devices"])
+        hosts = {k: PhysicsHost(p, clock) for k, p in phys.items()}
+        accesses = [lambda: hosts["shk1"].read("level"), lambda: hosts["dmm1"].read("voltage"),
+                    lambda: hosts["shk1"].command("off", None)]
+        for access in accesses:
+            clock.t += 0.5
+            n = len(calls)
+            access()
+            assert len(calls) == n + 1
+        assert bridge.rig.t >= clock.t - 1e-9
+    finally:
+        bridge.close()

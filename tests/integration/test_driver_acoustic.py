@@ -203,9 +203,11 @@ teardown { horn.off }
 """
 
 
-# the acoustic band costs the lab's DUT model many samples per second: 10x real time leaves
-# headroom on a loaded machine (20x timed out queries at load 7)
-LAB_SCALE = 10.0
+# The lab must step its models as fast as its clock runs, or every query waits on a growing
+# backlog. The band (to 10 kHz) costs the DUT model 16 ms CPU per lab second alone; under load
+# 8 on 2 cores a lab second took ~0.1-0.15 s wall, so x10 ran 1-1.5x behind its clock (replies
+# up to 2.8 s, VI_ERROR_TMO; 20x failed at load 7). x4 keeps it at ~0.5.
+LAB_SCALE = 4.0
 
 
 def _lab_run(tmp_path, extra: str = "", method_text: str = LAB_METHOD):

@@ -17,6 +17,7 @@ import pytest
 
 from tests.integration.lab_dynamic import SITE_AND_HEAD
 from tests.integration.lab_support import both_paths
+from tests.integration.test_driver_acoustic import LAB_SCALE as ACOUSTIC_LAB_SCALE
 
 pytestmark = pytest.mark.wallclock
 
@@ -118,9 +119,9 @@ def test_shaker_rectification_two_paths_agree(tmp_path) -> None:
 
 
 def test_acoustic_two_paths_agree(tmp_path) -> None:
-    # the acoustic band costs the lab's DUT model 16 samples per period of 2 kHz: 10x real
-    # time leaves headroom on a loaded machine (20x timed out queries at load 7)
-    r_fmu, r_drv, trace = two_paths(tmp_path, ACOUSTIC, time_scale=10.0)
+    # the acoustic band costs the lab's DUT model 16 samples per period of its top; the lab
+    # must keep up with its clock on a loaded machine (test_driver_acoustic.LAB_SCALE)
+    r_fmu, r_drv, trace = two_paths(tmp_path, ACOUSTIC, time_scale=ACOUSTIC_LAB_SCALE)
     a, b = r_fmu.estimates["cal"], r_drv.estimates["cal"]
     agree(a, b)
     # both predict from their microphone: the driver path's read back around each record

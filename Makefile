@@ -45,6 +45,7 @@ bench: $(STAMP)
 verify: $(STAMP)
 	INERTEST_CRASH_KILLS=60 $(BIN)/python -m pytest -q -p no:xdist tests/integration/test_crash_resume.py
 	INERTEST_DRYRUN_MC=200 $(BIN)/python -m pytest -q -s -p no:xdist tests/verification/test_dry_run_accel.py tests/verification/test_dry_run_imu.py tests/verification/test_dry_run_thermal.py -k monte_carlo
+	INERTEST_SYNTH_MC=200 $(BIN)/python -m pytest -q -p no:xdist tests/verification/test_estimators_synthetic.py -k monte_carlo
 	INERTEST_PREDICT_TRIALS=400 $(BIN)/python -m pytest -q -s -p no:xdist tests/verification/test_predict_coverage.py
 	INERTEST_CRASH_KILLS=20 INERTEST_CRASH_METHOD=examples/methods/imu_gyro_rates.itm $(BIN)/python -m pytest -q -p no:xdist tests/integration/test_crash_resume.py -k random
 	INERTEST_NOISE_LONG=1 $(BIN)/python -m pytest -q -s -p no:xdist tests/verification/test_dry_run_noise.py tests/verification/test_dry_run_gyro_noise.py tests/verification/test_noise_coverage.py

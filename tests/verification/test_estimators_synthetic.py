@@ -1,8 +1,10 @@
 """Monte Carlo verification of the stdlib estimators (conventions §11, §13 item 9).
 
-Per estimator: 200 seeded runs with white noise on the channel means (noise-free readings from an
-independent kinematics model, then N(0, sigma) added; ``<ch>_u`` = sigma). Checks, over every
-model parameter of every run:
+Per estimator: seeded runs with white noise on the channel means (noise-free readings from an
+independent kinematics model, then N(0, sigma) added; ``<ch>_u`` = sigma). The suite runs a small
+set (``CI_RUNS``) checked by the verification kit's ``Coverage.check_small`` plus the 4u rule
+below; ``INERTEST_SYNTH_MC=200`` (make verify) runs 200 with the checks below, over every model
+parameter of every run:
 
 * |error| < 4u. Allowance: the number of exceedances may not exceed the 0.1 % Poisson quantile of
   the number of runs expected to contain one (union bound over the run's parameters, normal for
@@ -12,13 +14,18 @@ model parameter of every run:
 * pooled k = 2 coverage within 95 +- 3 %.
 """
 
+import os
+
 import numpy as np
 import pytest
 from scipy import stats as sps
 
 from inertest_dsl.estimates import Estimate, estimator
 
-RUNS = 200
+MC_RUNS = int(os.environ.get("INERTEST_SYNTH_MC", "0") or 0)  # 200 in make verify
+# the suite's sets: enough that a u off by sqrt(2) either way, or a 1u bias, fails check_small
+# (the tumble's three outputs are two: bias_in_x follows bias_x)
+CI_RUNS = {"accel.tumble_2pos": 80}
 G = 9.80123
 OM = 7.2921150e-5
 LAT = np.radians(48.1)
@@ -193,38 +200,43 @@ DERIVED = {"thermal.accel_linear": case_thermal_linear, "thermal.accel_piecewise
            "thermal.accel_cubic": case_thermal_cubic}
 
 
-def _check(pid, estimates, truth):
+def _check(pid, estimates, truth, kit):
     zs, p4_runs, skipped = [], [], 0
+    small = kit.Coverage(pid)
     for e in estimates:
-        z_run, p4 = [], 0.0
+        z_run, p4, dof = {}, 0.0, {}
         for nm, tv in truth.items():
             if nm not in e.parameters and "bias_depends_on_mounting" in e.flags and nm.startswith("bias_"):
                 skipped += 1          # the consistency test withholds the common bias (p = 0.01)
                 continue
             p = e[nm]
             assert p.u > 0, (pid, nm)
-            z_run.append(abs(p.value - tv) / p.u)
+            z_run[nm], dof[nm] = abs(p.value - tv) / p.u, p.dof
             p4 += 2 * (sps.t.sf(4, p.dof) if p.dof else sps.norm.sf(4))
-        zs.append(z_run)
+        small.add(z_run, dof)
+        zs.append(list(small.runs[-1].values()))
         p4_runs.append(min(p4, 1.0))
     # runs with any |error| >= 4u; expected count by the union bound over the run's parameters
     bad_runs = sum(max(z) >= 4 for z in zs)
     allowed = int(sps.poisson.ppf(0.999, sum(p4_runs)))
     assert bad_runs <= allowed, (pid, bad_runs, allowed, max(max(z) for z in zs))
+    assert skipped <= 0.05 * len(estimates) * len(truth)
+    if not MC_RUNS:
+        small.check_small()
+        return small.coverage
     z = np.concatenate([np.asarray(z) for z in zs])
     cov = np.mean(z < 2)
     assert 0.92 <= cov <= 0.98, (pid, cov)
-    assert skipped <= 0.05 * len(estimates) * len(truth)
     return cov
 
 
 @pytest.mark.parametrize("pid", sorted(READINGS))
-def test_monte_carlo_readings(pid):
+def test_monte_carlo_readings(kit, pid):
     rows, noise, truth, kw = READINGS[pid]()
     func = estimator(pid).func
     rng = np.random.default_rng(sorted(READINGS).index(pid) + 100)
     ests = []
-    for _ in range(RUNS):
+    for _ in range(MC_RUNS or CI_RUNS.get(pid, 40)):
         noisy = []
         for r in rows:
             r2 = dict(r)
@@ -234,13 +246,13 @@ def test_monte_carlo_readings(pid):
             noisy.append(r2)
         ests.append(func(noisy, **kw))
     assert set(ests[0].parameters) <= set(estimator(pid).outputs)
-    _check(pid, ests, truth)
+    _check(pid, ests, truth, kit)
 
 
 @pytest.mark.parametrize("pid", sorted(DERIVED))
-def test_monte_carlo_thermal(pid):
+def test_monte_carlo_thermal(kit, pid):
     run, truth = DERIVED[pid]()
     rng = np.random.default_rng(sorted(DERIVED).index(pid) + 200)
-    ests = [run(rng) for _ in range(RUNS)]
+    ests = [run(rng) for _ in range(MC_RUNS or CI_RUNS.get(pid, 40))]
     assert set(ests[0].parameters) <= set(estimator(pid).outputs)
-    _check(pid, ests, truth)
+    _check(pid, ests, truth, kit)

@@ -13,6 +13,10 @@ from rigs.simulators import Lab
 from rigs.simulators.physics import dmm_physics
 from rigs.simulators.testing import port_is_closed
 
+# wall-clock timing against time-scaled simulators (0.3-s wall timeouts on a x50 timed
+# capture): run in make test's serial phase, where no parallel worker starves the lab
+pytestmark = pytest.mark.wallclock
+
 SCALE = 50.0
 
 

@@ -16,6 +16,10 @@ from inertest_dsl.executor import Executor, Operator
 from tests.integration.lab_support import (IMU_METHOD, IMU_RIG, THERMAL_RIG, plan_for,
                                            virtual_lab, write_rig)
 
+# drivers against the FMU-backed virtual lab at x20-x40 with 0.5-s wall timeouts: run in
+# make test's serial phase, where no parallel worker starves the lab
+pytestmark = pytest.mark.wallclock
+
 
 def _key(t: dict) -> tuple:
     return (t["device"], t["t_start"], t["t_end"], t["kind"], t["command"], t["reply"],

@@ -8,6 +8,8 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
+
 from tests.integration.lab_support import IMU_RIG
 
 # wall seconds after which a lab whose test died stops by itself; a test never waits for it:
@@ -32,6 +34,7 @@ teardown { head.move 0 deg }
 """
 
 
+@pytest.mark.wallclock  # a x20 lab in another process: in the serial phase, as the lab tests
 def test_lab_serve_and_run_through_drivers(tmp_path):
     rig = tmp_path / "lab.toml"
     rig.write_text(IMU_RIG, encoding="utf-8")
@@ -83,6 +86,7 @@ def test_yes_refused_without_unattended(tmp_path):
     assert "unattended allowed" in run.stderr
 
 
+@pytest.mark.wallclock  # a x40 lab in another process: in the serial phase
 def test_virtual_lab_remounts_reach_the_model(tmp_path):
     """Through `lab serve --fmu` in another process, the operator's remounts move the model."""
     repo = Path(__file__).resolve().parents[2]

@@ -2,7 +2,7 @@
 safe state, a record whose fault names the signal), asserted on the simulators' own state.
 
 The subprocess serves the FMU-backed virtual lab in-process, then runs the real CLI against it
-with a probe subscriber that says when the chamber step is done (the run is then in its soak).
+with the soak's handler wrapped to say when the run has entered the soak.
 """
 
 from __future__ import annotations
@@ -12,7 +12,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -27,7 +26,6 @@ METHOD = SOAK_DRILL_METHOD
 SCRIPT = """
 import json, sys, tomllib
 from pathlib import Path
-import inertest_dsl.api as api
 from inertest_dsl.cli import main
 from inertest_dsl.rigfile import load_rig
 from rigs.simulators.fmu_bridge import FmuBridge
@@ -41,13 +39,15 @@ src.write_text(THERMAL_RIG)
 rig = load_rig(src)
 bridge = FmuBridge.from_rig(rig, seed=2)
 devices = tomllib.loads(rig.text)["devices"]
-run_method = api.run_method
 
-def probe(doc):
-    if doc.kind == "step_done" and doc.op == "temperature":
-        print("MID-RUN", flush=True)
+from inertest_dsl import handlers, plan as P
+from inertest_dsl.dispatch import register_handler
 
-api.run_method = lambda *a, callbacks=(), **kw: run_method(*a, callbacks=(*callbacks, probe), **kw)
+def soak(ex, s):  # the soak handler, saying when it has been entered
+    print("SOAKING", flush=True)
+    return handlers.soak(ex, s)
+
+register_handler(P.SoakUntilStable, replay=handlers._track_soak)(soak)
 with Lab.from_config(devices, time_scale=40, physics=bridge.physics_for(devices)) as lab:
     bridge.attach(lab.clock)
     bound = tmp / "bound.toml"
@@ -74,11 +74,10 @@ def test_sigterm_mid_driver_run_reaches_the_safe_state_and_records(tmp_path):
     proc = subprocess.Popen([sys.executable, str(script), str(tmp_path), str(method)], cwd=REPO,
                             env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
+        # the signal goes once the run is inside the soak (>= 45 s wall at x40): a fixed second
+        # after the temperature step could land between the steps on a loaded machine
         line = proc.stdout.readline()
-        assert line.strip() == "MID-RUN", line + proc.stderr.read()
-        # the soak (>= 45 s wall at x40) starts right after the temperature step: give the run a
-        # moment to enter it, or a fast signal lands between the steps and no soak is recorded
-        time.sleep(1.0)
+        assert line.strip() == "SOAKING", line + proc.stderr.read()
         proc.send_signal(signal.SIGTERM)
         stdout, stderr = proc.communicate(timeout=120)
     finally:

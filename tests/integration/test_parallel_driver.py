@@ -23,8 +23,8 @@ sequence {
   parallel {
     head.move 180 deg
     for T in [26 degC, 27 degC, 28 degC] {
-      chamber.temperature T
       wait 1 s
+      chamber.temperature T
     }
   }
   record meter for 1 s as after
@@ -36,7 +36,9 @@ teardown { head.move 0 deg  chamber.temperature 25 degC }
 def test_branches_overlap_on_the_driver_path(tmp_path):
     rig = write_rig(tmp_path, THERMAL_RIG)
     plan = plan_for(METHOD, rig)
-    with virtual_lab(rig, time_scale=20) as (lab, drv, bridge):
+    # the head's move needs ~6 round trips before its demand; the 2nd setpoint must come after
+    # it: at x20 the 1 s before it was 50 ms wall, ~40 ms of which the head used unloaded
+    with virtual_lab(rig, time_scale=10) as (lab, drv, bridge):
         r = Executor(plan, drv, Operator()).run()
         trace = drv.transactions()
     assert r.status == "completed", r.fault

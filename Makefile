@@ -6,6 +6,11 @@ STAMP := $(VENV)/.installed
 
 .PHONY: demo test bench verify fuzz clean venv
 
+# Python may write its bytecode caches: with PYTHONDONTWRITEBYTECODE set (some CI shells set it)
+# every test process recompiled the project and its test modules, 13.3 s of CPU per collection
+# of the suite instead of 6.6 s
+unexport PYTHONDONTWRITEBYTECODE
+
 # pip's and setuptools' chatter goes to $(VENV)/setup.log (shown only when something fails)
 $(STAMP): pyproject.toml
 	@$(PY) -m venv $(VENV)

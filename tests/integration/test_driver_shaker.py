@@ -245,7 +245,7 @@ def test_shaker_statements_run_on_the_driver_path(tmp_path) -> None:
     """Every shaker statement goes out as the controller's commands, and the shaker model
     behind the simulator reaches the DUT: the DMM sees the rectified mean k1 K2 a^2 / 2. Each
     DMM sample is a whole step of the DUT model (test_fmu_bridge_grid); when a server's "now"
-    cut steps short, the mean scattered by up to 24 % under load."""
+    cut steps short, the mean came out 13 % low in a CI run."""
     result, trace = _lab_run(tmp_path)
     assert result.status == "completed", result.fault
     levels = {r.row["a"]: r.row["u_mean"] for r in result.readings}

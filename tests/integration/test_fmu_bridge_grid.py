@@ -2,8 +2,9 @@
 
 The lab's servers each advance the bridge to their own "now" (a shaker query, a DMM sample, a
 table readback), at wall-clock moments. A sample is the model's step mean over a whole sample
-period: a step cut short at someone's "now" read a 1 kHz vibration nearly at one instant, and
-one such DMM reading moved a 6-s record's rectified mean by up to 17 % (CI, 2026-12-21).
+period. A step cut short at someone's "now" read a 1 kHz vibration nearly at one instant, up to
+k1 a = 2 V off: one such reading among a 6-s record's 300 can move its 38-mV rectified mean by
+17 % (CI saw it 13 % low).
 """
 
 from __future__ import annotations
@@ -14,55 +15,13 @@ import pytest
 
 from rigs.simulators.fmu_bridge import FmuBridge
 from tests.integration.lab_support import write_rig
+from tests.integration.test_driver_shaker import LAB_RIG
 
 G = 9.80665
 
-RIG = """
-name = "bridge grid"
-[site]
-latitude = "50.45 deg"
-gravity = "9.80665 m/s^2"
-
-[devices.shk1]
-kind = "shaker"
-fmu = "shaker"
-spindle = "vertical"
-[devices.shk1.envelope]
-frequency = ["5 Hz", "3 kHz"]
-acceleration = "50 g"
-force = "5000 N"
-displacement = "12.5 mm"
-velocity = "1.5 m/s"
-moving_mass = "7.5 kg"
-[devices.shk1.parameters]
-par_level_sigma = 0.0
-par_ctrl_sens_error = 0.0
-par_fix_fn = 0.0
-par_cross_ratio = 0.0
-
-[devices.dmm1]
-kind = "accelerometer"
-fmu = "accel_single_axis"
-channels = ["u_mean"]
-[devices.dmm1.parameters]
-k1 = 0.1
-K0 = 0.0
-K2 = 2.0e-3
-ia_b_x = 0.0
-ia_b_z = 1.0
-pa_b_x = 1.0
-pa_b_y = 0.0
-oa_b_y = 1.0
-oa_b_z = 0.0
-dyn_model = 0
-allan_N = 0.0
-allan_B = 0.0
-allan_K = 0.0
-
-[roles]
-vib = "shk1"
-meter = "dmm1"
-"""
+# the shaker test's lab: the DUT (IA up, along the shaker) behind a DMM, here without its noise
+RIG = LAB_RIG.replace("{extra}", "").replace("allan_N = 1.0e-5", "allan_N = 0.0")
+assert "allan_N = 0.0" in RIG
 
 
 class HandClock:

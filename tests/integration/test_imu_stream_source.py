@@ -33,6 +33,8 @@ def _inject(port: int, stop: threading.Event, counter0: int = 0) -> threading.Th
     return t
 
 
+# counts datagrams a thread sprays during a capture of a fraction of a wall second: serial phase
+@pytest.mark.wallclock
 def test_frames_from_another_socket_are_ignored_and_recorded(tmp_path):
     rig = write_rig(tmp_path, IMU_RIG)
     with virtual_lab(rig, 10.0) as (lab, drv, bridge):
@@ -61,6 +63,8 @@ def test_frames_from_another_socket_are_ignored_and_recorded(tmp_path):
         assert f"{acq.rejected} datagram(s) from other sources 127.0.0.1:" in entry[0]["error"]
 
 
+# counts datagrams a thread sprays during a capture of a fraction of a wall second: serial phase
+@pytest.mark.wallclock
 def test_listen_mode_accepts_only_the_configured_source():
     unit = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     unit.bind(("127.0.0.1", 0))

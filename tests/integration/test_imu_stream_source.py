@@ -72,6 +72,7 @@ def test_listen_mode_accepts_only_the_configured_source():
     acq = ImuStreamAcquirer("udp-listen://0.0.0.0:0", "xsens-mti", timeout=0.5,
                             source=f"127.0.0.1:{unit_port}")
     stop = threading.Event()
+    threads: list[threading.Thread] = []
     try:
         acq.open()
         host, port = acq._sock.getsockname()
@@ -88,11 +89,14 @@ def test_listen_mode_accepts_only_the_configured_source():
                                 ("127.0.0.1", port))
                 stop.wait(0.005)
 
-        threads = [threading.Thread(target=stream, daemon=True), _inject(port, stop, 40000)]
+        threads.append(threading.Thread(target=stream, daemon=True))
         threads[0].start()
+        threads.append(_inject(port, stop, 40000))
         block = acq.acquire(0.5, channels=["acc_x", "acc_z"])
     finally:
         stop.set()
+        for t in threads:  # before the sockets close: a sender mid-loop hit a closed socket
+            t.join()
         acq.close()
         unit.close()
     assert np.all(block.channels["acc_z"] == pytest.approx(9.8, abs=1e-5))

@@ -86,7 +86,7 @@ void vib_init(VibState *v, Instance *m) {
     v->xr = 0.0;
     v->lv.n = v->la.n = 0;
     v->lv_kind = v->la_kind = 0;
-    v->la_sig[0] = v->la_sig[1] = v->la_sig[2] = 0.0;
+    for (int q = 0; q < AC_SIG; q++) v->la_sig[q] = 0.0;
     v->used = 0;
 }
 
@@ -195,7 +195,6 @@ static void exact_step(VibState *v, Instance *m, DFun d, const double x[4], cons
  * 4 periods of f_lo keeps the switching's spectrum off DC (a shorter one leaked into the record
  * means beyond the band's residue that vib.accel_acoustic allows for). */
 #define AC_FRAME_CYCLES 8.0
-#define AC_BANDS 24  /* band inputs ac_band_fc_k, ac_band_S_k (relative PSDs: the shape) */
 #define AC_FADE 0.5
 
 typedef struct {
@@ -270,19 +269,25 @@ static double ac_gen_sample(AcGen *G, const VibState *v, double t) {
 }
 
 /* what the acoustic lines are drawn from: the power law (f_lo, f_hi, slope), or the band
- * spectrum (count, ratio, a checksum of its PSDs). A change without a new ac_t0 (the source's
- * band reaching its outputs a step after its command) draws the lines anew. */
-static void ac_signature(Instance *m, double sig[3]) {
+ * spectrum (count, ratio, each band's centre and PSD). A change without a new ac_t0 (the
+ * source's band reaching its outputs a step after its command) draws the lines anew. */
+static void ac_signature(Instance *m, double sig[AC_SIG]) {
+    for (int q = 0; q < AC_SIG; q++) sig[q] = 0.0;
     int nb = (int)RV(ac_nbands);
     if (nb > 0) {
         if (nb > AC_BANDS) nb = AC_BANDS;
         const double *S = &RV(ac_band_S_1), *F = &RV(ac_band_fc_1);
-        double c = 0.0;
-        for (int b = 0; b < nb; b++) c += (b + 1.0) * S[b] + F[b];
-        sig[0] = -nb; sig[1] = RV(ac_band_ratio); sig[2] = c;
+        sig[0] = -nb; sig[1] = RV(ac_band_ratio);
+        for (int b = 0; b < nb; b++) { sig[2 + b] = F[b]; sig[2 + AC_BANDS + b] = S[b]; }
     } else {
         sig[0] = RV(ac_f_lo); sig[1] = RV(ac_f_hi); sig[2] = RV(ac_slope);
     }
+}
+
+static int ac_signature_changed(const VibState *v, const double sig[AC_SIG]) {
+    for (int q = 0; q < AC_SIG; q++)
+        if (sig[q] != v->la_sig[q]) return 1;
+    return 0;
 }
 
 /* ------------------------------------------------------------ sampled path */
@@ -306,12 +311,11 @@ static void sampled_step(VibState *v, Instance *m, DFun d, const double x[4], do
         v->lv_t0 = RV(vib_t0);
     }
     v->lv_kind = kind;
-    double sig[3];
+    double sig[AC_SIG];
     if (acn) ac_signature(m, sig);
-    if (acn && (v->la_kind != 1 || v->la_t0 != RV(ac_t0) || sig[0] != v->la_sig[0]
-                || sig[1] != v->la_sig[1] || sig[2] != v->la_sig[2])) {
+    if (acn && (v->la_kind != 1 || v->la_t0 != RV(ac_t0) || ac_signature_changed(v, sig))) {
         double S = RV(acoustic_mass) > 0.0 ? RV(acoustic_area) / RV(acoustic_mass) : 0.0;
-        for (int q = 0; q < 3; q++) v->la_sig[q] = sig[q];
+        for (int q = 0; q < AC_SIG; q++) v->la_sig[q] = sig[q];
         int nb = (int)RV(ac_nbands);
         double f_lo = RV(ac_f_lo);
         if (nb > 0) {  /* a band spectrum: its bands, not a power law */

@@ -10,6 +10,9 @@
 
 typedef double (*DFun)(Instance *m, double aie, double ai, double ap, double ao);
 
+#define AC_BANDS 24  /* band inputs ac_band_fc_k, ac_band_S_k (relative PSDs: the shape) */
+#define AC_SIG (2 + 2 * AC_BANDS)  /* what acoustic lines are drawn from (ac_signature) */
+
 typedef struct {
     Rng rng;
     ExactPath ex;          /* sine / sweep / acoustic tone */
@@ -19,7 +22,7 @@ typedef struct {
     double lv_t0, la_t0;
     uint64_t la_salt;      /* acoustic lines: seed of the phases of frames 1, 2, ... */
     double la_frame;       /* and the frame length */
-    double la_sig[3];      /* the band they were drawn for (ac_signature) */
+    double la_sig[AC_SIG]; /* the band they were drawn for (ac_signature) */
     int lv_kind, la_kind, used;
     double q_end, q_mean;  /* addition to q at the step end, and its mean over the step */
     cplx phasor;           /* tracking-filter phasor of q at the drive frequency */

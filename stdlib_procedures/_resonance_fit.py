@@ -55,8 +55,14 @@ class PeakFit:
 
 
 def peak_freq(f0: float, xi: float) -> float:
-    """Amplitude peak of the second-order model (f0 when xi >= 1/sqrt(2): no peak)."""
+    """Amplitude peak of the second-order model (0 when xi >= 1/sqrt(2): no peak)."""
     return f0 * math.sqrt(max(1.0 - 2.0 * xi * xi, 0.0))
+
+
+def peak_freq_grad(f0: float, xi: float) -> np.ndarray:
+    """d f_r / d(f0, xi) of :func:`peak_freq` (xi < 1/sqrt(2))."""
+    r = math.sqrt(1.0 - 2.0 * xi * xi)
+    return np.array([r, -2.0 * f0 * xi / r])
 
 
 def half_power_q(f0: float, xi: float) -> float:
@@ -179,4 +185,5 @@ def _peak_gain(p: np.ndarray, fp: float) -> tuple[float, np.ndarray]:
     return g, grad
 
 
-__all__ = ["PeakFit", "fit_peak", "half_power_q", "peak_freq", "window_freqs"]
+__all__ = ["PeakFit", "fit_peak", "half_power_q", "peak_freq", "peak_freq_grad",
+           "window_freqs"]

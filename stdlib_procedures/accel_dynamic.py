@@ -19,7 +19,8 @@ from inertest_dsl.errors import ProcedureError
 from inertest_dsl.estimates import Column, Estimate, Param, register_estimator
 
 from ._result import Builder
-from ._resonance_fit import DEGREE, MIN_POINTS, SPAN, fit_peak, half_power_q, peak_freq
+from ._resonance_fit import (DEGREE, MIN_POINTS, SPAN, fit_peak, half_power_q, peak_freq,
+                             peak_freq_grad)
 from ._rows import check_rows
 
 _PHASOR_COLS = {
@@ -273,11 +274,7 @@ def _mismatch(pk: Mapping[str, float], o: Mapping[str, float], pf, mismatch: flo
         return abs(o["f_r"] / pk["f_r"] - 1) > mismatch
     fr, u2 = [], 0.0
     for x in pf:
-        e = 1e-7
-        g = np.array([(peak_freq(x.f0 * (1 + e), x.xi) - peak_freq(x.f0 * (1 - e), x.xi))
-                      / (2 * e * x.f0),
-                      (peak_freq(x.f0, x.xi * (1 + e)) - peak_freq(x.f0, x.xi * (1 - e)))
-                      / (2 * e * x.xi)])
+        g = peak_freq_grad(x.f0, x.xi)
         fr.append(peak_freq(x.f0, x.xi))
         u2 += float(g @ x.cov @ g)
     d = abs(fr[0] - fr[1])

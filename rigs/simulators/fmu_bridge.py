@@ -41,11 +41,12 @@ class FmuBridge:
         self.values: list[list[float]] = []
 
     @classmethod
-    def from_rig(cls, rigfile: RigFile, seed: int = 1, truth_file: str | None = None) -> "FmuBridge":
+    def from_rig(cls, rigfile: RigFile, seed: int = 1, truth_file: str | None = None,
+                 truth: Mapping[str, Mapping[str, Any]] | None = None) -> "FmuBridge":
         for dev in rigfile.devices.values():
             if dev.fmu:
                 build.build_fmu(dev.fmu.rsplit("/", 1)[-1].removesuffix(".fmu"))
-        return cls(FmuRig(rigfile, seed=seed, truth_file=truth_file))
+        return cls(FmuRig(rigfile, truth=truth, seed=seed, truth_file=truth_file))
 
     def attach(self, clock: Any) -> None:
         """Use the lab's simulated clock as the time base."""

@@ -76,6 +76,44 @@ accel = "720 deg/s^2"
 """
 SITE_AND_HEAD = _SITE + "\n" + HEAD
 
+# the AV-20 of the acoustic lab rigs: IA along the horn's axis, its step means behind a DMM
+AV20_K1, AV20_AREA, AV20_MASS = 0.10197162, 4e-4, 0.05
+
+
+def horn_and_av20(sample_rate: str = "100 Hz", horn: str = "", dut: str = "") -> str:
+    """Rig sections of the acoustic horn ``ac1`` (``generic-acoustic``) and the AV-20 ``av20``
+    behind a 34465A (``u_mean``); ``horn`` and ``dut`` are extra parameter lines."""
+    return f"""[devices.ac1]
+kind = "acoustic"
+fmu = "acoustic_chamber"
+driver = {{ transport = "scpi", dialect = "generic-acoustic", resource = "TCPIP::127.0.0.1::1::SOCKET" }}
+[devices.ac1.envelope]
+level = "160 dB_SPL"
+frequency = ["45 Hz", "10 kHz"]
+[devices.ac1.parameters]
+par_tau = 0.2
+{horn}
+[devices.av20]
+kind = "accelerometer"
+fmu = "accel_single_axis"
+driver = {{ transport = "scpi", dialect = "keysight-344xx", resource = "TCPIP::127.0.0.1::1::SOCKET" }}
+channels = ["u_mean"]
+[devices.av20.envelope]
+input_range = "50 g"
+sample_rate = "{sample_rate}"
+[devices.av20.parameters]
+k1 = {AV20_K1!r}
+K0 = 0.2
+allan_N = 4.9e-4
+dyn_model = 1
+f0 = 2000.0
+xi = 0.6
+range = 490.0
+acoustic_area = {AV20_AREA!r}
+acoustic_mass = {AV20_MASS!r}
+{dut}
+"""
+
 EMC_RIG = f"""
 name = "driver-path supplies"
 {SITE_AND_HEAD}

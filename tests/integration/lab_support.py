@@ -6,6 +6,7 @@ import contextlib
 import socket
 import tomllib
 from pathlib import Path
+from typing import Any, Callable
 
 from inertest_dsl.check import check_source
 from inertest_dsl.executor import Executor, Operator
@@ -108,6 +109,18 @@ teardown { head.move 0 deg  chamber.temperature 25 degC }
 """
 
 
+class HandClock:
+    """A lab clock the test moves by hand (``t``, lab seconds)."""
+
+    time_scale = 1.0
+
+    def __init__(self) -> None:
+        self.t = 0.0
+
+    def now(self) -> float:
+        return self.t
+
+
 def write_rig(tmp_path: Path, text: str, name: str = "lab.toml"):
     p = tmp_path / name
     p.write_text(text, encoding="utf-8")
@@ -121,16 +134,19 @@ def plan_for(method: str, rig):
 
 
 @contextlib.contextmanager
-def virtual_lab(rig, time_scale: float, seed: int = 2, timeout: float = 5.0):
-    """FMU-backed simulators for every device, and a DriverRig bound to them."""
-    bridge = FmuBridge.from_rig(rig, seed=seed)
+def virtual_lab(rig, time_scale: float, seed: int = 2, timeout: float = 5.0,
+                truth: dict | None = None, monitor_period: float | None = None):
+    """FMU-backed simulators for every device (the models' ``truth`` when given), and a
+    DriverRig bound to them (its alarm monitor every ``monitor_period`` lab seconds)."""
+    bridge = FmuBridge.from_rig(rig, seed=seed, truth=truth)
     devices = tomllib.loads(rig.text)["devices"]
+    monitor = {} if monitor_period is None else {"monitor_period": monitor_period}
     try:
         with Lab.from_config(devices, time_scale=time_scale,
                              physics=bridge.physics_for(devices)) as lab:
             bridge.attach(lab.clock)
             drv = DriverRig(rig, resources=lab.resources, time_scale=time_scale,
-                            on_mount=bridge.mount,
+                            on_mount=bridge.mount, **monitor,
                             driver_options={d: {"timeout": timeout} for d in rig.devices
                                             if rig.devices[d].kind != "imu"})
             try:
@@ -143,19 +159,25 @@ def virtual_lab(rig, time_scale: float, seed: int = 2, timeout: float = 5.0):
         bridge.close()
 
 
-def both_paths(tmp_path: Path, rig_text: str, method: str, time_scale: float):
-    """The same plan on the FMU rig (seed 1) and through the drivers on the virtual lab; both
-    runs completed. Returns (FMU result, driver result, the driver path's transactions)."""
+def both_paths(tmp_path: Path, rig_text: str, method: str, time_scale: float, *,
+               truth: dict | None = None, on_lab: Callable[[FmuBridge], None] | None = None,
+               **lab: Any):
+    """The same plan on the FMU rig (seed 1) and through the drivers on the virtual lab
+    (:func:`virtual_lab` with ``lab``), both with the models' ``truth`` when given; both runs
+    completed. ``on_lab(bridge)`` inspects the lab's models after the driver run. Returns
+    (FMU result, driver result, the driver path's transactions)."""
     rig = write_rig(tmp_path, rig_text)
     plan = plan_for(method, rig)
-    fmu = FmuRig(rig, seed=1)
+    fmu = FmuRig(rig, truth=truth, seed=1)
     try:
         r_fmu = Executor(plan, fmu).run()
     finally:
         fmu.close()
-    with virtual_lab(rig, time_scale) as (lab, drv, bridge):
+    with virtual_lab(rig, time_scale, truth=truth, **lab) as (_, drv, bridge):
         r_drv = Executor(plan, drv, Operator()).run()
         trace = drv.transactions()
+        if on_lab is not None:
+            on_lab(bridge)
     assert r_fmu.status == "completed", r_fmu.fault
     assert r_drv.status == "completed", r_drv.fault
     return r_fmu, r_drv, trace

@@ -30,50 +30,20 @@ from scipy.special import polygamma
 
 from inertest_dsl.check.acoustic_spectrum import OCTAVE, OVERALL_TOLERANCE, overall_db
 from inertest_dsl.reduction import batch_dof
-from tests.integration.lab_dynamic import SITE_AND_HEAD
+from tests.integration.lab_dynamic import AV20_AREA as AREA, AV20_K1 as K1, AV20_MASS as MASS
+from tests.integration.lab_dynamic import SITE_AND_HEAD, horn_and_av20
 from tests.integration.lab_support import both_paths
 
 pytestmark = pytest.mark.wallclock
 
-K1, AREA, MASS = 0.10197162, 4e-4, 0.05
+HORN_BAND = 'par_f_lo = "2 kHz"\npar_f_hi = "8 kHz"'  # what it plays without a spectrum
 BANDS = [140.0] + [100.0] * 7  # dB SPL per octave band, 63 Hz ... 8 kHz
 LEVEL = round(overall_db(BANDS), 3)
 
 RIG = f"""
 name = "two-path acoustic bands"
 {SITE_AND_HEAD}
-[devices.ac1]
-kind = "acoustic"
-fmu = "acoustic_chamber"
-driver = {{ transport = "scpi", dialect = "generic-acoustic", resource = "TCPIP::127.0.0.1::1::SOCKET" }}
-[devices.ac1.envelope]
-level = "160 dB_SPL"
-frequency = ["45 Hz", "10 kHz"]
-[devices.ac1.parameters]
-par_tau = 0.2
-par_f_lo = "2 kHz"
-par_f_hi = "8 kHz"
-
-[devices.av20]
-kind = "accelerometer"
-fmu = "accel_single_axis"
-driver = {{ transport = "scpi", dialect = "keysight-344xx", resource = "TCPIP::127.0.0.1::1::SOCKET" }}
-channels = ["u_mean"]
-[devices.av20.envelope]
-input_range = "50 g"
-sample_rate = "50 Hz"
-[devices.av20.parameters]
-k1 = {K1!r}
-K0 = 0.2
-allan_N = 4.9e-4
-dyn_model = 1
-f0 = 2000.0
-xi = 0.6
-range = 490.0
-acoustic_area = {AREA!r}
-acoustic_mass = {MASS!r}
-rng_seed = 4242
-
+{horn_and_av20("50 Hz", horn=HORN_BAND, dut="rng_seed = 4242")}
 [roles]
 head = "odg5"
 horn = "ac1"

@@ -14,14 +14,12 @@ import math
 import pytest
 
 from inertest_dsl.errors import CapabilityError, ConfigError
-from inertest_dsl.executor import Executor, Operator
 from inertest_dsl.rig import RateAxis
 from rigs.drivers import make_driver
-from rigs.fmu.rig import FmuRig
 from rigs.simulators import Lab
 from rigs.simulators.testing import port_is_closed
 from tests.integration.lab_dynamic import CENTRIFUGE_METHOD, CENTRIFUGE_RIG
-from tests.integration.lab_support import plan_for, virtual_lab, write_rig
+from tests.integration.lab_support import both_paths
 
 pytestmark = pytest.mark.wallclock
 
@@ -112,19 +110,11 @@ def test_binding_errors_are_one_line() -> None:
 
 
 def test_centrifuge_linearity_two_paths_agree(tmp_path) -> None:
-    rig = write_rig(tmp_path, CENTRIFUGE_RIG)
-    plan = plan_for(CENTRIFUGE_METHOD, rig)
-    fmu = FmuRig(rig, seed=1)
-    try:
-        r_fmu = Executor(plan, fmu).run()
-    finally:
-        fmu.close()
-    with virtual_lab(rig, 20.0) as (lab, drv, bridge):
-        r_drv = Executor(plan, drv, Operator()).run()
-        trace = drv.transactions()
-        assert bridge.rig.centrifuges["cf1"].true[0] == 0.0   # teardown: the arm at rest
-    assert r_fmu.status == "completed", r_fmu.fault
-    assert r_drv.status == "completed", r_drv.fault
+    def arm_at_rest(bridge) -> None:   # teardown on the driver path
+        assert bridge.rig.centrifuges["cf1"].true[0] == 0.0
+
+    r_fmu, r_drv, trace = both_paths(tmp_path, CENTRIFUGE_RIG, CENTRIFUGE_METHOD, 20.0,
+                                     on_lab=arm_at_rest)
     a, b = r_fmu.estimates["lin"], r_drv.estimates["lin"]
     ratios = {n: abs(p.value - b.parameters[n].value) / math.hypot(p.u, b.parameters[n].u)
               for n, p in a.parameters.items() if p.u > 0}

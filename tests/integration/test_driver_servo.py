@@ -8,23 +8,16 @@ Tolerance rule of the two paths as in test_driver_centrifuge: every estimate wit
 
 from __future__ import annotations
 
-import contextlib
 import math
 import sys
-import tomllib
 from pathlib import Path
 
 import pytest
 
 from inertest_dsl.check import check_source
-from inertest_dsl.executor import Executor, Operator
 from inertest_dsl.source import SourceText
-from rigs.drivers.rig import DriverRig
-from rigs.fmu.rig import FmuRig
-from rigs.simulators.fmu_bridge import FmuBridge
-from rigs.simulators.lab import Lab
 from tests.integration.lab_dynamic import SERVO_METHOD, SERVO_RIG
-from tests.integration.lab_support import servers_closed, write_rig
+from tests.integration.lab_support import both_paths, virtual_lab, write_rig
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "verification"))
 import floated_kit as FK  # noqa: E402
@@ -34,49 +27,20 @@ pytestmark = pytest.mark.wallclock
 SCALE = 20000.0   # a quarter revolution at about 12 deg/h takes 7.5 h of lab time per position
 
 
-@contextlib.contextmanager
 def servo_lab(rig, truth):
-    bridge = FmuBridge(FmuRig(rig, truth=truth, seed=3))
-    devices = tomllib.loads(rig.text)["devices"]
-    try:
-        with Lab.from_config(devices, time_scale=SCALE,
-                             physics=bridge.physics_for(devices)) as lab:
-            bridge.attach(lab.clock)
-            # the monitor polls every 10 lab minutes (30 ms of wall time at this scale)
-            drv = DriverRig(rig, resources=lab.resources, time_scale=SCALE,
-                            on_mount=bridge.mount, monitor_period=600.0,
-                            driver_options={d: {"timeout": 5.0} for d in rig.devices})
-            try:
-                yield lab, drv, bridge
-            finally:
-                drv.close()
-        assert servers_closed(lab)
-    finally:
-        bridge.close()
-
-
-def _plan(rig):
-    res = check_source(SourceText("servo.itm", SERVO_METHOD), rig)
-    assert res.ok, res.sink.render()
-    return res.plan
+    """The lab at SCALE; the monitor polls every 10 lab minutes (30 ms of wall time)."""
+    return virtual_lab(rig, SCALE, seed=3, truth=truth, monitor_period=600.0)
 
 
 def test_servo_scheme_on_drivers_agrees_with_the_fmu_rig(tmp_path) -> None:
-    rig = write_rig(tmp_path, SERVO_RIG)
-    plan = _plan(rig)
     truth = {"fg1": FK.truth(None, noise=True)}
-    fmu = FmuRig(rig, truth=truth, seed=1)
-    try:
-        r_fmu = Executor(plan, fmu).run()
-    finally:
-        fmu.close()
-    with servo_lab(rig, truth) as (lab, drv, bridge):
-        r_drv = Executor(plan, drv, Operator()).run()
-        trace = drv.transactions()
+
+    def out_of_servo_at_rest(bridge) -> None:
         tt2 = bridge.rig.positioners["tt2"]
-        assert not tt2.servos and abs(float(tt2.state[1, 1])) < 1e-12   # out of servo, at rest
-    assert r_fmu.status == "completed", r_fmu.fault
-    assert r_drv.status == "completed", r_drv.fault
+        assert not tt2.servos and abs(float(tt2.state[1, 1])) < 1e-12
+
+    r_fmu, r_drv, trace = both_paths(tmp_path, SERVO_RIG, SERVO_METHOD, SCALE, truth=truth,
+                                     seed=3, monitor_period=600.0, on_lab=out_of_servo_at_rest)
     a, b = r_fmu.estimates["r"], r_drv.estimates["r"]
     for name, p in a.parameters.items():
         q = b.parameters[name]

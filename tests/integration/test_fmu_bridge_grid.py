@@ -14,7 +14,7 @@ import random
 import pytest
 
 from rigs.simulators.fmu_bridge import FmuBridge
-from tests.integration.lab_support import write_rig
+from tests.integration.lab_support import HandClock, write_rig
 from tests.integration.test_driver_shaker import LAB_RIG
 
 G = 9.80665
@@ -22,18 +22,6 @@ G = 9.80665
 # the shaker test's lab: the DUT (IA up, along the shaker) behind a DMM, here without its noise
 RIG = LAB_RIG.replace("{extra}", "").replace("allan_N = 1.0e-5", "allan_N = 0.0")
 assert "allan_N = 0.0" in RIG
-
-
-class HandClock:
-    """A lab clock the test moves by hand."""
-
-    time_scale = 1.0
-
-    def __init__(self) -> None:
-        self.t = 0.0
-
-    def now(self) -> float:
-        return self.t
 
 
 @pytest.fixture

@@ -10,6 +10,7 @@ import pytest
 from rigs.dialects import available, load_dialect
 from rigs.simulators import Lab, serve
 from rigs.simulators.testing import port_is_closed
+from tests.integration.lab_support import HandClock
 
 
 def rig_devices() -> dict:
@@ -76,18 +77,6 @@ def test_serve_prints_resources_and_lab_dies_with_its_owner() -> None:
     assert lab.closed and port_is_closed(lab.resources["t"])
 
 
-class _Clock:
-    """A lab clock the test moves by hand."""
-
-    time_scale = 1.0
-
-    def __init__(self) -> None:
-        self.t = 0.0
-
-    def now(self) -> float:
-        return self.t
-
-
 def test_a_physics_that_syncs_itself_is_not_advanced_first_as_well() -> None:
     from rigs.simulators.physics import PhysicsHost
 
@@ -104,7 +93,7 @@ def test_a_physics_that_syncs_itself_is_not_advanced_first_as_well() -> None:
         def read(self, name: str) -> float:
             return 1.0
 
-    clock = _Clock()
+    clock = HandClock()
     own, plain = Spy(True), Spy(False)
     for spy in (own, plain):
         host = PhysicsHost(spy, clock)
@@ -131,7 +120,7 @@ def test_a_bridged_device_catches_the_lab_up_once_per_access(tmp_path) -> None:
     from tests.integration.test_fmu_bridge_grid import RIG
 
     bridge = FmuBridge.from_rig(write_rig(tmp_path, RIG), seed=1)
-    clock = _Clock()
+    clock = HandClock()
     bridge.attach(clock)
     calls: list[float | None] = []
     sync = bridge.sync

@@ -15,14 +15,15 @@ import math
 
 import pytest
 
-from tests.integration.lab_dynamic import SITE_AND_HEAD
+from tests.integration.lab_dynamic import AV20_AREA as AREA, AV20_K1 as K1, AV20_MASS as MASS
+from tests.integration.lab_dynamic import SITE_AND_HEAD, horn_and_av20
 from tests.integration.lab_support import both_paths
 from tests.integration.test_driver_acoustic import LAB_SCALE as ACOUSTIC_LAB_SCALE
 
 pytestmark = pytest.mark.wallclock
 
-K1, K2, K3 = 0.10197162, 2.0e-6, 1.0e-8
-AREA, MASS = 4e-4, 0.05
+K2, K3 = 2.0e-6, 1.0e-8
+NONLINEAR = f"K2 = {K2!r}\nK3 = {K3!r}"
 
 RIG = f"""
 name = "two-path shaker and horn"
@@ -40,37 +41,7 @@ displacement = "12.5 mm"
 velocity = "1.5 m/s"
 moving_mass = "7.5 kg"
 
-[devices.ac1]
-kind = "acoustic"
-fmu = "acoustic_chamber"
-driver = {{ transport = "scpi", dialect = "generic-acoustic", resource = "TCPIP::127.0.0.1::1::SOCKET" }}
-[devices.ac1.envelope]
-level = "160 dB_SPL"
-frequency = ["45 Hz", "10 kHz"]
-[devices.ac1.parameters]
-par_tau = 0.2
-
-[devices.av20]
-kind = "accelerometer"
-fmu = "accel_single_axis"
-driver = {{ transport = "scpi", dialect = "keysight-344xx", resource = "TCPIP::127.0.0.1::1::SOCKET" }}
-channels = ["u_mean"]
-[devices.av20.envelope]
-input_range = "50 g"
-sample_rate = "100 Hz"
-[devices.av20.parameters]
-k1 = {K1!r}
-K0 = 0.2
-K2 = {K2!r}
-K3 = {K3!r}
-allan_N = 4.9e-4
-dyn_model = 1
-f0 = 2000.0
-xi = 0.6
-range = 490.0
-acoustic_area = {AREA!r}
-acoustic_mass = {MASS!r}
-
+{horn_and_av20(dut=NONLINEAR)}
 [roles]
 head = "odg5"
 vib = "shk1"

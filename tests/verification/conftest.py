@@ -370,17 +370,26 @@ class Coverage:
                 f"(expected {self.expected_k2:.4f}), t-coverage {self.coverage_t:.4f}, "
                 f"max |err|/u {self.zmax:.2f}, withheld {self.withheld}")
 
-    def check(self, tol: float = 0.03) -> None:
+    def check_tails(self, report: str) -> None:
+        """At most the expected number (Poisson, 0.1 % tail) of runs with an error >= 4u, and
+        few withheld outputs."""
         bad = sum(max(r.values()) >= 4 for r in self.runs)
         allowed = int(sps.poisson.ppf(0.999, sum(self.p4)))
+        assert bad <= allowed, f"{report}: {bad} runs with |err| >= 4u (allowed {allowed})"
+        assert self.withheld <= 0.05 * len(self.runs) * 3, report
+
+    def verify(self, full: bool) -> None:
+        """``check`` for a full set (``make verify``, >= 200 runs), else ``check_small``."""
+        self.check() if full else self.check_small()
+
+    def check(self, tol: float = 0.03) -> None:
         report = self.summary()
         print(report)
         log = os.environ.get("INERTEST_COVERAGE_LOG")
         if log:
             with open(log, "a", encoding="utf-8") as fh:
                 fh.write(report + "\n")
-        assert bad <= allowed, f"{report}: {bad} runs with |err| >= 4u (allowed {allowed})"
-        assert self.withheld <= 0.05 * len(self.runs) * 3, report
+        self.check_tails(report)
         assert abs(self.coverage - self.expected_k2) <= tol, f"{report}; per parameter {self.per_parameter()}"
         assert abs(self.coverage_t - 0.95) <= tol, f"{report}; per parameter {self.per_parameter()}"
 
@@ -404,14 +413,11 @@ class Coverage:
         a factor f off gives q = 1/f**2 (sqrt(2) too large: 0.5; too small: 2), a 1u bias in
         every parameter q = 2. The 4u allowance of ``check`` holds as well.
         """
-        bad = sum(max(r.values()) >= 4 for r in self.runs)
-        allowed = int(sps.poisson.ppf(0.999, sum(self.p4)))
         q = self.chi2_per_run()
         se = float(np.std(q, ddof=1) / q.mean() / math.sqrt(q.size))
         report = f"{self.summary()}, mean q {q.mean():.3f} (relative se {se:.3f})"
         print(report)
-        assert bad <= allowed, f"{report}: {bad} runs with |err| >= 4u (allowed {allowed})"
-        assert self.withheld <= 0.05 * len(self.runs) * 3, report
+        self.check_tails(report)
         assert abs(math.log(q.mean())) <= k * se, f"{report}; per parameter {self.per_parameter()}"
 
 

@@ -81,10 +81,7 @@ def test_monte_carlo_coverage(kit, plans, pid):
     cov = kit.monte_carlo(pid, p[pid], rig, lambda rng: _truth(kit, pid, rng),
                           runs=MC_RUNS or CI_RUNS[pid], seed=sorted(CALLS).index(pid) + 1,
                           names=NAMES[pid])
-    if MC_RUNS:
-        cov.check()
-    else:
-        cov.check_small()
+    cov.verify(full=bool(MC_RUNS))
 
 
 @pytest.mark.parametrize("pid", sorted(CALLS))

@@ -18,7 +18,6 @@ import os
 
 import numpy as np
 import pytest
-from scipy import stats as sps
 
 from inertest_dsl.estimates import Estimate, estimator
 
@@ -201,10 +200,9 @@ DERIVED = {"thermal.accel_linear": case_thermal_linear, "thermal.accel_piecewise
 
 
 def _check(pid, estimates, truth, kit):
-    zs, p4_runs, skipped = [], [], 0
-    small = kit.Coverage(pid)
+    cov, skipped = kit.Coverage(pid), 0
     for e in estimates:
-        z_run, p4, dof = {}, 0.0, {}
+        z_run, dof = {}, {}
         for nm, tv in truth.items():
             if nm not in e.parameters and "bias_depends_on_mounting" in e.flags and nm.startswith("bias_"):
                 skipped += 1          # the consistency test withholds the common bias (p = 0.01)
@@ -212,22 +210,15 @@ def _check(pid, estimates, truth, kit):
             p = e[nm]
             assert p.u > 0, (pid, nm)
             z_run[nm], dof[nm] = abs(p.value - tv) / p.u, p.dof
-            p4 += 2 * (sps.t.sf(4, p.dof) if p.dof else sps.norm.sf(4))
-        small.add(z_run, dof)
-        zs.append(list(small.runs[-1].values()))
-        p4_runs.append(min(p4, 1.0))
-    # runs with any |error| >= 4u; expected count by the union bound over the run's parameters
-    bad_runs = sum(max(z) >= 4 for z in zs)
-    allowed = int(sps.poisson.ppf(0.999, sum(p4_runs)))
-    assert bad_runs <= allowed, (pid, bad_runs, allowed, max(max(z) for z in zs))
+        cov.add(z_run, dof)
     assert skipped <= 0.05 * len(estimates) * len(truth)
     if not MC_RUNS:
-        small.check_small()
-        return small.coverage
-    z = np.concatenate([np.asarray(z) for z in zs])
-    cov = np.mean(z < 2)
-    assert 0.92 <= cov <= 0.98, (pid, cov)
-    return cov
+        cov.check_small()
+    else:
+        # runs with any |error| >= 4u: at most the union bound's count (Poisson 0.1 % tail)
+        cov.check_tails(pid)
+        assert 0.92 <= cov.coverage <= 0.98, (pid, cov.coverage)
+    return cov.coverage
 
 
 @pytest.mark.parametrize("pid", sorted(READINGS))
